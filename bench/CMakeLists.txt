@@ -1,0 +1,12 @@
+find_package(benchmark QUIET)
+if(NOT benchmark_FOUND)
+  message(STATUS "caustic: Google Benchmark not found; bench/ skipped")
+  return()
+endif()
+add_library(caustic_bench_scenes STATIC bench_scenes.cpp)
+target_include_directories(caustic_bench_scenes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(caustic_bench_scenes PUBLIC caustic_core PRIVATE caustic_warnings)
+
+add_executable(caustic_bench bench_render.cpp plain_peer.cpp)
+target_link_libraries(caustic_bench PRIVATE caustic_core caustic_bench_scenes benchmark::benchmark caustic_opt)
+set_target_properties(caustic_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

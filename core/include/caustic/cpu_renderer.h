@@ -1,0 +1,64 @@
+// The CPU renderer: all cores through OpenMP, bit-identical for any thread count.
+//
+// Determinism: the patches are cut into a fixed number of chunks that depends only on the
+// patch count and the receiver size, never on the thread count. Each chunk accumulates its
+// samples in order into its own buffer (float flux per sample, double per pixel); the chunk
+// buffers are then added pixel by pixel in chunk order. Each pixel therefore sums the same
+// numbers in the same order whatever the threads do.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "caustic/image.h"
+#include "caustic/renderer.h"
+
+namespace caustic {
+
+class CpuRenderer final : public Renderer {
+  public:
+    // threads: 0 = all cores (OpenMP's default).
+    CpuRenderer(const Scene& scene, const BSplineGrid& grid, const RenderSettings& settings,
+                int threads = 0);
+
+    void render(const double* heights, int batch, double* irradiance) override;
+    void mse(const double* heights, int batch, const double* target, double* mse) override;
+    std::string name() const override { return "cpu"; }
+    const Scene& scene() const override { return scene_; }
+    const BSplineGrid& grid() const override { return grid_; }
+    const RenderSettings& settings() const override { return settings_; }
+
+    Image render(const BSplineSurface& s);
+    // Flux in W each pixel receives (not divided by the pixel area).
+    void renderFlux(const double* heights, double* fluxW);
+    // Total flux the samples carry onto the surface, before reflection or refraction: the
+    // estimate of the flux through the aperture, in W.
+    double incidentFluxW(const double* heights) const;
+
+    int chunkCount() const { return static_cast<int>(chunks_.size()); }
+    // The chunk count for a patch count and receiver size, and the bytes the renderer holds.
+    static int chunkCountFor(int patches, std::int64_t pixels);
+    static std::int64_t bytesFor(int patches, std::int64_t pixels);
+    int threads() const { return threads_; }
+
+  private:
+    struct Chunk {
+        int patchBegin = 0, patchEnd = 0;
+        std::vector<double> fluxW;     // receiver-sized, kept zero outside [lo, hi] between renders
+        std::int64_t lo = 0, hi = -1;  // pixel index range touched by the last render
+    };
+    template <LightType L, MaterialType M, SplatKind S>
+    void renderChunk(Chunk& c, const float* heights) const;
+    void prepareSamples();
+
+    Scene scene_;
+    BSplineGrid grid_;
+    RenderSettings settings_;
+    TraceParams params_;
+    int threads_;
+    std::vector<Chunk> chunks_;
+    std::vector<float> tableU_, tableV_;  // Hammersley points, shared by every patch
+    std::vector<float> heightsF_;
+};
+
+}  // namespace caustic

@@ -1,0 +1,51 @@
+// The renderer interface: forward caustic renders of batches of candidate surfaces, and the
+// MSE of each against a target. Implemented on the CPU (cpu_renderer.h) and on CUDA
+// (core/cuda). All candidates of one renderer share the scene and the control grid.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "caustic/bspline.h"
+#include "caustic/sampling.h"
+#include "caustic/scene.h"
+#include "caustic/trace.h"
+
+namespace caustic {
+
+struct RenderSettings {
+    int samplesPerPatch = 2048;
+    SplatKind splat = SplatKind::Nearest;
+    SamplerParams sampler;  // its samplesPerPatch is authoritative for jittered grids
+
+    static RenderSettings fromScene(const RenderSpec& spec) {
+        RenderSettings s;
+        s.sampler = makeSamplerParams(spec.sampler, spec.samplesPerPatch, spec.seed);
+        s.samplesPerPatch = s.sampler.samplesPerPatch;
+        s.splat = spec.splat;
+        return s;
+    }
+};
+
+class Renderer {
+  public:
+    virtual ~Renderer() = default;
+
+    // heights: batch * nx*ny control heights in mm (x fastest, one surface after another).
+    // irradiance: batch * width*height values in W/mm^2 (Image layout).
+    virtual void render(const double* heights, int batch, double* irradiance) = 0;
+
+    // mse[b] = mean over pixels of (irradiance_b - target)^2, target in W/mm^2.
+    virtual void mse(const double* heights, int batch, const double* target, double* mse) = 0;
+
+    virtual std::string name() const = 0;
+    virtual const Scene& scene() const = 0;
+    virtual const BSplineGrid& grid() const = 0;
+    virtual const RenderSettings& settings() const = 0;
+
+    std::int64_t samplesPerEvaluation() const {
+        return std::int64_t(grid().patchCount()) * settings().samplesPerPatch;
+    }
+};
+
+}  // namespace caustic

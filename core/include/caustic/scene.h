@@ -1,0 +1,88 @@
+// A caustic scene: light, surface, material, receiver, target and render settings.
+// Host-side description; TraceParams (trace.h) is what reaches the samples.
+// docs/scene-format.md documents the JSON form read by scene_io.h.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "caustic/bspline.h"
+#include "caustic/sampling.h"
+#include "caustic/trace.h"
+#include "caustic/vec.h"
+
+namespace caustic {
+
+struct Light {
+    LightType type = LightType::Point;
+    Vec3d positionMm{0, 0, 0};     // point
+    double intensityWPerSr = 0;    // point
+    Vec3d direction{0, 0, -1};     // directional, unit length
+    double irradianceWPerMm2 = 0;  // directional, across the beam
+};
+
+enum class SurfaceInitKind { Plane, Paraboloid, File };
+
+struct SurfaceInit {
+    SurfaceInitKind kind = SurfaceInitKind::Plane;
+    double zMm = 0;        // plane
+    double vertexZMm = 0;  // paraboloid z = vertexZ + ((x-vx)^2 + (y-vy)^2) / (4 f)
+    double vertexXMm = 0, vertexYMm = 0;
+    double focalLengthMm = 0;
+    std::string path;  // file: resolved against the scene's folder
+};
+
+struct SurfaceSpec {
+    Aperture aperture;
+    int nx = 12, ny = 12;  // control points per axis
+    SurfaceInit init;
+};
+
+struct Material {
+    MaterialType type = MaterialType::Refractive;
+    double ior = 1.5;         // receiver's side of the surface
+    double iorOutside = 1.0;  // light's side of the surface
+    double reflectance = 1.0;
+};
+
+struct Receiver {
+    double zMm = 0;
+    double x0Mm = 0, x1Mm = 0, y0Mm = 0, y1Mm = 0;
+    int width = 1, height = 1;  // pixels; row 0 is the +y edge, columns run from -x to +x
+    double pixelWidthMm() const { return (x1Mm - x0Mm) / width; }
+    double pixelHeightMm() const { return (y1Mm - y0Mm) / height; }
+    double pixelAreaMm2() const { return pixelWidthMm() * pixelHeightMm(); }
+    std::int64_t pixelCount() const { return std::int64_t(width) * height; }
+};
+
+struct TargetSpec {
+    bool present = false;
+    std::string imagePath;  // resolved against the scene's folder
+    double blurSigmaPx = 0;
+};
+
+struct RenderSpec {
+    int samplesPerPatch = 2048;
+    SplatKind splat = SplatKind::Nearest;
+    Sampler sampler = Sampler::Hammersley;
+    std::uint32_t seed = 0;  // random and jittered samplers
+};
+
+struct Scene {
+    std::string path;  // the scene file, as given
+    int version = 1;
+    Light light;
+    SurfaceSpec surface;
+    Material material;
+    Receiver receiver;
+    TargetSpec target;
+    RenderSpec render;
+};
+
+// The surface the scene's `init` describes (plane, paraboloid; a file is read by scene_io).
+BSplineSurface makeInitialSurface(const SurfaceSpec& spec);
+
+// The plain-data parameters of a scene's samples.
+TraceParams makeTraceParams(const Scene& scene, const BSplineGrid& grid, int samplesPerPatch);
+
+}  // namespace caustic

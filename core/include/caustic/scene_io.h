@@ -1,0 +1,42 @@
+// Reading and writing scene and surface files (JSON, versioned; docs/scene-format.md).
+// Every malformed input raises InputError naming the file, the JSON pointer of the key and
+// what was expected. Nothing here writes a file except saveSurface, which writes atomically.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "caustic/bspline.h"
+#include "caustic/scene.h"
+
+namespace caustic {
+
+struct LoadedScene {
+    Scene scene;
+    nlohmann::json raw;  // the whole file, for modules that read their own sections
+};
+
+// Keys the scene parser accepts at the top level besides its own sections; modules that own
+// a section (the optimizer, the exporter, the tolerance study) validate it themselves.
+inline constexpr const char* kModuleSections[] = {"optimizer", "export", "tolerance"};
+
+LoadedScene loadScene(const std::string& path);
+LoadedScene parseScene(const nlohmann::json& j, const std::string& path);
+nlohmann::json readJsonFile(const std::string& path);  // InputError on missing/corrupt files
+
+// The surface the scene starts from: its `init`, or the surface file it names (checked to
+// fit the scene's aperture and control grid).
+BSplineSurface initialSurface(const Scene& scene);
+
+// Surface files: {"type":"bspline","aperture":{"x":[..],"y":[..]},"control_points":[nx,ny],
+// "heights":[nx*ny values in mm, x fastest]}.
+BSplineSurface loadSurface(const std::string& path);
+BSplineSurface parseSurface(const nlohmann::json& j, const std::string& path);
+nlohmann::json surfaceToJson(const BSplineSurface& s);
+void saveSurface(const BSplineSurface& s, const std::string& path);
+
+// Checks that a surface fits a scene (same aperture and control grid); `path` names the
+// surface file in the error.
+void checkSurfaceFitsScene(const BSplineSurface& s, const Scene& scene, const std::string& path);
+
+}  // namespace caustic

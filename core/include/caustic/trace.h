@@ -1,0 +1,137 @@
+// The forward model of one light sample (paper, section 5), written once for CPU and GPU.
+//
+// A sample is a point on a patch: it is connected to the light, refracted or reflected,
+// intersected with the receiver plane and carries the flux of Eq. 4,
+//   point light:        flux = I * |n . d| / r^3 / N      (= I |n| |n^.d^| / r^2 / N)
+//   directional light:  flux = E * |n . D| / N            (= E |n| |n^.D| / N)
+// where n = dP/du x dP/dv is the unnormalised normal (its length is the area element in mm^2
+// per unit of patch parameter area), d = P - L, r = |d|, and N the samples per patch. Times
+// the reflectance for a mirror. No self-occlusion and a single bounce, as in the paper;
+// total internal reflection drops the sample.
+#pragma once
+
+#include <cmath>
+
+#include "caustic/bspline.h"
+#include "caustic/config.h"
+#include "caustic/optics.h"
+#include "caustic/vec.h"
+
+namespace caustic {
+
+enum class LightType : int { Point = 0, Directional = 1 };
+enum class MaterialType : int { Refractive = 0, Reflective = 1 };
+enum class SplatKind : int { Nearest = 0, Bilinear = 1 };
+
+// Everything a sample needs besides the heights. Plain data (habit 2).
+struct TraceParams {
+    // light
+    Vec3f lightPosMm{0, 0, 0};    // point light
+    float intensityWPerSr = 0;    // point light
+    Vec3f lightDir{0, 0, -1};     // directional light: unit propagation direction
+    float irradianceWPerMm2 = 0;  // directional light, measured across the beam
+    // material
+    float eta = 1;          // ior_outside / ior (refractive)
+    float reflectance = 1;  // reflective
+    // surface layout
+    float x0Mm = 0, y0Mm = 0, hxMm = 1, hyMm = 1;
+    int nx = 4, ny = 4;
+    // receiver: the plane z = receiverZMm, pixel (col, row) with row 0 at +y
+    float receiverZMm = 0;
+    float rx0Mm = 0, ry1Mm = 0;  // -x edge and +y edge
+    float pixelsPerMmX = 1, pixelsPerMmY = 1;
+    int width = 1, height = 1;
+    float invSamples = 1;  // 1 / samples per patch
+};
+
+// Where a sample lands, in continuous pixel coordinates (fx: columns from the -x edge,
+// fy: rows from the +y edge), with its flux in W. flux == 0 means the sample is dropped.
+struct Hit {
+    float fx, fy, fluxW;
+};
+
+// A sample point on the surface as the light sees it.
+struct Incidence {
+    Vec3f pointMm;  // P
+    Vec3f normal;   // unit normal (+z side)
+    Vec3f dir;      // unit propagation direction of the incoming light
+    float fluxW;    // flux the sample carries onto the surface (Eq. 4 over N)
+};
+
+// Sample (u, v) of patch (pi, pj). `heights` is the nx*ny control grid, x fastest.
+template <LightType L, typename H>
+CAUSTIC_CPU_GPU inline Incidence illuminate(const TraceParams& p, const H* heights, int pi, int pj,
+                                            float u, float v) {
+    const SpanSample<float> s = evalSpan<float>(heights + pj * p.nx + pi, p.nx, u, v);
+    const Vec3f P{p.x0Mm + (static_cast<float>(pi) + u) * p.hxMm,
+                  p.y0Mm + (static_cast<float>(pj) + v) * p.hyMm, s.z};
+    // dP/du = (hx, 0, zu), dP/dv = (0, hy, zv): n = (-hy zu, -hx zv, hx hy).
+    const Vec3f n{-p.hyMm * s.zu, -p.hxMm * s.zv, p.hxMm * p.hyMm};
+    const Vec3f nHat = (1.0f / length(n)) * n;
+    Vec3f d;
+    float flux;
+    if constexpr (L == LightType::Point) {
+        const Vec3f toP = P - p.lightPosMm;
+        const float r2 = dot(toP, toP);
+        d = (1.0f / std::sqrt(r2)) * toP;
+        flux = p.intensityWPerSr * std::fabs(dot(n, d)) / r2 * p.invSamples;
+    } else {
+        d = p.lightDir;
+        flux = p.irradianceWPerMm2 * std::fabs(dot(n, d)) * p.invSamples;
+    }
+    return {P, nHat, d, flux};
+}
+
+// Traces sample (u, v) of patch (pi, pj) to the receiver.
+template <LightType L, MaterialType M, typename H>
+CAUSTIC_CPU_GPU inline Hit traceSample(const TraceParams& p, const H* heights, int pi, int pj,
+                                       float u, float v) {
+    const Incidence in = illuminate<L>(p, heights, pi, pj, u, v);
+    float flux = in.fluxW;
+    Vec3f out;
+    if constexpr (M == MaterialType::Reflective) {
+        out = reflect(in.dir, in.normal);
+        flux *= p.reflectance;
+    } else {
+        bool ok;
+        out = refract(in.dir, in.normal, p.eta, ok);
+        flux = ok ? flux : 0.0f;
+    }
+    // Intersect the receiver plane z = receiverZ; only forward hits count.
+    const float t = (p.receiverZMm - in.pointMm.z) / out.z;
+    if (!(t > 0.0f)) flux = 0.0f;
+    const float hx = in.pointMm.x + t * out.x;
+    const float hy = in.pointMm.y + t * out.y;
+    return {(hx - p.rx0Mm) * p.pixelsPerMmX, (p.ry1Mm - hy) * p.pixelsPerMmY, flux};
+}
+
+// Deposits a hit's flux into an accumulation buffer of width*height pixels through
+// add(pixelIndex, fluxW). Nearest: the pixel containing the hit (the paper). Bilinear: a
+// tent footprint one pixel wide around the hit, so the image is a smooth (C0, piecewise
+// bilinear) function of the hit position; flux falling off the receiver is lost.
+template <SplatKind S, typename Add>
+CAUSTIC_CPU_GPU inline void splat(const Hit& h, int width, int height, Add&& add) {
+    if (!(h.fluxW > 0.0f)) return;
+    const float w = static_cast<float>(width), ht = static_cast<float>(height);
+    if constexpr (S == SplatKind::Nearest) {
+        if (!(h.fx >= 0.0f && h.fx < w && h.fy >= 0.0f && h.fy < ht)) return;
+        const int ix = static_cast<int>(h.fx), iy = static_cast<int>(h.fy);
+        add(iy * width + ix, h.fluxW);
+    } else {
+        const float gx = h.fx - 0.5f, gy = h.fy - 0.5f;
+        if (!(gx > -1.0f && gx < w && gy > -1.0f && gy < ht)) return;
+        const float fx0 = std::floor(gx), fy0 = std::floor(gy);
+        const int ix = static_cast<int>(fx0), iy = static_cast<int>(fy0);
+        const float tx = gx - fx0, ty = gy - fy0;
+        const float w00 = (1.0f - tx) * (1.0f - ty), w10 = tx * (1.0f - ty);
+        const float w01 = (1.0f - tx) * ty, w11 = tx * ty;
+        const bool x0in = ix >= 0, x1in = ix + 1 < width;
+        const bool y0in = iy >= 0, y1in = iy + 1 < height;
+        if (y0in && x0in) add(iy * width + ix, h.fluxW * w00);
+        if (y0in && x1in) add(iy * width + ix + 1, h.fluxW * w10);
+        if (y1in && x0in) add((iy + 1) * width + ix, h.fluxW * w01);
+        if (y1in && x1in) add((iy + 1) * width + ix + 1, h.fluxW * w11);
+    }
+}
+
+}  // namespace caustic

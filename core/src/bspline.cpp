@@ -1,0 +1,57 @@
+#include "caustic/bspline.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "caustic/error.h"
+
+namespace caustic {
+
+BSplineSurface::BSplineSurface(Aperture aperture, int nx, int ny, std::vector<double> heightsMm)
+    : aperture_(aperture), heightsMm_(std::move(heightsMm)) {
+    CAUSTIC_CHECK_GE(nx, 4);
+    CAUSTIC_CHECK_GE(ny, 4);
+    CAUSTIC_CHECK(aperture.x1Mm > aperture.x0Mm && aperture.y1Mm > aperture.y0Mm);
+    if (heightsMm_.empty()) heightsMm_.assign(std::size_t(nx) * ny, 0.0);
+    CAUSTIC_CHECK_EQ(heightsMm_.size(), std::size_t(nx) * ny);
+    grid_.nx = nx;
+    grid_.ny = ny;
+    grid_.x0Mm = aperture.x0Mm;
+    grid_.y0Mm = aperture.y0Mm;
+    grid_.hxMm = aperture.widthMm() / (nx - 3);
+    grid_.hyMm = aperture.heightMm() / (ny - 3);
+}
+
+HeightDerivatives BSplineSurface::evaluate(double xMm, double yMm) const {
+    const double sx = (xMm - grid_.x0Mm) / grid_.hxMm;
+    const double sy = (yMm - grid_.y0Mm) / grid_.hyMm;
+    const int i = std::clamp(static_cast<int>(std::floor(sx)), 0, grid_.nx - 4);
+    const int j = std::clamp(static_cast<int>(std::floor(sy)), 0, grid_.ny - 4);
+    const double u = sx - i, v = sy - j;
+    double bu[4], dbu[4], d2bu[4], bv[4], dbv[4], d2bv[4];
+    cubicBasis(u, bu, dbu);
+    cubicBasisSecond(u, d2bu);
+    cubicBasis(v, bv, dbv);
+    cubicBasisSecond(v, d2bv);
+    HeightDerivatives d{0, 0, 0, 0, 0, 0};
+    for (int b = 0; b < 4; ++b) {
+        for (int a = 0; a < 4; ++a) {
+            const double c = heightsMm_[std::size_t(j + b) * grid_.nx + (i + a)];
+            d.z += bu[a] * bv[b] * c;
+            d.zx += dbu[a] * bv[b] * c;
+            d.zy += bu[a] * dbv[b] * c;
+            d.zxx += d2bu[a] * bv[b] * c;
+            d.zxy += dbu[a] * dbv[b] * c;
+            d.zyy += bu[a] * d2bv[b] * c;
+        }
+    }
+    const double hx = grid_.hxMm, hy = grid_.hyMm;
+    d.zx /= hx;
+    d.zy /= hy;
+    d.zxx /= hx * hx;
+    d.zxy /= hx * hy;
+    d.zyy /= hy * hy;
+    return d;
+}
+
+}  // namespace caustic

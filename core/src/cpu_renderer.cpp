@@ -1,0 +1,239 @@
+#include "caustic/cpu_renderer.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "caustic/error.h"
+#include "caustic/trace.h"
+
+namespace caustic {
+
+namespace {
+
+constexpr int kMaxChunks = 16;
+// Chunk buffers may take this much memory together; larger receivers get fewer chunks.
+constexpr std::int64_t kChunkBudgetBytes = std::int64_t(1) << 30;
+// Samples traced per inner block: the hit arrays of one block stay in L1.
+constexpr int kBlock = 256;
+constexpr std::int64_t kReduceBlock = 8192;
+
+}  // namespace
+
+int CpuRenderer::chunkCountFor(int patches, std::int64_t pixels) {
+    const std::int64_t perChunk = std::max<std::int64_t>(1, pixels * std::int64_t(sizeof(double)));
+    const std::int64_t byMemory = std::max<std::int64_t>(1, kChunkBudgetBytes / perChunk);
+    return static_cast<int>(std::min<std::int64_t>({kMaxChunks, patches, byMemory}));
+}
+
+std::int64_t CpuRenderer::bytesFor(int patches, std::int64_t pixels) {
+    // The chunk buffers plus the output image and one scratch image, all double.
+    return (chunkCountFor(patches, pixels) + 2) * pixels * std::int64_t(sizeof(double));
+}
+
+CpuRenderer::CpuRenderer(const Scene& scene, const BSplineGrid& grid,
+                         const RenderSettings& settings, int threads)
+    : scene_(scene),
+      grid_(grid),
+      settings_(settings),
+      threads_(threads > 0 ? threads : omp_get_max_threads()) {
+    CAUSTIC_CHECK_GE(settings_.samplesPerPatch, 1);
+    CAUSTIC_CHECK_EQ(settings_.samplesPerPatch, settings_.sampler.samplesPerPatch);
+    params_ = makeTraceParams(scene_, grid_, settings_.samplesPerPatch);
+    const int patches = grid_.patchCount();
+    const int n = chunkCountFor(patches, scene_.receiver.pixelCount());
+    chunks_.resize(n);
+    for (int c = 0; c < n; ++c) {
+        chunks_[c].patchBegin = static_cast<int>(std::int64_t(patches) * c / n);
+        chunks_[c].patchEnd = static_cast<int>(std::int64_t(patches) * (c + 1) / n);
+        chunks_[c].fluxW.assign(scene_.receiver.pixelCount(), 0.0);
+    }
+    prepareSamples();
+    heightsF_.resize(std::size_t(grid_.nx) * grid_.ny);
+}
+
+void CpuRenderer::prepareSamples() {
+    if (settings_.sampler.kind != Sampler::Hammersley) return;
+    const int n = settings_.samplesPerPatch;
+    tableU_.resize(n);
+    tableV_.resize(n);
+    for (int i = 0; i < n; ++i) {
+        const SamplePoint s = samplePoint(settings_.sampler, 0, i);
+        tableU_[i] = s.u;
+        tableV_[i] = s.v;
+    }
+}
+
+template <LightType L, MaterialType M, SplatKind S>
+void CpuRenderer::renderChunk(Chunk& c, const float* heights) const {
+    const int n = settings_.samplesPerPatch;
+    const int spansX = grid_.spansX();
+    const int width = params_.width, height = params_.height;
+    const TraceParams p = params_;
+    alignas(64) float fx[kBlock], fy[kBlock], fl[kBlock];
+    alignas(64) float us[kBlock], vs[kBlock];
+    double* buf = c.fluxW.data();
+    std::int64_t lo = std::numeric_limits<std::int64_t>::max(), hi = -1;
+    auto add = [&](std::int64_t idx, float f) {
+        buf[idx] += f;
+        lo = std::min(lo, idx);
+        hi = std::max(hi, idx);
+    };
+    for (int patch = c.patchBegin; patch < c.patchEnd; ++patch) {
+        const int pi = patch % spansX, pj = patch / spansX;
+        for (int s0 = 0; s0 < n; s0 += kBlock) {
+            const int m = std::min(kBlock, n - s0);
+            const float* u = us;
+            const float* v = vs;
+            if (settings_.sampler.kind == Sampler::Hammersley) {
+                u = tableU_.data() + s0;
+                v = tableV_.data() + s0;
+            } else {
+                for (int k = 0; k < m; ++k) {
+                    const SamplePoint sp = samplePoint(settings_.sampler, patch, s0 + k);
+                    us[k] = sp.u;
+                    vs[k] = sp.v;
+                }
+            }
+#pragma omp simd
+            for (int k = 0; k < m; ++k) {
+                const Hit h = traceSample<L, M>(p, heights, pi, pj, u[k], v[k]);
+                fx[k] = h.fx;
+                fy[k] = h.fy;
+                fl[k] = h.fluxW;
+            }
+            for (int k = 0; k < m; ++k) splat<S>(Hit{fx[k], fy[k], fl[k]}, width, height, add);
+        }
+    }
+    c.lo = lo;
+    c.hi = hi;
+}
+
+void CpuRenderer::renderFlux(const double* heights, double* fluxW) {
+    const std::size_t nc = heightsF_.size();
+    for (std::size_t i = 0; i < nc; ++i) heightsF_[i] = static_cast<float>(heights[i]);
+    const float* h = heightsF_.data();
+    const LightType L = scene_.light.type;
+    const MaterialType M = scene_.material.type;
+    const SplatKind S = settings_.splat;
+    const int nChunks = static_cast<int>(chunks_.size());
+
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_)
+    for (int c = 0; c < nChunks; ++c) {
+        Chunk& ch = chunks_[c];
+        // Three scene features, eight specialisations: a feature a scene lacks costs nothing.
+        if (L == LightType::Point) {
+            if (M == MaterialType::Refractive) {
+                if (S == SplatKind::Nearest)
+                    renderChunk<LightType::Point, MaterialType::Refractive, SplatKind::Nearest>(ch,
+                                                                                                h);
+                else
+                    renderChunk<LightType::Point, MaterialType::Refractive, SplatKind::Bilinear>(ch,
+                                                                                                 h);
+            } else {
+                if (S == SplatKind::Nearest)
+                    renderChunk<LightType::Point, MaterialType::Reflective, SplatKind::Nearest>(ch,
+                                                                                                h);
+                else
+                    renderChunk<LightType::Point, MaterialType::Reflective, SplatKind::Bilinear>(ch,
+                                                                                                 h);
+            }
+        } else {
+            if (M == MaterialType::Refractive) {
+                if (S == SplatKind::Nearest)
+                    renderChunk<LightType::Directional, MaterialType::Refractive,
+                                SplatKind::Nearest>(ch, h);
+                else
+                    renderChunk<LightType::Directional, MaterialType::Refractive,
+                                SplatKind::Bilinear>(ch, h);
+            } else {
+                if (S == SplatKind::Nearest)
+                    renderChunk<LightType::Directional, MaterialType::Reflective,
+                                SplatKind::Nearest>(ch, h);
+                else
+                    renderChunk<LightType::Directional, MaterialType::Reflective,
+                                SplatKind::Bilinear>(ch, h);
+            }
+        }
+    }
+
+    // Add the chunk buffers in chunk order, pixel block by pixel block, and clear them again.
+    const std::int64_t pixels = scene_.receiver.pixelCount();
+    const std::int64_t blocks = (pixels + kReduceBlock - 1) / kReduceBlock;
+#pragma omp parallel for schedule(static) num_threads(threads_)
+    for (std::int64_t b = 0; b < blocks; ++b) {
+        const std::int64_t b0 = b * kReduceBlock, b1 = std::min(pixels, b0 + kReduceBlock);
+        std::fill(fluxW + b0, fluxW + b1, 0.0);
+        for (Chunk& ch : chunks_) {
+            const std::int64_t lo = std::max(b0, ch.lo), hi = std::min(b1 - 1, ch.hi);
+            double* src = ch.fluxW.data();
+            for (std::int64_t i = lo; i <= hi; ++i) {
+                fluxW[i] += src[i];
+                src[i] = 0.0;
+            }
+        }
+    }
+}
+
+void CpuRenderer::render(const double* heights, int batch, double* irradiance) {
+    const std::int64_t pixels = scene_.receiver.pixelCount();
+    const double invArea = 1.0 / scene_.receiver.pixelAreaMm2();
+    const std::size_t nc = std::size_t(grid_.nx) * grid_.ny;
+    for (int b = 0; b < batch; ++b) {
+        double* out = irradiance + b * pixels;
+        renderFlux(heights + b * nc, out);
+        for (std::int64_t i = 0; i < pixels; ++i) out[i] *= invArea;
+    }
+}
+
+Image CpuRenderer::render(const BSplineSurface& s) {
+    CAUSTIC_CHECK_EQ(s.nx(), grid_.nx);
+    CAUSTIC_CHECK_EQ(s.ny(), grid_.ny);
+    Image img(scene_.receiver.width, scene_.receiver.height);
+    render(s.heightsMm().data(), 1, img.pixels.data());
+    return img;
+}
+
+void CpuRenderer::mse(const double* heights, int batch, const double* target, double* mseOut) {
+    const std::int64_t pixels = scene_.receiver.pixelCount();
+    std::vector<double> img(pixels);
+    const std::size_t nc = std::size_t(grid_.nx) * grid_.ny;
+    for (int b = 0; b < batch; ++b) {
+        render(heights + b * nc, 1, img.data());
+        double acc = 0;
+        for (std::int64_t i = 0; i < pixels; ++i) {
+            const double d = img[i] - target[i];
+            acc += d * d;
+        }
+        mseOut[b] = acc / static_cast<double>(pixels);
+    }
+}
+
+double CpuRenderer::incidentFluxW(const double* heights) const {
+    std::vector<float> h(std::size_t(grid_.nx) * grid_.ny);
+    for (std::size_t i = 0; i < h.size(); ++i) h[i] = static_cast<float>(heights[i]);
+    const int patches = grid_.patchCount(), spansX = grid_.spansX();
+    const int n = settings_.samplesPerPatch;
+    std::vector<double> perPatch(patches);  // summed in order below: deterministic
+#pragma omp parallel for schedule(static) num_threads(threads_)
+    for (int patch = 0; patch < patches; ++patch) {
+        const int pi = patch % spansX, pj = patch / spansX;
+        double acc = 0;
+        for (int k = 0; k < n; ++k) {
+            const SamplePoint sp = samplePoint(settings_.sampler, patch, k);
+            const Incidence in =
+                scene_.light.type == LightType::Point
+                    ? illuminate<LightType::Point>(params_, h.data(), pi, pj, sp.u, sp.v)
+                    : illuminate<LightType::Directional>(params_, h.data(), pi, pj, sp.u, sp.v);
+            acc += in.fluxW;
+        }
+        perPatch[patch] = acc;
+    }
+    double total = 0;
+    for (double v : perPatch) total += v;
+    return total;
+}
+
+}  // namespace caustic

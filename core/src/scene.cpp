@@ -1,0 +1,56 @@
+#include "caustic/scene.h"
+
+#include <cmath>
+
+namespace caustic {
+
+BSplineSurface makeInitialSurface(const SurfaceSpec& spec) {
+    BSplineSurface s(spec.aperture, spec.nx, spec.ny, {});
+    const SurfaceInit& in = spec.init;
+    switch (in.kind) {
+        case SurfaceInitKind::Plane:
+            s.fitFunction([&](double, double) { return in.zMm; });
+            break;
+        case SurfaceInitKind::Paraboloid: {
+            // Quadratic per axis, so the quasi-interpolant reproduces it exactly.
+            const double k = 1.0 / (4.0 * in.focalLengthMm);
+            s.fitFunction([&](double x, double y) {
+                const double dx = x - in.vertexXMm, dy = y - in.vertexYMm;
+                return in.vertexZMm + k * (dx * dx + dy * dy);
+            });
+            break;
+        }
+        case SurfaceInitKind::File:
+            break;  // read by scene_io's initialSurface
+    }
+    return s;
+}
+
+TraceParams makeTraceParams(const Scene& scene, const BSplineGrid& grid, int samplesPerPatch) {
+    TraceParams p;
+    const Light& l = scene.light;
+    p.lightPosMm = vec_cast<float>(l.positionMm);
+    p.intensityWPerSr = static_cast<float>(l.intensityWPerSr);
+    p.lightDir = vec_cast<float>(l.direction);
+    p.irradianceWPerMm2 = static_cast<float>(l.irradianceWPerMm2);
+    p.eta = static_cast<float>(scene.material.iorOutside / scene.material.ior);
+    p.reflectance = static_cast<float>(scene.material.reflectance);
+    p.x0Mm = static_cast<float>(grid.x0Mm);
+    p.y0Mm = static_cast<float>(grid.y0Mm);
+    p.hxMm = static_cast<float>(grid.hxMm);
+    p.hyMm = static_cast<float>(grid.hyMm);
+    p.nx = grid.nx;
+    p.ny = grid.ny;
+    const Receiver& r = scene.receiver;
+    p.receiverZMm = static_cast<float>(r.zMm);
+    p.rx0Mm = static_cast<float>(r.x0Mm);
+    p.ry1Mm = static_cast<float>(r.y1Mm);
+    p.pixelsPerMmX = static_cast<float>(r.width / (r.x1Mm - r.x0Mm));
+    p.pixelsPerMmY = static_cast<float>(r.height / (r.y1Mm - r.y0Mm));
+    p.width = r.width;
+    p.height = r.height;
+    p.invSamples = 1.0f / static_cast<float>(samplesPerPatch);
+    return p;
+}
+
+}  // namespace caustic

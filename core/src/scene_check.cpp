@@ -1,0 +1,63 @@
+#include "caustic/scene_check.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "caustic/cpu_renderer.h"
+#include "caustic/error.h"
+
+namespace caustic {
+
+std::int64_t cpuRendererBytes(const Scene& scene, const BSplineGrid& grid) {
+    return CpuRenderer::bytesFor(grid.patchCount(), scene.receiver.pixelCount());
+}
+
+void checkSceneWithSurface(const Scene& scene, const BSplineSurface& surface) {
+    const auto& h = surface.heightsMm();
+    const auto [lo, hi] = std::minmax_element(h.begin(), h.end());
+    const double zr = scene.receiver.zMm;
+    if (zr >= *lo && zr <= *hi) {
+        std::ostringstream os;
+        os << "expected a receiver plane clear of the surface, whose heights span [" << *lo << ", "
+           << *hi << "] mm; got z = " << zr;
+        throw InputError(scene.path, "/receiver/z", os.str());
+    }
+    if (scene.light.type == LightType::Point) {
+        const Vec3d L = scene.light.positionMm;
+        const Aperture& a = surface.aperture();
+        const bool above = L.x >= a.x0Mm && L.x <= a.x1Mm && L.y >= a.y0Mm && L.y <= a.y1Mm;
+        if (above && std::fabs(L.z - surface.heightAt(L.x, L.y)) == 0.0)
+            throw InputError(scene.path, "/light/position",
+                             "expected a light off the surface, got a point on it");
+    }
+
+    const std::int64_t need = cpuRendererBytes(scene, surface.grid());
+    const std::int64_t have = std::int64_t(::sysconf(_SC_PHYS_PAGES)) * ::sysconf(_SC_PAGE_SIZE);
+    if (have > 0 && need > have / 2) {
+        std::ostringstream os;
+        os.precision(3);
+        os << "expected a receiver that fits in memory: " << scene.receiver.width << " x "
+           << scene.receiver.height << " pixels need " << double(need) / (1 << 30)
+           << " GiB, half of this machine's " << double(have) / (1 << 30) << " GiB is the limit";
+        throw InputError(scene.path, "/receiver/resolution", os.str());
+    }
+
+    RenderSettings quick = RenderSettings::fromScene(scene.render);
+    quick.sampler = makeSamplerParams(Sampler::Hammersley, 16, 0);
+    quick.samplesPerPatch = 16;
+    CpuRenderer r(scene, surface.grid(), quick);
+    std::vector<double> flux(scene.receiver.pixelCount());
+    r.renderFlux(surface.heightsMm().data(), flux.data());
+    double total = 0;
+    for (double f : flux) total += f;
+    if (!(total > 0)) {
+        throw InputError(scene.path, "/receiver",
+                         "expected a receiver that light reaches: no light from the surface lands "
+                         "on it (check its z, x and y against the light and the material)");
+    }
+}
+
+}  // namespace caustic

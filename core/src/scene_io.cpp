@@ -1,0 +1,306 @@
+#include "caustic/scene_io.h"
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "caustic/error.h"
+#include "caustic/file_util.h"
+#include "caustic/json_view.h"
+
+namespace caustic {
+
+using detail::JsonView;
+namespace fs = std::filesystem;
+
+namespace {
+
+// Control grids from 4x4 (one span) up to 1024x1024 per axis.
+constexpr long long kMaxControlPoints = 1024;
+// 2^26 pixels (8192 x 8192) is the largest receiver; memory is checked separately.
+constexpr long long kMaxPixels = 1ll << 26;
+constexpr long long kMaxSamplesPerPatch = 1ll << 24;
+
+std::string resolveRelative(const std::string& scenePath, const std::string& p) {
+    fs::path q(p);
+    if (q.is_absolute()) return q.string();
+    return (fs::path(scenePath).parent_path() / q).lexically_normal().string();
+}
+
+Aperture parseAperture(const JsonView& a) {
+    a.onlyKeys({"x", "y"});
+    const auto x = a.at("x", "[x0, x1] in mm").range();
+    const auto y = a.at("y", "[y0, y1] in mm").range();
+    return {x.first, x.second, y.first, y.second};
+}
+
+std::pair<int, int> parseControlPoints(const JsonView& v) {
+    if (!v.json().is_array() || v.json().size() != 2)
+        v.fail("expected [nx, ny], two integers in [4, " + std::to_string(kMaxControlPoints) +
+               "], got " + v.describe());
+    return {static_cast<int>(v.at(std::size_t{0}).integer(4, kMaxControlPoints)),
+            static_cast<int>(v.at(std::size_t{1}).integer(4, kMaxControlPoints))};
+}
+
+Light parseLight(const JsonView& l) {
+    Light light;
+    const std::string type =
+        l.at("type", "\"point\" or \"directional\"").oneOf({"point", "directional"});
+    if (type == "point") {
+        l.onlyKeys({"type", "position", "intensity"});
+        light.type = LightType::Point;
+        light.positionMm = l.at("position", "[x, y, z] in mm").vec3();
+        light.intensityWPerSr = l.at("intensity", "W/sr > 0").positive("an intensity in W/sr > 0");
+    } else {
+        l.onlyKeys({"type", "direction", "irradiance"});
+        light.type = LightType::Directional;
+        const JsonView d = l.at("direction", "[dx, dy, dz]");
+        const Vec3d dir = d.vec3();
+        const double len = length(dir);
+        if (!(len > 0) || !std::isfinite(len))
+            d.fail("expected a non-zero direction, got " + d.describe());
+        light.direction = (1.0 / len) * dir;
+        light.irradianceWPerMm2 =
+            l.at("irradiance", "W/mm^2 > 0").positive("an irradiance in W/mm^2 > 0");
+    }
+    return light;
+}
+
+SurfaceSpec parseSurfaceSpec(const JsonView& s, const std::string& scenePath) {
+    s.onlyKeys({"type", "aperture", "control_points", "init"});
+    s.at("type", "\"bspline\"").oneOf({"bspline"});
+    SurfaceSpec spec;
+    spec.aperture = parseAperture(s.at("aperture", "{\"x\":[x0,x1],\"y\":[y0,y1]}"));
+    const auto [nx, ny] = parseControlPoints(s.at("control_points", "[nx, ny]"));
+    spec.nx = nx;
+    spec.ny = ny;
+    if (s.has("init")) {
+        const JsonView in = s.at("init");
+        const std::string t = in.at("type", "\"plane\", \"paraboloid\" or \"file\"")
+                                  .oneOf({"plane", "paraboloid", "file"});
+        if (t == "plane") {
+            in.onlyKeys({"type", "z"});
+            spec.init.kind = SurfaceInitKind::Plane;
+            spec.init.zMm = in.has("z") ? in.at("z").number() : 0.0;
+        } else if (t == "paraboloid") {
+            in.onlyKeys({"type", "vertex_z", "focal_length", "vertex_xy"});
+            spec.init.kind = SurfaceInitKind::Paraboloid;
+            spec.init.vertexZMm = in.at("vertex_z", "a height in mm").number();
+            const JsonView f = in.at("focal_length", "a non-zero length in mm");
+            spec.init.focalLengthMm = f.number();
+            if (spec.init.focalLengthMm == 0)
+                f.fail("expected a non-zero focal length in mm, got 0");
+            if (in.has("vertex_xy")) {
+                const auto v = in.at("vertex_xy").numbers(2);
+                spec.init.vertexXMm = v[0];
+                spec.init.vertexYMm = v[1];
+            }
+        } else {
+            in.onlyKeys({"type", "path"});
+            spec.init.kind = SurfaceInitKind::File;
+            spec.init.path = resolveRelative(scenePath, in.at("path", "a surface file").string());
+        }
+    }
+    return spec;
+}
+
+Material parseMaterial(const JsonView& m) {
+    Material mat;
+    const std::string t =
+        m.at("type", "\"refractive\" or \"reflective\"").oneOf({"refractive", "reflective"});
+    if (t == "refractive") {
+        m.onlyKeys({"type", "ior", "ior_outside"});
+        mat.type = MaterialType::Refractive;
+        mat.ior = m.at("ior", "an index of refraction > 0").positive("an index of refraction > 0");
+        mat.iorOutside =
+            m.has("ior_outside") ? m.at("ior_outside").positive("an index of refraction > 0") : 1.0;
+    } else {
+        m.onlyKeys({"type", "reflectance"});
+        mat.type = MaterialType::Reflective;
+        if (m.has("reflectance")) {
+            const JsonView r = m.at("reflectance");
+            mat.reflectance = r.number(0.0, 1.0, "a reflectance in (0, 1]");
+            if (!(mat.reflectance > 0)) r.fail("expected a reflectance in (0, 1], got 0");
+        }
+    }
+    return mat;
+}
+
+Receiver parseReceiver(const JsonView& r) {
+    r.onlyKeys({"z", "x", "y", "resolution"});
+    Receiver rec;
+    rec.zMm = r.at("z", "the receiver plane's z in mm").number();
+    const auto x = r.at("x", "[x0, x1] in mm").range();
+    const auto y = r.at("y", "[y0, y1] in mm").range();
+    rec.x0Mm = x.first;
+    rec.x1Mm = x.second;
+    rec.y0Mm = y.first;
+    rec.y1Mm = y.second;
+    const JsonView res = r.at("resolution", "[width, height] in pixels");
+    if (!res.json().is_array() || res.json().size() != 2)
+        res.fail("expected [width, height], two integers >= 1, got " + res.describe());
+    rec.width = static_cast<int>(res.at(std::size_t{0}).integer(1, 16384));
+    rec.height = static_cast<int>(res.at(std::size_t{1}).integer(1, 16384));
+    if (rec.pixelCount() > kMaxPixels)
+        res.fail("expected at most " + std::to_string(kMaxPixels) + " pixels, got " +
+                 std::to_string(rec.pixelCount()));
+    return rec;
+}
+
+TargetSpec parseTarget(const JsonView& t, const std::string& scenePath) {
+    t.onlyKeys({"image", "blur_sigma"});
+    TargetSpec spec;
+    spec.present = true;
+    spec.imagePath = resolveRelative(scenePath, t.at("image", "an image path").string());
+    if (t.has("blur_sigma"))
+        spec.blurSigmaPx = t.at("blur_sigma").number(0, 1e4, "a blur sigma in pixels >= 0");
+    return spec;
+}
+
+RenderSpec parseRender(const JsonView& r) {
+    r.onlyKeys({"samples_per_patch", "splat", "sampler", "seed"});
+    RenderSpec spec;
+    if (r.has("samples_per_patch"))
+        spec.samplesPerPatch =
+            static_cast<int>(r.at("samples_per_patch").integer(1, kMaxSamplesPerPatch));
+    if (r.has("splat"))
+        spec.splat = r.at("splat").oneOf({"nearest", "bilinear"}) == "nearest"
+                         ? SplatKind::Nearest
+                         : SplatKind::Bilinear;
+    if (r.has("sampler")) {
+        const std::string s = r.at("sampler").oneOf({"hammersley", "random", "jittered"});
+        spec.sampler = s == "hammersley" ? Sampler::Hammersley
+                       : s == "random"   ? Sampler::Random
+                                         : Sampler::Jittered;
+    }
+    if (r.has("seed"))
+        spec.seed = static_cast<std::uint32_t>(r.at("seed").integer(0, 0xFFFFFFFFll));
+    return spec;
+}
+
+}  // namespace
+
+nlohmann::json readJsonFile(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) {
+        std::error_code ec;
+        if (fs::is_directory(path, ec))
+            throw InputError(path, "", "expected a JSON file, got a folder");
+        throw InputError(path, "", "cannot open the file (expected a readable JSON file)");
+    }
+    std::stringstream ss;
+    ss << in.rdbuf();
+    try {
+        return nlohmann::json::parse(ss.str());
+    } catch (const nlohmann::json::exception& e) {
+        std::string what = e.what();
+        const auto pos = what.find("parse error");
+        throw InputError(
+            path, "",
+            "invalid JSON (" + (pos == std::string::npos ? what : what.substr(pos)) + ")");
+    }
+}
+
+LoadedScene loadScene(const std::string& path) {
+    return parseScene(readJsonFile(path), path);
+}
+
+LoadedScene parseScene(const nlohmann::json& j, const std::string& path) {
+    JsonView root(j, path);
+    root.onlyKeys({"version", "units", "name", "description", "light", "surface", "material",
+                   "receiver", "target", "render", "optimizer", "export", "tolerance"});
+    LoadedScene out;
+    Scene& s = out.scene;
+    s.path = path;
+    s.version = static_cast<int>(root.at("version", "1").integer(1, 1));
+    if (root.has("units")) root.at("units").oneOf({"mm"});
+    s.light = parseLight(root.at("light", "a light object"));
+    s.surface = parseSurfaceSpec(root.at("surface", "a surface object"), path);
+    s.material = parseMaterial(root.at("material", "a material object"));
+    s.receiver = parseReceiver(root.at("receiver", "a receiver object"));
+    if (root.has("target")) s.target = parseTarget(root.at("target"), path);
+    if (root.has("render")) s.render = parseRender(root.at("render"));
+    if (root.has("optimizer")) root.at("optimizer").requireObject();
+    out.raw = j;
+    return out;
+}
+
+BSplineSurface parseSurface(const nlohmann::json& j, const std::string& path) {
+    JsonView root(j, path);
+    root.onlyKeys({"type", "version", "units", "aperture", "control_points", "heights"});
+    root.at("type", "\"bspline\"").oneOf({"bspline"});
+    if (root.has("units")) root.at("units").oneOf({"mm"});
+    if (root.has("version")) root.at("version").integer(1, 1);
+    const Aperture ap = parseAperture(root.at("aperture", "{\"x\":[x0,x1],\"y\":[y0,y1]}"));
+    const auto [nx, ny] = parseControlPoints(root.at("control_points", "[nx, ny]"));
+    const JsonView h = root.at("heights", "nx*ny heights in mm");
+    const std::size_t n = static_cast<std::size_t>(nx) * ny;
+    if (!h.json().is_array() || h.json().size() != n)
+        h.fail("expected an array of nx*ny = " + std::to_string(n) + " heights in mm, got " +
+               (h.json().is_array() ? std::to_string(h.json().size()) + " values" : h.describe()));
+    std::vector<double> heights(n);
+    for (std::size_t i = 0; i < n; ++i)
+        heights[i] = h.at(i).number(-1e300, 1e300, "a finite height in mm");
+    return BSplineSurface(ap, nx, ny, std::move(heights));
+}
+
+BSplineSurface loadSurface(const std::string& path) {
+    return parseSurface(readJsonFile(path), path);
+}
+
+nlohmann::json surfaceToJson(const BSplineSurface& s) {
+    nlohmann::json j;
+    j["type"] = "bspline";
+    j["version"] = 1;
+    j["units"] = "mm";
+    j["aperture"] = {{"x", {s.aperture().x0Mm, s.aperture().x1Mm}},
+                     {"y", {s.aperture().y0Mm, s.aperture().y1Mm}}};
+    j["control_points"] = {s.nx(), s.ny()};
+    j["heights"] = s.heightsMm();
+    return j;
+}
+
+void saveSurface(const BSplineSurface& s, const std::string& path) {
+    for (double h : s.heightsMm())
+        if (!std::isfinite(h))
+            throw InputError(path, "/heights", "refusing to write non-finite heights");
+    writeFileAtomic(path, surfaceToJson(s).dump(1) + "\n");
+}
+
+void checkSurfaceFitsScene(const BSplineSurface& s, const Scene& scene, const std::string& path) {
+    const Aperture& a = s.aperture();
+    const Aperture& b = scene.surface.aperture;
+    auto close = [](double x, double y) {
+        return std::fabs(x - y) <= 1e-9 * std::max({1.0, std::fabs(x), std::fabs(y)});
+    };
+    if (!(close(a.x0Mm, b.x0Mm) && close(a.x1Mm, b.x1Mm) && close(a.y0Mm, b.y0Mm) &&
+          close(a.y1Mm, b.y1Mm))) {
+        std::ostringstream os;
+        os << "expected the scene's aperture x [" << b.x0Mm << ", " << b.x1Mm << "] y [" << b.y0Mm
+           << ", " << b.y1Mm << "], got x [" << a.x0Mm << ", " << a.x1Mm << "] y [" << a.y0Mm
+           << ", " << a.y1Mm << "] (scene " << scene.path << ")";
+        throw InputError(path, "/aperture", os.str());
+    }
+    if (s.nx() != scene.surface.nx || s.ny() != scene.surface.ny) {
+        std::ostringstream os;
+        os << "expected the scene's control grid [" << scene.surface.nx << ", " << scene.surface.ny
+           << "], got [" << s.nx() << ", " << s.ny() << "] (scene " << scene.path << ")";
+        throw InputError(path, "/control_points", os.str());
+    }
+}
+
+BSplineSurface initialSurface(const Scene& scene) {
+    if (scene.surface.init.kind == SurfaceInitKind::File) {
+        std::error_code ec;
+        if (!fs::is_regular_file(scene.surface.init.path, ec))
+            throw InputError(scene.path, "/surface/init/path",
+                             "expected an existing surface file, got " + scene.surface.init.path);
+        BSplineSurface s = loadSurface(scene.surface.init.path);
+        checkSurfaceFitsScene(s, scene, scene.surface.init.path);
+        return s;
+    }
+    return makeInitialSurface(scene.surface);
+}
+
+}  // namespace caustic

@@ -1,0 +1,157 @@
+#include <OpenImageIO/imagebuf.h>
+#include <OpenImageIO/imagebufalgo.h>
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <vector>
+
+#include "caustic/error.h"
+#include "caustic/file_util.h"
+#include "caustic/image_io.h"
+
+namespace caustic {
+
+namespace {
+
+std::string lastError(const std::string& fallback) {
+    std::string e = OIIO::geterror();
+    if (e.empty()) return fallback;
+    std::replace(e.begin(), e.end(), '\n', ' ');
+    return e;
+}
+
+double srgbEncode(double x) {
+    x = std::clamp(x, 0.0, 1.0);
+    return x <= 0.0031308 ? 12.92 * x : 1.055 * std::pow(x, 1.0 / 2.4) - 0.055;
+}
+
+void writeWith(const std::string& path, const OIIO::ImageSpec& spec, OIIO::TypeDesc type,
+               const void* data) {
+    writeViaTemporary(path, [&](const std::string& tmp) {
+        auto out = OIIO::ImageOutput::create(tmp);
+        if (!out)
+            throw InputError(path, "", "cannot write: " + lastError("unsupported image format"));
+        if (!out->open(tmp, spec)) throw InputError(path, "", "cannot write: " + out->geterror());
+        if (!out->write_image(type, data)) {
+            const std::string e = out->geterror();
+            out->close();
+            throw InputError(path, "", "cannot write: " + e);
+        }
+        if (!out->close()) throw InputError(path, "", "cannot write: " + out->geterror());
+    });
+}
+
+}  // namespace
+
+bool imageIoAvailable() {
+    return true;
+}
+
+Image readImageLuminance(const std::string& path) {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec))
+        throw InputError(path, "", "cannot read the image: no such file");
+    auto in = OIIO::ImageInput::open(path);
+    if (!in)
+        throw InputError(path, "", "cannot read the image (" + lastError("unknown format") + ")");
+    const OIIO::ImageSpec spec = in->spec();
+    const int w = spec.width, h = spec.height, nch = spec.nchannels;
+    if (w <= 0 || h <= 0 || nch <= 0)
+        throw InputError(path, "", "cannot read the image: it has no pixels");
+    std::vector<float> data(std::size_t(w) * h * nch);
+    if (!in->read_image(0, 0, 0, nch, OIIO::TypeDesc::FLOAT, data.data()))
+        throw InputError(path, "", "cannot read the image (" + in->geterror() + ")");
+    in->close();
+    int alpha = spec.alpha_channel;
+    Image img(w, h);
+    for (std::int64_t p = 0; p < std::int64_t(w) * h; ++p) {
+        const float* px = &data[p * nch];
+        double v;
+        if (nch >= 3 && !(alpha >= 0 && alpha < 3)) {
+            v = 0.2126 * px[0] + 0.7152 * px[1] + 0.0722 * px[2];
+        } else {
+            v = px[0];  // grey, or grey + alpha
+        }
+        if (!std::isfinite(v))
+            throw InputError(path, "",
+                             "expected finite pixel values, found NaN or Inf at pixel (" +
+                                 std::to_string(p % w) + ", " + std::to_string(p / w) + ")");
+        img.pixels[p] = v;
+    }
+    return img;
+}
+
+Image resampleImage(const Image& img, int width, int height) {
+    if (img.width == width && img.height == height) return img;
+    std::vector<float> src(img.pixels.begin(), img.pixels.end());
+    OIIO::ImageSpec sspec(img.width, img.height, 1, OIIO::TypeDesc::FLOAT);
+    OIIO::ImageBuf in(sspec, src.data());
+    OIIO::ImageSpec dspec(width, height, 1, OIIO::TypeDesc::FLOAT);
+    OIIO::ImageBuf out(dspec);
+    if (!OIIO::ImageBufAlgo::resize(out, in)) {
+        CAUSTIC_CHECK(!"OpenImageIO resize failed");
+    }
+    std::vector<float> dst(std::size_t(width) * height);
+    out.get_pixels(OIIO::ROI(0, width, 0, height, 0, 1, 0, 1), OIIO::TypeDesc::FLOAT, dst.data());
+    Image r(width, height);
+    for (std::size_t i = 0; i < dst.size(); ++i) r.pixels[i] = dst[i];
+    return r;
+}
+
+void writeExr(const std::string& path, const Image& img) {
+    OIIO::ImageSpec spec(img.width, img.height, 1, OIIO::TypeDesc::FLOAT);
+    spec.channelnames = {"Y"};
+    spec.attribute("compression", "zip");
+    std::vector<float> data(img.pixels.begin(), img.pixels.end());
+    writeWith(path, spec, OIIO::TypeDesc::FLOAT, data.data());
+}
+
+void writeViewablePng(const std::string& path, const Image& img, double white) {
+    if (white <= 0) {
+        std::vector<double> v(img.pixels);
+        if (!v.empty()) {
+            const std::size_t k = std::min(v.size() - 1, std::size_t(0.999 * double(v.size())));
+            std::nth_element(v.begin(), v.begin() + k, v.end());
+            white = v[k];
+        }
+        if (!(white > 0)) white = *std::max_element(img.pixels.begin(), img.pixels.end());
+        if (!(white > 0)) white = 1;
+    }
+    std::vector<unsigned char> data(img.pixels.size());
+    for (std::size_t i = 0; i < data.size(); ++i)
+        data[i] =
+            static_cast<unsigned char>(std::lround(255.0 * srgbEncode(img.pixels[i] / white)));
+    OIIO::ImageSpec spec(img.width, img.height, 1, OIIO::TypeDesc::UINT8);
+    writeWith(path, spec, OIIO::TypeDesc::UINT8, data.data());
+}
+
+void writeDifferencePng(const std::string& path, const Image& diff, double limit) {
+    if (limit <= 0) {
+        for (double v : diff.pixels) limit = std::max(limit, std::fabs(v));
+        if (!(limit > 0)) limit = 1;
+    }
+    std::vector<unsigned char> data(diff.pixels.size() * 3);
+    for (std::size_t i = 0; i < diff.pixels.size(); ++i) {
+        const double t = std::clamp(diff.pixels[i] / limit, -1.0, 1.0);
+        // White at zero, red for too much light, blue for too little.
+        const double r = t < 0 ? 1 + t : 1, g = 1 - std::fabs(t), b = t > 0 ? 1 - t : 1;
+        data[3 * i + 0] = static_cast<unsigned char>(std::lround(255 * srgbEncode(r)));
+        data[3 * i + 1] = static_cast<unsigned char>(std::lround(255 * srgbEncode(g)));
+        data[3 * i + 2] = static_cast<unsigned char>(std::lround(255 * srgbEncode(b)));
+    }
+    OIIO::ImageSpec spec(diff.width, diff.height, 3, OIIO::TypeDesc::UINT8);
+    writeWith(path, spec, OIIO::TypeDesc::UINT8, data.data());
+}
+
+int readImageInfo(const std::string& path, int* width, int* height) {
+    auto in = OIIO::ImageInput::open(path);
+    if (!in)
+        throw InputError(path, "", "cannot read the image (" + lastError("unknown format") + ")");
+    *width = in->spec().width;
+    *height = in->spec().height;
+    return in->spec().nchannels;
+}
+
+}  // namespace caustic

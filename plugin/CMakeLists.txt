@@ -1,0 +1,3 @@
+# The front ends: the `caustic` command, the Python module and the FreeCAD workbench. They
+# only wire the libraries together.
+add_subdirectory(cli)

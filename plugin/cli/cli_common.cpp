@@ -1,0 +1,64 @@
+#include "cli_common.h"
+
+#include <filesystem>
+
+#include "caustic/cpu_renderer.h"
+#include "caustic/error.h"
+#include "caustic/scene_check.h"
+
+namespace caustic::cli {
+
+SceneAndSurface loadSceneAndSurface(const std::string& scenePath, const std::string& surfacePath) {
+    SceneAndSurface out{loadScene(scenePath), {}};
+    if (!surfacePath.empty()) {
+        out.surface = loadSurface(surfacePath);
+        checkSurfaceFitsScene(out.surface, out.loaded.scene, surfacePath);
+    } else {
+        out.surface = initialSurface(out.loaded.scene);
+    }
+    checkSceneWithSurface(out.loaded.scene, out.surface);
+    return out;
+}
+
+void addRenderFlags(CLI::App* cmd, RenderFlags* flags) {
+    cmd->add_option("--samples", flags->samplesPerPatch,
+                    "samples per patch (default: the scene's render.samples_per_patch)")
+        ->check(CLI::Range(1, 1 << 24));
+    cmd->add_option("--splat", flags->splat, "nearest (the paper) or bilinear")
+        ->check(CLI::IsMember({"nearest", "bilinear"}));
+    cmd->add_option("--threads", flags->threads, "CPU threads (default: all cores)")
+        ->check(CLI::Range(1, 4096));
+    cmd->add_option("--backend", flags->backend, "cpu, cuda or auto (CUDA when a GPU is present)")
+        ->check(CLI::IsMember({"cpu", "cuda", "auto"}));
+}
+
+RenderSettings applyRenderFlags(const Scene& scene, const RenderFlags& flags, Scene* adjusted) {
+    *adjusted = scene;
+    if (flags.samplesPerPatch > 0) adjusted->render.samplesPerPatch = flags.samplesPerPatch;
+    if (!flags.splat.empty())
+        adjusted->render.splat =
+            flags.splat == "nearest" ? SplatKind::Nearest : SplatKind::Bilinear;
+    return RenderSettings::fromScene(adjusted->render);
+}
+
+std::unique_ptr<Renderer> makeRenderer(const Scene& scene, const BSplineGrid& grid,
+                                       const RenderSettings& settings, const RenderFlags& flags) {
+    if (flags.backend == "cuda")
+        throw InputError("", "--backend", "expected cpu or auto: this build has no CUDA backend");
+    return std::make_unique<CpuRenderer>(scene, grid, settings, flags.threads);
+}
+
+std::pair<std::string, std::string> exrAndPngPaths(const std::string& path) {
+    const std::filesystem::path p(path);
+    const std::string ext = p.extension().string();
+    if (ext != ".exr" && ext != ".png")
+        throw InputError(path, "",
+                         "expected an output image ending in .exr or .png "
+                         "(both are written: linear EXR and a viewable PNG)");
+    std::filesystem::path exr = p, png = p;
+    exr.replace_extension(".exr");
+    png.replace_extension(".png");
+    return {exr.string(), png.string()};
+}
+
+}  // namespace caustic::cli

@@ -1,0 +1,42 @@
+// Pieces the subcommands share: loading a scene with its surface, naming outputs.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <memory>
+#include <string>
+
+#include "caustic/bspline.h"
+#include "caustic/image.h"
+#include "caustic/renderer.h"
+#include "caustic/scene.h"
+#include "caustic/scene_io.h"
+
+namespace caustic::cli {
+
+struct SceneAndSurface {
+    LoadedScene loaded;
+    BSplineSurface surface;
+};
+
+// Loads the scene and either the surface file (checked to fit) or the scene's initial
+// surface, then checks them together (scene_check.h).
+SceneAndSurface loadSceneAndSurface(const std::string& scenePath, const std::string& surfacePath);
+
+// Options every rendering command takes.
+struct RenderFlags {
+    int samplesPerPatch = 0;  // 0: the scene's
+    std::string splat;        // "": the scene's
+    int threads = 0;          // 0: all cores
+    std::string backend = "auto";
+};
+void addRenderFlags(CLI::App* cmd, RenderFlags* flags);
+RenderSettings applyRenderFlags(const Scene& scene, const RenderFlags& flags, Scene* adjusted);
+
+// The renderer for a backend name ("cpu", "cuda", "auto").
+std::unique_ptr<Renderer> makeRenderer(const Scene& scene, const BSplineGrid& grid,
+                                       const RenderSettings& settings, const RenderFlags& flags);
+
+// "out.exr" or "out.png" -> {"out.exr", "out.png"}; anything else is an InputError.
+std::pair<std::string, std::string> exrAndPngPaths(const std::string& path);
+
+}  // namespace caustic::cli

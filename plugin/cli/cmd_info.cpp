@@ -1,0 +1,156 @@
+// caustic info SCENE [--surface FILE] [--json]: what the scene models and its derived numbers.
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "caustic/cpu_renderer.h"
+#include "caustic/flux.h"
+#include "caustic/target_io.h"
+#include "cli_common.h"
+#include "commands.h"
+
+namespace caustic::cli {
+
+namespace {
+
+struct InfoArgs {
+    std::string scene, surface;
+    bool json = false;
+    RenderFlags flags;
+};
+
+const char* lightName(LightType t) {
+    return t == LightType::Point ? "point" : "directional";
+}
+
+void runInfo(const InfoArgs& a) {
+    const SceneAndSurface in = loadSceneAndSurface(a.scene, a.surface);
+    Scene scene;
+    const RenderSettings settings = applyRenderFlags(in.loaded.scene, a.flags, &scene);
+    const BSplineSurface& s = in.surface;
+    const BSplineGrid& g = s.grid();
+    CpuRenderer renderer(scene, g, settings, a.flags.threads);
+    Image img = renderer.render(s);
+    const double receivedW = img.sum() * scene.receiver.pixelAreaMm2();
+    const double incidentW = renderer.incidentFluxW(s.heightsMm().data());
+    const auto& h = s.heightsMm();
+    const auto [lo, hi] = std::minmax_element(h.begin(), h.end());
+    const bool flat = *lo == *hi;
+    Image target;
+    if (scene.target.present) target = loadTarget(scene);  // reports unreadable targets
+
+    nlohmann::json j;
+    j["scene"] = a.scene;
+    j["light"] = {{"type", lightName(scene.light.type)}};
+    if (scene.light.type == LightType::Point) {
+        j["light"]["position_mm"] = {scene.light.positionMm.x, scene.light.positionMm.y,
+                                     scene.light.positionMm.z};
+        j["light"]["intensity_w_per_sr"] = scene.light.intensityWPerSr;
+    } else {
+        j["light"]["direction"] = {scene.light.direction.x, scene.light.direction.y,
+                                   scene.light.direction.z};
+        j["light"]["irradiance_w_per_mm2"] = scene.light.irradianceWPerMm2;
+    }
+    if (scene.material.type == MaterialType::Refractive)
+        j["material"] = {{"type", "refractive"},
+                         {"ior", scene.material.ior},
+                         {"ior_outside", scene.material.iorOutside}};
+    else
+        j["material"] = {{"type", "reflective"}, {"reflectance", scene.material.reflectance}};
+    j["surface"] = {{"control_points", {g.nx, g.ny}},
+                    {"patches", g.patchCount()},
+                    {"pitch_mm", {g.hxMm, g.hyMm}},
+                    {"aperture_mm",
+                     {{"x", {s.aperture().x0Mm, s.aperture().x1Mm}},
+                      {"y", {s.aperture().y0Mm, s.aperture().y1Mm}}}},
+                    {"height_range_mm", {*lo, *hi}}};
+    j["receiver"] = {{"z_mm", scene.receiver.zMm},
+                     {"resolution", {scene.receiver.width, scene.receiver.height}},
+                     {"pixel_mm", {scene.receiver.pixelWidthMm(), scene.receiver.pixelHeightMm()}}};
+    j["render"] = {{"samples_per_patch", settings.samplesPerPatch},
+                   {"samples_per_evaluation", renderer.samplesPerEvaluation()},
+                   {"splat", settings.splat == SplatKind::Nearest ? "nearest" : "bilinear"},
+                   {"sampler", settings.sampler.kind == Sampler::Hammersley ? "hammersley"
+                               : settings.sampler.kind == Sampler::Random   ? "random"
+                                                                            : "jittered"}};
+    // What the physics includes: the paper's model; extra effects are listed when a scene asks.
+    j["modelled"] = {
+        {"bounces", 1},
+        {"self_occlusion", false},
+        {"fresnel", false},
+        {"absorption", false},
+        {"dispersion", false},
+        {"extended_source", false},
+        {"total_internal_reflection",
+         scene.material.type == MaterialType::Refractive ? "drops the sample" : "n/a"}};
+    j["flux"] = {{"through_aperture_w", incidentW},
+                 {"on_receiver_w", receivedW},
+                 {"on_receiver_share", incidentW > 0 ? receivedW / incidentW : 0.0}};
+    if (flat) j["flux"]["through_aperture_analytic_w"] = flatApertureFluxW(scene, *lo);
+    j["target"] = scene.target.present
+                      ? nlohmann::json{{"image", scene.target.imagePath},
+                                       {"blur_sigma_px", scene.target.blurSigmaPx},
+                                       {"resampled_to", {target.width, target.height}}}
+                      : nlohmann::json(nullptr);
+
+    if (a.json) {
+        std::printf("%s\n", j.dump(2).c_str());
+        return;
+    }
+    std::printf("scene        %s\n", a.scene.c_str());
+    if (scene.light.type == LightType::Point)
+        std::printf("light        point at (%g, %g, %g) mm, %g W/sr\n", scene.light.positionMm.x,
+                    scene.light.positionMm.y, scene.light.positionMm.z,
+                    scene.light.intensityWPerSr);
+    else
+        std::printf("light        directional (%g, %g, %g), %g W/mm^2\n", scene.light.direction.x,
+                    scene.light.direction.y, scene.light.direction.z,
+                    scene.light.irradianceWPerMm2);
+    if (scene.material.type == MaterialType::Refractive)
+        std::printf("material     refractive, ior %g (receiver side), %g (light side)\n",
+                    scene.material.ior, scene.material.iorOutside);
+    else
+        std::printf("material     reflective, reflectance %g\n", scene.material.reflectance);
+    std::printf("surface      B-spline %d x %d control points, %d patches, pitch %g x %g mm\n",
+                g.nx, g.ny, g.patchCount(), g.hxMm, g.hyMm);
+    std::printf("aperture     x [%g, %g] mm, y [%g, %g] mm; heights [%g, %g] mm\n",
+                s.aperture().x0Mm, s.aperture().x1Mm, s.aperture().y0Mm, s.aperture().y1Mm, *lo,
+                *hi);
+    std::printf("receiver     z = %g mm, %d x %d pixels of %g x %g mm\n", scene.receiver.zMm,
+                scene.receiver.width, scene.receiver.height, scene.receiver.pixelWidthMm(),
+                scene.receiver.pixelHeightMm());
+    std::printf("render       %d samples per patch, %lld per evaluation, %s splat\n",
+                settings.samplesPerPatch, static_cast<long long>(renderer.samplesPerEvaluation()),
+                settings.splat == SplatKind::Nearest ? "nearest" : "bilinear");
+    std::printf(
+        "modelled     single bounce, no self-occlusion, no Fresnel, no absorption, no "
+        "dispersion, point-like source%s\n",
+        scene.material.type == MaterialType::Refractive
+            ? "; total internal reflection drops the sample"
+            : "");
+    std::printf("flux         %.6g W through the aperture", incidentW);
+    if (flat)
+        std::printf(" (closed form for this flat surface: %.6g W)", flatApertureFluxW(scene, *lo));
+    std::printf("\n             %.6g W reaches the receiver (%.2f%%)\n", receivedW,
+                incidentW > 0 ? 100.0 * receivedW / incidentW : 0.0);
+    if (scene.target.present)
+        std::printf("target       %s (resampled to %d x %d, blur sigma %g px)\n",
+                    scene.target.imagePath.c_str(), target.width, target.height,
+                    scene.target.blurSigmaPx);
+}
+
+}  // namespace
+
+void addInfoCommand(CLI::App& app) {
+    auto args = std::make_shared<InfoArgs>();
+    CLI::App* cmd = app.add_subcommand("info", "what a scene models and its derived numbers");
+    cmd->add_option("scene", args->scene, "scene file (JSON, docs/scene-format.md)")->required();
+    cmd->add_option("--surface", args->surface,
+                    "surface file (default: the scene's initial surface)");
+    cmd->add_flag("--json", args->json, "print JSON instead of text");
+    addRenderFlags(cmd, &args->flags);
+    cmd->callback([args] { runInfo(*args); });
+}
+
+}  // namespace caustic::cli

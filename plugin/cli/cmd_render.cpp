@@ -1,0 +1,65 @@
+// caustic render SCENE [--surface FILE] -o IMAGE
+#include <chrono>
+#include <cstdio>
+#include <memory>
+
+#include "caustic/error.h"
+#include "caustic/file_util.h"
+#include "caustic/image_io.h"
+#include "cli_common.h"
+#include "commands.h"
+
+namespace caustic::cli {
+
+namespace {
+
+struct RenderArgs {
+    std::string scene, surface, output;
+    RenderFlags flags;
+};
+
+void runRender(const RenderArgs& a) {
+    const auto [exrPath, pngPath] = exrAndPngPaths(a.output);
+    checkWritable(exrPath);
+    checkWritable(pngPath);
+    const SceneAndSurface in = loadSceneAndSurface(a.scene, a.surface);
+    Scene scene;
+    const RenderSettings settings = applyRenderFlags(in.loaded.scene, a.flags, &scene);
+    auto renderer = makeRenderer(scene, in.surface.grid(), settings, a.flags);
+
+    const auto t0 = std::chrono::steady_clock::now();
+    Image img(scene.receiver.width, scene.receiver.height);
+    renderer->render(in.surface.heightsMm().data(), 1, img.pixels.data());
+    const double seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+    writeExr(exrPath, img);
+    writeViewablePng(pngPath, img);
+    const double fluxW = img.sum() * scene.receiver.pixelAreaMm2();
+    std::printf("rendered %lld samples (%d patches x %d) in %.3f s on %s\n",
+                static_cast<long long>(renderer->samplesPerEvaluation()),
+                in.surface.grid().patchCount(), settings.samplesPerPatch, seconds,
+                renderer->name().c_str());
+    std::printf("flux on the receiver: %.6g W; peak irradiance %.6g W/mm^2\n", fluxW,
+                *std::max_element(img.pixels.begin(), img.pixels.end()));
+    std::printf("wrote %s (linear irradiance, W/mm^2)\nwrote %s (viewable)\n", exrPath.c_str(),
+                pngPath.c_str());
+}
+
+}  // namespace
+
+void addRenderCommand(CLI::App& app) {
+    auto args = std::make_shared<RenderArgs>();
+    CLI::App* cmd =
+        app.add_subcommand("render", "render the caustic a surface casts on the receiver");
+    cmd->add_option("scene", args->scene, "scene file (JSON, docs/scene-format.md)")->required();
+    cmd->add_option("--surface", args->surface,
+                    "surface file (default: the scene's initial surface)");
+    cmd->add_option("-o,--output", args->output,
+                    "output image: IMAGE.exr and IMAGE.png are written")
+        ->required();
+    addRenderFlags(cmd, &args->flags);
+    cmd->callback([args] { runRender(*args); });
+}
+
+}  // namespace caustic::cli

@@ -1,0 +1,11 @@
+// One registration function per subcommand (one file each).
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace caustic::cli {
+
+void addRenderCommand(CLI::App& app);
+void addInfoCommand(CLI::App& app);
+
+}  // namespace caustic::cli

@@ -1,0 +1,36 @@
+// caustic: design freeform reflectors and refractors that cast a chosen light pattern.
+// Bad input prints one line "caustic: error: FILE: /json/pointer: what was expected" and
+// exits with code 2; nothing is written in that case.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+
+#include "caustic/error.h"
+#include "commands.h"
+
+int main(int argc, char** argv) {
+    CLI::App app{"caustic: freeform caustic surfaces (reflectors, refractors) from a target image"};
+    app.require_subcommand(1);
+    app.set_version_flag("--version", "caustic 0.1.0");
+    caustic::cli::addRenderCommand(app);
+    caustic::cli::addInfoCommand(app);
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::CallForHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForAllHelp& e) {
+        return app.exit(e);
+    } catch (const CLI::CallForVersion& e) {
+        return app.exit(e);
+    } catch (const CLI::ParseError& e) {
+        std::fprintf(stderr, "caustic: error: %s\n", e.what());
+        return 2;
+    } catch (const caustic::InputError& e) {
+        std::fprintf(stderr, "caustic: error: %s\n", e.what());
+        return 2;
+    } catch (const std::bad_alloc&) {
+        std::fprintf(stderr, "caustic: error: out of memory\n");
+        return 2;
+    }
+    return 0;
+}

@@ -1,0 +1,28 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages caustic needs (as root). Does nothing when all are present.
+set -euo pipefail
+
+PACKAGES=(
+  build-essential cmake git pkg-config
+  libeigen3-dev nlohmann-json3-dev libcli11-dev googletest libgtest-dev libgmock-dev libbenchmark-dev
+  libopenimageio-dev openimageio-tools libopencv-core-dev
+  libocct-foundation-dev libocct-modeling-data-dev libocct-modeling-algorithms-dev
+  libocct-data-exchange-dev libtbb-dev libopenmesh-dev
+  libnlopt-cxx-dev
+  python3 python3-dev pybind11-dev python3-pytest python3-numpy python3-matplotlib
+  admesh freecad chromium xvfb clang-format
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  exit 0
+fi
+echo "installing: ${missing[*]}" >&2
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -q
+apt-get install -y -q "${missing[@]}"

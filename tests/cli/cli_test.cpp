@@ -1,0 +1,171 @@
+// The `caustic` command as a user meets it: exit codes, one-line errors that name the file
+// and the key, outputs written only on success and never clobbered on failure.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "caustic/image_io.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct Result {
+    int code;
+    std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+Result run(const std::string& args, const fs::path& dir) {
+    const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
+    const std::string cmd =
+        std::string(CAUSTIC_BIN) + " " + args + " >" + out.string() + " 2>" + err.string();
+    const int status = std::system(cmd.c_str());
+    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
+}
+
+class Cli : public ::testing::Test {
+  protected:
+    void SetUp() override {
+        dir_ = fs::temp_directory_path() /
+               ("caustic_cli_" +
+                std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+        fs::remove_all(dir_);
+        fs::create_directories(dir_);
+    }
+    void TearDown() override { fs::remove_all(dir_); }
+
+    fs::path writeScene(const json& j, const std::string& name = "scene.json") {
+        const fs::path p = dir_ / name;
+        std::ofstream(p) << j.dump(2);
+        return p;
+    }
+    static json water() {
+        std::ifstream in(std::string(CAUSTIC_SOURCE_DIR) + "/samples/water/scene.json");
+        json j = json::parse(in);
+        j["render"]["samples_per_patch"] = 256;
+        return j;
+    }
+    fs::path dir_;
+};
+
+TEST_F(Cli, HelpOnEveryCommand) {
+    for (const char* cmd : {"", "render ", "info "}) {
+        const Result r = run(std::string(cmd) + "--help", dir_);
+        EXPECT_EQ(r.code, 0) << cmd;
+        EXPECT_NE(r.out.find("Usage"), std::string::npos) << cmd << r.out;
+    }
+}
+
+TEST_F(Cli, InfoReportsTheFluxBudget) {
+    const fs::path scene = writeScene(water());
+    const Result r = run("info " + scene.string() + " --json", dir_);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const json j = json::parse(r.out);
+    EXPECT_EQ(j["surface"]["patches"], 81);
+    EXPECT_EQ(j["render"]["samples_per_evaluation"], 81 * 256);
+    const double analytic = j["flux"]["through_aperture_analytic_w"];
+    EXPECT_NEAR(j["flux"]["through_aperture_w"].get<double>() / analytic, 1.0, 1e-3);
+    EXPECT_NEAR(j["flux"]["on_receiver_w"].get<double>() / analytic, 1.0, 1e-3);
+}
+
+TEST_F(Cli, RenderWritesLinearExrAndViewablePng) {
+    if (!CAUSTIC_HAVE_OIIO) GTEST_SKIP() << "built without OpenImageIO";
+    const fs::path scene = writeScene(water());
+    const Result r = run("render " + scene.string() + " -o " + (dir_ / "c.exr").string(), dir_);
+    ASSERT_EQ(r.code, 0) << r.err;
+    ASSERT_TRUE(fs::exists(dir_ / "c.exr"));
+    ASSERT_TRUE(fs::exists(dir_ / "c.png"));
+    const caustic::Image img = caustic::readImageLuminance((dir_ / "c.exr").string());
+    EXPECT_EQ(img.width, 128);
+    // Irradiance in W/mm^2: times the pixel area it is the flux, all of it from the aperture.
+    const double pixelArea = (150.0 / 128) * (150.0 / 128);
+    const double expected =
+        1000 * 4 * std::atan(50.0 * 50 / (200 * std::sqrt(2 * 50.0 * 50 + 200 * 200)));
+    EXPECT_NEAR(img.sum() * pixelArea / expected, 1.0, 2e-3);
+    int w, h;
+    EXPECT_EQ(caustic::readImageInfo((dir_ / "c.png").string(), &w, &h), 1);
+}
+
+struct Bad {
+    const char* name;
+    const char* pointer;
+    json value;
+    const char* expect;  // text the one-line error must contain
+};
+
+TEST_F(Cli, BadInputExitsWith2WithOneLineAndWritesNothing) {
+    const Bad cases[] = {
+        {"ior", "/material/ior", -1, "/material/ior"},
+        {"unknown", "/receiver/colour", 1, "/receiver/colour"},
+        {"type", "/light/intensity", "x", "/light/intensity"},
+        {"inverted", "/surface/aperture/x", json::array({1, 0}), "/surface/aperture/x"},
+        {"resolution", "/receiver/resolution", json::array({0, 4}), "/receiver/resolution/0"},
+        {"unreachable", "/receiver/y", json::array({900, 1000}), "/receiver"},
+        {"missing_surface_file", "/surface/init",
+         json::parse(R"({"type":"file","path":"nope.json"})"), "nope.json"},
+    };
+    for (const Bad& c : cases) {
+        json j = water();
+        j[json::json_pointer(c.pointer)] = c.value;
+        const fs::path scene = writeScene(j, std::string(c.name) + ".json");
+        const fs::path out = dir_ / "keep.exr";
+        std::ofstream(out) << "precious";
+        const Result r = run("render " + scene.string() + " -o " + out.string(), dir_);
+        EXPECT_EQ(r.code, 2) << c.name;
+        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << c.name << ": " << r.err;
+        EXPECT_NE(r.err.find(c.expect), std::string::npos) << c.name << ": " << r.err;
+        EXPECT_NE(r.err.find(c.name + std::string(".json")), std::string::npos)
+            << c.name << ": " << r.err;
+        EXPECT_EQ(slurp(out), "precious") << c.name;
+        EXPECT_FALSE(fs::exists(dir_ / "keep.png")) << c.name;
+    }
+}
+
+TEST_F(Cli, CorruptOrMissingFilesAreClearErrors) {
+    std::ofstream(dir_ / "broken.json") << "{\"version\": 1,";
+    Result r = run("info " + (dir_ / "broken.json").string(), dir_);
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find("broken.json"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("invalid JSON"), std::string::npos) << r.err;
+
+    r = run("info " + (dir_ / "absent.json").string(), dir_);
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find("absent.json"), std::string::npos) << r.err;
+
+    // A target image that is not an image.
+    std::ofstream(dir_ / "target.png") << "not a png at all";
+    json j = water();
+    j["target"] = {{"image", "target.png"}};
+    const fs::path scene = writeScene(j);
+    r = run("info " + scene.string(), dir_);
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find("/target/image"), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+
+    // An output path in a folder that does not exist.
+    r = run("render " + scene.string() + " -o " + (dir_ / "no/such/dir/c.exr").string(), dir_);
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find("does not exist"), std::string::npos) << r.err;
+    // A wrong output extension.
+    r = run("render " + scene.string() + " -o " + (dir_ / "c.jpg").string(), dir_);
+    EXPECT_EQ(r.code, 2);
+    // An unknown flag.
+    r = run("render " + scene.string() + " --bogus", dir_);
+    EXPECT_EQ(r.code, 2);
+}
+
+}  // namespace

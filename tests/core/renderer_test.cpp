@@ -1,0 +1,117 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+
+#include "caustic/cpu_renderer.h"
+#include "test_scenes.h"
+
+namespace caustic {
+namespace {
+
+BSplineSurface wavy(const Scene& scene, double amp, unsigned seed) {
+    BSplineSurface s = makeInitialSurface(scene.surface);
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(-amp, amp);
+    for (double& h : s.heightsMm()) h += u(rng);
+    return s;
+}
+
+Scene waterLike() {
+    Scene s =
+        test::flatScene(MaterialType::Refractive, LightType::Point, 50, 12, 200, -100, 75, 128);
+    s.material.ior = 1.33;
+    return s;
+}
+
+TEST(Renderer, ThreadCountDoesNotChangeTheImage) {
+    for (SplatKind splat : {SplatKind::Nearest, SplatKind::Bilinear}) {
+        Scene scene = waterLike();
+        scene.render.splat = splat;
+        const BSplineSurface s = wavy(scene, 1.0, 4);
+        const RenderSettings rs = RenderSettings::fromScene(scene.render);
+        CpuRenderer one(scene, s.grid(), rs, 1);
+        const Image ref = one.render(s);
+        for (int threads : {2, 3, 7}) {
+            CpuRenderer many(scene, s.grid(), rs, threads);
+            const Image img = many.render(s);
+            ASSERT_EQ(img.pixels.size(), ref.pixels.size());
+            EXPECT_EQ(std::memcmp(img.pixels.data(), ref.pixels.data(),
+                                  ref.pixels.size() * sizeof(double)),
+                      0)
+                << threads << " threads";
+        }
+        // Rendering again with the same renderer gives the same bits (buffers are cleared).
+        const Image again = one.render(s);
+        EXPECT_EQ(
+            std::memcmp(again.pixels.data(), ref.pixels.data(), ref.pixels.size() * sizeof(double)),
+            0);
+    }
+}
+
+TEST(Renderer, SameSeedSameImageOtherSeedOtherImage) {
+    Scene scene = waterLike();
+    scene.render.sampler = Sampler::Random;
+    scene.render.samplesPerPatch = 512;
+    const BSplineSurface s = wavy(scene, 1.0, 4);
+    auto renderWith = [&](unsigned seed) {
+        scene.render.seed = seed;
+        CpuRenderer r(scene, s.grid(), RenderSettings::fromScene(scene.render));
+        return r.render(s).pixels;
+    };
+    EXPECT_EQ(renderWith(3), renderWith(3));
+    EXPECT_NE(renderWith(3), renderWith(4));
+}
+
+TEST(Renderer, BatchEqualsOneByOne) {
+    const Scene scene = waterLike();
+    const BSplineSurface a = wavy(scene, 1.0, 1), b = wavy(scene, 1.0, 2);
+    CpuRenderer r(scene, a.grid(), RenderSettings::fromScene(scene.render));
+    std::vector<double> both(a.heightsMm());
+    both.insert(both.end(), b.heightsMm().begin(), b.heightsMm().end());
+    const std::int64_t px = scene.receiver.pixelCount();
+    std::vector<double> out(2 * px);
+    r.render(both.data(), 2, out.data());
+    const Image ia = r.render(a), ib = r.render(b);
+    EXPECT_TRUE(std::equal(ia.pixels.begin(), ia.pixels.end(), out.begin()));
+    EXPECT_TRUE(std::equal(ib.pixels.begin(), ib.pixels.end(), out.begin() + px));
+    std::vector<double> mse(2);
+    r.mse(both.data(), 2, ia.pixels.data(), mse.data());
+    EXPECT_EQ(mse[0], 0.0);
+    EXPECT_GT(mse[1], 0.0);
+}
+
+TEST(Renderer, BilinearImageIsContinuousInTheHeights) {
+    // With the tent splat, the image change is proportional to a small height change; with
+    // the nearest splat it is a sum of whole-sample jumps.
+    Scene scene = waterLike();
+    scene.render.splat = SplatKind::Bilinear;
+    BSplineSurface s = wavy(scene, 1.0, 8);
+    CpuRenderer r(scene, s.grid(), RenderSettings::fromScene(scene.render));
+    const Image base = r.render(s);
+    auto changePerMm = [&](double dh) {
+        BSplineSurface t = s;
+        t.heightsMm()[5 * 12 + 6] += dh;
+        const Image img = r.render(t);
+        double l1 = 0;
+        for (std::size_t i = 0; i < img.pixels.size(); ++i)
+            l1 += std::fabs(img.pixels[i] - base.pixels[i]);
+        return l1 / dh;
+    };
+    const double big = changePerMm(1e-2), small = changePerMm(1e-3);
+    EXPECT_GT(small, 0);
+    EXPECT_NEAR(small / big, 1.0, 0.25);
+}
+
+TEST(Renderer, NonFlatSurfaceConservesFluxOnALargeReceiver) {
+    Scene scene = waterLike();
+    scene.receiver = {-100, -2000, 2000, -2000, 2000, 256, 256};
+    const BSplineSurface s = wavy(scene, 2.0, 9);
+    CpuRenderer r(scene, s.grid(), RenderSettings::fromScene(scene.render));
+    const double received = r.render(s).sum() * scene.receiver.pixelAreaMm2();
+    EXPECT_NEAR(received / r.incidentFluxW(s.heightsMm().data()), 1.0, 1e-6);
+}
+
+}  // namespace
+}  // namespace caustic

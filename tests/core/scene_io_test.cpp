@@ -1,0 +1,185 @@
+#include "caustic/scene_io.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "caustic/error.h"
+#include "caustic/scene_check.h"
+
+namespace caustic {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+json validScene() {
+    return json::parse(R"({
+      "version": 1, "units": "mm",
+      "light": {"type": "point", "position": [0, 0, 200], "intensity": 1000},
+      "surface": {"type": "bspline", "aperture": {"x": [-50, 50], "y": [-50, 50]},
+                  "control_points": [12, 12], "init": {"type": "plane", "z": 0}},
+      "material": {"type": "refractive", "ior": 1.33, "ior_outside": 1.0},
+      "receiver": {"z": -100, "x": [-75, 75], "y": [-75, 75], "resolution": [64, 64]},
+      "render": {"samples_per_patch": 256}
+    })");
+}
+
+// Parses (and checks with its initial surface) a scene; returns the error's pointer or "".
+std::string errorPointer(const json& j, std::string* message = nullptr) {
+    try {
+        const LoadedScene ls = parseScene(j, "scene.json");
+        checkSceneWithSurface(ls.scene, initialSurface(ls.scene));
+    } catch (const InputError& e) {
+        if (message) *message = e.what();
+        EXPECT_EQ(e.file(), "scene.json");
+        return e.pointer();
+    }
+    return "";
+}
+
+TEST(SceneIo, ValidSceneParses) {
+    const LoadedScene ls = parseScene(validScene(), "scene.json");
+    EXPECT_EQ(ls.scene.surface.nx, 12);
+    EXPECT_EQ(ls.scene.render.samplesPerPatch, 256);
+    EXPECT_DOUBLE_EQ(ls.scene.material.ior, 1.33);
+    EXPECT_EQ(errorPointer(validScene()), "");
+}
+
+struct BadCase {
+    const char* name;
+    const char* pointer;  // where the mutation applies (json pointer)
+    json value;           // the value put there; null with erase = true removes it
+    bool erase;
+    const char* expectPointer;
+};
+
+class SceneIoBadInput : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(SceneIoBadInput, NamesTheKey) {
+    const BadCase c = GetParam();
+    json j = validScene();
+    if (c.erase) {
+        const json::json_pointer p(c.pointer);
+        j[p.parent_pointer()].erase(p.back());
+    } else {
+        j[json::json_pointer(c.pointer)] = c.value;
+    }
+    std::string msg;
+    EXPECT_EQ(errorPointer(j, &msg), c.expectPointer) << c.name << ": " << msg;
+    EXPECT_NE(msg.find("expected"), std::string::npos) << msg;
+    EXPECT_EQ(msg.find('\n'), std::string::npos) << "one line";
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Core, SceneIoBadInput,
+    ::testing::Values(
+        BadCase{"missing light", "/light", nullptr, true, "/light"},
+        BadCase{"missing intensity", "/light/intensity", nullptr, true, "/light/intensity"},
+        BadCase{"unknown key", "/light/colour", "red", false, "/light/colour"},
+        BadCase{"unknown top key", "/lights", 1, false, "/lights"},
+        BadCase{"wrong type", "/light/intensity", "bright", false, "/light/intensity"},
+        BadCase{"negative intensity", "/light/intensity", -1, false, "/light/intensity"},
+        BadCase{"position not a vector", "/light/position", json::array({1, 2}), false,
+                "/light/position"},
+        BadCase{"ior zero", "/material/ior", 0, false, "/material/ior"},
+        BadCase{"ior negative", "/material/ior", -1.5, false, "/material/ior"},
+        BadCase{"ior_outside zero", "/material/ior_outside", 0, false, "/material/ior_outside"},
+        BadCase{"inverted aperture", "/surface/aperture/x", json::array({50, -50}), false,
+                "/surface/aperture/x"},
+        BadCase{"empty aperture", "/surface/aperture/y", json::array({3, 3}), false,
+                "/surface/aperture/y"},
+        BadCase{"too few control points", "/surface/control_points", json::array({3, 12}), false,
+                "/surface/control_points/0"},
+        BadCase{"fractional control points", "/surface/control_points", json::array({12, 7.5}),
+                false, "/surface/control_points/1"},
+        BadCase{"resolution zero", "/receiver/resolution", json::array({0, 64}), false,
+                "/receiver/resolution/0"},
+        BadCase{"resolution huge", "/receiver/resolution", json::array({16384, 16384}), false,
+                "/receiver/resolution"},
+        BadCase{"receiver cuts surface", "/receiver/z", 0, false, "/receiver/z"},
+        BadCase{"receiver unreachable", "/receiver/x", json::array({5000, 6000}), false,
+                "/receiver"},
+        BadCase{"receiver on the light side", "/receiver/z", 300, false, "/receiver"},
+        BadCase{"version", "/version", 2, false, "/version"},
+        BadCase{"units", "/units", "inch", false, "/units"},
+        BadCase{"samples", "/render/samples_per_patch", 0, false, "/render/samples_per_patch"},
+        BadCase{"splat", "/render/splat", "gaussian", false, "/render/splat"},
+        BadCase{"material type", "/material/type", "metal", false, "/material/type"},
+        BadCase{"reflectance > 1", "/material",
+                json::parse(R"({"type":"reflective","reflectance":1.5})"), false,
+                "/material/reflectance"},
+        BadCase{"focal length 0", "/surface/init",
+                json::parse(R"({"type":"paraboloid","vertex_z":0,"focal_length":0})"), false,
+                "/surface/init/focal_length"},
+        BadCase{"directional zero", "/light",
+                json::parse(R"({"type":"directional","direction":[0,0,0],"irradiance":1})"), false,
+                "/light/direction"}));
+
+TEST(SceneIo, NonFiniteNumbersAreRejected) {
+    // JSON has no NaN; a number too large for a double is the way Inf arrives in a file.
+    const fs::path dir = fs::temp_directory_path() / "caustic_scene_io_test";
+    fs::create_directories(dir);
+    const fs::path p = dir / "inf.json";
+    std::string text = validScene().dump();
+    const std::string from = "\"intensity\":1000";
+    text.replace(text.find(from), from.size(), "\"intensity\":1e999");
+    std::ofstream(p) << text;
+    try {
+        loadScene(p.string());
+        FAIL() << "expected an InputError";
+    } catch (const InputError& e) {
+        EXPECT_EQ(e.file(), p.string());
+        EXPECT_NE(std::string(e.what()).find("invalid JSON"), std::string::npos) << e.what();
+    }
+}
+
+TEST(SceneIo, SurfaceFileRoundTripsExactly) {
+    const fs::path dir = fs::temp_directory_path() / "caustic_scene_io_test";
+    fs::create_directories(dir);
+    const LoadedScene ls = parseScene(validScene(), "scene.json");
+    BSplineSurface s = initialSurface(ls.scene);
+    for (std::size_t i = 0; i < s.heightsMm().size(); ++i)
+        s.heightsMm()[i] = std::sin(0.37 * double(i)) / 3.0;
+    const std::string path = (dir / "surface.json").string();
+    saveSurface(s, path);
+    const BSplineSurface t = loadSurface(path);
+    EXPECT_EQ(t.heightsMm(), s.heightsMm());  // bit for bit: JSON keeps 17 digits
+    EXPECT_EQ(t.nx(), 12);
+    checkSurfaceFitsScene(t, ls.scene, path);
+}
+
+TEST(SceneIo, SurfaceThatDoesNotFitTheSceneIsRejected) {
+    const LoadedScene ls = parseScene(validScene(), "scene.json");
+    BSplineSurface wrongGrid({-50, 50, -50, 50}, 10, 12, {});
+    BSplineSurface wrongAperture({-50, 40, -50, 50}, 12, 12, {});
+    try {
+        checkSurfaceFitsScene(wrongGrid, ls.scene, "s.json");
+        FAIL();
+    } catch (const InputError& e) {
+        EXPECT_EQ(e.pointer(), "/control_points");
+    }
+    try {
+        checkSurfaceFitsScene(wrongAperture, ls.scene, "s.json");
+        FAIL();
+    } catch (const InputError& e) {
+        EXPECT_EQ(e.pointer(), "/aperture");
+    }
+}
+
+TEST(SceneIo, SurfaceFileErrorsNameTheKey) {
+    json j = json::parse(
+        R"({"type":"bspline","aperture":{"x":[0,1],"y":[0,1]},"control_points":[4,4],"heights":[0,0,0]})");
+    try {
+        parseSurface(j, "s.json");
+        FAIL();
+    } catch (const InputError& e) {
+        EXPECT_EQ(e.pointer(), "/heights");
+        EXPECT_NE(std::string(e.what()).find("16"), std::string::npos);
+    }
+}
+
+}  // namespace
+}  // namespace caustic

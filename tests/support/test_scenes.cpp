@@ -1,0 +1,37 @@
+#include "test_scenes.h"
+
+#include <cmath>
+
+namespace caustic::test {
+
+Scene flatScene(MaterialType material, LightType light, double a, int n, double h, double zr,
+                double r, int res) {
+    Scene s;
+    s.path = "<test>";
+    s.light.type = light;
+    s.light.positionMm = {0, 0, h};
+    s.light.intensityWPerSr = 10.0;
+    s.light.direction = {0, 0, -1};
+    s.light.irradianceWPerMm2 = 0.01;
+    s.surface.aperture = {-a, a, -a, a};
+    s.surface.nx = s.surface.ny = n;
+    s.surface.init.kind = SurfaceInitKind::Plane;
+    s.surface.init.zMm = 0;
+    s.material.type = material;
+    s.material.ior = 1.5;
+    s.material.iorOutside = 1.0;
+    s.material.reflectance = 0.9;
+    s.receiver = {zr, -r, r, -r, r, res, res};
+    return s;
+}
+
+double relativeL2(const std::vector<double>& a, const std::vector<double>& b) {
+    double num = 0, den = 0;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+        num += (a[i] - b[i]) * (a[i] - b[i]);
+        den += b[i] * b[i];
+    }
+    return std::sqrt(num / den);
+}
+
+}  // namespace caustic::test

@@ -1,0 +1,17 @@
+// Scenes built in code for the physics tests.
+#pragma once
+
+#include "caustic/bspline.h"
+#include "caustic/scene.h"
+
+namespace caustic::test {
+
+// A flat surface z = 0 over [-a, a]^2 with n x n control points, a point light at height h
+// above the origin, and a receiver plane at zr covering [-r, r]^2 with res x res pixels.
+Scene flatScene(MaterialType material, LightType light, double a, int n, double h, double zr,
+                double r, int res);
+
+// Relative L2 distance ||a - b|| / ||b||.
+double relativeL2(const std::vector<double>& a, const std::vector<double>& b);
+
+}  // namespace caustic::test
