@@ -3,7 +3,9 @@
 # Warnings for our own code only (never for third-party headers).
 add_library(caustic_warnings INTERFACE)
 target_compile_options(caustic_warnings INTERFACE
-  $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion>)
+  $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion>
+  # GCC 12 reports a false -Wrestrict inside std::string (GCC bug 105651).
+  $<$<AND:$<COMPILE_LANGUAGE:CXX>,$<CXX_COMPILER_ID:GNU>>:-Wno-restrict>)
 
 add_library(caustic_opt INTERFACE)
 if(CAUSTIC_NATIVE)

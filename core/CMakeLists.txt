@@ -9,6 +9,7 @@ add_library(caustic_core
   src/flux.cpp
   src/scene_check.cpp
   src/image_ops.cpp
+  src/python_runner.cpp
 )
 add_library(caustic::core ALIAS caustic_core)
 target_include_directories(caustic_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -18,7 +19,14 @@ target_link_libraries(caustic_core
 # sqrt without errno lets the sample loop vectorise; no other fast-math liberties (NaN and
 # Inf must behave).
 target_compile_options(caustic_core PRIVATE -fno-math-errno)
+# Where the project's Python scripts (plots, reports) and their interpreter are.
+find_program(CAUSTIC_PYTHON_EXECUTABLE NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT CAUSTIC_PYTHON_EXECUTABLE)
+  find_program(CAUSTIC_PYTHON_EXECUTABLE NAMES python3)
+endif()
+set_source_files_properties(src/python_runner.cpp PROPERTIES COMPILE_DEFINITIONS
+  "CAUSTIC_PYTHON_DEFAULT=\"${CAUSTIC_PYTHON_EXECUTABLE}\";CAUSTIC_SCRIPTS_DEFAULT=\"${PROJECT_SOURCE_DIR}/python\"")
 
-if(CAUSTIC_HAVE_CUDA)
+if(CAUSTIC_HAVE_CUDA AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cuda/CMakeLists.txt)
   add_subdirectory(cuda)
 endif()
