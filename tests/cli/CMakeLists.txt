@@ -1,0 +1,9 @@
+# The command line, driven as a user would: exit codes, messages, files written or not.
+add_executable(caustic_cli_tests cli_test.cpp)
+target_link_libraries(caustic_cli_tests PRIVATE caustic_core caustic_imageio GTest::gtest_main)
+target_compile_definitions(caustic_cli_tests PRIVATE
+  CAUSTIC_BIN="$<TARGET_FILE:caustic>"
+  CAUSTIC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  CAUSTIC_HAVE_OIIO=$<BOOL:${CAUSTIC_HAVE_OPENIMAGEIO}>)
+add_dependencies(caustic_cli_tests caustic)
+gtest_discover_tests(caustic_cli_tests DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,11 @@
+add_executable(caustic_core_tests
+  bspline_test.cpp
+  sampling_test.cpp
+  optics_test.cpp
+  flux_test.cpp
+  mirror_lens_test.cpp
+  renderer_test.cpp
+  scene_io_test.cpp
+)
+target_link_libraries(caustic_core_tests PRIVATE caustic_core caustic_test_support GTest::gtest_main caustic_warnings)
+gtest_discover_tests(caustic_core_tests DISCOVERY_TIMEOUT 60)
