@@ -10,6 +10,11 @@ add_library(caustic_core
   src/scene_check.cpp
   src/image_ops.cpp
   src/python_runner.cpp
+  src/objective.cpp
+  src/spsa.cpp
+  src/annealing.cpp
+  src/geometry_error.cpp
+  src/design.cpp
 )
 add_library(caustic::core ALIAS caustic_core)
 target_include_directories(caustic_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -26,6 +26,10 @@ void addRenderFlags(CLI::App* cmd, RenderFlags* flags) {
         ->check(CLI::Range(1, 1 << 24));
     cmd->add_option("--splat", flags->splat, "nearest (the paper) or bilinear")
         ->check(CLI::IsMember({"nearest", "bilinear"}));
+    cmd->add_option("--sampler", flags->sampler, "hammersley (the paper), random or jittered")
+        ->check(CLI::IsMember({"hammersley", "random", "jittered"}));
+    cmd->add_option("--render-seed", flags->seed, "seed of the random and jittered samplers")
+        ->check(CLI::Range(0ll, 4294967295ll));
     cmd->add_option("--threads", flags->threads, "CPU threads (default: all cores)")
         ->check(CLI::Range(1, 4096));
     cmd->add_option("--backend", flags->backend, "cpu, cuda or auto (CUDA when a GPU is present)")

@@ -26,6 +26,8 @@ SceneAndSurface loadSceneAndSurface(const std::string& scenePath, const std::str
 struct RenderFlags {
     int samplesPerPatch = 0;  // 0: the scene's
     std::string splat;        // "": the scene's
+    std::string sampler;      // "": the scene's
+    long long seed = -1;      // < 0: the scene's render seed
     int threads = 0;          // 0: all cores
     std::string backend = "auto";
 };

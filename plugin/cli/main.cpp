@@ -14,6 +14,7 @@ int main(int argc, char** argv) {
     app.set_version_flag("--version", "caustic 0.1.0");
     caustic::cli::addRenderCommand(app);
     caustic::cli::addInfoCommand(app);
+    caustic::cli::addDesignCommand(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

@@ -1,0 +1,198 @@
+#include "caustic/design.h"
+
+#include <cmath>
+
+#include "caustic/error.h"
+#include "caustic/json_view.h"
+#include "caustic/objective.h"
+
+namespace caustic {
+
+using detail::JsonView;
+
+namespace {
+
+double optionalNumber(const JsonView& o, const char* key, double fallback, double lo, double hi,
+                      const char* what) {
+    return o.has(key) ? o.at(key).number(lo, hi, what) : fallback;
+}
+
+nlohmann::json nullIfNan(double v) {
+    return std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v);
+}
+
+}  // namespace
+
+DesignConfig parseDesignConfig(const nlohmann::json& sceneJson, const std::string& path) {
+    DesignConfig c;
+    if (!sceneJson.is_object() || !sceneJson.contains("optimizer")) return c;
+    const JsonView o(sceneJson.at("optimizer"), path, "/optimizer");
+    o.requireObject();
+    const std::string method =
+        o.has("method") ? o.at("method").oneOf({"spsa", "annealing"}) : "spsa";
+    const double inf = std::numeric_limits<double>::infinity();
+    if (method == "spsa") {
+        c.method = OptimizerMethod::Spsa;
+        o.onlyKeys({"method", "iterations", "seed", "a", "c", "A", "alpha", "gamma", "q", "step_mm",
+                    "calibration_directions", "blocking_tolerance", "report_every", "restart_mse",
+                    "max_restarts", "height_bounds_mm"});
+        SpsaSettings& s = c.spsa;
+        if (o.has("iterations"))
+            s.iterations = static_cast<int>(o.at("iterations").integer(1, 1000000000));
+        if (o.has("seed"))
+            s.seed = static_cast<std::uint32_t>(o.at("seed").integer(0, 0xFFFFFFFFll));
+        if (o.has("a")) s.a = o.at("a").positive("a gain a > 0 (mm per unit gradient)");
+        if (o.has("c")) s.c = o.at("c").positive("a probe size c > 0 in mm");
+        s.A = optionalNumber(o, "A", s.A, 0, inf, "a stability constant A >= 0");
+        s.alpha = optionalNumber(o, "alpha", s.alpha, 0, 2, "an exponent alpha in [0, 2]");
+        s.gamma = optionalNumber(o, "gamma", s.gamma, 0, 1, "an exponent gamma in [0, 1]");
+        if (o.has("q")) s.q = static_cast<int>(o.at("q").integer(1, 4096));
+        if (o.has("step_mm")) s.stepMm = o.at("step_mm").positive("a first step in mm > 0");
+        if (o.has("calibration_directions"))
+            s.calibrationDirections =
+                static_cast<int>(o.at("calibration_directions").integer(1, 4096));
+        s.blockingTolerance = optionalNumber(o, "blocking_tolerance", s.blockingTolerance, 0, inf,
+                                             "a relative tolerance >= 0 (0: no blocking)");
+        if (o.has("report_every"))
+            s.reportEvery = static_cast<int>(o.at("report_every").integer(1, 1000000000));
+        s.restartMse =
+            optionalNumber(o, "restart_mse", s.restartMse, 0, inf, "an MSE >= 0 (0: no restarts)");
+        if (o.has("max_restarts"))
+            s.maxRestarts = static_cast<int>(o.at("max_restarts").integer(0, 100));
+        if (o.has("height_bounds_mm")) {
+            const auto r = o.at("height_bounds_mm").range();
+            s.heightLoMm = r.first;
+            s.heightHiMm = r.second;
+        }
+    } else {
+        c.method = OptimizerMethod::Annealing;
+        o.onlyKeys({"method", "iterations", "seed", "t0", "initial_acceptance",
+                    "final_temperature_ratio", "step_mm", "calibration_moves", "report_every",
+                    "height_bounds_mm"});
+        AnnealingSettings& s = c.annealing;
+        if (o.has("iterations"))
+            s.iterations = static_cast<int>(o.at("iterations").integer(1, 1000000000));
+        if (o.has("seed"))
+            s.seed = static_cast<std::uint32_t>(o.at("seed").integer(0, 0xFFFFFFFFll));
+        if (o.has("t0")) s.t0 = o.at("t0").positive("an initial temperature > 0 (objective units)");
+        if (o.has("initial_acceptance")) {
+            const JsonView v = o.at("initial_acceptance");
+            s.initialAcceptance = v.number(0, 1, "an acceptance probability in (0, 1)");
+            if (!(s.initialAcceptance > 0 && s.initialAcceptance < 1))
+                v.fail("expected an acceptance probability in (0, 1), got " + v.describe());
+        }
+        if (o.has("final_temperature_ratio")) {
+            const JsonView v = o.at("final_temperature_ratio");
+            s.finalTemperatureRatio = v.number(0, 1, "a ratio in (0, 1]");
+            if (!(s.finalTemperatureRatio > 0)) v.fail("expected a ratio in (0, 1], got 0");
+        }
+        if (o.has("step_mm")) s.stepMm = o.at("step_mm").positive("a step in mm > 0");
+        if (o.has("calibration_moves"))
+            s.calibrationMoves = static_cast<int>(o.at("calibration_moves").integer(1, 4096));
+        if (o.has("report_every"))
+            s.reportEvery = static_cast<int>(o.at("report_every").integer(1, 1000000000));
+        if (o.has("height_bounds_mm")) {
+            const auto r = o.at("height_bounds_mm").range();
+            s.heightLoMm = r.first;
+            s.heightHiMm = r.second;
+        }
+    }
+    return c;
+}
+
+nlohmann::json designConfigToJson(const DesignConfig& c) {
+    nlohmann::json j;
+    if (c.method == OptimizerMethod::Spsa) {
+        const SpsaSettings& s = c.spsa;
+        j = {{"method", "spsa"},
+             {"iterations", s.iterations},
+             {"seed", s.seed},
+             {"a", nullIfNan(s.a)},
+             {"c", nullIfNan(s.c)},
+             {"A", nullIfNan(s.A)},
+             {"alpha", s.alpha},
+             {"gamma", s.gamma},
+             {"q", s.q},
+             {"step_mm", nullIfNan(s.stepMm)},
+             {"calibration_directions", s.calibrationDirections},
+             {"blocking_tolerance", s.blockingTolerance},
+             {"report_every", s.reportEvery},
+             {"restart_mse", s.restartMse},
+             {"max_restarts", s.maxRestarts}};
+        if (s.heightLoMm < s.heightHiMm) j["height_bounds_mm"] = {s.heightLoMm, s.heightHiMm};
+    } else {
+        const AnnealingSettings& s = c.annealing;
+        j = {{"method", "annealing"},
+             {"iterations", s.iterations},
+             {"seed", s.seed},
+             {"t0", nullIfNan(s.t0)},
+             {"initial_acceptance", s.initialAcceptance},
+             {"final_temperature_ratio", s.finalTemperatureRatio},
+             {"step_mm", nullIfNan(s.stepMm)},
+             {"calibration_moves", s.calibrationMoves},
+             {"report_every", s.reportEvery}};
+        if (s.heightLoMm < s.heightHiMm) j["height_bounds_mm"] = {s.heightLoMm, s.heightHiMm};
+    }
+    return j;
+}
+
+DesignOutcome runDesign(const Scene& scene, const BSplineSurface& initial,
+                        const Image& relativeTarget, Renderer& renderer, const DesignConfig& config,
+                        const OptimizerCallbacks& callbacks) {
+    DesignOutcome out;
+    const std::int64_t pixels = scene.receiver.pixelCount();
+    CAUSTIC_CHECK_EQ(relativeTarget.size(), pixels);
+
+    // The target carries the flux the starting surface sends onto the receiver.
+    std::vector<double> img(pixels);
+    renderer.render(initial.heightsMm().data(), 1, img.data());
+    double sum = 0;
+    for (double v : img) sum += v;
+    out.targetFluxW = sum * scene.receiver.pixelAreaMm2();
+    if (!(out.targetFluxW > 0))
+        throw InputError(scene.path, "/receiver",
+                         "expected a receiver that light reaches from the starting surface");
+    out.target = scaleTargetToFlux(relativeTarget, out.targetFluxW, scene.receiver.pixelAreaMm2());
+
+    Objective f(renderer, out.target);
+    const std::vector<double>& theta0 = initial.heightsMm();
+    out.initialMse = f.evaluate(theta0);
+    const double pitch = std::min(initial.grid().hxMm, initial.grid().hyMm);
+
+    OptimizerCallbacks cb = callbacks;
+    cb.progress = [&](const ProgressRecord& r, const std::vector<double>& h) {
+        out.records.push_back(r);
+        if (callbacks.progress) callbacks.progress(r, h);
+    };
+    if (config.method == OptimizerMethod::Spsa) {
+        SpsaOptimizer opt(config.spsa);
+        const SpsaCalibration cal = opt.calibrate(f, theta0, pitch);
+        out.calibration = {{"a", cal.a},
+                           {"c", cal.c},
+                           {"A", cal.A},
+                           {"a_calibrated", cal.calibratedA},
+                           {"c_calibrated", cal.calibratedC},
+                           {"noise_std", cal.noiseStd},
+                           {"mean_abs_gradient", cal.meanAbsGradient},
+                           {"step_mm", cal.stepMm},
+                           {"evaluations", cal.evaluations}};
+        out.result = opt.run(
+            f, theta0, SpsaGains{cal.a, cal.c, cal.A, config.spsa.alpha, config.spsa.gamma}, cb);
+    } else {
+        AnnealingOptimizer opt(config.annealing);
+        const AnnealingCalibration cal = opt.calibrate(f, theta0, pitch);
+        out.calibration = {{"t0", cal.t0},
+                           {"t0_calibrated", cal.calibratedT0},
+                           {"step_mm", cal.stepMm},
+                           {"mean_uphill", cal.meanUphill},
+                           {"evaluations", cal.evaluations}};
+        out.result = opt.run(f, theta0, cal, cb);
+    }
+    out.result.evaluations =
+        f.evaluations();  // everything: calibration and the target's render excluded
+    out.best =
+        BSplineSurface(initial.aperture(), initial.nx(), initial.ny(), out.result.bestHeights);
+    return out;
+}
+
+}  // namespace caustic

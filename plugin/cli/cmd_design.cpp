@@ -1,0 +1,292 @@
+// caustic design SCENE -o DIR: find the surface whose caustic matches the scene's target.
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+
+#include "caustic/design.h"
+#include "caustic/error.h"
+#include "caustic/file_util.h"
+#include "caustic/geometry_error.h"
+#include "caustic/image_io.h"
+#include "caustic/python_runner.h"
+#include "caustic/scene_io.h"
+#include "caustic/target_io.h"
+#include "cli_common.h"
+#include "commands.h"
+#include "progress.h"
+
+namespace caustic::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+volatile std::sig_atomic_t gInterrupted = 0;
+void onSigint(int) {
+    gInterrupted = 1;
+}
+
+struct DesignArgs {
+    std::string scene, out, surface, reference;
+    RenderFlags flags;
+    bool quiet = false;
+    // Optimizer overrides (unset: the scene's optimizer object, then the defaults).
+    std::string method;
+    int iterations = 0, q = 0, reportEvery = 0, maxRestarts = -1;
+    long long seed = -1;
+    double a = 0, c = 0, stepMm = 0, blocking = -1, restartMse = -1, t0 = 0;
+};
+
+void applyOverrides(const DesignArgs& a, DesignConfig* c) {
+    if (a.method == "spsa") c->method = OptimizerMethod::Spsa;
+    if (a.method == "annealing") c->method = OptimizerMethod::Annealing;
+    SpsaSettings& s = c->spsa;
+    AnnealingSettings& t = c->annealing;
+    if (a.iterations > 0) s.iterations = t.iterations = a.iterations;
+    if (a.seed >= 0) s.seed = t.seed = static_cast<std::uint32_t>(a.seed);
+    if (a.reportEvery > 0) s.reportEvery = t.reportEvery = a.reportEvery;
+    if (a.stepMm > 0) s.stepMm = t.stepMm = a.stepMm;
+    if (a.a > 0) s.a = a.a;
+    if (a.c > 0) s.c = a.c;
+    if (a.q > 0) s.q = a.q;
+    if (a.blocking >= 0) s.blockingTolerance = a.blocking;
+    if (a.restartMse >= 0) s.restartMse = a.restartMse;
+    if (a.maxRestarts >= 0) s.maxRestarts = a.maxRestarts;
+    if (a.t0 > 0) t.t0 = a.t0;
+}
+
+const char* splatName(SplatKind s) {
+    return s == SplatKind::Nearest ? "nearest" : "bilinear";
+}
+const char* samplerName(Sampler s) {
+    return s == Sampler::Hammersley ? "hammersley" : s == Sampler::Random ? "random" : "jittered";
+}
+
+std::string csvRow(const ProgressRecord& r, const GeometryError* g) {
+    char buf[512];
+    std::snprintf(buf, sizeof buf, "%d,%d,%lld,%.17g,%.17g,%.9g,%.9g,%.9g,%.6f,%.4f", r.run,
+                  r.iteration, static_cast<long long>(r.evaluations), r.mse, r.bestMse, r.ak, r.ck,
+                  r.temperature, r.acceptance, r.seconds);
+    std::string s = buf;
+    if (g) {
+        std::snprintf(buf, sizeof buf, ",%.9g,%.9g,%.9g", g->rmsMm, g->rmsOffsetRemovedMm,
+                      g->meanOffsetMm);
+        s += buf;
+    }
+    return s + "\n";
+}
+
+// The design folder's own scene: the input scene with the designed surface and the target as
+// the objective used it, so the folder stands alone (docs/design.md).
+nlohmann::json selfContainedScene(const nlohmann::json& raw, const Scene& scene,
+                                  const RenderSettings& rs, const DesignConfig& config) {
+    nlohmann::json j = raw;
+    j["surface"]["init"] = {{"type", "file"}, {"path", "surface.json"}};
+    j["target"] = {{"image", "target.exr"}};
+    j["render"] = {{"samples_per_patch", rs.samplesPerPatch},
+                   {"splat", splatName(rs.splat)},
+                   {"sampler", samplerName(rs.sampler.kind)},
+                   {"seed", scene.render.seed}};
+    // Gains left to calibration are null in the settings: leave them out, so that a rerun
+    // calibrates again (the default).
+    nlohmann::json opt = designConfigToJson(config);
+    for (auto it = opt.begin(); it != opt.end();)
+        it = it.value().is_null() ? opt.erase(it) : std::next(it);
+    j["optimizer"] = opt;
+    return j;
+}
+
+void runDesignCommand(const DesignArgs& a) {
+    // Fail on unusable outputs before computing anything.
+    ensureDirectory(a.out);
+    const fs::path dir(a.out);
+    const char* outputs[] = {"surface.json",   "caustic.exr",     "caustic.png",
+                             "target.exr",     "target.png",      "difference.exr",
+                             "difference.png", "convergence.csv", "convergence.png",
+                             "summary.json",   "scene.json"};
+    for (const char* name : outputs) checkWritable((dir / name).string());
+
+    const SceneAndSurface in = loadSceneAndSurface(a.scene, a.surface);
+    Scene scene;
+    const RenderSettings rs = applyRenderFlags(in.loaded.scene, a.flags, &scene);
+    DesignConfig config = parseDesignConfig(in.loaded.raw, a.scene);
+    applyOverrides(a, &config);
+    const Image relative = loadTarget(scene);
+    std::unique_ptr<BSplineSurface> reference;
+    if (!a.reference.empty()) {
+        reference = std::make_unique<BSplineSurface>(loadSurface(a.reference));
+        const Aperture& ra = reference->aperture();
+        const Aperture& sa = in.surface.aperture();
+        if (ra.x0Mm != sa.x0Mm || ra.x1Mm != sa.x1Mm || ra.y0Mm != sa.y0Mm || ra.y1Mm != sa.y1Mm)
+            throw InputError(a.reference, "/aperture", "expected the scene's aperture");
+    }
+    auto renderer = makeRenderer(scene, in.surface.grid(), rs, a.flags);
+
+    const int total = config.iterations();
+    const int runsMax = config.method == OptimizerMethod::Spsa && config.spsa.restartMse > 0
+                            ? 1 + config.spsa.maxRestarts
+                            : 1;
+    std::printf(
+        "design: %s, %d iterations, seed %u, %d x %d control points, %lld samples per "
+        "evaluation, %s renderer\n",
+        config.method == OptimizerMethod::Spsa ? "SPSA" : "simulated annealing", total,
+        config.seed(), in.surface.nx(), in.surface.ny(),
+        static_cast<long long>(renderer->samplesPerEvaluation()), renderer->name().c_str());
+    std::fflush(stdout);
+
+    std::ostringstream csv;
+    csv << "run,iteration,evaluations,mse,best_mse,a_k,c_k,temperature,acceptance,seconds";
+    if (reference) csv << ",geometry_rms_mm,geometry_rms_offset_removed_mm,geometry_mean_offset_mm";
+    csv << "\n";
+    ProgressBar bar("design", std::int64_t(total) * runsMax, !a.quiet);
+    OptimizerCallbacks cb;
+    cb.progress = [&](const ProgressRecord& r, const std::vector<double>& h) {
+        GeometryError g;
+        if (reference) {
+            g = geometryError(
+                BSplineSurface(in.surface.aperture(), in.surface.nx(), in.surface.ny(), h),
+                *reference);
+        }
+        csv << csvRow(r, reference ? &g : nullptr);
+        char status[160];
+        if (reference)
+            std::snprintf(status, sizeof status, "mse %.3e best %.3e geom %.4f mm", r.mse,
+                          r.bestMse, g.rmsMm);
+        else
+            std::snprintf(status, sizeof status, "mse %.3e best %.3e", r.mse, r.bestMse);
+        bar.update(std::int64_t(r.run) * total + r.iteration, status);
+    };
+    gInterrupted = 0;
+    auto previous = std::signal(SIGINT, onSigint);
+    cb.cancelled = [] { return gInterrupted != 0; };
+    DesignOutcome outcome = runDesign(scene, in.surface, relative, *renderer, config, cb);
+    std::signal(SIGINT, previous);
+    {
+        char status[160];
+        std::snprintf(status, sizeof status, "best mse %.4e", outcome.result.bestMse);
+        bar.finish(status);
+    }
+
+    // Outputs, each written atomically.
+    Image caustic(scene.receiver.width, scene.receiver.height);
+    renderer->render(outcome.best.heightsMm().data(), 1, caustic.pixels.data());
+    Image diff = caustic;
+    for (std::size_t i = 0; i < diff.pixels.size(); ++i) diff.pixels[i] -= outcome.target.pixels[i];
+    double white = 0;
+    for (double v : outcome.target.pixels) white = std::max(white, v);
+    saveSurface(outcome.best, (dir / "surface.json").string());
+    writeExr((dir / "caustic.exr").string(), caustic);
+    writeViewablePng((dir / "caustic.png").string(), caustic, white);
+    writeExr((dir / "target.exr").string(), outcome.target);
+    writeViewablePng((dir / "target.png").string(), outcome.target, white);
+    writeExr((dir / "difference.exr").string(), diff);
+    writeDifferencePng((dir / "difference.png").string(), diff, white);
+    writeFileAtomic((dir / "convergence.csv").string(), csv.str());
+    writeFileAtomic((dir / "scene.json").string(),
+                    selfContainedScene(in.loaded.raw, scene, rs, config).dump(2) + "\n");
+    const PythonResult plot =
+        runPython(projectDataDir() + "/plugin/cli/plot_convergence.py",
+                  {(dir / "convergence.csv").string(), (dir / "convergence.png").string(),
+                   fs::path(a.scene).filename().string()});
+
+    const OptimizerResult& r = outcome.result;
+    nlohmann::json summary = {
+        {"scene", a.scene},
+        {"optimizer", designConfigToJson(config)},
+        {"calibration", outcome.calibration},
+        {"render",
+         {{"samples_per_patch", rs.samplesPerPatch},
+          {"splat", splatName(rs.splat)},
+          {"sampler", samplerName(rs.sampler.kind)},
+          {"samples_per_evaluation", renderer->samplesPerEvaluation()},
+          {"backend", renderer->name()}}},
+        {"target_flux_w", outcome.targetFluxW},
+        {"initial_mse", outcome.initialMse},
+        {"best_mse", r.bestMse},
+        {"final_mse", r.finalMse},
+        {"evaluations", r.evaluations},
+        {"iterations", r.iterations},
+        {"runs", r.runs},
+        {"seconds", r.seconds},
+        {"stop_reason", r.stopReason},
+        {"convergence_plot", plot.exitCode == 0},
+    };
+    if (reference) {
+        const GeometryError g = geometryError(outcome.best, *reference);
+        summary["geometry_error"] = {{"reference", a.reference},
+                                     {"rms_mm", g.rmsMm},
+                                     {"rms_offset_removed_mm", g.rmsOffsetRemovedMm},
+                                     {"mean_offset_mm", g.meanOffsetMm},
+                                     {"max_abs_mm", g.maxAbsMm}};
+    }
+    writeFileAtomic((dir / "summary.json").string(), summary.dump(2) + "\n");
+
+    std::printf("best MSE %.6g (start %.6g) after %lld evaluations in %.1f s%s\n", r.bestMse,
+                outcome.initialMse, static_cast<long long>(r.evaluations), r.seconds,
+                r.cancelled ? " (interrupted)" : "");
+    if (reference)
+        std::printf(
+            "geometry error against %s: %.5f mm RMS, %.5f mm with the mean offset removed\n",
+            a.reference.c_str(), summary["geometry_error"]["rms_mm"].get<double>(),
+            summary["geometry_error"]["rms_offset_removed_mm"].get<double>());
+    if (plot.exitCode != 0)
+        std::fprintf(stderr, "caustic: warning: convergence plot not written (%s)\n",
+                     plot.output.substr(0, 200).c_str());
+    std::printf(
+        "wrote %s: surface.json, caustic.exr/.png, target.exr/.png, difference.exr/.png, "
+        "convergence.csv%s, summary.json, scene.json\n",
+        a.out.c_str(), plot.exitCode == 0 ? ", convergence.png" : "");
+    if (r.cancelled) {
+        std::fflush(stdout);
+        std::exit(130);  // interrupted: the best surface so far is written
+    }
+}
+
+}  // namespace
+
+void addDesignCommand(CLI::App& app) {
+    auto a = std::make_shared<DesignArgs>();
+    CLI::App* cmd =
+        app.add_subcommand("design", "find the surface whose caustic matches the target");
+    cmd->add_option("scene", a->scene, "scene file with a target (docs/scene-format.md)")
+        ->required();
+    cmd->add_option("-o,--output", a->out, "output folder (created if needed)")->required();
+    cmd->add_option("--surface", a->surface,
+                    "start from this surface file instead of the scene's init");
+    cmd->add_option("--reference", a->reference,
+                    "a known surface: record the geometry error against it (reconstruction runs)");
+    cmd->add_option("--method", a->method, "spsa or annealing")
+        ->check(CLI::IsMember({"spsa", "annealing"}));
+    cmd->add_option("--iterations", a->iterations, "iterations (annealing: moves)")
+        ->check(CLI::PositiveNumber);
+    cmd->add_option("--seed", a->seed, "random seed of the optimizer")
+        ->check(CLI::Range(0ll, 4294967295ll));
+    cmd->add_option("--a", a->a, "SPSA gain a (default: calibrated)")->check(CLI::PositiveNumber);
+    cmd->add_option("--c", a->c, "SPSA probe size c in mm (default: calibrated)")
+        ->check(CLI::PositiveNumber);
+    cmd->add_option("--q", a->q, "SPSA gradient estimates averaged per iteration")
+        ->check(CLI::Range(1, 4096));
+    cmd->add_option("--step-mm", a->stepMm, "first step per control point in mm (calibration)")
+        ->check(CLI::PositiveNumber);
+    cmd->add_option("--blocking", a->blocking,
+                    "SPSA: reject steps worse by this relative amount (0: off)")
+        ->check(CLI::NonNegativeNumber);
+    cmd->add_option("--restart-mse", a->restartMse,
+                    "SPSA: restart with a new seed while above this MSE")
+        ->check(CLI::NonNegativeNumber);
+    cmd->add_option("--max-restarts", a->maxRestarts, "SPSA: at most this many restarts")
+        ->check(CLI::Range(0, 100));
+    cmd->add_option("--report-every", a->reportEvery,
+                    "record (and exactly evaluate) every N iterations")
+        ->check(CLI::PositiveNumber);
+    cmd->add_option("--t0", a->t0, "annealing: initial temperature (default: calibrated)")
+        ->check(CLI::PositiveNumber);
+    cmd->add_flag("--quiet", a->quiet, "no progress bar");
+    addRenderFlags(cmd, &a->flags);
+    cmd->callback([a] { runDesignCommand(*a); });
+}
+
+}  // namespace caustic::cli

@@ -1,0 +1,69 @@
+#include "progress.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+
+namespace caustic::cli {
+
+namespace {
+std::string clock(double s) {
+    if (!(s >= 0) || s > 1e7) return "--:--";
+    const long t = static_cast<long>(s + 0.5);
+    char buf[32];
+    if (t >= 3600)
+        std::snprintf(buf, sizeof buf, "%ld:%02ld:%02ld", t / 3600, (t / 60) % 60, t % 60);
+    else
+        std::snprintf(buf, sizeof buf, "%ld:%02ld", t / 60, t % 60);
+    return buf;
+}
+}  // namespace
+
+ProgressBar::ProgressBar(std::string label, std::int64_t total, bool enabled, double logSeconds)
+    : label_(std::move(label)),
+      total_(std::max<std::int64_t>(1, total)),
+      enabled_(enabled),
+      tty_(::isatty(STDERR_FILENO) == 1),
+      logSeconds_(logSeconds),
+      start_(std::chrono::steady_clock::now()),
+      lastDraw_(start_) {}
+
+void ProgressBar::update(std::int64_t done, const std::string& status) {
+    if (!enabled_) return;
+    const auto now = std::chrono::steady_clock::now();
+    const double since = std::chrono::duration<double>(now - lastDraw_).count();
+    if (drawn_ && since < (tty_ ? 0.1 : logSeconds_)) return;
+    lastDraw_ = now;
+    draw(done, status, false);
+}
+
+void ProgressBar::finish(const std::string& status) {
+    if (!enabled_) return;
+    draw(total_, status, true);
+}
+
+void ProgressBar::draw(std::int64_t done, const std::string& status, bool final) {
+    drawn_ = true;
+    const double elapsed =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+    const double frac = std::min(1.0, double(done) / double(total_));
+    const double rate = elapsed > 0 ? double(done) / elapsed : 0;
+    const double eta = rate > 0 ? double(total_ - done) / rate : -1;
+    constexpr int kWidth = 24;
+    const int fill = static_cast<int>(frac * kWidth);
+    std::string bar(fill, '#');
+    bar.resize(kWidth, '.');
+    char line[512];
+    std::snprintf(line, sizeof line, "%s [%s] %3.0f%% %lld/%lld  %s  %.0f/s  %s %s", label_.c_str(),
+                  bar.c_str(), 100 * frac, static_cast<long long>(done),
+                  static_cast<long long>(total_), status.c_str(), rate, final ? "took" : "ETA",
+                  clock(final ? elapsed : eta).c_str());
+    if (tty_)
+        std::fprintf(stderr, "\r%s\033[K%s", line, final ? "\n" : "");
+    else
+        std::fprintf(stderr, "%s\n", line);
+    std::fflush(stderr);
+}
+
+}  // namespace caustic::cli

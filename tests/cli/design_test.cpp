@@ -1,0 +1,168 @@
+// `caustic design` as a user runs it: outputs, reproducibility, Ctrl-C, bad settings.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <thread>
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+std::string slurp(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+int run(const std::string& args, const fs::path& log) {
+    const std::string cmd = std::string(CAUSTIC_BIN) + " " + args + " >" + log.string() + " 2>&1";
+    const int status = std::system(cmd.c_str());
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+class Design : public ::testing::Test {
+  protected:
+    void SetUp() override {
+        dir_ = fs::temp_directory_path() /
+               ("caustic_design_" +
+                std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+        fs::remove_all(dir_);
+        fs::create_directories(dir_);
+        // A small refractor whose target is the caustic of the bundled ripple surface.
+        std::ifstream in(std::string(CAUSTIC_SOURCE_DIR) + "/samples/water/scene.json");
+        json j = json::parse(in);
+        j["render"] = {{"samples_per_patch", 128}, {"splat", "bilinear"}};
+        j["receiver"]["resolution"] = {32, 32};
+        j["optimizer"] = {{"method", "spsa"}, {"iterations", 60}, {"seed", 3}};
+        const std::string ripple =
+            std::string(CAUSTIC_SOURCE_DIR) + "/samples/water/ripple_surface.json";
+        EXPECT_EQ(run("render " + write(j, "truth_scene.json").string() + " --surface " + ripple +
+                          " --samples 1024 --sampler jittered -o " + (dir_ / "target.exr").string(),
+                      dir_ / "log.txt"),
+                  0)
+            << slurp(dir_ / "log.txt");
+        j["target"] = {{"image", "target.exr"}};
+        scene_ = write(j, "scene.json");
+    }
+    void TearDown() override { fs::remove_all(dir_); }
+    fs::path write(const json& j, const std::string& name) {
+        std::ofstream(dir_ / name) << j.dump(1);
+        return dir_ / name;
+    }
+    fs::path dir_, scene_;
+};
+
+TEST_F(Design, WritesEveryOutputAndImproves) {
+    const fs::path out = dir_ / "out";
+    ASSERT_EQ(
+        run("design " + scene_.string() + " -o " + out.string() + " --quiet", dir_ / "log.txt"), 0)
+        << slurp(dir_ / "log.txt");
+    for (const char* f : {"surface.json", "caustic.exr", "caustic.png", "target.exr", "target.png",
+                          "difference.exr", "difference.png", "convergence.csv", "convergence.png",
+                          "summary.json", "scene.json"})
+        EXPECT_TRUE(fs::exists(out / f)) << f;
+    const json s = json::parse(slurp(out / "summary.json"));
+    EXPECT_LT(s["best_mse"].get<double>(), s["initial_mse"].get<double>());
+    EXPECT_EQ(s["optimizer"]["seed"], 3);
+    EXPECT_EQ(s["iterations"], 60);
+    EXPECT_TRUE(s["calibration"]["a_calibrated"].get<bool>());
+    // The folder stands alone: its scene renders the designed surface against its target.
+    EXPECT_EQ(run("info " + (out / "scene.json").string(), dir_ / "log2.txt"), 0)
+        << slurp(dir_ / "log2.txt");
+    // convergence.csv: a header and one row per record.
+    const std::string csv = slurp(out / "convergence.csv");
+    EXPECT_EQ(csv.rfind("run,iteration,evaluations,mse,best_mse,a_k,c_k", 0), 0u);
+    EXPECT_GE(std::count(csv.begin(), csv.end(), '\n'), 7);
+}
+
+TEST_F(Design, SameSeedSameSurfaceOtherSeedOther) {
+    ASSERT_EQ(
+        run("design " + scene_.string() + " -o " + (dir_ / "a").string() + " --quiet", dir_ / "l"),
+        0);
+    ASSERT_EQ(
+        run("design " + scene_.string() + " -o " + (dir_ / "b").string() + " --quiet --threads 1",
+            dir_ / "l"),
+        0);
+    ASSERT_EQ(
+        run("design " + scene_.string() + " -o " + (dir_ / "c").string() + " --quiet --seed 4",
+            dir_ / "l"),
+        0);
+    EXPECT_EQ(slurp(dir_ / "a/surface.json"), slurp(dir_ / "b/surface.json"));
+    EXPECT_NE(slurp(dir_ / "a/surface.json"), slurp(dir_ / "c/surface.json"));
+}
+
+TEST_F(Design, CtrlCStopsCleanlyAndKeepsTheBestSurface) {
+    const fs::path out = dir_ / "out";
+    const std::string args =
+        "design " + scene_.string() + " -o " + out.string() + " --iterations 100000000 --quiet";
+    const pid_t pid = fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+        const std::string log = (dir_ / "log.txt").string();
+        freopen(log.c_str(), "w", stdout);
+        freopen(log.c_str(), "a", stderr);
+        execl(CAUSTIC_BIN, CAUSTIC_BIN, "design", scene_.c_str(), "-o", out.c_str(), "--iterations",
+              "100000000", "--quiet", static_cast<char*>(nullptr));
+        _exit(127);
+    }
+    std::this_thread::sleep_for(std::chrono::seconds(3));
+    kill(pid, SIGINT);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    ASSERT_TRUE(WIFEXITED(status)) << slurp(dir_ / "log.txt");
+    EXPECT_EQ(WEXITSTATUS(status), 130) << slurp(dir_ / "log.txt");
+    const json s = json::parse(slurp(out / "summary.json"));
+    EXPECT_EQ(s["stop_reason"], "cancelled");
+    EXPECT_LT(s["iterations"].get<int>(), 100000000);
+    EXPECT_LE(s["best_mse"].get<double>(), s["initial_mse"].get<double>());
+    EXPECT_TRUE(fs::exists(out / "surface.json"));
+}
+
+TEST_F(Design, BadSettingsAreOneLineErrors) {
+    json j = json::parse(slurp(scene_));
+    j["optimizer"]["iteratons"] = 5;
+    int code = run("design " + write(j, "typo.json").string() + " -o " + (dir_ / "o").string(),
+                   dir_ / "l");
+    EXPECT_EQ(code, 2);
+    EXPECT_NE(slurp(dir_ / "l").find("/optimizer/iteratons"), std::string::npos)
+        << slurp(dir_ / "l");
+    EXPECT_FALSE(fs::exists(dir_ / "o/surface.json"));
+
+    j = json::parse(slurp(scene_));
+    j.erase("target");
+    code = run("design " + write(j, "notarget.json").string() + " -o " + (dir_ / "o").string(),
+               dir_ / "l");
+    EXPECT_EQ(code, 2);
+    EXPECT_NE(slurp(dir_ / "l").find("/target"), std::string::npos) << slurp(dir_ / "l");
+
+    j = json::parse(slurp(scene_));
+    j["optimizer"]["method"] = "gradient";
+    code = run("design " + write(j, "method.json").string() + " -o " + (dir_ / "o").string(),
+               dir_ / "l");
+    EXPECT_EQ(code, 2);
+    EXPECT_NE(slurp(dir_ / "l").find("/optimizer/method"), std::string::npos) << slurp(dir_ / "l");
+}
+
+TEST_F(Design, AnnealingRunsAndRecordsTheTemperature) {
+    const fs::path out = dir_ / "out";
+    ASSERT_EQ(run("design " + scene_.string() + " -o " + out.string() +
+                      " --method annealing --iterations 100 --quiet",
+                  dir_ / "log.txt"),
+              0)
+        << slurp(dir_ / "log.txt");
+    const json s = json::parse(slurp(out / "summary.json"));
+    EXPECT_EQ(s["optimizer"]["method"], "annealing");
+    EXPECT_GT(s["calibration"]["t0"].get<double>(), 0);
+    EXPECT_LE(s["best_mse"].get<double>(), s["initial_mse"].get<double>());
+}
+
+}  // namespace
