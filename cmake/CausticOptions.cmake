@@ -4,8 +4,9 @@
 add_library(caustic_warnings INTERFACE)
 target_compile_options(caustic_warnings INTERFACE
   $<$<COMPILE_LANGUAGE:CXX>:-Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion>
-  # GCC 12 reports a false -Wrestrict inside std::string (GCC bug 105651).
-  $<$<AND:$<COMPILE_LANGUAGE:CXX>,$<CXX_COMPILER_ID:GNU>>:-Wno-restrict>)
+  # GCC 12 reports false -Wrestrict (std::string, GCC bug 105651) and false
+  # -Wfree-nonheap-object (inlined std::vector destructors) in optimised builds.
+  $<$<AND:$<COMPILE_LANGUAGE:CXX>,$<CXX_COMPILER_ID:GNU>>:-Wno-restrict -Wno-free-nonheap-object>)
 
 add_library(caustic_opt INTERFACE)
 if(CAUSTIC_NATIVE)

@@ -15,6 +15,7 @@ add_library(caustic_core
   src/annealing.cpp
   src/geometry_error.cpp
   src/design.cpp
+  src/multires.cpp
 )
 add_library(caustic::core ALIAS caustic_core)
 target_include_directories(caustic_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -42,6 +42,7 @@ CpuRenderer::CpuRenderer(const Scene& scene, const BSplineGrid& grid,
     CAUSTIC_CHECK_GE(settings_.samplesPerPatch, 1);
     CAUSTIC_CHECK_EQ(settings_.samplesPerPatch, settings_.sampler.samplesPerPatch);
     params_ = makeTraceParams(scene_, grid_, settings_.samplesPerPatch);
+    sampler_ = settings_.sampler;
     const int patches = grid_.patchCount();
     const int n = chunkCountFor(patches, scene_.receiver.pixelCount());
     chunks_.resize(n);
@@ -55,15 +56,21 @@ CpuRenderer::CpuRenderer(const Scene& scene, const BSplineGrid& grid,
 }
 
 void CpuRenderer::prepareSamples() {
-    if (settings_.sampler.kind != Sampler::Hammersley) return;
+    if (sampler_.kind != Sampler::Hammersley) return;
+    // The Hammersley set (with its rotation) is the same for every patch: tabulate it once.
     const int n = settings_.samplesPerPatch;
     tableU_.resize(n);
     tableV_.resize(n);
     for (int i = 0; i < n; ++i) {
-        const SamplePoint s = samplePoint(settings_.sampler, 0, i);
+        const SamplePoint s = samplePoint(sampler_, 0, i);
         tableU_[i] = s.u;
         tableV_[i] = s.v;
     }
+}
+
+void CpuRenderer::setSampleSeed(std::uint32_t sampleSeed) {
+    sampler_ = reseeded(settings_.sampler, sampleSeed);
+    prepareSamples();
 }
 
 template <LightType L, MaterialType M, SplatKind S>
@@ -72,7 +79,8 @@ void CpuRenderer::renderChunk(Chunk& c, const float* heights) const {
     const int spansX = grid_.spansX();
     const int width = params_.width, height = params_.height;
     const TraceParams p = params_;
-    alignas(64) float fx[kBlock], fy[kBlock], fl[kBlock];
+    alignas(64) int ix[kBlock], iy[kBlock];
+    alignas(64) float tx[kBlock], ty[kBlock], fl[kBlock];
     alignas(64) float us[kBlock], vs[kBlock];
     double* buf = c.fluxW.data();
     std::int64_t lo = std::numeric_limits<std::int64_t>::max(), hi = -1;
@@ -87,24 +95,41 @@ void CpuRenderer::renderChunk(Chunk& c, const float* heights) const {
             const int m = std::min(kBlock, n - s0);
             const float* u = us;
             const float* v = vs;
-            if (settings_.sampler.kind == Sampler::Hammersley) {
+            if (sampler_.kind == Sampler::Hammersley) {
                 u = tableU_.data() + s0;
                 v = tableV_.data() + s0;
             } else {
                 for (int k = 0; k < m; ++k) {
-                    const SamplePoint sp = samplePoint(settings_.sampler, patch, s0 + k);
+                    const SamplePoint sp = samplePoint(sampler_, patch, s0 + k);
                     us[k] = sp.u;
                     vs[k] = sp.v;
                 }
             }
+            // Trace and place the block's samples (vectorised), then deposit them (scalar).
 #pragma omp simd
             for (int k = 0; k < m; ++k) {
                 const Hit h = traceSample<L, M>(p, heights, pi, pj, u[k], v[k]);
-                fx[k] = h.fx;
-                fy[k] = h.fy;
-                fl[k] = h.fluxW;
+                const Footprint f = footprint<S>(h, width, height);
+                ix[k] = f.ix;
+                iy[k] = f.iy;
+                tx[k] = f.tx;
+                ty[k] = f.ty;
+                fl[k] = f.fluxW;
             }
-            for (int k = 0; k < m; ++k) splat<S>(Hit{fx[k], fy[k], fl[k]}, width, height, add);
+            for (int k = 0; k < m; ++k) {
+                const Footprint f{ix[k], iy[k], tx[k], ty[k], fl[k]};
+                if (!(f.fluxW > 0.0f)) continue;
+                if (footprintInterior<S>(f, width, height)) {
+                    // The common case: no border checks, one range update per sample.
+                    const std::int64_t base = std::int64_t(f.iy) * width + f.ix;
+                    splatFootprint<S>(f, width, height,
+                                      [&](std::int64_t idx, float w) { buf[idx] += w; });
+                    lo = std::min(lo, base);
+                    hi = std::max(hi, S == SplatKind::Nearest ? base : base + width + 1);
+                } else {
+                    splatFootprint<S>(f, width, height, add);
+                }
+            }
         }
     }
     c.lo = lo;
@@ -222,7 +247,7 @@ double CpuRenderer::incidentFluxW(const double* heights) const {
         const int pi = patch % spansX, pj = patch / spansX;
         double acc = 0;
         for (int k = 0; k < n; ++k) {
-            const SamplePoint sp = samplePoint(settings_.sampler, patch, k);
+            const SamplePoint sp = samplePoint(sampler_, patch, k);
             const Incidence in =
                 scene_.light.type == LightType::Point
                     ? illuminate<LightType::Point>(params_, h.data(), pi, pj, sp.u, sp.v)

@@ -35,7 +35,8 @@ DesignConfig parseDesignConfig(const nlohmann::json& sceneJson, const std::strin
         c.method = OptimizerMethod::Spsa;
         o.onlyKeys({"method", "iterations", "seed", "a", "c", "A", "alpha", "gamma", "q", "step_mm",
                     "calibration_directions", "blocking_tolerance", "report_every", "restart_mse",
-                    "max_restarts", "height_bounds_mm"});
+                    "max_restarts", "height_bounds_mm", "multiresolution", "diagonal_scaling",
+                    "resample"});
         SpsaSettings& s = c.spsa;
         if (o.has("iterations"))
             s.iterations = static_cast<int>(o.at("iterations").integer(1, 1000000000));
@@ -57,6 +58,7 @@ DesignConfig parseDesignConfig(const nlohmann::json& sceneJson, const std::strin
             s.reportEvery = static_cast<int>(o.at("report_every").integer(1, 1000000000));
         s.restartMse =
             optionalNumber(o, "restart_mse", s.restartMse, 0, inf, "an MSE >= 0 (0: no restarts)");
+        if (o.has("resample")) s.resample = o.at("resample").boolean();
         if (o.has("max_restarts"))
             s.maxRestarts = static_cast<int>(o.at("max_restarts").integer(0, 100));
         if (o.has("height_bounds_mm")) {
@@ -68,7 +70,7 @@ DesignConfig parseDesignConfig(const nlohmann::json& sceneJson, const std::strin
         c.method = OptimizerMethod::Annealing;
         o.onlyKeys({"method", "iterations", "seed", "t0", "initial_acceptance",
                     "final_temperature_ratio", "step_mm", "calibration_moves", "report_every",
-                    "height_bounds_mm"});
+                    "height_bounds_mm", "multiresolution", "diagonal_scaling"});
         AnnealingSettings& s = c.annealing;
         if (o.has("iterations"))
             s.iterations = static_cast<int>(o.at("iterations").integer(1, 1000000000));
@@ -97,6 +99,32 @@ DesignConfig parseDesignConfig(const nlohmann::json& sceneJson, const std::strin
             s.heightHiMm = r.second;
         }
     }
+    if (o.has("diagonal_scaling")) {
+        const JsonView d = o.at("diagonal_scaling");
+        d.onlyKeys({"max_scale"});
+        c.diagonalMaxScale =
+            d.has("max_scale") ? d.at("max_scale").number(1, 1e6, "a cap >= 1") : 30.0;
+    }
+    if (o.has("multiresolution")) {
+        const JsonView m = o.at("multiresolution");
+        if (!m.json().is_array())
+            m.fail("expected an array of {\"grid\": m, \"weight\": w} levels, got " + m.describe());
+        for (std::size_t i = 0; i < m.json().size(); ++i) {
+            const JsonView l = m.at(i);
+            l.onlyKeys({"grid", "weight"});
+            MultiresLevel level;
+            level.grid =
+                static_cast<int>(l.at("grid", "coarse values per axis >= 2").integer(2, 1024));
+            level.weight = l.at("weight", "a weight > 0").positive("a weight > 0");
+            c.multires.push_back(level);
+        }
+        const bool box = c.method == OptimizerMethod::Spsa
+                             ? c.spsa.heightLoMm < c.spsa.heightHiMm
+                             : c.annealing.heightLoMm < c.annealing.heightHiMm;
+        if (box && !c.multires.empty())
+            o.at("height_bounds_mm")
+                .fail("expected no height bounds together with multiresolution levels");
+    }
     return c;
 }
 
@@ -118,7 +146,8 @@ nlohmann::json designConfigToJson(const DesignConfig& c) {
              {"blocking_tolerance", s.blockingTolerance},
              {"report_every", s.reportEvery},
              {"restart_mse", s.restartMse},
-             {"max_restarts", s.maxRestarts}};
+             {"max_restarts", s.maxRestarts},
+             {"resample", s.resample}};
         if (s.heightLoMm < s.heightHiMm) j["height_bounds_mm"] = {s.heightLoMm, s.heightHiMm};
     } else {
         const AnnealingSettings& s = c.annealing;
@@ -132,6 +161,12 @@ nlohmann::json designConfigToJson(const DesignConfig& c) {
              {"calibration_moves", s.calibrationMoves},
              {"report_every", s.reportEvery}};
         if (s.heightLoMm < s.heightHiMm) j["height_bounds_mm"] = {s.heightLoMm, s.heightHiMm};
+    }
+    if (c.diagonalMaxScale > 0) j["diagonal_scaling"] = {{"max_scale", c.diagonalMaxScale}};
+    if (!c.multires.empty()) {
+        j["multiresolution"] = nlohmann::json::array();
+        for (const MultiresLevel& l : c.multires)
+            j["multiresolution"].push_back({{"grid", l.grid}, {"weight", l.weight}});
     }
     return j;
 }
@@ -159,14 +194,34 @@ DesignOutcome runDesign(const Scene& scene, const BSplineSurface& initial,
     out.initialMse = f.evaluate(theta0);
     const double pitch = std::min(initial.grid().hxMm, initial.grid().hyMm);
 
+    // The optimizer works on u (multires.h); u = 0 is the starting surface. Settings in mm
+    // (probe c, first step) are converted with the parametrization's mean gain.
+    std::vector<double> scales;
+    if (config.diagonalMaxScale > 0) {
+        scales = diagonalScales(f, theta0, 1e-2 * pitch, config.diagonalMaxScale);
+        out.scales = scales;
+    }
+    const MultiresParametrization param(initial.nx(), initial.ny(), config.multires, scales);
+    ReparametrizedFunction g(f, param, theta0);
+    const std::vector<double> u0(param.dimension(), 0.0);
+    const double gain = param.identity() ? 1.0 : param.typicalGain();
+    auto toHeights = [&](const std::vector<double>& u) {
+        return param.identity() ? u : param.apply(theta0, u);
+    };
+    const std::vector<double>& start = param.identity() ? theta0 : u0;
+    BatchFunction& fn = param.identity() ? static_cast<BatchFunction&>(f) : g;
+
     OptimizerCallbacks cb = callbacks;
-    cb.progress = [&](const ProgressRecord& r, const std::vector<double>& h) {
+    cb.progress = [&](const ProgressRecord& r, const std::vector<double>& u) {
         out.records.push_back(r);
-        if (callbacks.progress) callbacks.progress(r, h);
+        if (callbacks.progress) callbacks.progress(r, toHeights(u));
     };
     if (config.method == OptimizerMethod::Spsa) {
-        SpsaOptimizer opt(config.spsa);
-        const SpsaCalibration cal = opt.calibrate(f, theta0, pitch);
+        SpsaSettings s = config.spsa;
+        if (!std::isnan(s.c)) s.c /= gain;
+        if (!std::isnan(s.stepMm)) s.stepMm /= gain;
+        SpsaOptimizer opt(s);
+        const SpsaCalibration cal = opt.calibrate(fn, start, pitch / gain);
         out.calibration = {{"a", cal.a},
                            {"c", cal.c},
                            {"A", cal.A},
@@ -174,20 +229,22 @@ DesignOutcome runDesign(const Scene& scene, const BSplineSurface& initial,
                            {"c_calibrated", cal.calibratedC},
                            {"noise_std", cal.noiseStd},
                            {"mean_abs_gradient", cal.meanAbsGradient},
-                           {"step_mm", cal.stepMm},
+                           {"step", cal.stepMm},
+                           {"parameter_gain", gain},
                            {"evaluations", cal.evaluations}};
-        out.result = opt.run(
-            f, theta0, SpsaGains{cal.a, cal.c, cal.A, config.spsa.alpha, config.spsa.gamma}, cb);
+        out.result = opt.run(fn, start, SpsaGains{cal.a, cal.c, cal.A, s.alpha, s.gamma}, cb);
     } else {
-        AnnealingOptimizer opt(config.annealing);
-        const AnnealingCalibration cal = opt.calibrate(f, theta0, pitch);
-        out.calibration = {{"t0", cal.t0},
-                           {"t0_calibrated", cal.calibratedT0},
-                           {"step_mm", cal.stepMm},
-                           {"mean_uphill", cal.meanUphill},
-                           {"evaluations", cal.evaluations}};
-        out.result = opt.run(f, theta0, cal, cb);
+        AnnealingSettings s = config.annealing;
+        if (!std::isnan(s.stepMm)) s.stepMm /= gain;
+        AnnealingOptimizer opt(s);
+        const AnnealingCalibration cal = opt.calibrate(fn, start, pitch / gain);
+        out.calibration = {{"t0", cal.t0},           {"t0_calibrated", cal.calibratedT0},
+                           {"step", cal.stepMm},     {"mean_uphill", cal.meanUphill},
+                           {"parameter_gain", gain}, {"evaluations", cal.evaluations}};
+        out.result = opt.run(fn, start, cal, cb);
     }
+    out.result.bestHeights = toHeights(out.result.bestHeights);
+    out.result.finalHeights = toHeights(out.result.finalHeights);
     out.result.evaluations =
         f.evaluations();  // everything: calibration and the target's render excluded
     out.best =

@@ -147,7 +147,16 @@ OptimizerResult SpsaOptimizer::run(BatchFunction& f, const std::vector<double>& 
             }
             const double ak = gains.ak(k), ck = gains.ck(k);
             const bool report = k % every == 0;
-            const bool exactHere = report && !blocking;
+            const bool exactHere = report && !blocking && !s.resample;
+            if (s.resample) {
+                if (report && !blocking) {
+                    f.setSampleSeed(0);
+                    yCur = f.evaluate(theta);
+                    consider(theta, yCur);
+                }
+                f.setSampleSeed(
+                    1u + (hash32(seed * 0x2545F491u ^ hash32(static_cast<std::uint32_t>(k))) >> 1));
+            }
             for (int j = 0; j < q; ++j)
                 for (int i = 0; i < p; ++i) {
                     batch[std::size_t(2 * j) * p + i] =
@@ -183,6 +192,7 @@ OptimizerResult SpsaOptimizer::run(BatchFunction& f, const std::vector<double>& 
                 next[i] = spsaUpdate(theta[i], yPlus.data(), yMinus.data(), q, seed, k, i, ak, ck);
             clampBox(next, s);
             if (blocking) {
+                if (s.resample) f.setSampleSeed(0);
                 const double yNext = f.evaluate(next);
                 if (std::isfinite(yNext) && yNext <= yCur * (1 + s.blockingTolerance)) {
                     theta.swap(next);
@@ -197,6 +207,7 @@ OptimizerResult SpsaOptimizer::run(BatchFunction& f, const std::vector<double>& 
         }
         res.iterations += k;
         // The run's last point, exactly.
+        f.setSampleSeed(0);
         const double yEnd = f.evaluate(theta);
         consider(theta, yEnd);
         res.finalHeights = theta;

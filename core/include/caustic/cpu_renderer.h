@@ -23,6 +23,7 @@ class CpuRenderer final : public Renderer {
 
     void render(const double* heights, int batch, double* irradiance) override;
     void mse(const double* heights, int batch, const double* target, double* mse) override;
+    void setSampleSeed(std::uint32_t sampleSeed) override;
     std::string name() const override { return "cpu"; }
     const Scene& scene() const override { return scene_; }
     const BSplineGrid& grid() const override { return grid_; }
@@ -54,6 +55,7 @@ class CpuRenderer final : public Renderer {
     Scene scene_;
     BSplineGrid grid_;
     RenderSettings settings_;
+    SamplerParams sampler_;  // the pattern in use: settings_.sampler, possibly reseeded
     TraceParams params_;
     int threads_;
     std::vector<Chunk> chunks_;

@@ -10,6 +10,7 @@
 #include "caustic/annealing.h"
 #include "caustic/bspline.h"
 #include "caustic/image.h"
+#include "caustic/multires.h"
 #include "caustic/optimizer.h"
 #include "caustic/renderer.h"
 #include "caustic/scene.h"
@@ -23,6 +24,11 @@ struct DesignConfig {
     OptimizerMethod method = OptimizerMethod::Spsa;
     SpsaSettings spsa;
     AnnealingSettings annealing;
+    // Coarse levels of the multi-resolution parametrization (multires.h); empty: plain heights.
+    std::vector<MultiresLevel> multires;
+    // Jacobi scaling of the heights from second differences at the start (multires.h's
+    // diagonalScales); maxScale caps the scales. 0: off.
+    double diagonalMaxScale = 0;
 
     int iterations() const {
         return method == OptimizerMethod::Spsa ? spsa.iterations : annealing.iterations;
@@ -47,6 +53,7 @@ struct DesignOutcome {
     double initialMse = 0;
     nlohmann::json calibration;           // what calibration found (and whether values were given)
     std::vector<ProgressRecord> records;  // every progress record, in order
+    std::vector<double> scales;           // the diagonal scaling used, if any
 };
 
 // relativeTarget: the scene's target at the receiver resolution (target_io's loadTarget).

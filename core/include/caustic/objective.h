@@ -36,6 +36,10 @@ class BatchFunction {
     }
     std::int64_t evaluations() const { return evaluations_; }
 
+    // For Monte Carlo functions: re-randomise the sampling for the following evaluations
+    // (0: the base pattern). Deterministic functions ignore it.
+    virtual void setSampleSeed(std::uint32_t) {}
+
   protected:
     virtual void evaluateBatch(const double* x, int batch, double* out) = 0;
 
@@ -50,6 +54,7 @@ class Objective final : public BatchFunction {
     Objective(Renderer& renderer, Image target);
 
     int dimension() const override { return renderer_.grid().nx * renderer_.grid().ny; }
+    void setSampleSeed(std::uint32_t seed) override { renderer_.setSampleSeed(seed); }
     Renderer& renderer() { return renderer_; }
     const Image& target() const { return target_; }
 

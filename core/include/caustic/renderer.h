@@ -38,6 +38,12 @@ class Renderer {
     // mse[b] = mean over pixels of (irradiance_b - target)^2, target in W/mm^2.
     virtual void mse(const double* heights, int batch, const double* target, double* mse) = 0;
 
+    // Re-randomises the sample pattern for the following calls (sampling.h's reseeded: a
+    // Cranley-Patterson rotation of the Hammersley set, a derived seed for random and
+    // jittered); 0 restores the scene's own pattern. Optimizers use it to average the
+    // sampling error out instead of fitting it (common random numbers within a batch).
+    virtual void setSampleSeed(std::uint32_t sampleSeed) = 0;
+
     virtual std::string name() const = 0;
     virtual const Scene& scene() const = 0;
     virtual const BSplineGrid& grid() const = 0;

@@ -58,7 +58,26 @@ struct SamplerParams {
     int samplesPerPatch = 2048;
     std::uint32_t seed = 0;
     int jitterCols = 0, jitterRows = 0;  // derived for Jittered (cols*rows <= samplesPerPatch)
+    // Cranley-Patterson rotation of the Hammersley set (u + shiftU, v + shiftV, mod 1): a
+    // randomised QMC pattern with the same stratification. 0, 0: the plain set.
+    float shiftU = 0, shiftV = 0;
 };
+
+// The pattern of re-randomisation `sampleSeed` (0: the base pattern itself): a rotation for
+// Hammersley, a derived seed for random and jittered.
+inline SamplerParams reseeded(const SamplerParams& base, std::uint32_t sampleSeed) {
+    SamplerParams p = base;
+    if (sampleSeed == 0) return p;
+    p.shiftU = hashToUnit(hash32(sampleSeed * 0x9E3779B9u + 1u));
+    p.shiftV = hashToUnit(hash32(sampleSeed * 0x85EBCA6Bu + 2u));
+    p.seed = base.seed ^ hash32(sampleSeed * 0xC2B2AE35u + 3u);
+    return p;
+}
+
+// frac for values in [0, 2): the rotation wraps once at most.
+CAUSTIC_CPU_GPU inline float wrapUnit(float x) {
+    return x >= 1.0f ? x - 1.0f : x;
+}
 
 // Chooses a near-square stratification for the jittered sampler.
 inline SamplerParams makeSamplerParams(Sampler kind, int samplesPerPatch, std::uint32_t seed) {
@@ -97,8 +116,8 @@ CAUSTIC_CPU_GPU inline SamplePoint samplePoint(const SamplerParams& p, int patch
         }
         case Sampler::Hammersley:
         default:
-            return {(static_cast<float>(i) + 0.5f) * invN,
-                    radicalInverse2(static_cast<std::uint32_t>(i))};
+            return {wrapUnit((static_cast<float>(i) + 0.5f) * invN + p.shiftU),
+                    wrapUnit(radicalInverse2(static_cast<std::uint32_t>(i)) + p.shiftV)};
     }
 }
 

@@ -77,6 +77,11 @@ struct SpsaSettings {
     // surface with seed + 1, at most maxRestarts times. restartMse <= 0: off.
     double restartMse = 0;
     int maxRestarts = 2;
+    // Resampling: every iteration renders its probes with a fresh sample pattern (the same
+    // for all probes of the iteration: common random numbers), so the sampling error averages
+    // out instead of being fitted. Exact evaluations (records, best point, the end) use the
+    // base pattern, at one extra evaluation per report.
+    bool resample = false;
     // Optional box on the heights (mm); lo >= hi: none.
     double heightLoMm = 0, heightHiMm = 0;
 };

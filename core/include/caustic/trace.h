@@ -105,33 +105,67 @@ CAUSTIC_CPU_GPU inline Hit traceSample(const TraceParams& p, const H* heights, i
     return {(hx - p.rx0Mm) * p.pixelsPerMmX, (p.ry1Mm - hy) * p.pixelsPerMmY, flux};
 }
 
-// Deposits a hit's flux into an accumulation buffer of width*height pixels through
-// add(pixelIndex, fluxW). Nearest: the pixel containing the hit (the paper). Bilinear: a
-// tent footprint one pixel wide around the hit, so the image is a smooth (C0, piecewise
-// bilinear) function of the hit position; flux falling off the receiver is lost.
-template <SplatKind S, typename Add>
-CAUSTIC_CPU_GPU inline void splat(const Hit& h, int width, int height, Add&& add) {
-    if (!(h.fluxW > 0.0f)) return;
+// Where a hit's flux goes on the receiver. Nearest (the paper): pixel (ix, iy). Bilinear: a
+// tent footprint one pixel wide, the 2x2 block whose top-left pixel is (ix, iy), with tx and
+// ty the shares of column ix+1 and row iy+1; the image is then a continuous (piecewise
+// bilinear) function of the hit position. fluxW == 0: nothing lands (dropped, or off the
+// receiver); flux of a bilinear footprint hanging over the border is lost there.
+struct Footprint {
+    int ix, iy;
+    float tx, ty;
+    float fluxW;
+};
+
+template <SplatKind S>
+CAUSTIC_CPU_GPU inline Footprint footprint(const Hit& h, int width, int height) {
     const float w = static_cast<float>(width), ht = static_cast<float>(height);
+    // Clamp before converting so that far-off hits never overflow the integer conversion.
     if constexpr (S == SplatKind::Nearest) {
-        if (!(h.fx >= 0.0f && h.fx < w && h.fy >= 0.0f && h.fy < ht)) return;
-        const int ix = static_cast<int>(h.fx), iy = static_cast<int>(h.fy);
-        add(iy * width + ix, h.fluxW);
+        const bool in = h.fluxW > 0.0f && h.fx >= 0.0f && h.fx < w && h.fy >= 0.0f && h.fy < ht;
+        const float fx = in ? h.fx : 0.0f, fy = in ? h.fy : 0.0f;
+        return {static_cast<int>(fx), static_cast<int>(fy), 0.0f, 0.0f, in ? h.fluxW : 0.0f};
     } else {
         const float gx = h.fx - 0.5f, gy = h.fy - 0.5f;
-        if (!(gx > -1.0f && gx < w && gy > -1.0f && gy < ht)) return;
-        const float fx0 = std::floor(gx), fy0 = std::floor(gy);
-        const int ix = static_cast<int>(fx0), iy = static_cast<int>(fy0);
-        const float tx = gx - fx0, ty = gy - fy0;
-        const float w00 = (1.0f - tx) * (1.0f - ty), w10 = tx * (1.0f - ty);
-        const float w01 = (1.0f - tx) * ty, w11 = tx * ty;
-        const bool x0in = ix >= 0, x1in = ix + 1 < width;
-        const bool y0in = iy >= 0, y1in = iy + 1 < height;
-        if (y0in && x0in) add(iy * width + ix, h.fluxW * w00);
-        if (y0in && x1in) add(iy * width + ix + 1, h.fluxW * w10);
-        if (y1in && x0in) add((iy + 1) * width + ix, h.fluxW * w01);
-        if (y1in && x1in) add((iy + 1) * width + ix + 1, h.fluxW * w11);
+        const bool in = h.fluxW > 0.0f && gx > -1.0f && gx < w && gy > -1.0f && gy < ht;
+        const float fx0 = std::floor(in ? gx : 0.0f), fy0 = std::floor(in ? gy : 0.0f);
+        return {static_cast<int>(fx0), static_cast<int>(fy0), in ? gx - fx0 : 0.0f,
+                in ? gy - fy0 : 0.0f, in ? h.fluxW : 0.0f};
     }
+}
+
+// True when all of the footprint lies on the receiver (no border checks needed).
+template <SplatKind S>
+CAUSTIC_CPU_GPU inline bool footprintInterior(const Footprint& f, int width, int height) {
+    if constexpr (S == SplatKind::Nearest) {
+        return true;  // a landed nearest footprint is always on the receiver
+    } else {
+        return f.ix >= 0 && f.iy >= 0 && f.ix + 1 < width && f.iy + 1 < height;
+    }
+}
+
+// Deposits a footprint through add(pixelIndex, fluxW).
+template <SplatKind S, typename Add>
+CAUSTIC_CPU_GPU inline void splatFootprint(const Footprint& f, int width, int height, Add&& add) {
+    if (!(f.fluxW > 0.0f)) return;
+    if constexpr (S == SplatKind::Nearest) {
+        add(f.iy * width + f.ix, f.fluxW);
+    } else {
+        const float w00 = (1.0f - f.tx) * (1.0f - f.ty), w10 = f.tx * (1.0f - f.ty);
+        const float w01 = (1.0f - f.tx) * f.ty, w11 = f.tx * f.ty;
+        const bool x0in = f.ix >= 0, x1in = f.ix + 1 < width;
+        const bool y0in = f.iy >= 0, y1in = f.iy + 1 < height;
+        const int base = f.iy * width + f.ix;
+        if (y0in && x0in) add(base, f.fluxW * w00);
+        if (y0in && x1in) add(base + 1, f.fluxW * w10);
+        if (y1in && x0in) add(base + width, f.fluxW * w01);
+        if (y1in && x1in) add(base + width + 1, f.fluxW * w11);
+    }
+}
+
+// Deposits a hit's flux into an accumulation buffer of width*height pixels.
+template <SplatKind S, typename Add>
+CAUSTIC_CPU_GPU inline void splat(const Hit& h, int width, int height, Add&& add) {
+    splatFootprint<S>(footprint<S>(h, width, height), width, height, add);
 }
 
 }  // namespace caustic
