@@ -100,6 +100,12 @@ nlohmann::json selfContainedScene(const nlohmann::json& raw, const Scene& scene,
 }
 
 void runDesignCommand(const DesignArgs& a) {
+    // Ctrl-C from here on stops the run cleanly (the optimizer polls the flag).
+    gInterrupted = 0;
+    struct RestoreSigint {
+        void (*previous)(int);
+        ~RestoreSigint() { std::signal(SIGINT, previous); }
+    } restore{std::signal(SIGINT, onSigint)};
     // Fail on unusable outputs before computing anything.
     ensureDirectory(a.out);
     const fs::path dir(a.out);
@@ -159,11 +165,8 @@ void runDesignCommand(const DesignArgs& a) {
             std::snprintf(status, sizeof status, "mse %.3e best %.3e", r.mse, r.bestMse);
         bar.update(std::int64_t(r.run) * total + r.iteration, status);
     };
-    gInterrupted = 0;
-    auto previous = std::signal(SIGINT, onSigint);
     cb.cancelled = [] { return gInterrupted != 0; };
     DesignOutcome outcome = runDesign(scene, in.surface, relative, *renderer, config, cb);
-    std::signal(SIGINT, previous);
     {
         char status[160];
         std::snprintf(status, sizeof status, "best mse %.4e", outcome.result.bestMse);

@@ -114,7 +114,10 @@ TEST_F(Design, CtrlCStopsCleanlyAndKeepsTheBestSurface) {
               "100000000", "--quiet", static_cast<char*>(nullptr));
         _exit(127);
     }
-    std::this_thread::sleep_for(std::chrono::seconds(3));
+    // Wait until the run is under way (its first line is printed), then interrupt it.
+    for (int i = 0; i < 600 && slurp(dir_ / "log.txt").find("design:") == std::string::npos; ++i)
+        std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    std::this_thread::sleep_for(std::chrono::seconds(1));
     kill(pid, SIGINT);
     int status = 0;
     waitpid(pid, &status, 0);
