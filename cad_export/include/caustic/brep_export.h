@@ -1,0 +1,32 @@
+// STEP and IGES files of a part (in millimetres, with a product name), written atomically.
+// This header names no OpenCASCADE type (see occt_part.h for that).
+#pragma once
+
+#include <string>
+
+#include "caustic/bspline.h"
+#include "caustic/export_options.h"
+#include "caustic/part.h"
+
+namespace caustic {
+
+// What OpenCASCADE says of the B-rep it wrote.
+struct BrepSummary {
+    bool valid = false;  // BRepCheck_Analyzer
+    int solids = 0, shells = 0, faces = 0;
+    long long freeEdges = 0;  // edges bounding one face only (0 for a closed solid)
+    double volumeMm3 = 0;     // of the solid (0 for the face alone)
+    double areaMm2 = 0;       // of all faces
+    double secondsBuild = 0, secondsStep = 0, secondsIges = 0;
+};
+
+// Builds the part (occt_part.h) once and writes options.outputs.step and .iges (when not
+// empty). STEP: options.stepSchema (AP214IS or AP242DIS), unit MM, product `productName`.
+// IGES: unit MM, trimmed faces or a manifold B-rep solid (options.igesMode).
+BrepSummary writeBrepFiles(const BSplineSurface& surface, const PartSpec& part,
+                           const ExportOptions& options, const std::string& productName);
+
+// Measures a part without writing it (for the report when no B-rep file is asked for).
+BrepSummary summarizeBrep(const BSplineSurface& surface, const PartSpec& part);
+
+}  // namespace caustic

@@ -1,0 +1,38 @@
+// The part as OpenCASCADE geometry. Include only from OpenCASCADE translation units:
+// OCCT's Handle macro breaks OpenMesh's headers (mesh_export.h is the other side).
+//
+// The exact conversion (docs/cad-export.md): our uniform, unclamped cubic B-spline is an
+// OCCT Geom_BSplineSurface with the same poles (pole (i, j) at the Greville point
+// (x0 + (i-1) hx, y0 + (j-1) hy), height c_ij; the first index runs along U = x), the
+// knots x0 + (k-3) hx (all of multiplicity 1) and degree 3 in both directions. Its
+// parametric domain [t_3, t_nx] x [t_3, t_ny] is the aperture and u = x, v = y exactly.
+// Geom_BSplineSurface::Segment over that domain then inserts knots (Boehm's algorithm) up
+// to multiplicity 4 at the ends: the clamped form every CAD system reads, the same nx x ny
+// poles, the same surface (no approximation; only rounding, ~1e-14 mm).
+#pragma once
+
+#include <Geom_BSplineSurface.hxx>
+#include <TopoDS_Face.hxx>
+#include <TopoDS_Shape.hxx>
+
+#include "caustic/bspline.h"
+#include "caustic/part.h"
+
+namespace caustic {
+
+// The clamped, exact OCCT form of the surface.
+Handle(Geom_BSplineSurface) toOcctSurface(const BSplineSurface& surface);
+
+// The face spanning the aperture, its normal pointing up (+z).
+TopoDS_Face makeFreeformFace(const BSplineSurface& surface);
+
+// The part: the face alone unless part.solidInBrep; else the closed, valid solid
+//  - Flat: the face, planar side walls (the face's boundary curves lie in the planes
+//    x = x0, x1, y = y0, y1) and the back plane, sewn, then oriented outward;
+//  - Shell: BRepOffsetAPI_MakeThickSolid's simple offset of the face towards the material.
+TopoDS_Shape makePartShape(const BSplineSurface& surface, const PartSpec& part);
+
+// Removes OCCT's console printer (it prints transfer statistics to stdout).
+void silenceOcct();
+
+}  // namespace caustic

@@ -1,0 +1,57 @@
+// The manufacturability math of a height field z(x, y): slopes, principal curvatures and
+// integrals, from BSplineSurface::evaluate (gradient and Hessian). No CAD library needed.
+//
+// Curvatures are those of the graph with the upward normal n = (-z_x, -z_y, 1) / w,
+// w = sqrt(1 + z_x^2 + z_y^2): the eigenvalues of the shape operator I^-1 II, with
+// I = [[1 + z_x^2, z_x z_y], [z_x z_y, 1 + z_y^2]] and II = [[z_xx, z_xy], [z_xy, z_yy]] / w.
+// A positive curvature bends the surface towards +z: its centre of curvature lies above,
+// so seen from above the surface is concave there (a valley), with radius 1/k.
+#pragma once
+
+#include <cstdint>
+
+#include "caustic/bspline.h"
+#include "caustic/tessellation.h"
+
+namespace caustic {
+
+struct PrincipalCurvatures {
+    double kMin, kMax;  // 1/mm, kMin <= kMax; mean H = (kMin + kMax) / 2, Gauss K = kMin kMax
+};
+
+PrincipalCurvatures principalCurvatures(const HeightDerivatives& d);
+
+// Angle between the surface normal and the z axis, in degrees.
+double slopeDeg(const HeightDerivatives& d);
+
+// A value and where on the aperture it occurs.
+struct SurfaceExtreme {
+    double value = 0;
+    double xMm = 0, yMm = 0;
+};
+
+struct SurfaceAnalysis {
+    SurfaceExtreme zMin, zMax;        // mm
+    SurfaceExtreme maxSlopeDeg;       // degrees from horizontal
+    SurfaceExtreme maxCurvatureUp;    // largest kMax > 0 (1/mm), 0 where none: valleys from above
+    SurfaceExtreme maxCurvatureDown;  // largest -kMin > 0 (1/mm), 0 where none: valleys from below
+    double heightIntegralMm3 = 0;     // exact integral of z over the aperture
+    double areaMm2 = 0;               // area of the curved face
+    std::int64_t samples = 0;         // points where z, slope and curvature were evaluated
+    double sampleBoundMm = 0;         // z between samples differs from them by at most this
+};
+
+// Samples z, slope and curvature on the tessellation grid for tolMm with at least 8 steps
+// per span (so the height range is exact to tolMm), and integrates z exactly (Gauss-Legendre,
+// 2 points per span and axis: z is bicubic on each span). The area uses 6 points.
+SurfaceAnalysis analyseSurface(const BSplineSurface& surface, double tolMm);
+
+// Exact integral of z over the aperture (mm^3).
+double heightIntegralMm3(const BSplineSurface& surface);
+
+// Volume swept by the face moved along its normal by 0..t towards `side` (-1: below, +1:
+// above): the integral over the face of t + (t^2/2) 2H' + (t^3/3) K, where H' is the mean
+// curvature seen from the free side (Steiner's formula); 8-point Gauss-Legendre per span.
+double shellVolumeMm3(const BSplineSurface& surface, double thicknessMm, int side);
+
+}  // namespace caustic
