@@ -8,3 +8,13 @@ add_executable(caustic
 )
 target_link_libraries(caustic PRIVATE caustic_core caustic_imageio CLI11::CLI11 caustic_warnings)
 set_target_properties(caustic PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+# `caustic export`: the real command with CAD support, a one-line refusal without.
+target_sources(caustic PRIVATE cmd_export.cpp)
+if(TARGET caustic_cad)
+  target_sources(caustic PRIVATE export_flags.cpp)
+  target_link_libraries(caustic PRIVATE caustic_cad)
+  target_compile_definitions(caustic PRIVATE CAUSTIC_HAVE_CAD=1)
+else()
+  target_compile_definitions(caustic PRIVATE CAUSTIC_HAVE_CAD=0)
+endif()

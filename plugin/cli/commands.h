@@ -8,5 +8,6 @@ namespace caustic::cli {
 void addRenderCommand(CLI::App& app);
 void addInfoCommand(CLI::App& app);
 void addDesignCommand(CLI::App& app);
+void addExportCommand(CLI::App& app);
 
 }  // namespace caustic::cli

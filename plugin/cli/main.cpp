@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
     caustic::cli::addRenderCommand(app);
     caustic::cli::addInfoCommand(app);
     caustic::cli::addDesignCommand(app);
+    caustic::cli::addExportCommand(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
