@@ -10,3 +10,12 @@ target_link_libraries(caustic_bench_scenes PUBLIC caustic_core PRIVATE caustic_w
 add_executable(caustic_bench bench_render.cpp plain_peer.cpp)
 target_link_libraries(caustic_bench PRIVATE caustic_core caustic_bench_scenes benchmark::benchmark caustic_opt)
 set_target_properties(caustic_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+# CAD export against OpenCASCADE's own mesher (docs/cad-export.md).
+if(TARGET caustic_cad)
+  add_executable(caustic_cad_bench bench_cad_export.cpp)
+  target_link_libraries(caustic_cad_bench PRIVATE caustic_cad caustic_bench_scenes
+    benchmark::benchmark caustic_opt TKernel TKMath TKG3d TKBRep TKMesh)
+  target_compile_definitions(caustic_cad_bench PRIVATE CAUSTIC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  set_target_properties(caustic_cad_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+endif()

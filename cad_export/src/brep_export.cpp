@@ -32,7 +32,7 @@ double secondsSince(std::chrono::steady_clock::time_point t0) {
     return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-BrepSummary summarize(const TopoDS_Shape& shape) {
+BrepSummary summarize(const TopoDS_Shape& shape, const PartSpec& part) {
     BrepSummary s;
     s.valid = BRepCheck_Analyzer(shape).IsValid();
     for (TopExp_Explorer e(shape, TopAbs_SOLID); e.More(); e.Next()) ++s.solids;
@@ -43,17 +43,14 @@ BrepSummary summarize(const TopoDS_Shape& shape) {
     for (TopExp_Explorer e(free.GetClosedWires(), TopAbs_EDGE); e.More(); e.Next()) ++edges;
     for (TopExp_Explorer e(free.GetOpenWires(), TopAbs_EDGE); e.More(); e.Next()) ++edges;
     s.freeEdges = edges;
-    if (s.solids > 0) {
-        // Gauss-Kronrod on the B-spline spans: the plain adaptive Gauss rule misjudges the
-        // offset face of a shell by ~1e-4 of the volume; this agrees with Steiner's formula
-        // to ~1e-8.
+    // Gauss-Kronrod on the B-spline spans agrees with the exact volume to ~1e-10 for a flat
+    // back. A shell's offset face defeats OCCT's integrators (measured on a 64 x 64 mirror:
+    // 25 s to 110 s, 1.6e-5 off Steiner's formula, and the area moving with eps): no volume.
+    if (s.solids > 0 && part.back == BackKind::Flat) {
         GProp_GProps v;
         BRepGProp::VolumePropertiesGK(shape, v, 1e-9, false, /*IsUseSpan=*/true);
         s.volumeMm3 = v.Mass();
     }
-    GProp_GProps a;
-    BRepGProp::SurfaceProperties(shape, a, 1e-9);
-    s.areaMm2 = a.Mass();
     return s;
 }
 
@@ -113,7 +110,7 @@ BrepSummary writeBrepFiles(const BSplineSurface& surface, const PartSpec& part,
     silenceOcct();
     auto t0 = std::chrono::steady_clock::now();
     const TopoDS_Shape shape = makePartShape(surface, part);
-    BrepSummary s = summarize(shape);
+    BrepSummary s = summarize(shape, part);
     s.secondsBuild = secondsSince(t0);
     if (!o.outputs.step.empty()) {
         t0 = std::chrono::steady_clock::now();
@@ -133,7 +130,7 @@ BrepSummary writeBrepFiles(const BSplineSurface& surface, const PartSpec& part,
 BrepSummary summarizeBrep(const BSplineSurface& surface, const PartSpec& part) {
     silenceOcct();
     const auto t0 = std::chrono::steady_clock::now();
-    BrepSummary s = summarize(makePartShape(surface, part));
+    BrepSummary s = summarize(makePartShape(surface, part), part);
     s.secondsBuild = secondsSince(t0);
     return s;
 }

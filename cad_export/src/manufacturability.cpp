@@ -136,7 +136,7 @@ nlohmann::json toJson(const ManufacturabilityReport& r) {
         {"ok", !r.toolRadiusMm || *r.toolRadiusMm <= r.minConcaveRadiusMm}};
     if (r.backMinConcaveRadiusMm) concave["back_value"] = finiteOrNull(*r.backMinConcaveRadiusMm);
     j["min_concave_radius_mm"] = concave;
-    j["samples"] = a.samples;
+    j["analysis"] = {{"samples", a.samples}, {"height_accuracy_mm", a.sampleBoundMm}};
     if (r.mesh) {
         const MeshReport& m = *r.mesh;
         j["mesh"] = {{"chord_tolerance_mm", m.chordToleranceMm},
@@ -156,13 +156,9 @@ nlohmann::json toJson(const ManufacturabilityReport& r) {
     }
     if (r.brep) {
         const BrepSummary& b = *r.brep;
-        j["brep"] = {{"valid", b.valid},
-                     {"solids", b.solids},
-                     {"shells", b.shells},
-                     {"faces", b.faces},
-                     {"free_edges", b.freeEdges},
-                     {"volume_mm3", b.solids > 0 ? json(b.volumeMm3) : json(nullptr)},
-                     {"area_mm2", b.areaMm2}};
+        j["brep"] = {{"valid", b.valid},          {"solids", b.solids},
+                     {"shells", b.shells},        {"faces", b.faces},
+                     {"free_edges", b.freeEdges}, {"volume_mm3", finiteOrNull(b.volumeMm3)}};
     } else {
         j["brep"] = nullptr;
     }
@@ -245,10 +241,11 @@ std::string toText(const ManufacturabilityReport& r) {
     }
     if (r.brep) {
         const BrepSummary& b = *r.brep;
-        std::snprintf(
-            buf, sizeof buf, "b-rep        %s: %d face(s), %d solid(s)%s\n",
-            b.valid ? "valid" : "INVALID", b.faces, b.solids,
-            b.solids > 0 ? (", volume " + fmt("%.8g", b.volumeMm3) + " mm^3").c_str() : "");
+        std::snprintf(buf, sizeof buf, "b-rep        %s: %d face(s), %d solid(s)%s\n",
+                      b.valid ? "valid" : "INVALID", b.faces, b.solids,
+                      std::isfinite(b.volumeMm3)
+                          ? (", volume " + fmt("%.8g", b.volumeMm3) + " mm^3").c_str()
+                          : "");
         os << buf;
     }
     for (const std::string& w : r.warnings) os << "warning      " << w << "\n";

@@ -44,9 +44,11 @@ void runExport(const ExportArgs& a) {
     std::printf("time         %.3f s (analysis %.3f", r.secondsTotal, r.secondsAnalysis);
     if (r.mesh)
         std::printf(", mesh %.3f, mesh files %.3f", r.mesh->secondsBuild, r.mesh->secondsWrite);
-    if (r.brep)
-        std::printf(", b-rep %.3f, STEP %.3f, IGES %.3f", r.brep->secondsBuild, r.brep->secondsStep,
-                    r.brep->secondsIges);
+    if (r.brep) {
+        std::printf(", b-rep %.3f", r.brep->secondsBuild);
+        if (!r.files.step.empty()) std::printf(", STEP %.3f", r.brep->secondsStep);
+        if (!r.files.iges.empty()) std::printf(", IGES %.3f", r.brep->secondsIges);
+    }
     std::printf(")\n");
 }
 

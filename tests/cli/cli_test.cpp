@@ -63,7 +63,7 @@ class Cli : public ::testing::Test {
 };
 
 TEST_F(Cli, HelpOnEveryCommand) {
-    for (const char* cmd : {"", "render ", "info "}) {
+    for (const char* cmd : {"", "render ", "info ", "export "}) {
         const Result r = run(std::string(cmd) + "--help", dir_);
         EXPECT_EQ(r.code, 0) << cmd;
         EXPECT_NE(r.out.find("Usage"), std::string::npos) << cmd << r.out;

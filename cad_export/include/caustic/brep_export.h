@@ -2,6 +2,7 @@
 // This header names no OpenCASCADE type (see occt_part.h for that).
 #pragma once
 
+#include <cmath>
 #include <string>
 
 #include "caustic/bspline.h"
@@ -15,8 +16,9 @@ struct BrepSummary {
     bool valid = false;  // BRepCheck_Analyzer
     int solids = 0, shells = 0, faces = 0;
     long long freeEdges = 0;  // edges bounding one face only (0 for a closed solid)
-    double volumeMm3 = 0;     // of the solid (0 for the face alone)
-    double areaMm2 = 0;       // of all faces
+    // Of a solid with a flat back (OCCT's Gauss-Kronrod integration); NaN for the face alone
+    // and for a shell (OCCT cannot integrate its offset face reliably: docs/cad-export.md).
+    double volumeMm3 = NAN;
     double secondsBuild = 0, secondsStep = 0, secondsIges = 0;
 };
 
