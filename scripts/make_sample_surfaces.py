@@ -3,7 +3,12 @@
 
 samples/water/ripple_surface.json: a 12 x 12 control-point water surface over 100 x 100 mm,
 a sum of three plane waves of 0.6 to 1.2 mm amplitude, sampled at the control points' Greville
-positions.
+positions. samples/water/ripple64_surface.json: the same waves on 64 x 64 control points (the
+size CAD export is timed at, docs/cad-export.md).
+
+samples/reflector/surface.json: a 12 x 12 control-point mirror over 80 x 80 mm, the paraboloid
+z = r^2 / (4 * 60 mm) (reproduced exactly by the spline's quasi-interpolant) plus a 0.3 mm
+ripple.
 
 samples/reconstruction/{smooth,rough,very_rough}_truth.json: the ground-truth water surfaces
 of the reconstruction benchmark (docs/reconstruction.md), 12 x 12 control points over
@@ -20,10 +25,10 @@ import random
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
-def surface(heights, nx=12, ny=12, x0=-50.0, x1=50.0, y0=-50.0, y1=50.0):
+def surface(heights, nx=12, ny=12, x0=-50.0, x1=50.0, y0=-50.0, y1=50.0, digits=6):
     return {"type": "bspline", "version": 1, "units": "mm",
             "aperture": {"x": [x0, x1], "y": [y0, y1]},
-            "control_points": [nx, ny], "heights": [round(h, 6) for h in heights]}
+            "control_points": [nx, ny], "heights": [round(h, digits) for h in heights]}
 
 
 def waves(waves, nx=12, ny=12, x0=-50.0, x1=50.0, y0=-50.0, y1=50.0):
@@ -43,6 +48,25 @@ def random_heights(std, seed, nx=12, ny=12):
     return surface([rng.gauss(0.0, std) for _ in range(nx * ny)], nx, ny)
 
 
+def reflector(n=12, a=40.0, focal=60.0, ripple_mm=0.3):
+    h = 2 * a / (n - 3)
+
+    def f(x, y):
+        return (x * x + y * y) / (4 * focal) + ripple_mm * math.sin(x / 9.0) * math.cos(y / 13.0)
+
+    # Quasi-interpolant c_i = (-f_{i-1} + 8 f_i - f_{i+1}) / 6 per axis at the Greville points
+    # (exact for the paraboloid; core/include/caustic/bspline.h, fitFunction).
+    w = (-1.0 / 6, 8.0 / 6, -1.0 / 6)
+    heights = []
+    for j in range(n):
+        y = -a + (j - 1) * h
+        for i in range(n):
+            x = -a + (i - 1) * h
+            heights.append(sum(w[p + 1] * w[q + 1] * f(x + p * h, y + q * h)
+                               for p in (-1, 0, 1) for q in (-1, 0, 1)))
+    return surface(heights, n, n, -a, a, -a, a, digits=9)
+
+
 def write(rel, doc):
     path = os.path.join(ROOT, *rel.split("/"))
     os.makedirs(os.path.dirname(path), exist_ok=True)
@@ -53,8 +77,10 @@ def write(rel, doc):
 
 
 def main():
-    write("samples/water/ripple_surface.json",
-          waves([(1.2, 0.090, 0.030, 0.3), (0.8, -0.050, 0.110, 1.1), (0.6, 0.130, -0.070, 2.0)]))
+    ripple = [(1.2, 0.090, 0.030, 0.3), (0.8, -0.050, 0.110, 1.1), (0.6, 0.130, -0.070, 2.0)]
+    write("samples/water/ripple_surface.json", waves(ripple))
+    write("samples/water/ripple64_surface.json", waves(ripple, 64, 64))
+    write("samples/reflector/surface.json", reflector())
     write("samples/reconstruction/smooth_truth.json",
           waves([(2.0, 0.060, 0.025, 0.4), (1.6, -0.030, 0.065, 1.9)]))
     write("samples/reconstruction/rough_truth.json",
