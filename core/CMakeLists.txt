@@ -16,6 +16,7 @@ add_library(caustic_core
   src/geometry_error.cpp
   src/design.cpp
   src/multires.cpp
+  src/preconditioner.cpp
 )
 add_library(caustic::core ALIAS caustic_core)
 target_include_directories(caustic_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -36,3 +37,6 @@ set_source_files_properties(src/python_runner.cpp PROPERTIES COMPILE_DEFINITIONS
 if(CAUSTIC_HAVE_CUDA AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cuda/CMakeLists.txt)
   add_subdirectory(cuda)
 endif()
+# Eigen's AVX-512 paths trip GCC 12's -Wmaybe-uninitialized inside the compiler's own
+# intrinsics headers.
+set_source_files_properties(src/preconditioner.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)

@@ -1,10 +1,13 @@
 #include "caustic/design.h"
 
+#include <chrono>
 #include <cmath>
+#include <memory>
 
 #include "caustic/error.h"
 #include "caustic/json_view.h"
 #include "caustic/objective.h"
+#include "caustic/preconditioner.h"
 
 namespace caustic {
 
@@ -33,10 +36,26 @@ DesignConfig parseDesignConfig(const nlohmann::json& sceneJson, const std::strin
     const double inf = std::numeric_limits<double>::infinity();
     if (method == "spsa") {
         c.method = OptimizerMethod::Spsa;
-        o.onlyKeys({"method", "iterations", "seed", "a", "c", "A", "alpha", "gamma", "q", "step_mm",
-                    "calibration_directions", "blocking_tolerance", "report_every", "restart_mse",
-                    "max_restarts", "height_bounds_mm", "multiresolution", "diagonal_scaling",
-                    "resample"});
+        o.onlyKeys({"method",
+                    "iterations",
+                    "seed",
+                    "a",
+                    "c",
+                    "A",
+                    "alpha",
+                    "gamma",
+                    "q",
+                    "step_mm",
+                    "calibration_directions",
+                    "blocking_tolerance",
+                    "report_every",
+                    "restart_mse",
+                    "max_restarts",
+                    "height_bounds_mm",
+                    "multiresolution",
+                    "diagonal_scaling",
+                    "resample",
+                    "preconditioner"});
         SpsaSettings& s = c.spsa;
         if (o.has("iterations"))
             s.iterations = static_cast<int>(o.at("iterations").integer(1, 1000000000));
@@ -99,6 +118,24 @@ DesignConfig parseDesignConfig(const nlohmann::json& sceneJson, const std::strin
             s.heightHiMm = r.second;
         }
     }
+    if (o.has("preconditioner")) {
+        const JsonView p = o.at("preconditioner");
+        p.onlyKeys({"type", "refresh_every", "regularization", "probe_mm"});
+        p.at("type", "\"gauss-newton\"").oneOf({"gauss-newton"});
+        c.preconditioner.enabled = true;
+        if (p.has("refresh_every"))
+            c.preconditioner.refreshEvery =
+                static_cast<int>(p.at("refresh_every").integer(0, 1000000000));
+        if (p.has("regularization"))
+            c.preconditioner.regularization =
+                p.at("regularization").number(0, 1, "a relative regularization in [0, 1]");
+        if (p.has("probe_mm"))
+            c.preconditioner.probeMm = p.at("probe_mm").positive("a probe in mm > 0");
+        if (c.spsa.restartMse > 0)
+            p.fail(
+                "expected no preconditioner together with restart_mse (restarts start from the "
+                "beginning)");
+    }
     if (o.has("diagonal_scaling")) {
         const JsonView d = o.at("diagonal_scaling");
         d.onlyKeys({"max_scale"});
@@ -121,6 +158,8 @@ DesignConfig parseDesignConfig(const nlohmann::json& sceneJson, const std::strin
         const bool box = c.method == OptimizerMethod::Spsa
                              ? c.spsa.heightLoMm < c.spsa.heightHiMm
                              : c.annealing.heightLoMm < c.annealing.heightHiMm;
+        if (c.preconditioner.enabled && !c.multires.empty())
+            m.fail("expected either multiresolution levels or a preconditioner, not both");
         if (box && !c.multires.empty())
             o.at("height_bounds_mm")
                 .fail("expected no height bounds together with multiresolution levels");
@@ -163,6 +202,11 @@ nlohmann::json designConfigToJson(const DesignConfig& c) {
         if (s.heightLoMm < s.heightHiMm) j["height_bounds_mm"] = {s.heightLoMm, s.heightHiMm};
     }
     if (c.diagonalMaxScale > 0) j["diagonal_scaling"] = {{"max_scale", c.diagonalMaxScale}};
+    if (c.preconditioner.enabled)
+        j["preconditioner"] = {{"type", "gauss-newton"},
+                               {"refresh_every", c.preconditioner.refreshEvery},
+                               {"regularization", c.preconditioner.regularization},
+                               {"probe_mm", nullIfNan(c.preconditioner.probeMm)}};
     if (!c.multires.empty()) {
         j["multiresolution"] = nlohmann::json::array();
         for (const MultiresLevel& l : c.multires)
@@ -194,46 +238,114 @@ DesignOutcome runDesign(const Scene& scene, const BSplineSurface& initial,
     out.initialMse = f.evaluate(theta0);
     const double pitch = std::min(initial.grid().hxMm, initial.grid().hyMm);
 
-    // The optimizer works on u (multires.h); u = 0 is the starting surface. Settings in mm
-    // (probe c, first step) are converted with the parametrization's mean gain.
-    std::vector<double> scales;
-    if (config.diagonalMaxScale > 0) {
-        scales = diagonalScales(f, theta0, 1e-2 * pitch, config.diagonalMaxScale);
-        out.scales = scales;
-    }
-    const MultiresParametrization param(initial.nx(), initial.ny(), config.multires, scales);
-    ReparametrizedFunction g(f, param, theta0);
-    const std::vector<double> u0(param.dimension(), 0.0);
-    const double gain = param.identity() ? 1.0 : param.typicalGain();
-    auto toHeights = [&](const std::vector<double>& u) {
-        return param.identity() ? u : param.apply(theta0, u);
+    // The optimizer works on coordinates u (multires.h, preconditioner.h) with u = 0 at the
+    // heights `base`; without a parametrization u is the heights themselves. Settings in mm
+    // (probe c, first step) are converted with the parametrization's typical gain.
+    const auto clock0 = std::chrono::steady_clock::now();
+    std::int64_t preconditionerRenders = 0;
+    std::vector<double> base = theta0;
+    std::unique_ptr<Parametrization> param;
+    nlohmann::json preconditionerLog = nlohmann::json::array();
+    auto makeParam = [&](const std::vector<double>& at) {
+        if (config.preconditioner.enabled) {
+            GaussNewtonInfo info;
+            const double h = std::isnan(config.preconditioner.probeMm)
+                                 ? 1e-3 * pitch
+                                 : config.preconditioner.probeMm;
+            param = std::make_unique<DenseParametrization>(gaussNewtonPreconditioner(
+                renderer, at, h, config.preconditioner.regularization, &info));
+            preconditionerRenders += info.renders;
+            preconditionerLog.push_back({{"lambda_min", info.lambdaMin},
+                                         {"lambda_max", info.lambdaMax},
+                                         {"condition_number", info.conditionNumber},
+                                         {"renders", info.renders}});
+        } else if (!config.multires.empty() || config.diagonalMaxScale > 0) {
+            std::vector<double> scales;
+            if (config.diagonalMaxScale > 0)
+                out.scales = scales = diagonalScales(f, at, 1e-2 * pitch, config.diagonalMaxScale);
+            param = std::make_unique<MultiresParametrization>(initial.nx(), initial.ny(),
+                                                              config.multires, scales);
+        } else {
+            param.reset();
+        }
+        base = at;
     };
-    const std::vector<double>& start = param.identity() ? theta0 : u0;
-    BatchFunction& fn = param.identity() ? static_cast<BatchFunction&>(f) : g;
-
+    auto toHeights = [&](const std::vector<double>& u) {
+        return param ? param->apply(base, u) : u;
+    };
+    double bestSoFar = out.initialMse;
     OptimizerCallbacks cb = callbacks;
-    cb.progress = [&](const ProgressRecord& r, const std::vector<double>& u) {
+    cb.progress = [&](const ProgressRecord& r0, const std::vector<double>& u) {
+        ProgressRecord r = r0;
+        r.evaluations = f.evaluations() + preconditionerRenders;
+        r.seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
+        bestSoFar = std::min(bestSoFar, r.bestMse);
+        r.bestMse = bestSoFar;
         out.records.push_back(r);
         if (callbacks.progress) callbacks.progress(r, toHeights(u));
     };
+
+    makeParam(theta0);
+    const double gain = param ? param->typicalGain() : 1.0;
     if (config.method == OptimizerMethod::Spsa) {
         SpsaSettings s = config.spsa;
         if (!std::isnan(s.c)) s.c /= gain;
         if (!std::isnan(s.stepMm)) s.stepMm /= gain;
-        SpsaOptimizer opt(s);
-        const SpsaCalibration cal = opt.calibrate(fn, start, pitch / gain);
-        out.calibration = {{"a", cal.a},
-                           {"c", cal.c},
-                           {"A", cal.A},
-                           {"a_calibrated", cal.calibratedA},
-                           {"c_calibrated", cal.calibratedC},
-                           {"noise_std", cal.noiseStd},
-                           {"mean_abs_gradient", cal.meanAbsGradient},
-                           {"step", cal.stepMm},
-                           {"parameter_gain", gain},
-                           {"evaluations", cal.evaluations}};
-        out.result = opt.run(fn, start, SpsaGains{cal.a, cal.c, cal.A, s.alpha, s.gamma}, cb);
+        const int total = s.iterations;
+        const int phase = config.preconditioner.enabled && config.preconditioner.refreshEvery > 0
+                              ? config.preconditioner.refreshEvery
+                              : total;
+        SpsaCalibration cal;
+        OptimizerResult all;
+        all.bestHeights = theta0;
+        all.bestMse = out.initialMse;
+        for (int done = 0; done < total && !all.cancelled;) {
+            if (done > 0) makeParam(all.finalHeights);
+            std::unique_ptr<ReparametrizedFunction> g;
+            if (param) g = std::make_unique<ReparametrizedFunction>(f, *param, base);
+            BatchFunction& fn = param ? static_cast<BatchFunction&>(*g) : f;
+            const std::vector<double> start =
+                param ? std::vector<double>(param->dimension(), 0.0) : base;
+            if (done == 0) {
+                cal = SpsaOptimizer(s).calibrate(fn, start, pitch / gain);
+                out.calibration = {{"a", cal.a},
+                                   {"c", cal.c},
+                                   {"A", cal.A},
+                                   {"a_calibrated", cal.calibratedA},
+                                   {"c_calibrated", cal.calibratedC},
+                                   {"noise_std", cal.noiseStd},
+                                   {"mean_abs_gradient", cal.meanAbsGradient},
+                                   {"step", cal.stepMm},
+                                   {"parameter_gain", gain},
+                                   {"evaluations", cal.evaluations}};
+            }
+            SpsaSettings ps = s;
+            ps.iterations = std::min(phase, total - done);
+            const OptimizerResult r = SpsaOptimizer(ps).run(
+                fn, start, SpsaGains{cal.a, cal.c, cal.A, s.alpha, s.gamma}, cb, done);
+            const std::vector<double> bestH = toHeights(r.bestHeights);
+            if (r.bestMse < all.bestMse) {
+                all.bestMse = r.bestMse;
+                all.bestHeights = bestH;
+            }
+            all.finalHeights = toHeights(r.finalHeights);
+            all.finalMse = r.finalMse;
+            all.iterations += r.iterations;
+            all.runs = std::max(all.runs, r.runs);
+            all.cancelled = r.cancelled;
+            done += ps.iterations;
+        }
+        all.stopReason = all.cancelled ? "cancelled" : "iterations";
+        all.seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
+        out.result = all;
     } else {
+        std::unique_ptr<ReparametrizedFunction> g;
+        if (param) g = std::make_unique<ReparametrizedFunction>(f, *param, base);
+        BatchFunction& fn = param ? static_cast<BatchFunction&>(*g) : f;
+        const std::vector<double> start =
+            param ? std::vector<double>(param->dimension(), 0.0) : base;
         AnnealingSettings s = config.annealing;
         if (!std::isnan(s.stepMm)) s.stepMm /= gain;
         AnnealingOptimizer opt(s);
@@ -242,11 +354,12 @@ DesignOutcome runDesign(const Scene& scene, const BSplineSurface& initial,
                            {"step", cal.stepMm},     {"mean_uphill", cal.meanUphill},
                            {"parameter_gain", gain}, {"evaluations", cal.evaluations}};
         out.result = opt.run(fn, start, cal, cb);
+        out.result.bestHeights = toHeights(out.result.bestHeights);
+        out.result.finalHeights = toHeights(out.result.finalHeights);
     }
-    out.result.bestHeights = toHeights(out.result.bestHeights);
-    out.result.finalHeights = toHeights(out.result.finalHeights);
-    out.result.evaluations =
-        f.evaluations();  // everything: calibration and the target's render excluded
+    if (config.preconditioner.enabled) out.calibration["preconditioner"] = preconditionerLog;
+    // Everything but the starting render that scales the target: calibration, preconditioner.
+    out.result.evaluations = f.evaluations() + preconditionerRenders;
     out.best =
         BSplineSurface(initial.aperture(), initial.nx(), initial.ny(), out.result.bestHeights);
     return out;

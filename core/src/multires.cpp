@@ -50,8 +50,8 @@ void MultiresParametrization::apply(const double* theta0, const double* u, doubl
     }
 }
 
-std::vector<double> MultiresParametrization::apply(const std::vector<double>& theta0,
-                                                   const std::vector<double>& u) const {
+std::vector<double> Parametrization::apply(const std::vector<double>& theta0,
+                                           const std::vector<double>& u) const {
     CAUSTIC_CHECK_EQ(static_cast<int>(theta0.size()), fineCount());
     CAUSTIC_CHECK_EQ(static_cast<int>(u.size()), dimension());
     std::vector<double> theta(theta0.size());
@@ -59,7 +59,7 @@ std::vector<double> MultiresParametrization::apply(const std::vector<double>& th
     return theta;
 }
 
-double MultiresParametrization::typicalGain(int samples) const {
+double Parametrization::typicalGain(int samples) const {
     const std::vector<double> zero(fineCount(), 0.0);
     std::vector<double> d(dimension()), theta(fineCount());
     double total = 0;

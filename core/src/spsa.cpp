@@ -110,7 +110,8 @@ SpsaCalibration SpsaOptimizer::calibrate(BatchFunction& f, const std::vector<dou
 }
 
 OptimizerResult SpsaOptimizer::run(BatchFunction& f, const std::vector<double>& theta0,
-                                   const SpsaGains& gains, const OptimizerCallbacks& cb) {
+                                   const SpsaGains& gains, const OptimizerCallbacks& cb,
+                                   int firstIteration) {
     const SpsaSettings& s = settings_;
     CAUSTIC_CHECK_EQ(static_cast<int>(theta0.size()), f.dimension());
     CAUSTIC_CHECK_GE(s.q, 1);
@@ -139,8 +140,9 @@ OptimizerResult SpsaOptimizer::run(BatchFunction& f, const std::vector<double>& 
         std::vector<double> theta = theta0;
         double yCur = res.bestMse;
         if (run > 0) yCur = f.evaluate(theta);
-        int accepted = 0, k = 0;
-        for (; k < s.iterations; ++k) {
+        const int kEnd = firstIteration + s.iterations;
+        int accepted = 0, k = firstIteration;
+        for (; k < kEnd; ++k) {
             if (cb.cancelled && cb.cancelled()) {
                 res.cancelled = true;
                 break;
@@ -180,7 +182,7 @@ OptimizerResult SpsaOptimizer::run(BatchFunction& f, const std::vector<double>& 
                                  ak,
                                  ck,
                                  0,
-                                 k > 0 ? double(accepted) / k : 1.0,
+                                 k > firstIteration ? double(accepted) / (k - firstIteration) : 1.0,
                                  secondsSince(t0)};
                 cb.progress(r, theta);
             }
@@ -205,7 +207,7 @@ OptimizerResult SpsaOptimizer::run(BatchFunction& f, const std::vector<double>& 
                 ++accepted;
             }
         }
-        res.iterations += k;
+        res.iterations += k - firstIteration;
         // The run's last point, exactly.
         f.setSampleSeed(0);
         const double yEnd = f.evaluate(theta);
@@ -221,7 +223,7 @@ OptimizerResult SpsaOptimizer::run(BatchFunction& f, const std::vector<double>& 
                              gains.ak(k),
                              gains.ck(k),
                              0,
-                             k > 0 ? double(accepted) / k : 1.0,
+                             k > firstIteration ? double(accepted) / (k - firstIteration) : 1.0,
                              secondsSince(t0)};
             cb.progress(r, theta);
         }

@@ -20,6 +20,15 @@ namespace caustic {
 
 enum class OptimizerMethod { Spsa, Annealing };
 
+// SPSA in Gauss-Newton coordinates (preconditioner.h), refreshed every refreshEvery
+// iterations at the current point (0: computed once at the start).
+struct PreconditionerConfig {
+    bool enabled = false;
+    int refreshEvery = 1000;
+    double regularization = 1e-4;
+    double probeMm = NAN;  // NaN: 0.1% of the control pitch
+};
+
 struct DesignConfig {
     OptimizerMethod method = OptimizerMethod::Spsa;
     SpsaSettings spsa;
@@ -29,6 +38,7 @@ struct DesignConfig {
     // Jacobi scaling of the heights from second differences at the start (multires.h's
     // diagonalScales); maxScale caps the scales. 0: off.
     double diagonalMaxScale = 0;
+    PreconditionerConfig preconditioner;  // SPSA only
 
     int iterations() const {
         return method == OptimizerMethod::Spsa ? spsa.iterations : annealing.iterations;

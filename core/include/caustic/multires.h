@@ -23,26 +23,36 @@ struct MultiresLevel {
     double weight = 1.0;  // w
 };
 
-class MultiresParametrization {
+// theta = theta0 + P u for a linear map P: the coordinates an optimizer works in.
+class Parametrization {
   public:
-    MultiresParametrization(int nx, int ny, std::vector<MultiresLevel> levels,
-                            std::vector<double> fineScale = {});
-
-    int fineCount() const { return nx_ * ny_; }
-    int dimension() const { return dimension_; }
-    bool identity() const { return levels_.empty() && fineScale_.empty(); }
-    const std::vector<double>& fineScale() const { return fineScale_; }
-    const std::vector<MultiresLevel>& levels() const { return levels_; }
-
+    virtual ~Parametrization() = default;
+    virtual int fineCount() const = 0;  // control heights
+    virtual int dimension() const = 0;  // optimizer coordinates
     // theta = theta0 + P u (theta0 and theta: fineCount values, u: dimension values).
-    void apply(const double* theta0, const double* u, double* theta) const;
+    virtual void apply(const double* theta0, const double* u, double* theta) const = 0;
+    virtual bool identity() const = 0;
+
     std::vector<double> apply(const std::vector<double>& theta0,
                               const std::vector<double>& u) const;
-
     // Median over control points of |(P d)_i| for Rademacher d, averaged over `samples`
     // draws: the factor by which a unit step in u moves a typical height (the median, so that
     // a few strongly scaled heights do not shrink everybody else's steps).
     double typicalGain(int samples = 16) const;
+};
+
+class MultiresParametrization final : public Parametrization {
+  public:
+    MultiresParametrization(int nx, int ny, std::vector<MultiresLevel> levels,
+                            std::vector<double> fineScale = {});
+
+    int fineCount() const override { return nx_ * ny_; }
+    int dimension() const override { return dimension_; }
+    bool identity() const override { return levels_.empty() && fineScale_.empty(); }
+    const std::vector<double>& fineScale() const { return fineScale_; }
+    const std::vector<MultiresLevel>& levels() const { return levels_; }
+    using Parametrization::apply;
+    void apply(const double* theta0, const double* u, double* theta) const override;
 
   private:
     int nx_, ny_;
@@ -62,8 +72,7 @@ std::vector<double> diagonalScales(BatchFunction& f, const std::vector<double>& 
 // f(theta0 + P u) as a function of u.
 class ReparametrizedFunction final : public BatchFunction {
   public:
-    ReparametrizedFunction(BatchFunction& f, const MultiresParametrization& p,
-                           std::vector<double> theta0)
+    ReparametrizedFunction(BatchFunction& f, const Parametrization& p, std::vector<double> theta0)
         : f_(f), p_(p), theta0_(std::move(theta0)) {}
     int dimension() const override { return p_.dimension(); }
     void setSampleSeed(std::uint32_t seed) override { f_.setSampleSeed(seed); }
@@ -73,7 +82,7 @@ class ReparametrizedFunction final : public BatchFunction {
 
   private:
     BatchFunction& f_;
-    const MultiresParametrization& p_;
+    const Parametrization& p_;
     std::vector<double> theta0_;
     std::vector<double> scratch_;
 };

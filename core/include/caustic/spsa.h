@@ -102,9 +102,11 @@ class SpsaOptimizer {
 
     // pitchMm: control-point spacing, the scale for default c ladder and step.
     SpsaCalibration calibrate(BatchFunction& f, const std::vector<double>& theta0, double pitchMm);
-    // Runs from theta0 with the given gains (calibrate first, or fill them in).
+    // Runs from theta0 with the given gains (calibrate first, or fill them in), iterations
+    // firstIteration .. firstIteration + settings.iterations - 1: a run continued in new
+    // coordinates keeps its gain schedule and its perturbation sequence.
     OptimizerResult run(BatchFunction& f, const std::vector<double>& theta0, const SpsaGains& gains,
-                        const OptimizerCallbacks& cb);
+                        const OptimizerCallbacks& cb, int firstIteration = 0);
 
     const SpsaSettings& settings() const { return settings_; }
 

@@ -1,0 +1,63 @@
+#include "caustic/preconditioner.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "caustic/error.h"
+
+namespace caustic {
+
+void DenseParametrization::apply(const double* theta0, const double* u, double* theta) const {
+    const Eigen::Map<const Eigen::VectorXd> uu(u, m_.cols());
+    Eigen::Map<Eigen::VectorXd> out(theta, m_.rows());
+    out = Eigen::Map<const Eigen::VectorXd>(theta0, m_.rows()) + m_ * uu;
+}
+
+Eigen::MatrixXd gaussNewtonPreconditioner(Renderer& renderer, const std::vector<double>& theta,
+                                          double hMm, double regularization,
+                                          GaussNewtonInfo* info) {
+    const int p = static_cast<int>(theta.size());
+    const std::int64_t pixels = renderer.scene().receiver.pixelCount();
+    CAUSTIC_CHECK_EQ(p, renderer.grid().nx * renderer.grid().ny);
+    // Central differences, a few control points per batch (memory: 2 * chunk images).
+    const int chunk = std::max(
+        1, std::min(p, static_cast<int>(std::max<std::int64_t>(1, (64 << 20) / (16 * pixels)))));
+    Eigen::MatrixXd j(pixels, p);
+    std::vector<double> heights, images;
+    for (int i0 = 0; i0 < p; i0 += chunk) {
+        const int n = std::min(chunk, p - i0);
+        heights.assign(std::size_t(2 * n) * p, 0.0);
+        images.resize(std::size_t(2 * n) * pixels);
+        for (int k = 0; k < n; ++k) {
+            std::copy(theta.begin(), theta.end(), heights.begin() + std::size_t(2 * k) * p);
+            std::copy(theta.begin(), theta.end(), heights.begin() + std::size_t(2 * k + 1) * p);
+            heights[std::size_t(2 * k) * p + i0 + k] += hMm;
+            heights[std::size_t(2 * k + 1) * p + i0 + k] -= hMm;
+        }
+        renderer.render(heights.data(), 2 * n, images.data());
+        for (int k = 0; k < n; ++k)
+            for (std::int64_t px = 0; px < pixels; ++px)
+                j(px, i0 + k) = (images[std::size_t(2 * k) * pixels + px] -
+                                 images[std::size_t(2 * k + 1) * pixels + px]) /
+                                (2 * hMm);
+    }
+    const Eigen::MatrixXd h = (j.transpose() * j) / static_cast<double>(pixels);
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(h);
+    const Eigen::VectorXd lambda = es.eigenvalues().cwiseMax(0.0);
+    const double lmax = lambda.maxCoeff();
+    const double mu = std::max(regularization * lmax, 1e-300);
+    const Eigen::VectorXd inv = (lambda.array() + mu).rsqrt();
+    Eigen::MatrixXd m = es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose();
+    // Scale so that a unit step in u moves a typical height by 1 mm.
+    const double gain = DenseParametrization(m).typicalGain();
+    if (gain > 0) m /= gain;
+    if (info) {
+        info->lambdaMin = lambda.minCoeff();
+        info->lambdaMax = lmax;
+        info->conditionNumber = (lmax + mu) / (lambda.minCoeff() + mu);
+        info->renders = 2 * p;
+    }
+    return m;
+}
+
+}  // namespace caustic
