@@ -58,11 +58,13 @@ struct Incidence {
     float fluxW;    // flux the sample carries onto the surface (Eq. 4 over N)
 };
 
-// Sample (u, v) of patch (pi, pj). `heights` is the nx*ny control grid, x fastest.
+// Sample (u, v) of patch (pi, pj). `span` points at the patch's first control height and
+// `stride` is the distance between its rows: the whole grid (heights + pj*nx + pi, stride nx)
+// or a 4x4 copy of the span (stride 4, as the CUDA kernels keep it in registers).
 template <LightType L, typename H>
-CAUSTIC_CPU_GPU inline Incidence illuminate(const TraceParams& p, const H* heights, int pi, int pj,
-                                            float u, float v) {
-    const SpanSample<float> s = evalSpan<float>(heights + pj * p.nx + pi, p.nx, u, v);
+CAUSTIC_CPU_GPU inline Incidence illuminateSpan(const TraceParams& p, const H* span, int stride,
+                                                int pi, int pj, float u, float v) {
+    const SpanSample<float> s = evalSpan<float>(span, stride, u, v);
     const Vec3f P{p.x0Mm + (static_cast<float>(pi) + u) * p.hxMm,
                   p.y0Mm + (static_cast<float>(pj) + v) * p.hyMm, s.z};
     // dP/du = (hx, 0, zu), dP/dv = (0, hy, zv): n = (-hy zu, -hx zv, hx hy).
@@ -82,11 +84,19 @@ CAUSTIC_CPU_GPU inline Incidence illuminate(const TraceParams& p, const H* heigh
     return {P, nHat, d, flux};
 }
 
-// Traces sample (u, v) of patch (pi, pj) to the receiver.
+// Sample (u, v) of patch (pi, pj). `heights` is the nx*ny control grid, x fastest.
+template <LightType L, typename H>
+CAUSTIC_CPU_GPU inline Incidence illuminate(const TraceParams& p, const H* heights, int pi, int pj,
+                                            float u, float v) {
+    return illuminateSpan<L>(p, heights + pj * p.nx + pi, p.nx, pi, pj, u, v);
+}
+
+// Traces sample (u, v) of patch (pi, pj) to the receiver; `span` and `stride` as for
+// illuminateSpan.
 template <LightType L, MaterialType M, typename H>
-CAUSTIC_CPU_GPU inline Hit traceSample(const TraceParams& p, const H* heights, int pi, int pj,
-                                       float u, float v) {
-    const Incidence in = illuminate<L>(p, heights, pi, pj, u, v);
+CAUSTIC_CPU_GPU inline Hit traceSpanSample(const TraceParams& p, const H* span, int stride, int pi,
+                                           int pj, float u, float v) {
+    const Incidence in = illuminateSpan<L>(p, span, stride, pi, pj, u, v);
     float flux = in.fluxW;
     Vec3f out;
     if constexpr (M == MaterialType::Reflective) {
@@ -103,6 +113,13 @@ CAUSTIC_CPU_GPU inline Hit traceSample(const TraceParams& p, const H* heights, i
     const float hx = in.pointMm.x + t * out.x;
     const float hy = in.pointMm.y + t * out.y;
     return {(hx - p.rx0Mm) * p.pixelsPerMmX, (p.ry1Mm - hy) * p.pixelsPerMmY, flux};
+}
+
+// Traces sample (u, v) of patch (pi, pj) to the receiver.
+template <LightType L, MaterialType M, typename H>
+CAUSTIC_CPU_GPU inline Hit traceSample(const TraceParams& p, const H* heights, int pi, int pj,
+                                       float u, float v) {
+    return traceSpanSample<L, M>(p, heights + pj * p.nx + pi, p.nx, pi, pj, u, v);
 }
 
 // Where a hit's flux goes on the receiver. Nearest (the paper): pixel (ix, iy). Bilinear: a
