@@ -1,0 +1,23 @@
+// Which CUDA device this process can use. Callable in every build that has the CUDA backend,
+// with or without a GPU or driver: without one, count is 0 and `error` says why.
+#pragma once
+
+#include <cstddef>
+#include <string>
+
+namespace caustic {
+
+struct CudaDeviceInfo {
+    int count = 0;  // devices visible to the runtime
+    std::string name;
+    int multiprocessors = 0;
+    int computeMajor = 0, computeMinor = 0;
+    std::size_t memoryBytes = 0;
+    int driverVersion = 0, runtimeVersion = 0;  // 13000 = 13.0
+    std::string error;                          // why count is 0
+};
+
+CudaDeviceInfo queryCudaDevice(int device = 0);
+bool cudaDeviceAvailable();
+
+}  // namespace caustic

@@ -1,0 +1,83 @@
+// The CUDA renderer: the Renderer interface (renderer.h) on one GPU. Plain C++ header: it
+// includes no CUDA header, so any translation unit may use it.
+//
+// One launch sequence per call renders every candidate of the batch and, for mse(), reduces
+// each image against the target on the device: a trace kernel (one block per tile of samples
+// of one patch of one candidate, calling traceSpanSample and splat from trace.h) and a finish
+// kernel (per candidate: irradiance, squared error, deterministic reduction, clearing).
+//
+// Determinism: flux is accumulated as integers (flux_quantum.h), so an image is bit-identical
+// from run to run, for any batch size, tile size or window size, and a candidate's image does
+// not depend on the other candidates of its batch. Each splat is rounded to its patch's unit
+// (at most 2^-29 of the patch's flux bound); the per-sample arithmetic is the CPU renderer's,
+// operation for operation (no FMA contraction on either side), so CPU and CUDA images differ
+// only by that rounding and the CPU's double summation (relative L2 ~1e-8, tests/cuda).
+//
+// A candidate whose flux could overflow the image's 64-bit counts (a surface almost touching
+// a point light) gets mse = +inf and an image of NaN.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "caustic/renderer.h"
+
+namespace caustic {
+
+struct CudaRendererOptions {
+    int device = 0;
+    // Pixels of the shared-memory window of one tile (4 bytes each). A tile whose splats span
+    // more pixel indices (rows * width) adds straight into the image; 0 sends every tile
+    // there. The image bits do not depend on it.
+    int windowPixels = 8192;
+    // Samples per tile: 256 or 2048; 0 picks per launch (2048 once the batch has at least
+    // four tiles of 2048 per multiprocessor). The image bits do not depend on it.
+    int tileSamples = 0;
+};
+
+class CudaRenderer final : public Renderer {
+  public:
+    // Throws CudaError (a std::runtime_error) when the device cannot be used.
+    CudaRenderer(const Scene& scene, const BSplineGrid& grid, const RenderSettings& settings,
+                 const CudaRendererOptions& options = {});
+    ~CudaRenderer() override;
+    CudaRenderer(const CudaRenderer&) = delete;
+    CudaRenderer& operator=(const CudaRenderer&) = delete;
+
+    void render(const double* heights, int batch, double* irradiance) override;
+    void mse(const double* heights, int batch, const double* target, double* mse) override;
+    std::string name() const override { return "cuda"; }
+    const Scene& scene() const override;
+    const BSplineGrid& grid() const override;
+    const RenderSettings& settings() const override;
+
+    std::string deviceName() const;
+    int multiprocessors() const;
+    // The exponent G of the image's unit 2^-G W (flux_quantum.h).
+    int globalFluxExponent() const;
+
+    // Device-side evaluation, the building block of loops that stay on the GPU. Pointers are
+    // device memory: heights batch*nx*ny doubles, mse batch doubles; the target is the one
+    // given to setTarget (pixelCount doubles in W/mm^2). Enqueued on stream() and not
+    // synchronised; the renderer's buffers serve one such evaluation at a time. Safe to
+    // capture into a CUDA graph once reserve(batch) has been called.
+    void setTarget(const double* targetHost);
+    void reserve(int batch);
+    void enqueueMse(const double* heightsDevice, int batch, double* mseDevice);
+    void* stream() const;  // the cudaStream_t of this renderer
+    // Status bits of the last evaluation per candidate (device pointer, batch unsigned ints):
+    // 1 = out of range. Checked by render() and mse().
+    const unsigned int* statusDevice() const;
+
+    // Device-side seconds per batch of mse evaluations: heights copied to the device once,
+    // the launch sequence captured in a CUDA graph and replayed, timed with CUDA events
+    // (median of at least 5 samples, each at least a few milliseconds, after a warm-up).
+    double timeDeviceMse(const double* heightsHost, int batch, const double* targetHost,
+                         double minSeconds);
+
+  private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace caustic

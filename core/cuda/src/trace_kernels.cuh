@@ -1,0 +1,227 @@
+// The CUDA renderer's kernels: launch and memory code around the shared physics of trace.h,
+// sampling.h and flux_quantum.h (habit 1: no second copy of the math).
+#pragma once
+
+#include <climits>
+#include <cstdint>
+
+#include "caustic/flux_quantum.h"
+#include "caustic/sampling.h"
+#include "caustic/trace.h"
+
+namespace caustic::cuda {
+
+enum StatusBits : unsigned int {
+    kStatusOutOfRange = 1u,     // counts could overflow: mse = inf, image NaN
+    kStatusBoundViolated = 2u,  // a sample exceeded sampleFluxBoundW: a bug
+};
+
+// Everything the trace kernel reads. Plain data, passed by value (habit 2).
+struct TraceLaunch {
+    TraceParams p;
+    SamplerParams sampler;
+    const double* heights;      // batch * controls, x fastest
+    unsigned long long* image;  // batch * pixels counts of 2^-G W
+    unsigned int* status;       // batch
+    long long pixels;
+    int controls;  // nx * ny
+    int spansX;
+    int samplesPerPatch;
+    int tilesPerPatch;
+    int windowPixels;                   // shared window capacity; 0: always the image
+    int globalExp;                      // G
+    int maxShift;                       // maxPatchShift(patches)
+    unsigned long long unboundedLimit;  // largest count of one splat of an unbounded patch
+};
+
+// Minimum and maximum over the block; every thread gets both. Uses one barrier.
+template <int BLOCK>
+__device__ inline void blockMinMax(int& lo, int& hi, int* sLo, int* sHi) {
+#pragma unroll
+    for (int off = 16; off > 0; off >>= 1) {
+        lo = min(lo, __shfl_xor_sync(0xffffffffu, lo, off));
+        hi = max(hi, __shfl_xor_sync(0xffffffffu, hi, off));
+    }
+    const int warp = threadIdx.x >> 5;
+    if ((threadIdx.x & 31) == 0) {
+        sLo[warp] = lo;
+        sHi[warp] = hi;
+    }
+    __syncthreads();
+    lo = sLo[0];
+    hi = sHi[0];
+#pragma unroll
+    for (int w = 1; w < BLOCK / 32; ++w) {
+        lo = min(lo, sLo[w]);
+        hi = max(hi, sHi[w]);
+    }
+}
+
+// One block: tile blockIdx.x % tilesPerPatch of patch blockIdx.x / tilesPerPatch of candidate
+// blockIdx.y; BLOCK threads, K samples each (sample i = tile*BLOCK*K + k*BLOCK + thread).
+// Phase 1 traces the K samples into registers and finds the pixel-index range they splat
+// into; phase 2 adds their counts to a shared window over that range (or straight into the
+// image when it does not fit) and adds the window's non-zero counts to the image.
+template <LightType L, MaterialType M, SplatKind S, int BLOCK, int K>
+__global__ void __launch_bounds__(BLOCK) traceTiles(const TraceLaunch a) {
+    extern __shared__ unsigned int window[];
+    __shared__ int sLo[BLOCK / 32], sHi[BLOCK / 32];
+
+    const int b = blockIdx.y;
+    const int patch = static_cast<int>(blockIdx.x) / a.tilesPerPatch;
+    const int tile = static_cast<int>(blockIdx.x) - patch * a.tilesPerPatch;
+    const int pi = patch % a.spansX, pj = patch / a.spansX;
+    const int nx = a.p.nx;
+    const double* c =
+        a.heights + static_cast<long long>(b) * a.controls + static_cast<long long>(pj) * nx + pi;
+    float span[16];
+#pragma unroll
+    for (int r = 0; r < 4; ++r)
+#pragma unroll
+        for (int q = 0; q < 4; ++q) span[r * 4 + q] = static_cast<float>(__ldg(c + r * nx + q));
+
+    const float bound = sampleFluxBoundW<L, M>(a.p, span, 4, pi, pj);
+    const FluxQuantum qn = patchQuantum(bound, a.samplesPerPatch, a.globalExp, a.maxShift);
+    unsigned int* status = a.status + b;
+    if (qn.outOfRange) {  // uniform over the block: no barrier is skipped by only some threads
+        if (threadIdx.x == 0) atomicOr(status, kStatusOutOfRange);
+        return;
+    }
+
+    const int width = a.p.width, height = a.p.height;
+    Hit hits[K];
+    int lo = INT_MAX, hi = -1;
+    bool violated = false;
+    const int i0 = tile * BLOCK * K + static_cast<int>(threadIdx.x);
+#pragma unroll
+    for (int k = 0; k < K; ++k) {
+        const int i = i0 + k * BLOCK;
+        hits[k] = Hit{0.0f, 0.0f, 0.0f};
+        if (i < a.samplesPerPatch) {
+            const SamplePoint sp = samplePoint(a.sampler, patch, i);
+            hits[k] = traceSpanSample<L, M>(a.p, span, 4, pi, pj, sp.u, sp.v);
+            violated |= hits[k].fluxW > bound;
+        }
+        splat<S>(hits[k], width, height, [&](int idx, float) {
+            lo = min(lo, idx);
+            hi = max(hi, idx);
+        });
+    }
+    if (violated) atomicOr(status, kStatusBoundViolated);
+    blockMinMax<BLOCK>(lo, hi, sLo, sHi);
+    if (hi < lo) return;  // nothing of this tile reaches the receiver (uniform)
+
+    unsigned long long* image = a.image + static_cast<long long>(b) * a.pixels;
+    const double unitsPerW = exp2i(qn.exponent);
+    if (!qn.bounded) {  // global units per splat, 64-bit
+        bool overflow = false;
+#pragma unroll
+        for (int k = 0; k < K; ++k)
+            splat<S>(hits[k], width, height, [&](int idx, float f) {
+                const unsigned long long n = fluxCount64(f, unitsPerW);
+                if (n > a.unboundedLimit)
+                    overflow = true;
+                else if (n != 0ull)
+                    atomicAdd(image + idx, n);
+            });
+        if (overflow) atomicOr(status, kStatusOutOfRange);
+        return;
+    }
+    const int shift = a.globalExp - qn.exponent;
+    const int extent = hi - lo + 1;
+    if (extent > a.windowPixels) {  // too wide for the window: the same counts, unbuffered
+#pragma unroll
+        for (int k = 0; k < K; ++k)
+            splat<S>(hits[k], width, height, [&](int idx, float f) {
+                const unsigned int n = fluxCount32(f, unitsPerW);
+                if (n != 0u) atomicAdd(image + idx, static_cast<unsigned long long>(n) << shift);
+            });
+        return;
+    }
+    for (int j = threadIdx.x; j < extent; j += BLOCK) window[j] = 0u;
+    __syncthreads();
+#pragma unroll
+    for (int k = 0; k < K; ++k)
+        splat<S>(hits[k], width, height, [&](int idx, float f) {
+            const unsigned int n = fluxCount32(f, unitsPerW);
+            if (n != 0u) atomicAdd(window + (idx - lo), n);
+        });
+    __syncthreads();
+    for (int j = threadIdx.x; j < extent; j += BLOCK) {
+        const unsigned int n = window[j];
+        if (n != 0u) atomicAdd(image + lo + j, static_cast<unsigned long long>(n) << shift);
+    }
+}
+
+struct FinishLaunch {
+    unsigned long long* image;  // batch * pixels counts; cleared here
+    const double* target;       // pixels, or null
+    double* irradiance;         // batch * pixels W/mm^2, or null
+    double* partial;            // batch * chunks
+    unsigned int* counter;      // batch, zero between launches
+    unsigned int* status;       // batch, cleared here
+    unsigned int* statusOut;    // batch: the status of this evaluation
+    double* mse;                // batch, or null
+    long long pixels;
+    int chunkPixels;
+    int chunks;
+    double wattsPerCount;  // 2^-G
+    double invPixelAreaMm2;
+};
+
+// One block per (chunk of chunkPixels pixels, candidate): irradiance and squared error of its
+// pixels, summed in a fixed order (thread strides, then a shuffle tree, then warps in order);
+// the last block of a candidate adds the chunk sums in chunk order. The sum therefore does not
+// depend on the batch size or on which block finishes first.
+template <int BLOCK>
+__global__ void __launch_bounds__(BLOCK) finishImages(const FinishLaunch f) {
+    __shared__ double sWarp[BLOCK / 32];
+    __shared__ bool sLast;
+    const int b = blockIdx.y;
+    const int chunk = blockIdx.x;
+    const long long begin = static_cast<long long>(chunk) * f.chunkPixels;
+    const long long end = min(f.pixels, begin + f.chunkPixels);
+    unsigned long long* img = f.image + b * f.pixels;
+    const unsigned int status = f.status[b];
+    const bool bad = (status & kStatusOutOfRange) != 0u;
+    double acc = 0.0;
+    for (long long i = begin + threadIdx.x; i < end; i += BLOCK) {
+        const unsigned long long n = img[i];
+        img[i] = 0ull;
+        const double irr = static_cast<double>(n) * f.wattsPerCount * f.invPixelAreaMm2;
+        if (f.irradiance)
+            f.irradiance[b * f.pixels + i] = bad ? __longlong_as_double(0x7ff8000000000000ll) : irr;
+        if (f.target) {
+            const double d = irr - f.target[i];
+            acc += d * d;
+        }
+    }
+#pragma unroll
+    for (int off = 16; off > 0; off >>= 1) acc += __shfl_down_sync(0xffffffffu, acc, off);
+    if ((threadIdx.x & 31) == 0) sWarp[threadIdx.x >> 5] = acc;
+    __syncthreads();
+    if (threadIdx.x == 0) {
+        double s = 0.0;
+#pragma unroll
+        for (int w = 0; w < BLOCK / 32; ++w) s += sWarp[w];
+        f.partial[static_cast<long long>(b) * f.chunks + chunk] = s;
+        __threadfence();
+        const unsigned int ticket = atomicAdd(f.counter + b, 1u);
+        sLast = ticket == static_cast<unsigned int>(f.chunks - 1);
+    }
+    __syncthreads();
+    if (sLast && threadIdx.x == 0) {
+        __threadfence();
+        const volatile double* part = f.partial + static_cast<long long>(b) * f.chunks;
+        double s = 0.0;
+        for (int k = 0; k < f.chunks; ++k) s += part[k];
+        if (f.mse)
+            f.mse[b] = bad ? __longlong_as_double(0x7ff0000000000000ll)
+                           : s / static_cast<double>(f.pixels);
+        f.statusOut[b] = status;
+        f.status[b] = 0u;
+        f.counter[b] = 0u;
+    }
+}
+
+}  // namespace caustic::cuda
