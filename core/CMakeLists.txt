@@ -24,8 +24,9 @@ target_link_libraries(caustic_core
   PUBLIC nlohmann_json::nlohmann_json Eigen3::Eigen OpenMP::OpenMP_CXX Threads::Threads
   PRIVATE caustic_warnings caustic_opt)
 # sqrt without errno lets the sample loop vectorise; no other fast-math liberties (NaN and
-# Inf must behave).
-target_compile_options(caustic_core PRIVATE -fno-math-errno)
+# Inf must behave). No FMA contraction: a sample's arithmetic is then the same IEEE operations
+# whatever -march says, and the same as the CUDA kernels' (core/cuda, --fmad=false).
+target_compile_options(caustic_core PRIVATE -fno-math-errno -ffp-contract=off)
 # Where the project's Python scripts (plots, reports) and their interpreter are.
 find_program(CAUSTIC_PYTHON_EXECUTABLE NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(NOT CAUSTIC_PYTHON_EXECUTABLE)
@@ -40,3 +41,12 @@ endif()
 # Eigen's AVX-512 paths trip GCC 12's -Wmaybe-uninitialized inside the compiler's own
 # intrinsics headers.
 set_source_files_properties(src/preconditioner.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+
+# caustic_backends: the renderer factory (backend.h). Apart from caustic_core so that the core
+# itself never depends on CUDA; links the CUDA backend when it is built.
+add_library(caustic_backends src/backend.cpp)
+target_link_libraries(caustic_backends PUBLIC caustic_core PRIVATE caustic_warnings)
+if(TARGET caustic_cuda)
+  target_link_libraries(caustic_backends PRIVATE caustic_cuda)
+  target_compile_definitions(caustic_backends PRIVATE CAUSTIC_BACKENDS_HAVE_CUDA=1)
+endif()

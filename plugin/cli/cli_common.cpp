@@ -2,7 +2,7 @@
 
 #include <filesystem>
 
-#include "caustic/cpu_renderer.h"
+#include "caustic/backend.h"
 #include "caustic/error.h"
 #include "caustic/scene_check.h"
 
@@ -47,9 +47,9 @@ RenderSettings applyRenderFlags(const Scene& scene, const RenderFlags& flags, Sc
 
 std::unique_ptr<Renderer> makeRenderer(const Scene& scene, const BSplineGrid& grid,
                                        const RenderSettings& settings, const RenderFlags& flags) {
-    if (flags.backend == "cuda")
-        throw InputError("", "--backend", "expected cpu or auto: this build has no CUDA backend");
-    return std::make_unique<CpuRenderer>(scene, grid, settings, flags.threads);
+    BackendOptions o;
+    o.cpuThreads = flags.threads;
+    return caustic::makeRenderer(scene, grid, settings, parseBackend(flags.backend), o);
 }
 
 std::pair<std::string, std::string> exrAndPngPaths(const std::string& path) {

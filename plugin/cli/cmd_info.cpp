@@ -30,10 +30,13 @@ void runInfo(const InfoArgs& a) {
     const RenderSettings settings = applyRenderFlags(in.loaded.scene, a.flags, &scene);
     const BSplineSurface& s = in.surface;
     const BSplineGrid& g = s.grid();
-    CpuRenderer renderer(scene, g, settings, a.flags.threads);
-    Image img = renderer.render(s);
+    const auto renderer = makeRenderer(scene, g, settings, a.flags);
+    Image img(scene.receiver.width, scene.receiver.height);
+    renderer->render(s.heightsMm().data(), 1, img.pixels.data());
     const double receivedW = img.sum() * scene.receiver.pixelAreaMm2();
-    const double incidentW = renderer.incidentFluxW(s.heightsMm().data());
+    // The flux through the aperture is a CPU-side estimate whatever renders the image.
+    const double incidentW =
+        CpuRenderer(scene, g, settings, a.flags.threads).incidentFluxW(s.heightsMm().data());
     const auto& h = s.heightsMm();
     const auto [lo, hi] = std::minmax_element(h.begin(), h.end());
     const bool flat = *lo == *hi;
@@ -69,7 +72,8 @@ void runInfo(const InfoArgs& a) {
                      {"resolution", {scene.receiver.width, scene.receiver.height}},
                      {"pixel_mm", {scene.receiver.pixelWidthMm(), scene.receiver.pixelHeightMm()}}};
     j["render"] = {{"samples_per_patch", settings.samplesPerPatch},
-                   {"samples_per_evaluation", renderer.samplesPerEvaluation()},
+                   {"samples_per_evaluation", renderer->samplesPerEvaluation()},
+                   {"backend", renderer->name()},
                    {"splat", settings.splat == SplatKind::Nearest ? "nearest" : "bilinear"},
                    {"sampler", settings.sampler.kind == Sampler::Hammersley ? "hammersley"
                                : settings.sampler.kind == Sampler::Random   ? "random"
@@ -121,7 +125,7 @@ void runInfo(const InfoArgs& a) {
                 scene.receiver.width, scene.receiver.height, scene.receiver.pixelWidthMm(),
                 scene.receiver.pixelHeightMm());
     std::printf("render       %d samples per patch, %lld per evaluation, %s splat\n",
-                settings.samplesPerPatch, static_cast<long long>(renderer.samplesPerEvaluation()),
+                settings.samplesPerPatch, static_cast<long long>(renderer->samplesPerEvaluation()),
                 settings.splat == SplatKind::Nearest ? "nearest" : "bilinear");
     std::printf(
         "modelled     single bounce, no self-occlusion, no Fresnel, no absorption, no "

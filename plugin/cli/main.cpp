@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
     caustic::cli::addInfoCommand(app);
     caustic::cli::addDesignCommand(app);
     caustic::cli::addExportCommand(app);
+    caustic::cli::addBenchCommand(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -33,6 +34,9 @@ int main(int argc, char** argv) {
     } catch (const std::bad_alloc&) {
         std::fprintf(stderr, "caustic: error: out of memory\n");
         return 2;
+    } catch (const std::exception& e) {  // e.g. a CUDA failure: not the input's fault
+        std::fprintf(stderr, "caustic: error: %s\n", e.what());
+        return 1;
     }
     return 0;
 }

@@ -1,0 +1,102 @@
+#include "caustic/backend.h"
+
+#include "caustic/cpu_renderer.h"
+#include "caustic/error.h"
+
+#if defined(CAUSTIC_BACKENDS_HAVE_CUDA)
+#include "caustic/cuda_device.h"
+#include "caustic/cuda_renderer.h"
+#endif
+
+namespace caustic {
+
+Backend parseBackend(const std::string& name, const std::string& where) {
+    if (name == "cpu") return Backend::Cpu;
+    if (name == "cuda") return Backend::Cuda;
+    if (name == "auto") return Backend::Auto;
+    throw InputError("", where, "expected cpu, cuda or auto, found '" + name + "'");
+}
+
+const char* backendName(Backend b) {
+    switch (b) {
+        case Backend::Cpu:
+            return "cpu";
+        case Backend::Cuda:
+            return "cuda";
+        case Backend::Auto:
+        default:
+            return "auto";
+    }
+}
+
+bool cudaBackendBuilt() {
+#if defined(CAUSTIC_BACKENDS_HAVE_CUDA)
+    return true;
+#else
+    return false;
+#endif
+}
+
+bool cudaBackendUsable() {
+#if defined(CAUSTIC_BACKENDS_HAVE_CUDA)
+    return cudaDeviceAvailable();
+#else
+    return false;
+#endif
+}
+
+std::string cudaDeviceDescription() {
+#if defined(CAUSTIC_BACKENDS_HAVE_CUDA)
+    const CudaDeviceInfo d = queryCudaDevice(0);
+    if (d.count == 0) return d.error;
+    return d.name + " (" + std::to_string(d.multiprocessors) + " multiprocessors, compute " +
+           std::to_string(d.computeMajor) + "." + std::to_string(d.computeMinor) + ", driver " +
+           std::to_string(d.driverVersion / 1000) + "." +
+           std::to_string(d.driverVersion % 1000 / 10) + ")";
+#else
+    return "this build has no CUDA backend";
+#endif
+}
+
+Backend resolveBackend(Backend b, const std::string& where) {
+    if (b == Backend::Cpu) return b;
+    if (!cudaBackendBuilt()) {
+        if (b == Backend::Auto) return Backend::Cpu;
+        throw InputError("", where, "expected cpu or auto: this build has no CUDA backend");
+    }
+    if (cudaBackendUsable()) return Backend::Cuda;
+    if (b == Backend::Auto) return Backend::Cpu;
+    throw InputError("", where,
+                     "expected cpu or auto: no CUDA device (" + cudaDeviceDescription() + ")");
+}
+
+std::unique_ptr<Renderer> makeRenderer(const Scene& scene, const BSplineGrid& grid,
+                                       const RenderSettings& settings, Backend backend,
+                                       const BackendOptions& options) {
+    const Backend b = resolveBackend(backend);
+#if defined(CAUSTIC_BACKENDS_HAVE_CUDA)
+    if (b == Backend::Cuda) {
+        CudaRendererOptions o;
+        o.device = options.cudaDevice;
+        return std::make_unique<CudaRenderer>(scene, grid, settings, o);
+    }
+#endif
+    (void)b;
+    return std::make_unique<CpuRenderer>(scene, grid, settings, options.cpuThreads);
+}
+
+double deviceMseSeconds(Renderer& r, const double* heights, int batch, const double* target,
+                        double minSeconds) {
+#if defined(CAUSTIC_BACKENDS_HAVE_CUDA)
+    if (auto* cuda = dynamic_cast<CudaRenderer*>(&r))
+        return cuda->timeDeviceMse(heights, batch, target, minSeconds);
+#endif
+    (void)r;
+    (void)heights;
+    (void)batch;
+    (void)target;
+    (void)minSeconds;
+    return -1.0;
+}
+
+}  // namespace caustic
