@@ -1,0 +1,250 @@
+// The CUDA renderer against the CPU renderer, and its own determinism. Every test skips when
+// no CUDA device is present (CI builds this and runs no kernel).
+#include "caustic/cuda_renderer.h"
+
+#include <cuda_runtime.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <tuple>
+
+#include "caustic/cpu_renderer.h"
+#include "caustic/cuda_device.h"
+#include "test_scenes.h"
+
+namespace caustic {
+namespace {
+
+#define SKIP_WITHOUT_GPU()                                                                         \
+    do {                                                                                           \
+        if (!cudaDeviceAvailable()) GTEST_SKIP() << "no CUDA device: " << queryCudaDevice().error; \
+    } while (0)
+
+BSplineSurface wavy(const Scene& scene, double amp, unsigned seed) {
+    BSplineSurface s = makeInitialSurface(scene.surface);
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(-amp, amp);
+    for (double& h : s.heightsMm()) h += u(rng);
+    return s;
+}
+
+// The four light x material combinations, each with a caustic that is not flat.
+Scene sceneFor(LightType light, MaterialType material) {
+    Scene s;
+    if (material == MaterialType::Refractive) {
+        s = test::flatScene(material, light, 50, 12, 200, -100, 75, 128);
+        s.material.ior = 1.33;
+    } else {
+        s = test::flatScene(material, light, 50, 12, 120, 500, 400, 128);
+    }
+    if (light == LightType::Directional) {
+        const double x = 0.2, y = -0.1, z = -0.97, n = std::sqrt(x * x + y * y + z * z);
+        s.light.direction = {x / n, y / n, z / n};
+    }
+    return s;
+}
+
+std::vector<double> concat(const std::vector<BSplineSurface>& ss) {
+    std::vector<double> h;
+    for (const BSplineSurface& s : ss)
+        h.insert(h.end(), s.heightsMm().begin(), s.heightsMm().end());
+    return h;
+}
+
+bool sameBits(const std::vector<double>& a, const std::vector<double>& b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
+}
+
+using Case = std::tuple<LightType, MaterialType, SplatKind, Sampler>;
+
+class CudaParity : public ::testing::TestWithParam<Case> {};
+
+TEST_P(CudaParity, ImageMatchesTheCpuRenderer) {
+    SKIP_WITHOUT_GPU();
+    const auto [light, material, splat, sampler] = GetParam();
+    Scene scene = sceneFor(light, material);
+    scene.render.splat = splat;
+    scene.render.sampler = sampler;
+    scene.render.samplesPerPatch = 1024;
+    scene.render.seed = 17;
+    const RenderSettings rs = RenderSettings::fromScene(scene.render);
+    const BSplineSurface s = wavy(scene, 0.5, 3);
+    CpuRenderer cpu(scene, s.grid(), rs);
+    CudaRenderer gpu(scene, s.grid(), rs);
+    const std::int64_t px = scene.receiver.pixelCount();
+    std::vector<double> a(px), b(px);
+    cpu.render(s.heightsMm().data(), 1, a.data());
+    gpu.render(s.heightsMm().data(), 1, b.data());
+    double sumA = 0;
+    for (double v : a) sumA += v;
+    ASSERT_GT(sumA, 0.0) << "the scene must put light on the receiver";
+    const double rel = test::relativeL2(b, a);
+    RecordProperty("relative_l2", std::to_string(rel));
+    // Integer accumulation (no float atomics): the 1e-5 bound of the issue applies to both
+    // splats, and identical per-sample arithmetic keeps nearest-splat pixels identical.
+    EXPECT_LE(rel, 1e-5);
+    // Below the rounding of counts (2^-29 of the patch bound per splat) by a wide margin.
+    EXPECT_LE(rel, 1e-7);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    AllFeatures, CudaParity,
+    ::testing::Combine(::testing::Values(LightType::Point, LightType::Directional),
+                       ::testing::Values(MaterialType::Refractive, MaterialType::Reflective),
+                       ::testing::Values(SplatKind::Nearest, SplatKind::Bilinear),
+                       ::testing::Values(Sampler::Hammersley, Sampler::Random, Sampler::Jittered)));
+
+TEST(CudaRenderer, BatchedEqualsOneByOneBitForBit) {
+    SKIP_WITHOUT_GPU();
+    Scene scene = sceneFor(LightType::Point, MaterialType::Refractive);
+    scene.render.splat = SplatKind::Bilinear;
+    const RenderSettings rs = RenderSettings::fromScene(scene.render);
+    std::vector<BSplineSurface> ss;
+    for (unsigned i = 0; i < 7; ++i) ss.push_back(wavy(scene, 0.3 + 0.1 * i, 100 + i));
+    const std::int64_t px = scene.receiver.pixelCount();
+    CudaRenderer gpu(scene, ss[0].grid(), rs);
+    std::vector<double> all(ss.size() * px);
+    gpu.render(concat(ss).data(), static_cast<int>(ss.size()), all.data());
+    for (std::size_t i = 0; i < ss.size(); ++i) {
+        std::vector<double> one(px);
+        gpu.render(ss[i].heightsMm().data(), 1, one.data());
+        EXPECT_TRUE(
+            sameBits(one, std::vector<double>(all.begin() + i * px, all.begin() + (i + 1) * px)))
+            << "candidate " << i;
+    }
+}
+
+TEST(CudaRenderer, TileSizeAndWindowDoNotChangeABit) {
+    SKIP_WITHOUT_GPU();
+    for (SplatKind splat : {SplatKind::Nearest, SplatKind::Bilinear}) {
+        Scene scene = sceneFor(LightType::Point, MaterialType::Reflective);
+        scene.render.splat = splat;
+        scene.render.samplesPerPatch = 3000;  // not a multiple of either tile size
+        const RenderSettings rs = RenderSettings::fromScene(scene.render);
+        const BSplineSurface s = wavy(scene, 1.0, 9);
+        const std::int64_t px = scene.receiver.pixelCount();
+        std::vector<double> ref(px);
+        CudaRenderer(scene, s.grid(), rs).render(s.heightsMm().data(), 1, ref.data());
+        for (int tile : {256, 2048}) {
+            for (int window : {0, 64, 8192, 65536}) {
+                CudaRendererOptions o;
+                o.tileSamples = tile;
+                o.windowPixels = window;
+                std::vector<double> img(px);
+                CudaRenderer(scene, s.grid(), rs, o).render(s.heightsMm().data(), 1, img.data());
+                EXPECT_TRUE(sameBits(img, ref)) << "tile " << tile << " window " << window;
+            }
+        }
+    }
+}
+
+TEST(CudaRenderer, SameInputSameBitsAcrossCallsAndRenderers) {
+    SKIP_WITHOUT_GPU();
+    Scene scene = sceneFor(LightType::Directional, MaterialType::Refractive);
+    scene.render.sampler = Sampler::Random;
+    const RenderSettings rs = RenderSettings::fromScene(scene.render);
+    const BSplineSurface s = wavy(scene, 0.8, 4);
+    const std::int64_t px = scene.receiver.pixelCount();
+    CudaRenderer a(scene, s.grid(), rs), b(scene, s.grid(), rs);
+    std::vector<double> x(px), y(px), z(px);
+    a.render(s.heightsMm().data(), 1, x.data());
+    a.render(s.heightsMm().data(), 1, y.data());  // buffers were cleared by the first call
+    b.render(s.heightsMm().data(), 1, z.data());
+    EXPECT_TRUE(sameBits(x, y));
+    EXPECT_TRUE(sameBits(x, z));
+}
+
+TEST(CudaRenderer, MseMatchesTheCpuRendererForEveryCandidate) {
+    SKIP_WITHOUT_GPU();
+    for (SplatKind splat : {SplatKind::Nearest, SplatKind::Bilinear}) {
+        Scene scene = sceneFor(LightType::Point, MaterialType::Refractive);
+        scene.render.splat = splat;
+        scene.render.samplesPerPatch = 512;
+        const RenderSettings rs = RenderSettings::fromScene(scene.render);
+        const BSplineSurface t = wavy(scene, 0.5, 1);
+        std::vector<BSplineSurface> ss;
+        for (unsigned i = 0; i < 5; ++i) ss.push_back(wavy(scene, 0.5, 200 + i));
+        ss.push_back(t);  // the target's own surface
+        CpuRenderer cpu(scene, t.grid(), rs);
+        CudaRenderer gpu(scene, t.grid(), rs);
+        const Image target = cpu.render(t);
+        const std::vector<double> h = concat(ss);
+        const int n = static_cast<int>(ss.size());
+        std::vector<double> mc(n), mg(n), mgAgain(n);
+        cpu.mse(h.data(), n, target.pixels.data(), mc.data());
+        gpu.mse(h.data(), n, target.pixels.data(), mg.data());
+        gpu.mse(h.data(), n, target.pixels.data(), mgAgain.data());
+        for (int i = 0; i + 1 < n; ++i) {
+            EXPECT_GT(mc[i], 0.0);
+            EXPECT_NEAR(mg[i] / mc[i], 1.0, 1e-6) << "candidate " << i;
+            EXPECT_EQ(mg[i], mgAgain[i]);
+        }
+        // The target's own surface: only the accumulation differences remain, far below the
+        // distance between different surfaces.
+        EXPECT_LT(mg[n - 1], 1e-10 * mc[0]);
+        // Against the GPU's own image the error is exactly zero.
+        std::vector<double> own(scene.receiver.pixelCount());
+        gpu.render(t.heightsMm().data(), 1, own.data());
+        double zero = -1;
+        gpu.mse(t.heightsMm().data(), 1, own.data(), &zero);
+        EXPECT_EQ(zero, 0.0);
+    }
+}
+
+TEST(CudaRenderer, ConservesFluxLikeTheCpuOnALargeReceiver) {
+    SKIP_WITHOUT_GPU();
+    Scene scene = sceneFor(LightType::Point, MaterialType::Refractive);
+    scene.receiver = {-100, -2000, 2000, -2000, 2000, 256, 256};
+    const RenderSettings rs = RenderSettings::fromScene(scene.render);
+    const BSplineSurface s = wavy(scene, 2.0, 9);
+    CpuRenderer cpu(scene, s.grid(), rs);
+    CudaRenderer gpu(scene, s.grid(), rs);
+    std::vector<double> img(scene.receiver.pixelCount());
+    gpu.render(s.heightsMm().data(), 1, img.data());
+    double sum = 0;
+    for (double v : img) sum += v;
+    EXPECT_NEAR(sum * scene.receiver.pixelAreaMm2() / cpu.incidentFluxW(s.heightsMm().data()), 1.0,
+                1e-6);
+}
+
+// Uploads heights, runs enqueueMse on the renderer's stream and reads the mse back.
+std::vector<double> deviceRoundTripMse(CudaRenderer& r, const std::vector<double>& heights,
+                                       const std::vector<double>& target) {
+    r.setTarget(target.data());
+    r.reserve(1);
+    double *dh = nullptr, *dm = nullptr;
+    EXPECT_EQ(cudaMalloc(reinterpret_cast<void**>(&dh), heights.size() * sizeof(double)),
+              cudaSuccess);
+    EXPECT_EQ(cudaMalloc(reinterpret_cast<void**>(&dm), sizeof(double)), cudaSuccess);
+    EXPECT_EQ(
+        cudaMemcpy(dh, heights.data(), heights.size() * sizeof(double), cudaMemcpyHostToDevice),
+        cudaSuccess);
+    r.enqueueMse(dh, 1, dm);
+    EXPECT_EQ(cudaStreamSynchronize(static_cast<cudaStream_t>(r.stream())), cudaSuccess);
+    std::vector<double> out(1, -1.0);
+    EXPECT_EQ(cudaMemcpy(out.data(), dm, sizeof(double), cudaMemcpyDeviceToHost), cudaSuccess);
+    cudaFree(dh);
+    cudaFree(dm);
+    return out;
+}
+
+TEST(CudaRenderer, DeviceSideMseEqualsHostMse) {
+    SKIP_WITHOUT_GPU();
+    const Scene scene = sceneFor(LightType::Point, MaterialType::Refractive);
+    const RenderSettings rs = RenderSettings::fromScene(scene.render);
+    const BSplineSurface t = wavy(scene, 0.5, 1), c = wavy(scene, 0.5, 2);
+    CudaRenderer gpu(scene, t.grid(), rs);
+    std::vector<double> target(scene.receiver.pixelCount());
+    gpu.render(t.heightsMm().data(), 1, target.data());
+    double host = 0;
+    gpu.mse(c.heightsMm().data(), 1, target.data(), &host);
+    EXPECT_GT(host, 0.0);
+    // enqueueMse reads heights already on the device and writes the mse there.
+    std::vector<double> device = deviceRoundTripMse(gpu, c.heightsMm(), target);
+    EXPECT_EQ(device[0], host);
+}
+
+}  // namespace
+}  // namespace caustic
