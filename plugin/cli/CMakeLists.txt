@@ -5,8 +5,10 @@ add_executable(caustic
   cmd_info.cpp
   cmd_design.cpp
   progress.cpp
+  cmd_bench.cpp
+  ${PROJECT_SOURCE_DIR}/bench/bench_scenes.cpp  # the benchmark configurations, built in code
 )
-target_link_libraries(caustic PRIVATE caustic_core caustic_imageio CLI11::CLI11 caustic_warnings)
+target_link_libraries(caustic PRIVATE caustic_core caustic_backends caustic_imageio CLI11::CLI11 caustic_warnings)
 set_target_properties(caustic PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 # `caustic export`: the real command with CAD support, a one-line refusal without.
@@ -18,3 +20,4 @@ if(TARGET caustic_cad)
 else()
   target_compile_definitions(caustic PRIVATE CAUSTIC_HAVE_CAD=0)
 endif()
+target_include_directories(caustic PRIVATE ${PROJECT_SOURCE_DIR}/bench)

@@ -9,5 +9,6 @@ void addRenderCommand(CLI::App& app);
 void addInfoCommand(CLI::App& app);
 void addDesignCommand(CLI::App& app);
 void addExportCommand(CLI::App& app);
+void addBenchCommand(CLI::App& app);
 
 }  // namespace caustic::cli

@@ -1,0 +1,97 @@
+// Google Benchmark cases for the CUDA renderer (docs/benchmarks.md): batched mse of the water
+// and reflector configurations at batch sizes 1, 2, 64 and 512, through the host interface
+// (BM_CudaMse: heights up, mse down, every call) and device-side (BM_CudaMseDevice: the launch
+// sequence as a CUDA graph, timed with events). Counters: evals_per_s, samples_per_s.
+#include <benchmark/benchmark.h>
+
+#include <vector>
+
+#include "bench_scenes.h"
+#include "caustic/cuda_device.h"
+#include "caustic/cuda_renderer.h"
+
+namespace caustic::bench {
+namespace {
+
+struct Setup {
+    Scene scene;
+    std::vector<double> heights, target;
+};
+
+Setup makeSetup(Scene (*makeScene)(), double amplitude, int batch) {
+    Setup s{makeScene(), {}, {}};
+    for (int b = 0; b < batch; ++b) {
+        const BSplineSurface w = wavySurface(s.scene, amplitude, 1000u + static_cast<unsigned>(b));
+        s.heights.insert(s.heights.end(), w.heightsMm().begin(), w.heightsMm().end());
+    }
+    return s;
+}
+
+void counters(benchmark::State& st, double evals, double samplesPerEval) {
+    st.counters["evals_per_s"] = benchmark::Counter(evals, benchmark::Counter::kIsRate);
+    st.counters["samples_per_s"] =
+        benchmark::Counter(evals * samplesPerEval, benchmark::Counter::kIsRate);
+}
+
+void BM_CudaMse(benchmark::State& st, Scene (*makeScene)(), double amplitude) {
+    if (!cudaDeviceAvailable()) {
+        st.SkipWithError("no CUDA device");
+        return;
+    }
+    const int batch = static_cast<int>(st.range(0));
+    Setup s = makeSetup(makeScene, amplitude, batch);
+    const BSplineSurface ref = wavySurface(s.scene, amplitude, 7);
+    CudaRenderer r(s.scene, ref.grid(), RenderSettings::fromScene(s.scene.render));
+    s.target.resize(s.scene.receiver.pixelCount());
+    r.render(ref.heightsMm().data(), 1, s.target.data());
+    std::vector<double> mse(batch);
+    r.mse(s.heights.data(), batch, s.target.data(), mse.data());
+    for (auto _ : st) {
+        r.mse(s.heights.data(), batch, s.target.data(), mse.data());
+        benchmark::DoNotOptimize(mse.data());
+    }
+    counters(st, double(st.iterations()) * batch, double(r.samplesPerEvaluation()));
+}
+
+void BM_CudaMseDevice(benchmark::State& st, Scene (*makeScene)(), double amplitude) {
+    if (!cudaDeviceAvailable()) {
+        st.SkipWithError("no CUDA device");
+        return;
+    }
+    const int batch = static_cast<int>(st.range(0));
+    Setup s = makeSetup(makeScene, amplitude, batch);
+    const BSplineSurface ref = wavySurface(s.scene, amplitude, 7);
+    CudaRenderer r(s.scene, ref.grid(), RenderSettings::fromScene(s.scene.render));
+    s.target.resize(s.scene.receiver.pixelCount());
+    r.render(ref.heightsMm().data(), 1, s.target.data());
+    for (auto _ : st) {
+        st.SetIterationTime(r.timeDeviceMse(s.heights.data(), batch, s.target.data(), 0.05));
+    }
+    counters(st, double(st.iterations()) * batch, double(r.samplesPerEvaluation()));
+}
+
+BENCHMARK_CAPTURE(BM_CudaMse, water, &waterScene, 0.5)
+    ->ArgsProduct({{1, 2, 64, 512}})
+    ->ArgNames({"batch"})
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_CudaMse, reflector, &reflectorScene, 0.05)
+    ->ArgsProduct({{1, 2, 64, 512}})
+    ->ArgNames({"batch"})
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_CudaMseDevice, water, &waterScene, 0.5)
+    ->ArgsProduct({{1, 2, 64, 512}})
+    ->ArgNames({"batch"})
+    ->Unit(benchmark::kMicrosecond)
+    ->UseManualTime()
+    ->Iterations(3);
+BENCHMARK_CAPTURE(BM_CudaMseDevice, reflector, &reflectorScene, 0.05)
+    ->ArgsProduct({{1, 2, 64, 512}})
+    ->ArgNames({"batch"})
+    ->Unit(benchmark::kMicrosecond)
+    ->UseManualTime()
+    ->Iterations(3);
+
+}  // namespace
+}  // namespace caustic::bench

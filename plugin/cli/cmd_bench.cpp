@@ -1,0 +1,183 @@
+// caustic bench [--backend cpu|cuda|auto|all] [--config water,reflector] [--batch 1,2,64,512]
+//               [--min-time S] [--max-call S] [--json FILE]
+// Evaluations and samples per second of the benchmark configurations (bench/bench_scenes.h)
+// per backend and batch size, through the Renderer interface (heights and mse cross the host
+// boundary every call) and, on a GPU, device-side (the launch sequence replayed as a graph).
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "bench_scenes.h"
+#include "caustic/backend.h"
+#include "caustic/error.h"
+#include "caustic/file_util.h"
+#include "cli_common.h"
+#include "commands.h"
+
+namespace caustic::cli {
+
+namespace {
+
+struct BenchArgs {
+    std::string backend = "auto";
+    std::vector<std::string> configs{"water", "reflector"};
+    std::vector<int> batches{1, 2, 64, 512};
+    double minSeconds = 0.5;
+    double maxCallSeconds = 20.0;
+    int threads = 0;
+    std::string json;
+};
+
+struct Config {
+    std::string name;
+    Scene scene;
+    double amplitudeMm;
+};
+
+Config makeConfig(const std::string& name) {
+    if (name == "water") return {name, bench::waterScene(), 0.5};
+    return {name, bench::reflectorScene(), 0.05};
+}
+
+std::string cpuModel() {
+    std::ifstream in("/proc/cpuinfo");
+    std::string line;
+    while (std::getline(in, line))
+        if (line.rfind("model name", 0) == 0) return line.substr(line.find(':') + 2);
+    return "unknown CPU";
+}
+
+double median(std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+}
+
+void runBench(const BenchArgs& a) {
+    if (!a.json.empty()) checkWritable(a.json);
+    std::vector<Backend> backends;
+    if (a.backend == "all") {
+        backends.push_back(Backend::Cpu);
+        if (cudaBackendUsable()) backends.push_back(Backend::Cuda);
+    } else {
+        backends.push_back(resolveBackend(parseBackend(a.backend)));
+    }
+    std::vector<int> batches = a.batches;
+    std::sort(batches.begin(), batches.end());
+
+    nlohmann::json out;
+    out["cpu"] = {{"model", cpuModel()}, {"hardware_threads", std::thread::hardware_concurrency()}};
+    out["gpu"] = cudaDeviceDescription();
+    out["results"] = nlohmann::json::array();
+    std::printf("cpu: %s (%u threads)\ngpu: %s\n", cpuModel().c_str(),
+                std::thread::hardware_concurrency(), cudaDeviceDescription().c_str());
+    std::printf("%-8s %-10s %6s %14s %12s %14s %14s\n", "backend", "config", "batch",
+                "us/eval(call)", "evals/s", "samples/s", "us/eval(dev)");
+
+    for (Backend backend : backends) {
+        for (const std::string& cname : a.configs) {
+            const Config c = makeConfig(cname);
+            const RenderSettings rs = RenderSettings::fromScene(c.scene.render);
+            const BSplineSurface ref = bench::wavySurface(c.scene, c.amplitudeMm, 7);
+            BackendOptions bo;
+            bo.cpuThreads = a.threads;
+            auto renderer = makeRenderer(c.scene, ref.grid(), rs, backend, bo);
+            const std::int64_t px = c.scene.receiver.pixelCount();
+            std::vector<double> target(px);
+            renderer->render(ref.heightsMm().data(), 1, target.data());
+            double lastPerEval = 0;  // seconds per evaluation at the previous batch size
+            for (int batch : batches) {
+                if (lastPerEval * batch > a.maxCallSeconds) {
+                    std::printf("%-8s %-10s %6d   skipped: one call would take ~%.0f s\n",
+                                renderer->name().c_str(), cname.c_str(), batch,
+                                lastPerEval * batch);
+                    continue;
+                }
+                std::vector<double> heights;
+                for (int b = 0; b < batch; ++b) {
+                    const BSplineSurface s = bench::wavySurface(c.scene, c.amplitudeMm,
+                                                                1000u + static_cast<unsigned>(b));
+                    heights.insert(heights.end(), s.heightsMm().begin(), s.heightsMm().end());
+                }
+                std::vector<double> mse(batch);
+                renderer->mse(heights.data(), batch, target.data(), mse.data());  // warm-up
+                std::vector<double> times;
+                double total = 0;
+                while (times.size() < 3 || total < a.minSeconds) {
+                    const auto t0 = std::chrono::steady_clock::now();
+                    renderer->mse(heights.data(), batch, target.data(), mse.data());
+                    const double t =
+                        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+                            .count();
+                    times.push_back(t);
+                    total += t;
+                    if (t > a.maxCallSeconds) break;
+                }
+                const double perCall = median(times);
+                lastPerEval = perCall / batch;
+                const double dev =
+                    deviceMseSeconds(*renderer, heights.data(), batch, target.data(), a.minSeconds);
+                const double evalsPerS = batch / perCall;
+                const double samplesPerS = evalsPerS * double(renderer->samplesPerEvaluation());
+                nlohmann::json r = {{"backend", renderer->name()},
+                                    {"config", cname},
+                                    {"batch", batch},
+                                    {"samples_per_evaluation", renderer->samplesPerEvaluation()},
+                                    {"calls", times.size()},
+                                    {"seconds_per_call_median", perCall},
+                                    {"us_per_evaluation", 1e6 * perCall / batch},
+                                    {"evaluations_per_s", evalsPerS},
+                                    {"samples_per_s", samplesPerS}};
+                char devText[32] = "-";
+                if (dev > 0) {
+                    r["device_seconds_per_batch"] = dev;
+                    r["device_us_per_evaluation"] = 1e6 * dev / batch;
+                    r["device_samples_per_s"] =
+                        double(batch) * double(renderer->samplesPerEvaluation()) / dev;
+                    std::snprintf(devText, sizeof devText, "%.3f", 1e6 * dev / batch);
+                }
+                out["results"].push_back(r);
+                std::printf("%-8s %-10s %6d %14.3f %12.4g %14.4g %14s\n", renderer->name().c_str(),
+                            cname.c_str(), batch, 1e6 * perCall / batch, evalsPerS, samplesPerS,
+                            devText);
+                std::fflush(stdout);
+            }
+        }
+    }
+    if (!a.json.empty()) {
+        writeFileAtomic(a.json, out.dump(2) + "\n");
+        std::printf("wrote %s\n", a.json.c_str());
+    }
+}
+
+}  // namespace
+
+void addBenchCommand(CLI::App& app) {
+    auto args = std::make_shared<BenchArgs>();
+    CLI::App* cmd = app.add_subcommand(
+        "bench", "evaluations/s and samples/s of the water and reflector configurations");
+    cmd->add_option("--backend", args->backend, "cpu, cuda, auto (CUDA when present) or all")
+        ->check(CLI::IsMember({"cpu", "cuda", "auto", "all"}));
+    cmd->add_option("--config", args->configs, "water, reflector (default: both)")
+        ->delimiter(',')
+        ->check(CLI::IsMember({"water", "reflector"}));
+    cmd->add_option("--batch", args->batches, "batch sizes (default: 1,2,64,512)")
+        ->delimiter(',')
+        ->check(CLI::Range(1, 65535));
+    cmd->add_option("--min-time", args->minSeconds, "seconds to time each case (default 0.5)")
+        ->check(CLI::Range(0.0, 3600.0));
+    cmd->add_option("--max-call", args->maxCallSeconds,
+                    "skip a batch size whose call would take longer, in s (default 20)")
+        ->check(CLI::Range(0.0, 1e6));
+    cmd->add_option("--threads", args->threads, "CPU threads (default: all cores)")
+        ->check(CLI::Range(1, 4096));
+    cmd->add_option("--json", args->json, "also write the results as JSON to this file");
+    cmd->callback([args] { runBench(*args); });
+}
+
+}  // namespace caustic::cli
