@@ -22,4 +22,8 @@ endif()
 if(TARGET caustic_cuda)
   target_sources(caustic_bench PRIVATE bench_cuda.cpp)
   target_link_libraries(caustic_bench PRIVATE caustic_cuda)
+  # SPSA iterations per second and the reconstruction end to end (no Google Benchmark: whole runs).
+  add_executable(caustic_spsa_bench spsa_bench.cpp)
+  target_link_libraries(caustic_spsa_bench PRIVATE caustic_cuda caustic_bench_scenes caustic_warnings caustic_opt)
+  set_target_properties(caustic_spsa_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 endif()

@@ -6,8 +6,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <random>
+#include <string>
 #include <tuple>
 
 #include "caustic/cpu_renderer.h"
@@ -61,6 +63,15 @@ using Case = std::tuple<LightType, MaterialType, SplatKind, Sampler>;
 
 class CudaParity : public ::testing::TestWithParam<Case> {};
 
+std::string caseName(const ::testing::TestParamInfo<Case>& info) {
+    const auto [light, material, splat, sampler] = info.param;
+    const char* samplers[] = {"hammersley", "random", "jittered"};
+    return std::string(light == LightType::Point ? "point" : "directional") + "_" +
+           (material == MaterialType::Refractive ? "refractive" : "reflective") + "_" +
+           (splat == SplatKind::Nearest ? "nearest" : "bilinear") + "_" +
+           samplers[static_cast<int>(sampler)];
+}
+
 TEST_P(CudaParity, ImageMatchesTheCpuRenderer) {
     SKIP_WITHOUT_GPU();
     const auto [light, material, splat, sampler] = GetParam();
@@ -82,6 +93,7 @@ TEST_P(CudaParity, ImageMatchesTheCpuRenderer) {
     ASSERT_GT(sumA, 0.0) << "the scene must put light on the receiver";
     const double rel = test::relativeL2(b, a);
     RecordProperty("relative_l2", std::to_string(rel));
+    std::printf("relative_l2 %.3e\n", rel);
     // Integer accumulation (no float atomics): the 1e-5 bound of the issue applies to both
     // splats, and identical per-sample arithmetic keeps nearest-splat pixels identical.
     EXPECT_LE(rel, 1e-5);
@@ -94,7 +106,8 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Combine(::testing::Values(LightType::Point, LightType::Directional),
                        ::testing::Values(MaterialType::Refractive, MaterialType::Reflective),
                        ::testing::Values(SplatKind::Nearest, SplatKind::Bilinear),
-                       ::testing::Values(Sampler::Hammersley, Sampler::Random, Sampler::Jittered)));
+                       ::testing::Values(Sampler::Hammersley, Sampler::Random, Sampler::Jittered)),
+    caseName);
 
 TEST(CudaRenderer, BatchedEqualsOneByOneBitForBit) {
     SKIP_WITHOUT_GPU();
@@ -116,28 +129,49 @@ TEST(CudaRenderer, BatchedEqualsOneByOneBitForBit) {
     }
 }
 
-TEST(CudaRenderer, TileSizeAndWindowDoNotChangeABit) {
-    SKIP_WITHOUT_GPU();
+// Renders with every tile size and window size (window 0: every splat straight into the
+// image; 64: most tiles overflow the window) and checks that the bits never change.
+void expectAllPathsAgree(Scene scene, int samplesPerPatch) {
     for (SplatKind splat : {SplatKind::Nearest, SplatKind::Bilinear}) {
-        Scene scene = sceneFor(LightType::Point, MaterialType::Reflective);
         scene.render.splat = splat;
-        scene.render.samplesPerPatch = 3000;  // not a multiple of either tile size
+        scene.render.samplesPerPatch = samplesPerPatch;
         const RenderSettings rs = RenderSettings::fromScene(scene.render);
         const BSplineSurface s = wavy(scene, 1.0, 9);
         const std::int64_t px = scene.receiver.pixelCount();
         std::vector<double> ref(px);
         CudaRenderer(scene, s.grid(), rs).render(s.heightsMm().data(), 1, ref.data());
+        double sum = 0;
+        for (double v : ref) sum += v;
+        ASSERT_GT(sum, 0.0);
         for (int tile : {256, 2048}) {
             for (int window : {0, 64, 8192, 65536}) {
                 CudaRendererOptions o;
                 o.tileSamples = tile;
                 o.windowPixels = window;
                 std::vector<double> img(px);
-                CudaRenderer(scene, s.grid(), rs, o).render(s.heightsMm().data(), 1, img.data());
+                CudaRenderer r(scene, s.grid(), rs, o);
+                r.render(s.heightsMm().data(), 1, img.data());
                 EXPECT_TRUE(sameBits(img, ref)) << "tile " << tile << " window " << window;
+                double mse = -1;
+                r.mse(s.heightsMm().data(), 1, ref.data(), &mse);
+                EXPECT_EQ(mse, 0.0);
             }
         }
     }
+}
+
+TEST(CudaRenderer, TileSizeAndWindowDoNotChangeABit) {
+    SKIP_WITHOUT_GPU();
+    // 3000 samples per patch: a multiple of neither tile size.
+    expectAllPathsAgree(sceneFor(LightType::Point, MaterialType::Reflective), 3000);
+}
+
+// The same on a scene small enough for compute-sanitizer's racecheck (bench/run_device.sh).
+TEST(CudaRenderer, SmallSceneAllPathsAgree) {
+    SKIP_WITHOUT_GPU();
+    Scene scene =
+        test::flatScene(MaterialType::Refractive, LightType::Point, 10, 6, 40, -20, 15, 24);
+    expectAllPathsAgree(scene, 300);
 }
 
 TEST(CudaRenderer, SameInputSameBitsAcrossCallsAndRenderers) {

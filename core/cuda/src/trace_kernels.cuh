@@ -4,9 +4,11 @@
 
 #include <climits>
 #include <cstdint>
+#include <type_traits>
 
 #include "caustic/flux_quantum.h"
 #include "caustic/sampling.h"
+#include "caustic/spsa.h"
 #include "caustic/trace.h"
 
 namespace caustic::cuda {
@@ -14,6 +16,32 @@ namespace caustic::cuda {
 enum StatusBits : unsigned int {
     kStatusOutOfRange = 1u,     // counts could overflow: mse = inf, image NaN
     kStatusBoundViolated = 2u,  // a sample exceeded sampleFluxBoundW: a bug
+};
+
+// Where a candidate's control heights come from: height(b, i) is control point i (x fastest)
+// of candidate b of the launch.
+struct GridHeights {  // batch * controls doubles on the device
+    const double* heights;
+    int controls;
+    __device__ double height(int b, int i) const {
+        return heights[static_cast<long long>(b) * controls + i];
+    }
+};
+
+// The candidates of SPSA iteration *iteration (spsa.h): candidate 2j is th + c_k D_kj, 2j+1 is
+// th - c_k D_kj, and candidate 2q (a report iteration's) is th itself. Generated where they are
+// used, with the CPU optimizer's spsaProbe, so no probe batch is ever stored.
+struct SpsaProbes {
+    const double* theta;
+    const double* ckByIteration;
+    const int* iteration;
+    std::uint32_t seed;
+    int q;
+    __device__ double height(int b, int i) const {
+        if (b == 2 * q) return theta[i];
+        const int k = *iteration;
+        return spsaProbe(theta[i], (b & 1) ? -1.0 : 1.0, seed, k, b >> 1, i, ckByIteration[k]);
+    }
 };
 
 // Everything the trace kernel reads. Plain data, passed by value (habit 2).
@@ -62,23 +90,25 @@ __device__ inline void blockMinMax(int& lo, int& hi, int* sLo, int* sHi) {
 // Phase 1 traces the K samples into registers and finds the pixel-index range they splat
 // into; phase 2 adds their counts to a shared window over that range (or straight into the
 // image when it does not fit) and adds the window's non-zero counts to the image.
-template <LightType L, MaterialType M, SplatKind S, int BLOCK, int K>
-__global__ void __launch_bounds__(BLOCK) traceTiles(const TraceLaunch a) {
+template <LightType L, MaterialType M, SplatKind S, int BLOCK, int K, class Src>
+__global__ void __launch_bounds__(BLOCK) traceTiles(const TraceLaunch a, const Src src) {
     extern __shared__ unsigned int window[];
     __shared__ int sLo[BLOCK / 32], sHi[BLOCK / 32];
+    __shared__ float sSpan[16];
 
     const int b = blockIdx.y;
     const int patch = static_cast<int>(blockIdx.x) / a.tilesPerPatch;
     const int tile = static_cast<int>(blockIdx.x) - patch * a.tilesPerPatch;
     const int pi = patch % a.spansX, pj = patch / a.spansX;
-    const int nx = a.p.nx;
-    const double* c =
-        a.heights + static_cast<long long>(b) * a.controls + static_cast<long long>(pj) * nx + pi;
+    // The patch's 16 control heights, one thread each, then in every thread's registers.
+    if (threadIdx.x < 16) {
+        const int r = threadIdx.x >> 2, q = threadIdx.x & 3;
+        sSpan[threadIdx.x] = static_cast<float>(src.height(b, (pj + r) * a.p.nx + pi + q));
+    }
+    __syncthreads();
     float span[16];
 #pragma unroll
-    for (int r = 0; r < 4; ++r)
-#pragma unroll
-        for (int q = 0; q < 4; ++q) span[r * 4 + q] = static_cast<float>(__ldg(c + r * nx + q));
+    for (int t = 0; t < 16; ++t) span[t] = sSpan[t];
 
     const float bound = sampleFluxBoundW<L, M>(a.p, span, 4, pi, pj);
     const FluxQuantum qn = patchQuantum(bound, a.samplesPerPatch, a.globalExp, a.maxShift);
@@ -153,6 +183,23 @@ __global__ void __launch_bounds__(BLOCK) traceTiles(const TraceLaunch a) {
     }
 }
 
+// The SPSA update of the iteration whose 2q probes were just scored (spsa.h, Eq. 1 and 2), run
+// by the last block to finish: th_i = spsaUpdate(...) and the box, exactly as the CPU loop.
+struct SpsaStepLaunch {
+    double* theta;
+    const double* akByIteration;
+    const double* ckByIteration;
+    int* iteration;          // k; advanced here
+    unsigned int* finished;  // candidates finished in this launch; reset here
+    std::uint32_t seed;
+    int q;
+    int controls;
+    double loMm, hiMm;  // box on the heights when lo < hi
+};
+constexpr int kMaxSpsaQ = 64;
+
+struct NoStep {};
+
 struct FinishLaunch {
     unsigned long long* image;  // batch * pixels counts; cleared here
     const double* target;       // pixels, or null
@@ -173,10 +220,11 @@ struct FinishLaunch {
 // pixels, summed in a fixed order (thread strides, then a shuffle tree, then warps in order);
 // the last block of a candidate adds the chunk sums in chunk order. The sum therefore does not
 // depend on the batch size or on which block finishes first.
-template <int BLOCK>
-__global__ void __launch_bounds__(BLOCK) finishImages(const FinishLaunch f) {
+template <int BLOCK, class Step>
+__global__ void __launch_bounds__(BLOCK) finishImages(const FinishLaunch f, const Step step) {
     __shared__ double sWarp[BLOCK / 32];
-    __shared__ bool sLast;
+    __shared__ bool sLast, sStep;
+    __shared__ double sPlus[kMaxSpsaQ], sMinus[kMaxSpsaQ];
     const int b = blockIdx.y;
     const int chunk = blockIdx.x;
     const long long begin = static_cast<long long>(chunk) * f.chunkPixels;
@@ -221,6 +269,35 @@ __global__ void __launch_bounds__(BLOCK) finishImages(const FinishLaunch f) {
         f.statusOut[b] = status;
         f.status[b] = 0u;
         f.counter[b] = 0u;
+        sStep = false;
+        if constexpr (!std::is_same_v<Step, NoStep>) {
+            __threadfence();
+            sStep = atomicAdd(step.finished, 1u) == gridDim.y - 1;  // every candidate is done
+        }
+    }
+    if constexpr (!std::is_same_v<Step, NoStep>) {
+        __syncthreads();
+        if (!(sLast && sStep)) return;
+        __threadfence();
+        const volatile double* y = f.mse;
+        for (int j = threadIdx.x; j < step.q; j += BLOCK) {
+            sPlus[j] = y[2 * j];
+            sMinus[j] = y[2 * j + 1];
+        }
+        __syncthreads();
+        const int k = *step.iteration;
+        const double ak = step.akByIteration[k], ck = step.ckByIteration[k];
+        const bool box = step.loMm < step.hiMm;
+        for (int i = threadIdx.x; i < step.controls; i += BLOCK) {
+            double t = spsaUpdate(step.theta[i], sPlus, sMinus, step.q, step.seed, k, i, ak, ck);
+            if (box) t = t < step.loMm ? step.loMm : (step.hiMm < t ? step.hiMm : t);
+            step.theta[i] = t;
+        }
+        __syncthreads();
+        if (threadIdx.x == 0) {
+            *step.iteration = k + 1;
+            *step.finished = 0u;
+        }
     }
 }
 

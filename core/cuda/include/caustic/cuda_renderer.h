@@ -76,6 +76,7 @@ class CudaRenderer final : public Renderer {
                          double minSeconds);
 
   private:
+    friend class CudaSpsa;  // drives the launch sequence with probes generated on the device
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };

@@ -1,0 +1,131 @@
+#!/usr/bin/env bash
+# One pass on a GPU machine: build, CUDA tests, compute-sanitizer (memcheck, racecheck), the
+# benchmarks (caustic bench, Google Benchmark), the PyTorch peer in the same session, and the
+# cost of exact arithmetic (a second build with FMA contraction). Logs go to $OUT/logs.tgz;
+# the summary is printed last.
+#
+#   COMMIT=<hash> bench/run_device.sh [stage...]     stages: build test sanitize bench peer fma
+#                                                   spsa (default: all)
+# The machine needs CMake, a C++20 compiler, nvcc, Eigen, nlohmann-json, CLI11, GoogleTest
+# and Google Benchmark; OpenImageIO, OpenCASCADE and OpenMesh are not used.
+set -u -o pipefail
+OUT=${OUT:-/tmp/caustic-device-out}
+LOG=/tmp/caustic-logs
+mkdir -p "$OUT" "$LOG"
+export NCCL_NVLS_ENABLE=0 TORCH_SYMM_MEM_DISABLE_MULTICAST=1 NVSHMEM_DISABLE_NVLS=1
+STAGES=${*:-build test bench peer spsa sanitize fma}
+has() { [[ " $STAGES " == *" $1 "* ]]; }
+JOBS=$(nproc)
+SUMMARY=$LOG/summary.txt
+: >"$SUMMARY"; : >"$OUT/summary.txt"
+note() { echo "$*" | tee -a "$SUMMARY" >>"$OUT/summary.txt"; }
+# Stages past this many seconds are skipped, so that the call ends inside its limit.
+BUDGET=${BUDGET:-540}
+late() { [ $SECONDS -gt $((BUDGET - ${1:-0})) ] && { note "skipped $2: out of time"; return 0; }; return 1; }
+finish() {
+  tar czf "$OUT/logs.tgz" -C "$LOG" . 2>/dev/null
+  for f in "$LOG"/*.json; do [ -f "$f" ] && cp "$f" "$OUT/"; done
+  echo "===== summary"
+  cat "$SUMMARY"
+}
+trap finish EXIT
+
+note "commit ${COMMIT:-unknown}; $(date -u +%FT%TZ)"
+note "gpu: $(nvidia-smi --query-gpu=name,driver_version,memory.total,clocks.max.sm --format=csv,noheader 2>&1)"
+note "cpu: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2) x $(nproc)"
+{ nvidia-smi; nvcc --version; cmake --version; g++ --version; } >"$LOG/env.txt" 2>&1
+
+CONFIG=(-DCAUSTIC_WITH_OPENIMAGEIO=OFF -DCAUSTIC_WITH_CAD=OFF -DCAUSTIC_WITH_PYTHON=OFF
+        -DCAUSTIC_WITH_CUDA=ON -DCMAKE_BUILD_TYPE=Release)
+GEN=()
+command -v ninja >/dev/null && GEN=(-G Ninja)
+if has build; then
+  t0=$SECONDS
+  if cmake -S . -B build "${GEN[@]}" "${CONFIG[@]}" >"$LOG/build.txt" 2>&1 &&
+     cmake --build build -j"$JOBS" --target caustic caustic_cuda_tests caustic_backend_tests \
+       caustic_bench caustic_spsa_bench >>"$LOG/build.txt" 2>&1; then
+    note "build: ok ($((SECONDS - t0)) s)"
+  else
+    note "build: FAILED"; tail -40 "$LOG/build.txt"; exit 1
+  fi
+  grep -E "registers|spill" "$LOG/build.txt" | head -5 >/dev/null
+fi
+
+if has test; then
+  (cd build && ctest -j"$JOBS" --output-on-failure -R "CudaParity|CudaRenderer|CudaSpsa|Backend|FluxQuantum" \
+     >"$LOG/ctest_cuda.txt" 2>&1)
+  note "cuda tests: $(grep -E 'tests passed|tests failed' "$LOG/ctest_cuda.txt")"
+  grep -E "Failed|\*\*\*" "$LOG/ctest_cuda.txt" | head -20 | tee -a "$SUMMARY"
+  ./build/tests/cuda/caustic_cuda_tests --gtest_filter='AllFeatures*' 2>&1 |
+    grep -E "relative_l2|OK|FAILED" | head -60 >"$LOG/parity.txt"
+fi
+
+if has bench; then
+  ./build/bin/caustic bench --backend all --min-time 1 --max-call 10 \
+    --json "$LOG/bench_caustic.json" 2>&1 | tee "$LOG/bench_caustic.txt" | tail -20 >>"$SUMMARY"
+  ./build/bin/caustic_bench --benchmark_filter='Cuda' --benchmark_min_time=0.5s \
+    --benchmark_format=console --benchmark_out="$LOG/gbench.json" \
+    --benchmark_out_format=json >"$LOG/gbench.txt" 2>&1 ||
+  ./build/bin/caustic_bench --benchmark_filter='Cuda' --benchmark_min_time=0.5 \
+    --benchmark_out="$LOG/gbench.json" --benchmark_out_format=json >"$LOG/gbench.txt" 2>&1
+  grep -E "^BM_" "$LOG/gbench.txt" | sed -E 's/ +/ /g' | cut -c1-150 >>"$SUMMARY"
+  if command -v cuobjdump >/dev/null; then
+    cuobjdump -sass build/core/cuda/libcaustic_cuda.a >"$LOG/sass.txt" 2>&1
+    note "sass lines: $(wc -l <"$LOG/sass.txt")"
+  fi
+  if command -v ncu >/dev/null; then
+    timeout 180 ncu --kernel-name regex:traceTiles --launch-skip 5 --launch-count 2 \
+      --section SpeedOfLight --section Occupancy --section LaunchStats --section WarpStateStats \
+      ./build/bin/caustic bench --backend cuda --config water --batch 512 --min-time 0.1 \
+      >"$LOG/ncu_water512.txt" 2>&1
+    grep -E "Compute \(SM\) Throughput|Memory Throughput|Achieved Occupancy|Duration|Registers Per" \
+      "$LOG/ncu_water512.txt" | head -12 >>"$SUMMARY"
+  fi
+fi
+
+if has peer && ! late 60 peer; then
+  if [ -f torch_peer.py ]; then
+    PYTHONUNBUFFERED=1 timeout 300 python3 torch_peer.py >"$LOG/torch_peer.json" 2>"$LOG/torch_peer.err"
+    note "torch peer (same session): $(tr -d '\n ' <"$LOG/torch_peer.json")"
+    tail -3 "$LOG/torch_peer.err" >>"$SUMMARY"
+  else
+    note "torch peer: torch_peer.py not found"
+  fi
+fi
+
+if has spsa && [ -x build/bin/caustic_spsa_bench ]; then
+  TRUTH=()
+  [ -f samples/reconstruction/smooth_truth.json ] && TRUTH=(--truth samples/reconstruction/smooth_truth.json)
+  ./build/bin/caustic_spsa_bench "${TRUTH[@]}" --json "$LOG/spsa.json" 2>&1 | tee "$LOG/spsa.txt" | tail -30 >>"$SUMMARY"
+fi
+
+if has sanitize && ! late 200 sanitize; then
+  CS=$(command -v compute-sanitizer || echo /usr/local/cuda/bin/compute-sanitizer)
+  T=./build/tests/cuda/caustic_cuda_tests
+  timeout 150 "$CS" --tool memcheck --leak-check full --error-exitcode 9 $T \
+    --gtest_filter='CudaRenderer.*:*point_refractive_nearest_hammersley:*directional_reflective_bilinear_random:CudaSpsa.SmallLoop*' \
+    >"$LOG/memcheck.txt" 2>&1
+  note "memcheck: exit $? ($(grep -E 'ERROR SUMMARY' "$LOG/memcheck.txt" | tail -1))"
+  timeout 120 "$CS" --tool racecheck --racecheck-report all --error-exitcode 9 $T \
+    --gtest_filter='CudaRenderer.SmallScene*:CudaSpsa.Small*' \
+    >"$LOG/racecheck.txt" 2>&1
+  note "racecheck: exit $? ($(grep -E 'RACECHECK SUMMARY|ERROR SUMMARY' "$LOG/racecheck.txt" | tail -1))"
+  timeout 60 "$CS" --tool synccheck --error-exitcode 9 $T \
+    --gtest_filter='CudaRenderer.SmallScene*' >"$LOG/synccheck.txt" 2>&1
+  note "synccheck: exit $? ($(grep -E 'ERROR SUMMARY' "$LOG/synccheck.txt" | tail -1))"
+fi
+
+if has fma && ! late 150 fma; then
+  t0=$SECONDS
+  if cmake -S . -B build-fma "${GEN[@]}" "${CONFIG[@]}" -DCAUSTIC_CUDA_EXACT_ARITHMETIC=OFF \
+       -DCAUSTIC_BUILD_TESTS=OFF >"$LOG/build_fma.txt" 2>&1 &&
+     cmake --build build-fma -j"$JOBS" --target caustic >>"$LOG/build_fma.txt" 2>&1; then
+    note "fma build: ok ($((SECONDS - t0)) s); same session, exact vs fused:"
+    for b in build build-fma; do
+      ./$b/bin/caustic bench --backend cuda --batch 64,512 --min-time 1 2>&1 | grep -E "^cuda" |
+        sed "s|^|$b |" >>"$SUMMARY"
+    done
+  else
+    note "fma build: FAILED"
+  fi
+fi

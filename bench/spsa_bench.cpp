@@ -1,0 +1,174 @@
+// SPSA on the GPU (docs/benchmarks.md): iterations per second of the device-side loop
+// (cuda_spsa.h), of the host loop driving the CUDA renderer and of the host loop driving the
+// CPU renderer, on the water configuration; then a water-surface reconstruction end to end.
+//
+//   caustic_spsa_bench [--truth SURFACE.json] [--iterations N] [--json FILE]
+//
+// Reconstruction: the target is the caustic of the truth surface (default: two long smooth
+// waves built in code) rendered with 8x the samples and the jittered sampler; the objective
+// renders 2048 Hammersley samples per patch, bilinear splat; the search starts flat, gains
+// calibrated by SpsaOptimizer::calibrate; q = 1. Reported: wall seconds of calibration + loop,
+// the MSE reduction and the geometry error against the truth (geometry_error.h).
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "bench_scenes.h"
+#include "caustic/cpu_renderer.h"
+#include "caustic/cuda_renderer.h"
+#include "caustic/cuda_spsa.h"
+#include "caustic/file_util.h"
+#include "caustic/geometry_error.h"
+#include "caustic/objective.h"
+#include "caustic/scene_io.h"
+#include "caustic/spsa.h"
+
+namespace caustic::bench {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+BSplineSurface smoothWaves(const Scene& scene) {
+    BSplineSurface s = makeInitialSurface(scene.surface);
+    s.fitFunction([](double x, double y) {
+        return 1.6 * std::sin(2 * kPi * x / 140.0 + 0.3) * std::cos(2 * kPi * y / 170.0) +
+               0.4 * std::sin(2 * kPi * (x + y) / 120.0);
+    });
+    return s;
+}
+
+SpsaGains calibrated(BatchFunction& f, const SpsaSettings& s, const BSplineSurface& start) {
+    SpsaOptimizer opt(s);
+    const SpsaCalibration c = opt.calibrate(f, start.heightsMm(), start.grid().hxMm);
+    return SpsaGains{c.a, c.c, c.A, s.alpha, s.gamma};
+}
+
+int main(int argc, char** argv) {
+    std::string truthPath, jsonPath;
+    int iterations = 2000;
+    for (int i = 1; i < argc; ++i) {
+        if (!std::strcmp(argv[i], "--truth") && i + 1 < argc) truthPath = argv[++i];
+        if (!std::strcmp(argv[i], "--json") && i + 1 < argc) jsonPath = argv[++i];
+        if (!std::strcmp(argv[i], "--iterations") && i + 1 < argc)
+            iterations = std::atoi(argv[++i]);
+    }
+    nlohmann::json out;
+    Scene scene = waterScene();
+    scene.render.splat = SplatKind::Bilinear;
+    const RenderSettings rs = RenderSettings::fromScene(scene.render);
+    const BSplineSurface start = makeInitialSurface(scene.surface);
+    const BSplineSurface truth = truthPath.empty() ? smoothWaves(scene) : loadSurface(truthPath);
+    out["truth"] = truthPath.empty() ? "two smooth waves (built in code)" : truthPath;
+
+    // The target: 8x the samples, jittered, on the GPU.
+    Scene targetScene = scene;
+    targetScene.render.samplesPerPatch = 8 * scene.render.samplesPerPatch;
+    targetScene.render.sampler = Sampler::Jittered;
+    targetScene.render.seed = 99;
+    Image target(scene.receiver.width, scene.receiver.height);
+    {
+        CudaRenderer t(targetScene, truth.grid(), RenderSettings::fromScene(targetScene.render));
+        t.render(truth.heightsMm().data(), 1, target.pixels.data());
+    }
+    CudaRenderer gpu(scene, start.grid(), rs);
+    out["device"] = gpu.deviceName();
+    std::printf("device: %s\n", gpu.deviceName().c_str());
+
+    // 1. Iteration cost, device-side (no reporting), q = 1 and q = 4.
+    for (int q : {1, 4}) {
+        SpsaSettings s;
+        s.q = q;
+        s.iterations = 100;
+        Objective f(gpu, target);
+        const SpsaGains g = calibrated(f, s, start);
+        CudaSpsa loop(gpu, target.pixels, s);
+        const double sec = loop.timeIterations(start.heightsMm(), g, 100, 1.0);
+        out["device_iteration_us"]["q" + std::to_string(q)] = 1e6 * sec;
+        std::printf("device loop, q=%d: %.3f us per iteration (%d evaluations + update)\n", q,
+                    1e6 * sec, 2 * q);
+    }
+
+    // 2. Wall time per iteration of whole runs: device loop (reporting every 10), host loop on
+    // the CUDA renderer, host loop on the CPU renderer.
+    SpsaSettings s;
+    s.iterations = 1000;
+    s.reportEvery = 10;
+    {
+        Objective f(gpu, target);
+        const SpsaGains g = calibrated(f, s, start);
+        CudaSpsa loop(gpu, target.pixels, s);
+        auto t0 = Clock::now();
+        const OptimizerResult rd = loop.run(start.heightsMm(), g, {});
+        const double dev = since(t0) / rd.iterations;
+        SpsaSettings sh = s;
+        sh.iterations = 300;
+        t0 = Clock::now();
+        const OptimizerResult rh = SpsaOptimizer(sh).run(f, start.heightsMm(), g, {});
+        const double host = since(t0) / rh.iterations;
+        out["run_iteration_us"] = {{"device_loop", 1e6 * dev}, {"host_loop_cuda", 1e6 * host}};
+        std::printf(
+            "whole run, report every 10: device loop %.2f us/iteration, host loop on the "
+            "CUDA renderer %.2f us/iteration\n",
+            1e6 * dev, 1e6 * host);
+    }
+    {
+        CpuRenderer cpu(scene, start.grid(), rs);
+        Objective f(cpu, target);
+        SpsaSettings sc = s;
+        sc.iterations = 20;
+        const SpsaGains g = calibrated(f, sc, start);
+        const auto t0 = Clock::now();
+        const OptimizerResult rc = SpsaOptimizer(sc).run(f, start.heightsMm(), g, {});
+        const double cpuIt = since(t0) / rc.iterations;
+        out["run_iteration_us"]["host_loop_cpu"] = 1e6 * cpuIt;
+        std::printf("host loop on the CPU renderer (%d threads): %.0f us/iteration\n",
+                    cpu.threads(), 1e6 * cpuIt);
+    }
+
+    // 3. The reconstruction end to end: calibration + device loop.
+    {
+        SpsaSettings sr;
+        sr.iterations = iterations;
+        sr.reportEvery = 50;
+        const auto t0 = Clock::now();
+        Objective f(gpu, target);
+        const double mse0 = f.evaluate(start.heightsMm());
+        const SpsaGains g = calibrated(f, sr, start);
+        const double tCal = since(t0);
+        CudaSpsa loop(gpu, target.pixels, sr);
+        const OptimizerResult r = loop.run(start.heightsMm(), g, {});
+        const double total = since(t0);
+        const BSplineSurface best(start.aperture(), start.nx(), start.ny(), r.bestHeights);
+        const GeometryError e0 = geometryError(start, truth), e = geometryError(best, truth);
+        out["reconstruction"] = {{"iterations", r.iterations},
+                                 {"evaluations", r.evaluations + f.evaluations()},
+                                 {"seconds_total", total},
+                                 {"seconds_calibration", tCal},
+                                 {"initial_mse", mse0},
+                                 {"best_mse", r.bestMse},
+                                 {"geometry_rms_mm_start", e0.rmsMm},
+                                 {"geometry_rms_mm", e.rmsMm},
+                                 {"geometry_rms_offset_removed_mm", e.rmsOffsetRemovedMm}};
+        std::printf(
+            "reconstruction: %d iterations in %.3f s (calibration %.3f s); mse %.4g -> "
+            "%.4g (x%.3g); geometry rms %.4f -> %.4f mm (%.4f mm offset removed)\n",
+            r.iterations, total, tCal, mse0, r.bestMse, mse0 / r.bestMse, e0.rmsMm, e.rmsMm,
+            e.rmsOffsetRemovedMm);
+    }
+    if (!jsonPath.empty()) writeFileAtomic(jsonPath, out.dump(2) + "\n");
+    return 0;
+}
+
+}  // namespace
+}  // namespace caustic::bench
+
+int main(int argc, char** argv) {
+    return caustic::bench::main(argc, argv);
+}

@@ -1,0 +1,327 @@
+#include <chrono>
+#include <deque>
+#include <map>
+
+#include "caustic/cuda_spsa.h"
+#include "renderer_impl.cuh"
+
+namespace caustic {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+}  // namespace
+
+bool CudaSpsa::supports(const SpsaSettings& s) {
+    return !(s.blockingTolerance > 0) && s.q >= 1 && s.q <= cuda::kMaxSpsaQ;
+}
+
+struct CudaSpsa::State {
+    CudaRenderer& renderer;
+    CudaRenderer::Impl& m;
+    std::vector<double> target;
+    SpsaSettings s;
+    int p = 0, q = 1;
+
+    double* dTheta = nullptr;
+    double* dTheta0 = nullptr;    // for timeIterations' resets
+    double* dSnapshot = nullptr;  // theta at the report iteration of the last graph
+    double* dY = nullptr;         // 2q + 1 objective values of the current iteration
+    double* dAk = nullptr;
+    double* dCk = nullptr;
+    int gainsCapacity = 0;
+    int* dIteration = nullptr;
+    unsigned int* dFinished = nullptr;
+    // Two slots of pinned memory for progress read one graph behind.
+    double* hSnapshot[2] = {nullptr, nullptr};
+    double* hY[2] = {nullptr, nullptr};
+    cudaEvent_t ready[2] = {nullptr, nullptr};
+
+    std::map<int, cudaGraphExec_t> graphs;  // by length, for the current seed
+    std::uint32_t graphSeed = 0;
+
+    State(CudaRenderer& r, const std::vector<double>& t, const SpsaSettings& settings)
+        : renderer(r), m(*r.impl_), target(t), s(settings) {
+        CAUSTIC_CHECK(supports(s));
+        CAUSTIC_CHECK_EQ(static_cast<std::int64_t>(target.size()), m.pixels);
+        p = m.controls;
+        q = s.q;
+        CUDA_CHECK(cudaSetDevice(m.options.device));
+        m.reserve(2 * q + 1);
+        m.setTarget(target.data());
+        cuda::deviceAlloc(&dTheta, p);
+        cuda::deviceAlloc(&dTheta0, p);
+        cuda::deviceAlloc(&dSnapshot, p);
+        cuda::deviceAlloc(&dY, 2 * q + 1);
+        cuda::deviceAlloc(&dIteration, 1);
+        cuda::deviceAlloc(&dFinished, 1);
+        CUDA_CHECK(cudaMemset(dFinished, 0, sizeof(unsigned int)));
+        for (int i = 0; i < 2; ++i) {
+            CUDA_CHECK(cudaMallocHost(reinterpret_cast<void**>(&hSnapshot[i]), p * sizeof(double)));
+            CUDA_CHECK(cudaMallocHost(reinterpret_cast<void**>(&hY[i]), sizeof(double)));
+            CUDA_CHECK(cudaEventCreateWithFlags(&ready[i], cudaEventDisableTiming));
+        }
+    }
+
+    ~State() {
+        cudaStreamSynchronize(m.stream);
+        clearGraphs();
+        cuda::deviceFree(dTheta);
+        cuda::deviceFree(dTheta0);
+        cuda::deviceFree(dSnapshot);
+        cuda::deviceFree(dY);
+        cuda::deviceFree(dAk);
+        cuda::deviceFree(dCk);
+        cuda::deviceFree(dIteration);
+        cuda::deviceFree(dFinished);
+        for (int i = 0; i < 2; ++i) {
+            if (hSnapshot[i]) cudaFreeHost(hSnapshot[i]);
+            if (hY[i]) cudaFreeHost(hY[i]);
+            if (ready[i]) cudaEventDestroy(ready[i]);
+        }
+    }
+
+    void clearGraphs() {
+        for (auto& [len, exec] : graphs) cudaGraphExecDestroy(exec);
+        graphs.clear();
+    }
+
+    // a_k and c_k for k <= n, computed on the host exactly as the CPU loop computes them.
+    void uploadGains(const SpsaGains& g, int n) {
+        std::vector<double> ak(n + 1), ck(n + 1);
+        for (int k = 0; k <= n; ++k) {
+            ak[k] = g.ak(k);
+            ck[k] = g.ck(k);
+        }
+        CUDA_CHECK(cudaStreamSynchronize(m.stream));
+        if (n + 1 > gainsCapacity) {
+            cuda::deviceFree(dAk);
+            cuda::deviceFree(dCk);
+            cuda::deviceAlloc(&dAk, n + 1);
+            cuda::deviceAlloc(&dCk, n + 1);
+            gainsCapacity = n + 1;
+        }
+        CUDA_CHECK(cudaMemcpy(dAk, ak.data(), (n + 1) * sizeof(double), cudaMemcpyHostToDevice));
+        CUDA_CHECK(cudaMemcpy(dCk, ck.data(), (n + 1) * sizeof(double), cudaMemcpyHostToDevice));
+        clearGraphs();  // graphs hold the gain pointers
+    }
+
+    void setTheta(const std::vector<double>& theta) {
+        CUDA_CHECK(cudaMemcpyAsync(dTheta, theta.data(), p * sizeof(double), cudaMemcpyHostToDevice,
+                                   m.stream));
+        CUDA_CHECK(cudaMemsetAsync(dIteration, 0, sizeof(int), m.stream));
+        CUDA_CHECK(cudaStreamSynchronize(m.stream));
+    }
+
+    // One SPSA iteration: 2q probes (2q + 1 with theta itself on a report iteration), then
+    // the update. Enqueued on the renderer's stream.
+    void enqueueIteration(std::uint32_t seed, bool report) {
+        const cuda::SpsaProbes src{dTheta, dCk, dIteration, seed, q};
+        cuda::SpsaStepLaunch step{};
+        step.theta = dTheta;
+        step.akByIteration = dAk;
+        step.ckByIteration = dCk;
+        step.iteration = dIteration;
+        step.finished = dFinished;
+        step.seed = seed;
+        step.q = q;
+        step.controls = p;
+        step.loMm = s.heightLoMm;
+        step.hiMm = s.heightHiMm;
+        if (report)
+            CUDA_CHECK(cudaMemcpyAsync(dSnapshot, dTheta, p * sizeof(double),
+                                       cudaMemcpyDeviceToDevice, m.stream));
+        m.enqueueFrom(src, 2 * q + (report ? 1 : 0), m.dTarget, nullptr, dY, step);
+    }
+
+    cudaGraphExec_t capture(int length, bool reportFirst, bool resetFirst, std::uint32_t seed) {
+        cudaGraph_t graph = nullptr;
+        cudaGraphExec_t exec = nullptr;
+        CUDA_CHECK(cudaStreamBeginCapture(m.stream, cudaStreamCaptureModeThreadLocal));
+        if (resetFirst) {
+            CUDA_CHECK(cudaMemcpyAsync(dTheta, dTheta0, p * sizeof(double),
+                                       cudaMemcpyDeviceToDevice, m.stream));
+            CUDA_CHECK(cudaMemsetAsync(dIteration, 0, sizeof(int), m.stream));
+        }
+        for (int c = 0; c < length; ++c) enqueueIteration(seed, reportFirst && c == 0);
+        CUDA_CHECK(cudaStreamEndCapture(m.stream, &graph));
+        CUDA_CHECK(cudaGraphInstantiate(&exec, graph, 0));
+        CUDA_CHECK(cudaGraphDestroy(graph));
+        return exec;
+    }
+
+    cudaGraphExec_t periodGraph(int length, std::uint32_t seed) {
+        if (seed != graphSeed) {
+            clearGraphs();
+            graphSeed = seed;
+        }
+        auto it = graphs.find(length);
+        if (it != graphs.end()) return it->second;
+        return graphs[length] = capture(length, true, false, seed);
+    }
+
+    double evaluateHost(const std::vector<double>& theta) {
+        double y = 0;
+        renderer.mse(theta.data(), 1, target.data(), &y);
+        return y;
+    }
+};
+
+CudaSpsa::CudaSpsa(CudaRenderer& renderer, const std::vector<double>& targetWPerMm2,
+                   const SpsaSettings& settings)
+    : st_(std::make_unique<State>(renderer, targetWPerMm2, settings)) {}
+
+CudaSpsa::~CudaSpsa() = default;
+
+OptimizerResult CudaSpsa::run(const std::vector<double>& theta0, const SpsaGains& gains,
+                              const OptimizerCallbacks& cb) {
+    State& st = *st_;
+    const SpsaSettings& s = st.s;
+    CudaRenderer::Impl& m = st.m;
+    CAUSTIC_CHECK_EQ(static_cast<int>(theta0.size()), st.p);
+    CUDA_CHECK(cudaSetDevice(m.options.device));
+    const auto t0 = Clock::now();
+    const int q = st.q;
+    const int every = std::max(1, s.reportEvery);
+    st.uploadGains(gains, s.iterations);
+
+    OptimizerResult res;
+    std::int64_t evaluations = 0;  // as the CPU loop counts them, the first evaluation included
+    res.bestHeights = theta0;
+    res.bestMse = st.evaluateHost(theta0);
+    evaluations += 1;
+    auto consider = [&](const std::vector<double>& th, double mse) {
+        if (mse < res.bestMse) {
+            res.bestMse = mse;
+            res.bestHeights = th;
+        }
+    };
+
+    struct Pending {
+        int slot, k0;
+        std::int64_t evaluationsAtReport;
+    };
+    std::vector<double> snapshot(st.p);
+    for (int run = 0;; ++run) {
+        const std::uint32_t seed = s.seed + static_cast<std::uint32_t>(run);
+        double yCur = res.bestMse;
+        if (run > 0) {
+            yCur = st.evaluateHost(theta0);
+            evaluations += 1;
+        }
+        st.setTheta(theta0);
+        std::deque<Pending> pending;
+        int next = 0;  // slot of the next graph
+        auto retire = [&]() {
+            const Pending pd = pending.front();
+            pending.pop_front();
+            CUDA_CHECK(cudaEventSynchronize(st.ready[pd.slot]));
+            std::copy(st.hSnapshot[pd.slot], st.hSnapshot[pd.slot] + st.p, snapshot.begin());
+            yCur = *st.hY[pd.slot];
+            consider(snapshot, yCur);
+            if (cb.progress) {
+                ProgressRecord r{run,
+                                 pd.k0,
+                                 pd.evaluationsAtReport,
+                                 yCur,
+                                 res.bestMse,
+                                 gains.ak(pd.k0),
+                                 gains.ck(pd.k0),
+                                 0,
+                                 1.0,  // every step is taken (no blocking)
+                                 secondsSince(t0)};
+                cb.progress(r, snapshot);
+            }
+        };
+        int k = 0;
+        while (k < s.iterations) {
+            if (cb.cancelled && cb.cancelled()) {
+                res.cancelled = true;
+                break;
+            }
+            const int length = std::min(every, s.iterations - k);
+            if (pending.size() == 2) retire();  // its slot is the one needed now
+            const cudaGraphExec_t g = st.periodGraph(length, seed);
+            CUDA_CHECK(cudaGraphLaunch(g, m.stream));
+            CUDA_CHECK(cudaMemcpyAsync(st.hSnapshot[next], st.dSnapshot, st.p * sizeof(double),
+                                       cudaMemcpyDeviceToHost, m.stream));
+            CUDA_CHECK(cudaMemcpyAsync(st.hY[next], st.dY + 2 * q, sizeof(double),
+                                       cudaMemcpyDeviceToHost, m.stream));
+            CUDA_CHECK(cudaEventRecord(st.ready[next], m.stream));
+            pending.push_back({next, k, evaluations + 2 * q + 1});
+            evaluations += std::int64_t(2 * q) * length + 1;
+            next ^= 1;
+            k += length;
+        }
+        while (!pending.empty()) retire();
+        res.iterations += k;
+        // The run's last point, exactly.
+        std::vector<double> theta(st.p);
+        CUDA_CHECK(
+            cudaMemcpy(theta.data(), st.dTheta, st.p * sizeof(double), cudaMemcpyDeviceToHost));
+        const double yEnd = st.evaluateHost(theta);
+        evaluations += 1;
+        consider(theta, yEnd);
+        res.finalHeights = theta;
+        res.finalMse = yEnd;
+        if (cb.progress) {
+            ProgressRecord r{run,         k,           evaluations, yEnd, res.bestMse,
+                             gains.ak(k), gains.ck(k), 0,           1.0,  secondsSince(t0)};
+            cb.progress(r, theta);
+        }
+        res.runs = run + 1;
+        if (res.cancelled) break;
+        if (!(s.restartMse > 0 && res.bestMse > s.restartMse && run < s.maxRestarts)) break;
+    }
+    res.evaluations = evaluations;
+    res.seconds = secondsSince(t0);
+    res.stopReason = res.cancelled ? "cancelled" : "iterations";
+    return res;
+}
+
+double CudaSpsa::timeIterations(const std::vector<double>& theta0, const SpsaGains& gains,
+                                int iterations, double minSeconds) {
+    State& st = *st_;
+    CudaRenderer::Impl& m = st.m;
+    CAUSTIC_CHECK_EQ(static_cast<int>(theta0.size()), st.p);
+    CAUSTIC_CHECK_GE(iterations, 1);
+    CUDA_CHECK(cudaSetDevice(m.options.device));
+    st.uploadGains(gains, iterations);
+    CUDA_CHECK(
+        cudaMemcpy(st.dTheta0, theta0.data(), st.p * sizeof(double), cudaMemcpyHostToDevice));
+    const cudaGraphExec_t exec = st.capture(iterations, false, true, st.s.seed);
+    cudaEvent_t start = nullptr, stop = nullptr;
+    CUDA_CHECK(cudaEventCreate(&start));
+    CUDA_CHECK(cudaEventCreate(&stop));
+    auto once = [&](int reps) {
+        CUDA_CHECK(cudaEventRecord(start, m.stream));
+        for (int r = 0; r < reps; ++r) CUDA_CHECK(cudaGraphLaunch(exec, m.stream));
+        CUDA_CHECK(cudaEventRecord(stop, m.stream));
+        CUDA_CHECK(cudaEventSynchronize(stop));
+        float ms = 0;
+        CUDA_CHECK(cudaEventElapsedTime(&ms, start, stop));
+        return 1e-3 * ms / (double(reps) * iterations);
+    };
+    once(2);  // warm-up
+    const double one = once(1) * iterations;
+    const int reps = static_cast<int>(std::clamp(0.01 / std::max(one, 1e-7), 1.0, 1000.0));
+    std::vector<double> samples;
+    double total = 0;
+    while (samples.size() < 5 || total < minSeconds) {
+        samples.push_back(once(reps));
+        total += samples.back() * reps * iterations;
+        if (samples.size() >= 1000) break;
+    }
+    std::sort(samples.begin(), samples.end());
+    CUDA_CHECK(cudaEventDestroy(start));
+    CUDA_CHECK(cudaEventDestroy(stop));
+    CUDA_CHECK(cudaGraphExecDestroy(exec));
+    return samples[samples.size() / 2];
+}
+
+}  // namespace caustic

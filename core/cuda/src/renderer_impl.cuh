@@ -1,0 +1,291 @@
+// The CUDA renderer's state and launch sequence, shared by cuda_renderer.cu and cuda_spsa.cu.
+// Private to core/cuda.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "caustic/cuda_renderer.h"
+#include "caustic/error.h"
+#include "caustic/flux_quantum.h"
+#include "cuda_check.h"
+#include "trace_kernels.cuh"
+
+namespace caustic {
+
+namespace cuda {
+
+constexpr int kFinishBlock = 256;
+constexpr int kChunkPixels = 4096;  // fixed per renderer: the MSE sum order never changes
+
+// Large tiles: 2048 samples (256 threads x 8); small tiles: 256 samples (128 threads x 2).
+constexpr int kLargeBlock = 256, kLargeK = 8;
+constexpr int kSmallBlock = 128, kSmallK = 2;
+
+// The most flux the scene's light could physically send through the aperture, in W: the
+// reference of the image's unit (flux_quantum.h).
+inline double referenceFluxW(const Scene& s) {
+    const double r =
+        s.material.type == MaterialType::Reflective ? std::max(1.0, s.material.reflectance) : 1.0;
+    if (s.light.type == LightType::Point) return 4.0 * kPi * s.light.intensityWPerSr * r;
+    return s.light.irradianceWPerMm2 * s.surface.aperture.areaMm2() * r;
+}
+
+template <typename T>
+void deviceAlloc(T** p, std::size_t count) {
+    CUDA_CHECK(
+        cudaMalloc(reinterpret_cast<void**>(p), std::max<std::size_t>(1, count) * sizeof(T)));
+}
+template <typename T>
+void deviceFree(T*& p) {
+    if (p) cudaFree(p);  // in a destructor: nothing to throw to
+    p = nullptr;
+}
+
+}  // namespace cuda
+
+struct CudaRenderer::Impl {
+    Scene scene;
+    BSplineGrid grid;
+    RenderSettings settings;
+    CudaRendererOptions options;
+    TraceParams params;
+    cudaStream_t stream = nullptr;
+    std::string deviceName;
+    int multiprocessors = 1;
+    int globalExp = 0;
+    int maxShift = 0;
+    long long pixels = 0;
+    int controls = 0;
+    int chunks = 1;
+
+    int capacity = 0;  // candidates the buffers hold
+    double* dHeights = nullptr;
+    unsigned long long* dImage = nullptr;
+    unsigned int* dStatus = nullptr;
+    unsigned int* dStatusOut = nullptr;
+    unsigned int* dCounter = nullptr;
+    double* dPartial = nullptr;
+    double* dMse = nullptr;
+    double* dIrradiance = nullptr;  // sized on demand by render()
+    int irradianceCapacity = 0;
+    double* dTarget = nullptr;
+    double* hHeights = nullptr;  // pinned
+    double* hMse = nullptr;      // pinned
+    unsigned int* hStatus = nullptr;
+    std::vector<double> targetShadow;  // the target last uploaded
+    bool targetValid = false;
+
+    ~Impl() {
+        if (stream) cudaStreamSynchronize(stream);
+        cuda::deviceFree(dHeights);
+        cuda::deviceFree(dImage);
+        cuda::deviceFree(dStatus);
+        cuda::deviceFree(dStatusOut);
+        cuda::deviceFree(dCounter);
+        cuda::deviceFree(dPartial);
+        cuda::deviceFree(dMse);
+        cuda::deviceFree(dIrradiance);
+        cuda::deviceFree(dTarget);
+        if (hHeights) cudaFreeHost(hHeights);
+        if (hMse) cudaFreeHost(hMse);
+        if (hStatus) cudaFreeHost(hStatus);
+        if (stream) cudaStreamDestroy(stream);
+    }
+
+    void reserve(int batch) {
+        CAUSTIC_CHECK_GE(batch, 1);
+        if (batch <= capacity) return;
+        CUDA_CHECK(cudaStreamSynchronize(stream));
+        const int n = std::max(batch, 2 * capacity);
+        cuda::deviceFree(dHeights);
+        cuda::deviceFree(dImage);
+        cuda::deviceFree(dStatus);
+        cuda::deviceFree(dStatusOut);
+        cuda::deviceFree(dCounter);
+        cuda::deviceFree(dPartial);
+        cuda::deviceFree(dMse);
+        if (hHeights) CUDA_CHECK(cudaFreeHost(hHeights));
+        if (hMse) CUDA_CHECK(cudaFreeHost(hMse));
+        if (hStatus) CUDA_CHECK(cudaFreeHost(hStatus));
+        hHeights = nullptr;
+        hMse = nullptr;
+        hStatus = nullptr;
+        cuda::deviceAlloc(&dHeights, std::size_t(n) * controls);
+        cuda::deviceAlloc(&dImage, std::size_t(n) * pixels);
+        cuda::deviceAlloc(&dStatus, n);
+        cuda::deviceAlloc(&dStatusOut, n);
+        cuda::deviceAlloc(&dCounter, n);
+        cuda::deviceAlloc(&dPartial, std::size_t(n) * chunks);
+        cuda::deviceAlloc(&dMse, n);
+        CUDA_CHECK(cudaMallocHost(reinterpret_cast<void**>(&hHeights),
+                                  std::size_t(n) * controls * sizeof(double)));
+        CUDA_CHECK(
+            cudaMallocHost(reinterpret_cast<void**>(&hMse), std::size_t(n) * sizeof(double)));
+        CUDA_CHECK(
+            cudaMallocHost(reinterpret_cast<void**>(&hStatus), std::size_t(n) * sizeof(unsigned)));
+        // The kernels keep these zero between evaluations (the finish kernel clears them).
+        CUDA_CHECK(cudaMemsetAsync(dImage, 0, std::size_t(n) * pixels * sizeof(unsigned long long),
+                                   stream));
+        CUDA_CHECK(cudaMemsetAsync(dStatus, 0, std::size_t(n) * sizeof(unsigned), stream));
+        CUDA_CHECK(cudaMemsetAsync(dCounter, 0, std::size_t(n) * sizeof(unsigned), stream));
+        CUDA_CHECK(cudaStreamSynchronize(stream));
+        capacity = n;
+    }
+
+    void reserveIrradiance(int batch) {
+        if (batch <= irradianceCapacity) return;
+        CUDA_CHECK(cudaStreamSynchronize(stream));
+        cuda::deviceFree(dIrradiance);
+        cuda::deviceAlloc(&dIrradiance, std::size_t(batch) * pixels);
+        irradianceCapacity = batch;
+    }
+
+    void setTarget(const double* target) {
+        if (targetValid &&
+            std::memcmp(targetShadow.data(), target, std::size_t(pixels) * sizeof(double)) == 0)
+            return;
+        CUDA_CHECK(cudaStreamSynchronize(stream));
+        if (!dTarget) cuda::deviceAlloc(&dTarget, pixels);
+        targetShadow.assign(target, target + pixels);
+        CUDA_CHECK(cudaMemcpy(dTarget, target, std::size_t(pixels) * sizeof(double),
+                              cudaMemcpyHostToDevice));
+        targetValid = true;
+    }
+
+    int tileSamplesFor(int batch) const {
+        if (options.tileSamples != 0) return options.tileSamples;
+        const long long largeTiles =
+            static_cast<long long>(batch) * grid.patchCount() *
+            ((settings.samplesPerPatch + cuda::kLargeBlock * cuda::kLargeK - 1) /
+             (cuda::kLargeBlock * cuda::kLargeK));
+        return largeTiles >= 4LL * multiprocessors ? cuda::kLargeBlock * cuda::kLargeK
+                                                   : cuda::kSmallBlock * cuda::kSmallK;
+    }
+
+    template <int BLOCK, int K, class Src>
+    void launchTraceSized(const cuda::TraceLaunch& a, const Src& src, int batch) {
+        const LightType L = scene.light.type;
+        const MaterialType M = scene.material.type;
+        const SplatKind S = settings.splat;
+        const dim3 gridDim(static_cast<unsigned>(grid.patchCount() * a.tilesPerPatch),
+                           static_cast<unsigned>(batch));
+        const std::size_t shared = std::size_t(a.windowPixels) * sizeof(unsigned int);
+        // Eight specialisations: a feature the scene lacks costs nothing (habit 2).
+        auto go = [&](auto kernel) {
+            if (shared > 48 * 1024)
+                CUDA_CHECK(cudaFuncSetAttribute(kernel, cudaFuncAttributeMaxDynamicSharedMemorySize,
+                                                static_cast<int>(shared)));
+            kernel<<<gridDim, BLOCK, shared, stream>>>(a, src);
+            CUDA_CHECK_LAUNCH();
+        };
+        using LT = LightType;
+        using MT = MaterialType;
+        using ST = SplatKind;
+        if (L == LT::Point) {
+            if (M == MT::Refractive) {
+                if (S == ST::Nearest)
+                    go(cuda::traceTiles<LT::Point, MT::Refractive, ST::Nearest, BLOCK, K, Src>);
+                else
+                    go(cuda::traceTiles<LT::Point, MT::Refractive, ST::Bilinear, BLOCK, K, Src>);
+            } else {
+                if (S == ST::Nearest)
+                    go(cuda::traceTiles<LT::Point, MT::Reflective, ST::Nearest, BLOCK, K, Src>);
+                else
+                    go(cuda::traceTiles<LT::Point, MT::Reflective, ST::Bilinear, BLOCK, K, Src>);
+            }
+        } else {
+            if (M == MT::Refractive) {
+                if (S == ST::Nearest)
+                    go(cuda::traceTiles<LT::Directional, MT::Refractive, ST::Nearest, BLOCK, K,
+                                        Src>);
+                else
+                    go(cuda::traceTiles<LT::Directional, MT::Refractive, ST::Bilinear, BLOCK, K,
+                                        Src>);
+            } else {
+                if (S == ST::Nearest)
+                    go(cuda::traceTiles<LT::Directional, MT::Reflective, ST::Nearest, BLOCK, K,
+                                        Src>);
+                else
+                    go(cuda::traceTiles<LT::Directional, MT::Reflective, ST::Bilinear, BLOCK, K,
+                                        Src>);
+            }
+        }
+    }
+
+    // Renders `batch` candidates whose heights come from `src` (cuda::GridHeights or
+    // cuda::SpsaProbes) and finishes them: mse into mseOut (device, may be null), irradiance
+    // into irradianceOut (device, may be null), then `step` (cuda::NoStep or an SPSA update).
+    // Enqueued on the stream; no synchronisation, no allocation: safe inside graph capture.
+    template <class Src, class Step = cuda::NoStep>
+    void enqueueFrom(const Src& src, int batch, const double* target, double* irradianceOut,
+                     double* mseOut, const Step& step = {}) {
+        CAUSTIC_CHECK_LE(batch, capacity);
+        constexpr int kMaxGridY = 65535;
+        CAUSTIC_CHECK_LE(batch, kMaxGridY);
+        const int tileSamples = tileSamplesFor(batch);
+        cuda::TraceLaunch a{};
+        a.p = params;
+        a.sampler = settings.sampler;
+        a.image = dImage;
+        a.status = dStatus;
+        a.pixels = pixels;
+        a.spansX = grid.spansX();
+        a.samplesPerPatch = settings.samplesPerPatch;
+        a.tilesPerPatch = (settings.samplesPerPatch + tileSamples - 1) / tileSamples;
+        a.windowPixels = static_cast<int>(std::min<long long>(options.windowPixels, pixels));
+        a.globalExp = globalExp;
+        a.maxShift = maxShift;
+        // An unbounded patch's splat may take a 1/(4 N P) share of 2^62 units.
+        a.unboundedLimit = static_cast<unsigned long long>(
+            std::ldexp(1.0, 62) / (4.0 * settings.samplesPerPatch * grid.patchCount()));
+        if (tileSamples == cuda::kLargeBlock * cuda::kLargeK)
+            launchTraceSized<cuda::kLargeBlock, cuda::kLargeK>(a, src, batch);
+        else
+            launchTraceSized<cuda::kSmallBlock, cuda::kSmallK>(a, src, batch);
+
+        cuda::FinishLaunch f{};
+        f.image = dImage;
+        f.target = target;
+        f.irradiance = irradianceOut;
+        f.partial = dPartial;
+        f.counter = dCounter;
+        f.status = dStatus;
+        f.statusOut = dStatusOut;
+        f.mse = mseOut;
+        f.pixels = pixels;
+        f.chunkPixels = cuda::kChunkPixels;
+        f.chunks = chunks;
+        f.wattsPerCount = std::ldexp(1.0, -globalExp);
+        f.invPixelAreaMm2 = 1.0 / scene.receiver.pixelAreaMm2();
+        cuda::finishImages<cuda::kFinishBlock, Step>
+            <<<dim3(static_cast<unsigned>(chunks), static_cast<unsigned>(batch)),
+               cuda::kFinishBlock, 0, stream>>>(f, step);
+        CUDA_CHECK_LAUNCH();
+    }
+
+    void enqueue(const double* dHeightsIn, int batch, const double* target, double* irradianceOut,
+                 double* mseOut) {
+        enqueueFrom(cuda::GridHeights{dHeightsIn, controls}, batch, target, irradianceOut, mseOut);
+    }
+
+    void uploadHeights(const double* heights, int batch) {
+        const std::size_t bytes = std::size_t(batch) * controls * sizeof(double);
+        std::memcpy(hHeights, heights, bytes);
+        CUDA_CHECK(cudaMemcpyAsync(dHeights, hHeights, bytes, cudaMemcpyHostToDevice, stream));
+    }
+
+    // After a synchronous evaluation: the kernels' invariant check.
+    void checkStatus(int batch) {
+        CUDA_CHECK(cudaMemcpyAsync(hStatus, dStatusOut, std::size_t(batch) * sizeof(unsigned),
+                                   cudaMemcpyDeviceToHost, stream));
+        CUDA_CHECK(cudaStreamSynchronize(stream));
+        for (int b = 0; b < batch; ++b)
+            CAUSTIC_CHECK_EQ(hStatus[b] & cuda::kStatusBoundViolated, 0u);
+    }
+};
+
+}  // namespace caustic
