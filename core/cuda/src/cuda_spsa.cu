@@ -44,6 +44,7 @@ struct CudaSpsa::State {
 
     std::map<int, cudaGraphExec_t> graphs;  // by length, for the current seed
     std::uint32_t graphSeed = 0;
+    int graphGeneration = -1;  // the renderer's buffer generation the graphs were captured with
 
     State(CudaRenderer& r, const std::vector<double>& t, const SpsaSettings& settings)
         : renderer(r), m(*r.impl_), target(t), s(settings) {
@@ -156,9 +157,10 @@ struct CudaSpsa::State {
     }
 
     cudaGraphExec_t periodGraph(int length, std::uint32_t seed) {
-        if (seed != graphSeed) {
+        if (seed != graphSeed || m.generation != graphGeneration) {
             clearGraphs();
             graphSeed = seed;
+            graphGeneration = m.generation;
         }
         auto it = graphs.find(length);
         if (it != graphs.end()) return it->second;
@@ -188,6 +190,8 @@ OptimizerResult CudaSpsa::run(const std::vector<double>& theta0, const SpsaGains
     const auto t0 = Clock::now();
     const int q = st.q;
     const int every = std::max(1, s.reportEvery);
+    m.reserve(2 * q + 1);
+    m.setTarget(st.target.data());  // the renderer may have scored another target meanwhile
     st.uploadGains(gains, s.iterations);
 
     OptimizerResult res;

@@ -62,7 +62,8 @@ struct CudaRenderer::Impl {
     int controls = 0;
     int chunks = 1;
 
-    int capacity = 0;  // candidates the buffers hold
+    int capacity = 0;    // candidates the buffers hold
+    int generation = 0;  // advanced whenever the buffers move (captured graphs go stale)
     double* dHeights = nullptr;
     unsigned long long* dImage = nullptr;
     unsigned int* dStatus = nullptr;
@@ -134,6 +135,7 @@ struct CudaRenderer::Impl {
         CUDA_CHECK(cudaMemsetAsync(dCounter, 0, std::size_t(n) * sizeof(unsigned), stream));
         CUDA_CHECK(cudaStreamSynchronize(stream));
         capacity = n;
+        ++generation;
     }
 
     void reserveIrradiance(int batch) {
