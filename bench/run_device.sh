@@ -117,12 +117,12 @@ fi
 
 if has fma && ! late 150 fma; then
   t0=$SECONDS
-  if cmake -S . -B build-fma "${GEN[@]}" "${CONFIG[@]}" -DCAUSTIC_CUDA_EXACT_ARITHMETIC=OFF \
+  if cmake -S . -B build-fma "${GEN[@]}" "${CONFIG[@]}" -DCAUSTIC_EXACT_ARITHMETIC=OFF \
        -DCAUSTIC_BUILD_TESTS=OFF >"$LOG/build_fma.txt" 2>&1 &&
      cmake --build build-fma -j"$JOBS" --target caustic >>"$LOG/build_fma.txt" 2>&1; then
     note "fma build: ok ($((SECONDS - t0)) s); same session, exact vs fused:"
     for b in build build-fma; do
-      ./$b/bin/caustic bench --backend cuda --batch 64,512 --min-time 1 2>&1 | grep -E "^cuda" |
+      ./$b/bin/caustic bench --backend all --batch 2,512 --min-time 1 --max-call 3 2>&1 | grep -E "^(cuda|cpu) " |
         sed "s|^|$b |" >>"$SUMMARY"
     done
   else

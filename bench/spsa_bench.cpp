@@ -7,7 +7,8 @@
 // Reconstruction: the target is the caustic of the truth surface (default: two long smooth
 // waves built in code) rendered with 8x the samples and the jittered sampler; the objective
 // renders 2048 Hammersley samples per patch, bilinear splat; the search starts flat, gains
-// calibrated by SpsaOptimizer::calibrate; q = 1. Reported: wall seconds of calibration + loop,
+// calibrated by SpsaOptimizer::calibrate; q = 1; the target scaled to the start's flux as a
+// design run does. Reported: wall seconds of calibration + loop,
 // the MSE reduction and the geometry error against the truth (geometry_error.h).
 #include <chrono>
 #include <cmath>
@@ -78,6 +79,15 @@ int main(int argc, char** argv) {
         t.render(truth.heightsMm().data(), 1, target.pixels.data());
     }
     CudaRenderer gpu(scene, start.grid(), rs);
+    {
+        // As a design run does (design.h): the target carries the flux the start sends.
+        std::vector<double> img(scene.receiver.pixelCount());
+        gpu.render(start.heightsMm().data(), 1, img.data());
+        double sum = 0;
+        for (double v : img) sum += v;
+        target = scaleTargetToFlux(target, sum * scene.receiver.pixelAreaMm2(),
+                                   scene.receiver.pixelAreaMm2());
+    }
     out["device"] = gpu.deviceName();
     std::printf("device: %s\n", gpu.deviceName().c_str());
 

@@ -25,8 +25,13 @@ target_link_libraries(caustic_core
   PRIVATE caustic_warnings caustic_opt)
 # sqrt without errno lets the sample loop vectorise; no other fast-math liberties (NaN and
 # Inf must behave). No FMA contraction: a sample's arithmetic is then the same IEEE operations
-# whatever -march says, and the same as the CUDA kernels' (core/cuda, --fmad=false).
-target_compile_options(caustic_core PRIVATE -fno-math-errno -ffp-contract=off)
+# whatever -march says, and the same as the CUDA kernels' (core/cuda, --fmad=false), so CPU
+# and CUDA images agree to the rounding of the sums. OFF only to measure what that costs.
+option(CAUSTIC_EXACT_ARITHMETIC "no FMA contraction on the CPU or in CUDA kernels (parity)" ON)
+target_compile_options(caustic_core PRIVATE -fno-math-errno)
+if(CAUSTIC_EXACT_ARITHMETIC)
+  target_compile_options(caustic_core PRIVATE -ffp-contract=off)
+endif()
 # Where the project's Python scripts (plots, reports) and their interpreter are.
 find_program(CAUSTIC_PYTHON_EXECUTABLE NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
 if(NOT CAUSTIC_PYTHON_EXECUTABLE)

@@ -15,10 +15,9 @@ target_include_directories(caustic_cuda PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inclu
 target_link_libraries(caustic_cuda PUBLIC caustic_core PRIVATE CUDA::cudart_static)
 # --fmad=false: no contraction of a*b+c into FMA, as on the CPU (-ffp-contract=off), so that
 # each sample's arithmetic is the same IEEE operations in the same order on both sides (the
-# defaults keep division and square root correctly rounded and denormals). Switch it off
-# (CAUSTIC_CUDA_EXACT_ARITHMETIC=OFF) only to measure what it costs.
-option(CAUSTIC_CUDA_EXACT_ARITHMETIC "CUDA kernels without FMA contraction (CPU parity)" ON)
-if(CAUSTIC_CUDA_EXACT_ARITHMETIC)
+# defaults keep division and square root correctly rounded and denormals). CAUSTIC_EXACT_
+# ARITHMETIC=OFF (core/CMakeLists.txt) contracts on both sides, only to measure the cost.
+if(CAUSTIC_EXACT_ARITHMETIC)
   set(_caustic_fmad --fmad=false)
 else()
   set(_caustic_fmad --fmad=true)

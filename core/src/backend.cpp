@@ -1,11 +1,16 @@
 #include "caustic/backend.h"
 
+#include <chrono>
+
 #include "caustic/cpu_renderer.h"
 #include "caustic/error.h"
+#include "caustic/objective.h"
+#include "caustic/spsa.h"
 
 #if defined(CAUSTIC_BACKENDS_HAVE_CUDA)
 #include "caustic/cuda_device.h"
 #include "caustic/cuda_renderer.h"
+#include "caustic/cuda_spsa.h"
 #endif
 
 namespace caustic {
@@ -97,6 +102,30 @@ double deviceMseSeconds(Renderer& r, const double* heights, int batch, const dou
     (void)target;
     (void)minSeconds;
     return -1.0;
+}
+
+double spsaIterationSeconds(Renderer& r, const std::vector<double>& theta0,
+                            const std::vector<double>& target, int q, int iterations) {
+    SpsaSettings s;
+    s.q = q;
+    s.iterations = iterations;
+    s.reportEvery = iterations;  // timing: no reporting beyond the first iteration's
+    // Fixed gains of the size calibration picks for the benchmark scenes: the cost of an
+    // iteration does not depend on them.
+    const SpsaGains gains{1e5, 1e-2, 0.1 * iterations, s.alpha, s.gamma};
+#if defined(CAUSTIC_BACKENDS_HAVE_CUDA)
+    if (auto* cuda = dynamic_cast<CudaRenderer*>(&r)) {
+        CudaSpsa loop(*cuda, target, s);
+        return loop.timeIterations(theta0, gains, iterations, 0.5);
+    }
+#endif
+    Image t(r.scene().receiver.width, r.scene().receiver.height);
+    t.pixels = target;
+    Objective f(r, t);
+    const auto t0 = std::chrono::steady_clock::now();
+    const OptimizerResult res = SpsaOptimizer(s).run(f, theta0, gains, {});
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() /
+           res.iterations;
 }
 
 }  // namespace caustic

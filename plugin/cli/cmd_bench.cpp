@@ -2,7 +2,8 @@
 //               [--min-time S] [--max-call S] [--json FILE]
 // Evaluations and samples per second of the benchmark configurations (bench/bench_scenes.h)
 // per backend and batch size, through the Renderer interface (heights and mse cross the host
-// boundary every call) and, on a GPU, device-side (the launch sequence replayed as a graph).
+// boundary every call) and, on a GPU, device-side (the launch sequence replayed as a graph);
+// then the cost of one SPSA iteration per backend and configuration.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -74,6 +75,7 @@ void runBench(const BenchArgs& a) {
     out["cpu"] = {{"model", cpuModel()}, {"hardware_threads", std::thread::hardware_concurrency()}};
     out["gpu"] = cudaDeviceDescription();
     out["results"] = nlohmann::json::array();
+    out["spsa"] = nlohmann::json::array();
     std::printf("cpu: %s (%u threads)\ngpu: %s\n", cpuModel().c_str(),
                 std::thread::hardware_concurrency(), cudaDeviceDescription().c_str());
     std::printf("%-8s %-10s %6s %14s %12s %14s %14s\n", "backend", "config", "batch",
@@ -147,6 +149,20 @@ void runBench(const BenchArgs& a) {
                             devText);
                 std::fflush(stdout);
             }
+            // One SPSA iteration (q = 1: two evaluations and the update) from the reference.
+            const bool device = renderer->name() == "cuda";
+            const double it =
+                spsaIterationSeconds(*renderer, ref.heightsMm(), target, 1, device ? 100 : 20);
+            out["spsa"].push_back(
+                {{"backend", renderer->name()},
+                 {"config", cname},
+                 {"q", 1},
+                 {"us_per_iteration", 1e6 * it},
+                 {"iterations_per_s", 1.0 / it},
+                 {"timing", device ? "device loop, CUDA events" : "host loop, wall clock"}});
+            std::printf("%-8s %-10s spsa q=1 %14.3f us/iteration (%s)\n", renderer->name().c_str(),
+                        cname.c_str(), 1e6 * it, device ? "device loop" : "host loop");
+            std::fflush(stdout);
         }
     }
     if (!a.json.empty()) {

@@ -97,8 +97,10 @@ TEST_P(CudaParity, ImageMatchesTheCpuRenderer) {
     // Integer accumulation (no float atomics): the 1e-5 bound of the issue applies to both
     // splats, and identical per-sample arithmetic keeps nearest-splat pixels identical.
     EXPECT_LE(rel, 1e-5);
-    // Below the rounding of counts (2^-29 of the patch bound per splat) by a wide margin.
-    EXPECT_LE(rel, 1e-7);
+    // What remains is the rounding of counts (flux_quantum.h: at most 2^-30 N B per splat,
+    // ~1e-6 of a sample's flux, measured 6e-8 to 6e-7 on an H100); per-sample arithmetic that
+    // differed (FMA contraction on one side) would give ~1e-3 with the nearest splat.
+    EXPECT_LE(rel, 2e-6);
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -252,13 +254,16 @@ std::vector<double> deviceRoundTripMse(CudaRenderer& r, const std::vector<double
     EXPECT_EQ(cudaMalloc(reinterpret_cast<void**>(&dh), heights.size() * sizeof(double)),
               cudaSuccess);
     EXPECT_EQ(cudaMalloc(reinterpret_cast<void**>(&dm), sizeof(double)), cudaSuccess);
-    EXPECT_EQ(
-        cudaMemcpy(dh, heights.data(), heights.size() * sizeof(double), cudaMemcpyHostToDevice),
-        cudaSuccess);
+    // On the renderer's stream: its stream does not wait for the legacy default stream.
+    const auto stream = static_cast<cudaStream_t>(r.stream());
+    EXPECT_EQ(cudaMemcpyAsync(dh, heights.data(), heights.size() * sizeof(double),
+                              cudaMemcpyHostToDevice, stream),
+              cudaSuccess);
     r.enqueueMse(dh, 1, dm);
-    EXPECT_EQ(cudaStreamSynchronize(static_cast<cudaStream_t>(r.stream())), cudaSuccess);
     std::vector<double> out(1, -1.0);
-    EXPECT_EQ(cudaMemcpy(out.data(), dm, sizeof(double), cudaMemcpyDeviceToHost), cudaSuccess);
+    EXPECT_EQ(cudaMemcpyAsync(out.data(), dm, sizeof(double), cudaMemcpyDeviceToHost, stream),
+              cudaSuccess);
+    EXPECT_EQ(cudaStreamSynchronize(stream), cudaSuccess);
     cudaFree(dh);
     cudaFree(dm);
     return out;

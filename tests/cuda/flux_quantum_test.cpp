@@ -145,6 +145,16 @@ TEST(FluxQuantum, CountsRoundToTheNearestUnit) {
         EXPECT_LE(std::fabs(double(fluxCount64(f, unitsPerW)) - exact), 0.5) << f;
     }
     EXPECT_EQ(fluxCount32(2.5f, 1.0), 2u);  // half to even, as __double2uint_rn
+    EXPECT_EQ(fluxCount32(3.5f, 1.0f), 4u);
+    // The float-scale count equals the double-scale one for every power of two in float range.
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<float> mant(0.5f, 1.0f);
+    for (int t = 0; t < 20000; ++t) {
+        const int e = static_cast<int>(rng() % 254) - 126;
+        const float f = std::ldexp(mant(rng), -e + static_cast<int>(rng() % 30));  // f 2^e < 2^30
+        ASSERT_EQ(fluxCount32(f, std::ldexp(1.0f, e)), fluxCount32(f, std::ldexp(1.0, e)))
+            << f << " " << e;
+    }
     EXPECT_EQ(fluxCount32(3.5f, 1.0), 4u);
 }
 

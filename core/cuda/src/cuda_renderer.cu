@@ -15,7 +15,7 @@ CudaRenderer::CudaRenderer(const Scene& scene, const BSplineGrid& grid,
     CAUSTIC_CHECK(options.tileSamples == 0 ||
                   options.tileSamples == cuda::kLargeBlock * cuda::kLargeK ||
                   options.tileSamples == cuda::kSmallBlock * cuda::kSmallK);
-    CAUSTIC_CHECK_GE(options.windowPixels, 0);
+    CAUSTIC_CHECK_GE(options.windowPixels, -1);
     m.params = makeTraceParams(scene, grid, settings.samplesPerPatch);
     m.pixels = scene.receiver.pixelCount();
     m.controls = grid.nx * grid.ny;
@@ -30,6 +30,18 @@ CudaRenderer::CudaRenderer(const Scene& scene, const BSplineGrid& grid,
     m.multiprocessors = prop.multiProcessorCount;
     CUDA_CHECK(cudaStreamCreateWithFlags(&m.stream, cudaStreamNonBlocking));
     m.reserve(1);
+    // Hammersley points do not depend on the patch: one table, from the shared samplePoint.
+    if (settings.sampler.kind == Sampler::Hammersley) {
+        std::vector<float2> uv(settings.samplesPerPatch);
+        for (int i = 0; i < settings.samplesPerPatch; ++i) {
+            const SamplePoint sp = samplePoint(settings.sampler, 0, i);
+            uv[i] = make_float2(sp.u, sp.v);
+        }
+        cuda::deviceAlloc(&m.dUv, uv.size());
+        CUDA_CHECK(cudaMemcpyAsync(m.dUv, uv.data(), uv.size() * sizeof(float2),
+                                   cudaMemcpyHostToDevice, m.stream));
+        CUDA_CHECK(cudaStreamSynchronize(m.stream));
+    }
 }
 
 CudaRenderer::~CudaRenderer() = default;

@@ -17,6 +17,16 @@ double secondsSince(Clock::time_point t0) {
 
 }  // namespace
 
+namespace cuda {
+// The candidates of iteration *iteration from theta (the first iteration of a run).
+__global__ void spsaCandidates(const SpsaStepLaunch s) {
+    const int i = blockIdx.x * blockDim.x + threadIdx.x;
+    if (i >= s.controls) return;
+    const int k = *s.iteration;
+    writeSpsaCandidates(s, k, s.ckByIteration[k], i, s.theta[i]);
+}
+}  // namespace cuda
+
 bool CudaSpsa::supports(const SpsaSettings& s) {
     return !(s.blockingTolerance > 0) && s.q >= 1 && s.q <= cuda::kMaxSpsaQ;
 }
@@ -32,6 +42,7 @@ struct CudaSpsa::State {
     double* dTheta0 = nullptr;    // for timeIterations' resets
     double* dSnapshot = nullptr;  // theta at the report iteration of the last graph
     double* dY = nullptr;         // 2q + 1 objective values of the current iteration
+    double* dBatch = nullptr;     // (2q + 1) * p: the candidates of the current iteration
     double* dAk = nullptr;
     double* dCk = nullptr;
     int gainsCapacity = 0;
@@ -59,9 +70,11 @@ struct CudaSpsa::State {
         cuda::deviceAlloc(&dTheta0, p);
         cuda::deviceAlloc(&dSnapshot, p);
         cuda::deviceAlloc(&dY, 2 * q + 1);
+        cuda::deviceAlloc(&dBatch, std::size_t(2 * q + 1) * p);
         cuda::deviceAlloc(&dIteration, 1);
         cuda::deviceAlloc(&dFinished, 1);
-        CUDA_CHECK(cudaMemset(dFinished, 0, sizeof(unsigned int)));
+        CUDA_CHECK(cudaMemsetAsync(dFinished, 0, sizeof(unsigned int), m.stream));
+        CUDA_CHECK(cudaStreamSynchronize(m.stream));
         for (int i = 0; i < 2; ++i) {
             CUDA_CHECK(cudaMallocHost(reinterpret_cast<void**>(&hSnapshot[i]), p * sizeof(double)));
             CUDA_CHECK(cudaMallocHost(reinterpret_cast<void**>(&hY[i]), sizeof(double)));
@@ -76,6 +89,7 @@ struct CudaSpsa::State {
         cuda::deviceFree(dTheta0);
         cuda::deviceFree(dSnapshot);
         cuda::deviceFree(dY);
+        cuda::deviceFree(dBatch);
         cuda::deviceFree(dAk);
         cuda::deviceFree(dCk);
         cuda::deviceFree(dIteration);
@@ -107,37 +121,52 @@ struct CudaSpsa::State {
             cuda::deviceAlloc(&dCk, n + 1);
             gainsCapacity = n + 1;
         }
-        CUDA_CHECK(cudaMemcpy(dAk, ak.data(), (n + 1) * sizeof(double), cudaMemcpyHostToDevice));
-        CUDA_CHECK(cudaMemcpy(dCk, ck.data(), (n + 1) * sizeof(double), cudaMemcpyHostToDevice));
-        clearGraphs();  // graphs hold the gain pointers
+        CUDA_CHECK(cudaMemcpyAsync(dAk, ak.data(), (n + 1) * sizeof(double), cudaMemcpyHostToDevice,
+                                   m.stream));
+        CUDA_CHECK(cudaMemcpyAsync(dCk, ck.data(), (n + 1) * sizeof(double), cudaMemcpyHostToDevice,
+                                   m.stream));
+        CUDA_CHECK(cudaStreamSynchronize(m.stream));  // ak, ck are about to go out of scope
+        clearGraphs();                                // graphs hold the gain pointers
     }
 
-    void setTheta(const std::vector<double>& theta) {
+    // theta, k = 0 and the first candidates of a run with this seed.
+    void start(const std::vector<double>& theta, std::uint32_t seed) {
         CUDA_CHECK(cudaMemcpyAsync(dTheta, theta.data(), p * sizeof(double), cudaMemcpyHostToDevice,
                                    m.stream));
         CUDA_CHECK(cudaMemsetAsync(dIteration, 0, sizeof(int), m.stream));
+        enqueueFirstCandidates(seed);
         CUDA_CHECK(cudaStreamSynchronize(m.stream));
     }
 
-    // One SPSA iteration: 2q probes (2q + 1 with theta itself on a report iteration), then
-    // the update. Enqueued on the renderer's stream.
+    cuda::SpsaStepLaunch step(std::uint32_t seed) const {
+        cuda::SpsaStepLaunch st{};
+        st.theta = dTheta;
+        st.batch = dBatch;
+        st.akByIteration = dAk;
+        st.ckByIteration = dCk;
+        st.iteration = dIteration;
+        st.finished = dFinished;
+        st.seed = seed;
+        st.q = q;
+        st.controls = p;
+        st.loMm = s.heightLoMm;
+        st.hiMm = s.heightHiMm;
+        return st;
+    }
+
+    // The candidates of iteration *dIteration from theta: the start of a run.
+    void enqueueFirstCandidates(std::uint32_t seed) {
+        cuda::spsaCandidates<<<(p + 127) / 128, 128, 0, m.stream>>>(step(seed));
+        CUDA_CHECK_LAUNCH();
+    }
+
+    // One SPSA iteration: its 2q probes (2q + 1 with theta itself on a report iteration),
+    // already in dBatch, are scored; the update then writes theta and the next candidates.
     void enqueueIteration(std::uint32_t seed, bool report) {
-        const cuda::SpsaProbes src{dTheta, dCk, dIteration, seed, q};
-        cuda::SpsaStepLaunch step{};
-        step.theta = dTheta;
-        step.akByIteration = dAk;
-        step.ckByIteration = dCk;
-        step.iteration = dIteration;
-        step.finished = dFinished;
-        step.seed = seed;
-        step.q = q;
-        step.controls = p;
-        step.loMm = s.heightLoMm;
-        step.hiMm = s.heightHiMm;
         if (report)
             CUDA_CHECK(cudaMemcpyAsync(dSnapshot, dTheta, p * sizeof(double),
                                        cudaMemcpyDeviceToDevice, m.stream));
-        m.enqueueFrom(src, 2 * q + (report ? 1 : 0), m.dTarget, nullptr, dY, step);
+        m.enqueue(dBatch, 2 * q + (report ? 1 : 0), m.dTarget, nullptr, dY, step(seed));
     }
 
     cudaGraphExec_t capture(int length, bool reportFirst, bool resetFirst, std::uint32_t seed) {
@@ -148,6 +177,7 @@ struct CudaSpsa::State {
             CUDA_CHECK(cudaMemcpyAsync(dTheta, dTheta0, p * sizeof(double),
                                        cudaMemcpyDeviceToDevice, m.stream));
             CUDA_CHECK(cudaMemsetAsync(dIteration, 0, sizeof(int), m.stream));
+            enqueueFirstCandidates(seed);
         }
         for (int c = 0; c < length; ++c) enqueueIteration(seed, reportFirst && c == 0);
         CUDA_CHECK(cudaStreamEndCapture(m.stream, &graph));
@@ -218,7 +248,7 @@ OptimizerResult CudaSpsa::run(const std::vector<double>& theta0, const SpsaGains
             yCur = st.evaluateHost(theta0);
             evaluations += 1;
         }
-        st.setTheta(theta0);
+        st.start(theta0, seed);
         std::deque<Pending> pending;
         int next = 0;  // slot of the next graph
         auto retire = [&]() {
@@ -266,8 +296,9 @@ OptimizerResult CudaSpsa::run(const std::vector<double>& theta0, const SpsaGains
         res.iterations += k;
         // The run's last point, exactly.
         std::vector<double> theta(st.p);
-        CUDA_CHECK(
-            cudaMemcpy(theta.data(), st.dTheta, st.p * sizeof(double), cudaMemcpyDeviceToHost));
+        CUDA_CHECK(cudaMemcpyAsync(theta.data(), st.dTheta, st.p * sizeof(double),
+                                   cudaMemcpyDeviceToHost, m.stream));
+        CUDA_CHECK(cudaStreamSynchronize(m.stream));
         const double yEnd = st.evaluateHost(theta);
         evaluations += 1;
         consider(theta, yEnd);
@@ -295,9 +326,12 @@ double CudaSpsa::timeIterations(const std::vector<double>& theta0, const SpsaGai
     CAUSTIC_CHECK_EQ(static_cast<int>(theta0.size()), st.p);
     CAUSTIC_CHECK_GE(iterations, 1);
     CUDA_CHECK(cudaSetDevice(m.options.device));
+    m.reserve(2 * st.q + 1);
+    m.setTarget(st.target.data());
     st.uploadGains(gains, iterations);
-    CUDA_CHECK(
-        cudaMemcpy(st.dTheta0, theta0.data(), st.p * sizeof(double), cudaMemcpyHostToDevice));
+    CUDA_CHECK(cudaMemcpyAsync(st.dTheta0, theta0.data(), st.p * sizeof(double),
+                               cudaMemcpyHostToDevice, m.stream));
+    CUDA_CHECK(cudaStreamSynchronize(m.stream));
     const cudaGraphExec_t exec = st.capture(iterations, false, true, st.s.seed);
     cudaEvent_t start = nullptr, stop = nullptr;
     CUDA_CHECK(cudaEventCreate(&start));

@@ -24,6 +24,8 @@ constexpr int kChunkPixels = 4096;  // fixed per renderer: the MSE sum order nev
 // Large tiles: 2048 samples (256 threads x 8); small tiles: 256 samples (128 threads x 2).
 constexpr int kLargeBlock = 256, kLargeK = 8;
 constexpr int kSmallBlock = 128, kSmallK = 2;
+// Default shared windows (pixels): 32 KB for large tiles, 16 KB for small ones.
+constexpr int kLargeWindow = 8192, kSmallWindow = 4096;
 
 // The most flux the scene's light could physically send through the aperture, in W: the
 // reference of the image's unit (flux_quantum.h).
@@ -74,6 +76,7 @@ struct CudaRenderer::Impl {
     double* dIrradiance = nullptr;  // sized on demand by render()
     int irradianceCapacity = 0;
     double* dTarget = nullptr;
+    float2* dUv = nullptr;       // the Hammersley points (patch-independent), or null
     double* hHeights = nullptr;  // pinned
     double* hMse = nullptr;      // pinned
     unsigned int* hStatus = nullptr;
@@ -91,6 +94,7 @@ struct CudaRenderer::Impl {
         cuda::deviceFree(dMse);
         cuda::deviceFree(dIrradiance);
         cuda::deviceFree(dTarget);
+        cuda::deviceFree(dUv);
         if (hHeights) cudaFreeHost(hHeights);
         if (hMse) cudaFreeHost(hMse);
         if (hStatus) cudaFreeHost(hStatus);
@@ -153,8 +157,12 @@ struct CudaRenderer::Impl {
         CUDA_CHECK(cudaStreamSynchronize(stream));
         if (!dTarget) cuda::deviceAlloc(&dTarget, pixels);
         targetShadow.assign(target, target + pixels);
-        CUDA_CHECK(cudaMemcpy(dTarget, target, std::size_t(pixels) * sizeof(double),
-                              cudaMemcpyHostToDevice));
+        // On the renderer's stream: a plain cudaMemcpy from pageable memory may return before
+        // its DMA is done and is not ordered with a non-blocking stream.
+        CUDA_CHECK(cudaMemcpyAsync(dTarget, targetShadow.data(),
+                                   std::size_t(pixels) * sizeof(double), cudaMemcpyHostToDevice,
+                                   stream));
+        CUDA_CHECK(cudaStreamSynchronize(stream));
         targetValid = true;
     }
 
@@ -168,8 +176,8 @@ struct CudaRenderer::Impl {
                                                    : cuda::kSmallBlock * cuda::kSmallK;
     }
 
-    template <int BLOCK, int K, class Src>
-    void launchTraceSized(const cuda::TraceLaunch& a, const Src& src, int batch) {
+    template <int BLOCK, int K>
+    void launchTraceSized(const cuda::TraceLaunch& a, int batch) {
         const LightType L = scene.light.type;
         const MaterialType M = scene.material.type;
         const SplatKind S = settings.splat;
@@ -181,7 +189,7 @@ struct CudaRenderer::Impl {
             if (shared > 48 * 1024)
                 CUDA_CHECK(cudaFuncSetAttribute(kernel, cudaFuncAttributeMaxDynamicSharedMemorySize,
                                                 static_cast<int>(shared)));
-            kernel<<<gridDim, BLOCK, shared, stream>>>(a, src);
+            kernel<<<gridDim, BLOCK, shared, stream>>>(a);
             CUDA_CHECK_LAUNCH();
         };
         using LT = LightType;
@@ -190,64 +198,68 @@ struct CudaRenderer::Impl {
         if (L == LT::Point) {
             if (M == MT::Refractive) {
                 if (S == ST::Nearest)
-                    go(cuda::traceTiles<LT::Point, MT::Refractive, ST::Nearest, BLOCK, K, Src>);
+                    go(cuda::traceTiles<LT::Point, MT::Refractive, ST::Nearest, BLOCK, K>);
                 else
-                    go(cuda::traceTiles<LT::Point, MT::Refractive, ST::Bilinear, BLOCK, K, Src>);
+                    go(cuda::traceTiles<LT::Point, MT::Refractive, ST::Bilinear, BLOCK, K>);
             } else {
                 if (S == ST::Nearest)
-                    go(cuda::traceTiles<LT::Point, MT::Reflective, ST::Nearest, BLOCK, K, Src>);
+                    go(cuda::traceTiles<LT::Point, MT::Reflective, ST::Nearest, BLOCK, K>);
                 else
-                    go(cuda::traceTiles<LT::Point, MT::Reflective, ST::Bilinear, BLOCK, K, Src>);
+                    go(cuda::traceTiles<LT::Point, MT::Reflective, ST::Bilinear, BLOCK, K>);
             }
         } else {
             if (M == MT::Refractive) {
                 if (S == ST::Nearest)
-                    go(cuda::traceTiles<LT::Directional, MT::Refractive, ST::Nearest, BLOCK, K,
-                                        Src>);
+                    go(cuda::traceTiles<LT::Directional, MT::Refractive, ST::Nearest, BLOCK, K>);
                 else
-                    go(cuda::traceTiles<LT::Directional, MT::Refractive, ST::Bilinear, BLOCK, K,
-                                        Src>);
+                    go(cuda::traceTiles<LT::Directional, MT::Refractive, ST::Bilinear, BLOCK, K>);
             } else {
                 if (S == ST::Nearest)
-                    go(cuda::traceTiles<LT::Directional, MT::Reflective, ST::Nearest, BLOCK, K,
-                                        Src>);
+                    go(cuda::traceTiles<LT::Directional, MT::Reflective, ST::Nearest, BLOCK, K>);
                 else
-                    go(cuda::traceTiles<LT::Directional, MT::Reflective, ST::Bilinear, BLOCK, K,
-                                        Src>);
+                    go(cuda::traceTiles<LT::Directional, MT::Reflective, ST::Bilinear, BLOCK, K>);
             }
         }
     }
 
-    // Renders `batch` candidates whose heights come from `src` (cuda::GridHeights or
-    // cuda::SpsaProbes) and finishes them: mse into mseOut (device, may be null), irradiance
-    // into irradianceOut (device, may be null), then `step` (cuda::NoStep or an SPSA update).
-    // Enqueued on the stream; no synchronisation, no allocation: safe inside graph capture.
-    template <class Src, class Step = cuda::NoStep>
-    void enqueueFrom(const Src& src, int batch, const double* target, double* irradianceOut,
-                     double* mseOut, const Step& step = {}) {
+    // Renders `batch` candidates whose heights are at dHeightsIn (device, batch * controls)
+    // and finishes them: mse into mseOut (device, may be null), irradiance into irradianceOut
+    // (device, may be null), then `step` (cuda::NoStep or an SPSA update). Enqueued on the
+    // stream; no synchronisation, no allocation: safe inside graph capture.
+    template <class Step = cuda::NoStep>
+    void enqueue(const double* dHeightsIn, int batch, const double* target, double* irradianceOut,
+                 double* mseOut, const Step& step = {}) {
         CAUSTIC_CHECK_LE(batch, capacity);
         constexpr int kMaxGridY = 65535;
         CAUSTIC_CHECK_LE(batch, kMaxGridY);
         const int tileSamples = tileSamplesFor(batch);
+        const bool large = tileSamples == cuda::kLargeBlock * cuda::kLargeK;
         cuda::TraceLaunch a{};
         a.p = params;
         a.sampler = settings.sampler;
+        a.uv = dUv;
+        a.heights = dHeightsIn;
         a.image = dImage;
         a.status = dStatus;
         a.pixels = pixels;
+        a.controls = controls;
         a.spansX = grid.spansX();
         a.samplesPerPatch = settings.samplesPerPatch;
         a.tilesPerPatch = (settings.samplesPerPatch + tileSamples - 1) / tileSamples;
-        a.windowPixels = static_cast<int>(std::min<long long>(options.windowPixels, pixels));
+        // Small tiles cover fewer pixels; a smaller window keeps more of their blocks resident.
+        const long long window = options.windowPixels >= 0 ? options.windowPixels
+                                 : large                   ? cuda::kLargeWindow
+                                                           : cuda::kSmallWindow;
+        a.windowPixels = static_cast<int>(std::min<long long>(window, pixels));
         a.globalExp = globalExp;
         a.maxShift = maxShift;
         // An unbounded patch's splat may take a 1/(4 N P) share of 2^62 units.
         a.unboundedLimit = static_cast<unsigned long long>(
             std::ldexp(1.0, 62) / (4.0 * settings.samplesPerPatch * grid.patchCount()));
-        if (tileSamples == cuda::kLargeBlock * cuda::kLargeK)
-            launchTraceSized<cuda::kLargeBlock, cuda::kLargeK>(a, src, batch);
+        if (large)
+            launchTraceSized<cuda::kLargeBlock, cuda::kLargeK>(a, batch);
         else
-            launchTraceSized<cuda::kSmallBlock, cuda::kSmallK>(a, src, batch);
+            launchTraceSized<cuda::kSmallBlock, cuda::kSmallK>(a, batch);
 
         cuda::FinishLaunch f{};
         f.image = dImage;
@@ -267,11 +279,6 @@ struct CudaRenderer::Impl {
             <<<dim3(static_cast<unsigned>(chunks), static_cast<unsigned>(batch)),
                cuda::kFinishBlock, 0, stream>>>(f, step);
         CUDA_CHECK_LAUNCH();
-    }
-
-    void enqueue(const double* dHeightsIn, int batch, const double* target, double* irradianceOut,
-                 double* mseOut) {
-        enqueueFrom(cuda::GridHeights{dHeightsIn, controls}, batch, target, irradianceOut, mseOut);
     }
 
     void uploadHeights(const double* heights, int batch) {

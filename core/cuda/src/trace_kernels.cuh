@@ -1,5 +1,5 @@
 // The CUDA renderer's kernels: launch and memory code around the shared physics of trace.h,
-// sampling.h and flux_quantum.h (habit 1: no second copy of the math).
+// sampling.h, flux_quantum.h and spsa.h (habit 1: no second copy of the math).
 #pragma once
 
 #include <climits>
@@ -18,36 +18,12 @@ enum StatusBits : unsigned int {
     kStatusBoundViolated = 2u,  // a sample exceeded sampleFluxBoundW: a bug
 };
 
-// Where a candidate's control heights come from: height(b, i) is control point i (x fastest)
-// of candidate b of the launch.
-struct GridHeights {  // batch * controls doubles on the device
-    const double* heights;
-    int controls;
-    __device__ double height(int b, int i) const {
-        return heights[static_cast<long long>(b) * controls + i];
-    }
-};
-
-// The candidates of SPSA iteration *iteration (spsa.h): candidate 2j is th + c_k D_kj, 2j+1 is
-// th - c_k D_kj, and candidate 2q (a report iteration's) is th itself. Generated where they are
-// used, with the CPU optimizer's spsaProbe, so no probe batch is ever stored.
-struct SpsaProbes {
-    const double* theta;
-    const double* ckByIteration;
-    const int* iteration;
-    std::uint32_t seed;
-    int q;
-    __device__ double height(int b, int i) const {
-        if (b == 2 * q) return theta[i];
-        const int k = *iteration;
-        return spsaProbe(theta[i], (b & 1) ? -1.0 : 1.0, seed, k, b >> 1, i, ckByIteration[k]);
-    }
-};
-
 // Everything the trace kernel reads. Plain data, passed by value (habit 2).
 struct TraceLaunch {
     TraceParams p;
     SamplerParams sampler;
+    const float2* uv;           // samplePoint(sampler, *, i) for i < N when it does not depend
+                                // on the patch (Hammersley), else null
     const double* heights;      // batch * controls, x fastest
     unsigned long long* image;  // batch * pixels counts of 2^-G W
     unsigned int* status;       // batch
@@ -88,13 +64,16 @@ __device__ inline void blockMinMax(int& lo, int& hi, int* sLo, int* sHi) {
 // One block: tile blockIdx.x % tilesPerPatch of patch blockIdx.x / tilesPerPatch of candidate
 // blockIdx.y; BLOCK threads, K samples each (sample i = tile*BLOCK*K + k*BLOCK + thread).
 // Phase 1 traces the K samples into registers and finds the pixel-index range they splat
-// into; phase 2 adds their counts to a shared window over that range (or straight into the
-// image when it does not fit) and adds the window's non-zero counts to the image.
-template <LightType L, MaterialType M, SplatKind S, int BLOCK, int K, class Src>
-__global__ void __launch_bounds__(BLOCK) traceTiles(const TraceLaunch a, const Src src) {
+// into (meanwhile warp 0 works out the patch's unit); phase 2 adds their counts to a shared
+// window over that range (or straight into the image when it does not fit) and adds the
+// window's non-zero counts to the image.
+template <LightType L, MaterialType M, SplatKind S, int BLOCK, int K>
+__global__ void __launch_bounds__(BLOCK) traceTiles(const TraceLaunch a) {
     extern __shared__ unsigned int window[];
     __shared__ int sLo[BLOCK / 32], sHi[BLOCK / 32];
     __shared__ float sSpan[16];
+    __shared__ float sBound;
+    __shared__ FluxQuantum sQuantum;
 
     const int b = blockIdx.y;
     const int patch = static_cast<int>(blockIdx.x) / a.tilesPerPatch;
@@ -103,47 +82,62 @@ __global__ void __launch_bounds__(BLOCK) traceTiles(const TraceLaunch a, const S
     // The patch's 16 control heights, one thread each, then in every thread's registers.
     if (threadIdx.x < 16) {
         const int r = threadIdx.x >> 2, q = threadIdx.x & 3;
-        sSpan[threadIdx.x] = static_cast<float>(src.height(b, (pj + r) * a.p.nx + pi + q));
+        sSpan[threadIdx.x] = static_cast<float>(
+            a.heights[static_cast<long long>(b) * a.controls + (pj + r) * a.p.nx + pi + q]);
     }
     __syncthreads();
     float span[16];
 #pragma unroll
     for (int t = 0; t < 16; ++t) span[t] = sSpan[t];
 
-    const float bound = sampleFluxBoundW<L, M>(a.p, span, 4, pi, pj);
-    const FluxQuantum qn = patchQuantum(bound, a.samplesPerPatch, a.globalExp, a.maxShift);
-    unsigned int* status = a.status + b;
-    if (qn.outOfRange) {  // uniform over the block: no barrier is skipped by only some threads
-        if (threadIdx.x == 0) atomicOr(status, kStatusOutOfRange);
-        return;
-    }
-
     const int width = a.p.width, height = a.p.height;
     Hit hits[K];
     int lo = INT_MAX, hi = -1;
-    bool violated = false;
     const int i0 = tile * BLOCK * K + static_cast<int>(threadIdx.x);
 #pragma unroll
     for (int k = 0; k < K; ++k) {
         const int i = i0 + k * BLOCK;
         hits[k] = Hit{0.0f, 0.0f, 0.0f};
         if (i < a.samplesPerPatch) {
-            const SamplePoint sp = samplePoint(a.sampler, patch, i);
-            hits[k] = traceSpanSample<L, M>(a.p, span, 4, pi, pj, sp.u, sp.v);
-            violated |= hits[k].fluxW > bound;
+            float u, v;
+            if (a.uv) {
+                const float2 t = a.uv[i];
+                u = t.x;
+                v = t.y;
+            } else {
+                const SamplePoint sp = samplePoint(a.sampler, patch, i);
+                u = sp.u;
+                v = sp.v;
+            }
+            hits[k] = traceSpanSample<L, M>(a.p, span, 4, pi, pj, u, v);
         }
         splat<S>(hits[k], width, height, [&](int idx, float) {
             lo = min(lo, idx);
             hi = max(hi, idx);
         });
     }
-    if (violated) atomicOr(status, kStatusBoundViolated);
+    // The patch's unit, once per block (published by the barrier in blockMinMax).
+    if (threadIdx.x == 0) {
+        sBound = sampleFluxBoundW<L, M>(a.p, span, 4, pi, pj);
+        sQuantum = patchQuantum(sBound, a.samplesPerPatch, a.globalExp, a.maxShift);
+    }
     blockMinMax<BLOCK>(lo, hi, sLo, sHi);
-    if (hi < lo) return;  // nothing of this tile reaches the receiver (uniform)
+    const float bound = sBound;
+    const FluxQuantum qn = sQuantum;
+    unsigned int* status = a.status + b;
+    bool violated = false;
+#pragma unroll
+    for (int k = 0; k < K; ++k) violated |= hits[k].fluxW > bound;
+    if (violated) atomicOr(status, kStatusBoundViolated);
+    if (qn.outOfRange) {  // uniform over the block, as everything below that returns early
+        if (threadIdx.x == 0) atomicOr(status, kStatusOutOfRange);
+        return;
+    }
+    if (hi < lo) return;  // nothing of this tile reaches the receiver
 
     unsigned long long* image = a.image + static_cast<long long>(b) * a.pixels;
-    const double unitsPerW = exp2i(qn.exponent);
     if (!qn.bounded) {  // global units per splat, 64-bit
+        const double unitsPerW = exp2i(qn.exponent);
         bool overflow = false;
 #pragma unroll
         for (int k = 0; k < K; ++k)
@@ -157,13 +151,20 @@ __global__ void __launch_bounds__(BLOCK) traceTiles(const TraceLaunch a, const S
         if (overflow) atomicOr(status, kStatusOutOfRange);
         return;
     }
+    // 2^e as a float when it is one (flux_quantum.h: the counts are then the same).
+    const bool floatScale = qn.exponent >= -126 && qn.exponent <= 127;
+    const float unitsPerWf = floatScale ? __int_as_float((qn.exponent + 127) << 23) : 0.0f;
+    const double unitsPerW = exp2i(qn.exponent);
+    auto count = [&](float f) {
+        return floatScale ? fluxCount32(f, unitsPerWf) : fluxCount32(f, unitsPerW);
+    };
     const int shift = a.globalExp - qn.exponent;
     const int extent = hi - lo + 1;
     if (extent > a.windowPixels) {  // too wide for the window: the same counts, unbuffered
 #pragma unroll
         for (int k = 0; k < K; ++k)
             splat<S>(hits[k], width, height, [&](int idx, float f) {
-                const unsigned int n = fluxCount32(f, unitsPerW);
+                const unsigned int n = count(f);
                 if (n != 0u) atomicAdd(image + idx, static_cast<unsigned long long>(n) << shift);
             });
         return;
@@ -173,7 +174,7 @@ __global__ void __launch_bounds__(BLOCK) traceTiles(const TraceLaunch a, const S
 #pragma unroll
     for (int k = 0; k < K; ++k)
         splat<S>(hits[k], width, height, [&](int idx, float f) {
-            const unsigned int n = fluxCount32(f, unitsPerW);
+            const unsigned int n = count(f);
             if (n != 0u) atomicAdd(window + (idx - lo), n);
         });
     __syncthreads();
@@ -184,13 +185,16 @@ __global__ void __launch_bounds__(BLOCK) traceTiles(const TraceLaunch a, const S
 }
 
 // The SPSA update of the iteration whose 2q probes were just scored (spsa.h, Eq. 1 and 2), run
-// by the last block to finish: th_i = spsaUpdate(...) and the box, exactly as the CPU loop.
+// by the last block to finish, exactly as the CPU loop: th_i = spsaUpdate(...), the box, and
+// the next iteration's candidates written for the next trace kernel (spsaProbe: row 2j is
+// th + c_k D_kj, row 2j+1 is th - c_k D_kj, row 2q is th itself).
 struct SpsaStepLaunch {
     double* theta;
+    double* batch;  // (2q + 1) * controls: the candidates of the next iteration
     const double* akByIteration;
-    const double* ckByIteration;
-    int* iteration;          // k; advanced here
-    unsigned int* finished;  // candidates finished in this launch; reset here
+    const double* ckByIteration;  // up to the last iteration + 1
+    int* iteration;               // k; advanced here
+    unsigned int* finished;       // candidates finished in this launch; reset here
     std::uint32_t seed;
     int q;
     int controls;
@@ -199,6 +203,17 @@ struct SpsaStepLaunch {
 constexpr int kMaxSpsaQ = 64;
 
 struct NoStep {};
+
+__device__ inline void writeSpsaCandidates(const SpsaStepLaunch& s, int k, double ck, int i,
+                                           double theta) {
+    for (int j = 0; j < s.q; ++j) {
+        s.batch[static_cast<long long>(2 * j) * s.controls + i] =
+            spsaProbe(theta, +1.0, s.seed, k, j, i, ck);
+        s.batch[static_cast<long long>(2 * j + 1) * s.controls + i] =
+            spsaProbe(theta, -1.0, s.seed, k, j, i, ck);
+    }
+    s.batch[static_cast<long long>(2 * s.q) * s.controls + i] = theta;
+}
 
 struct FinishLaunch {
     unsigned long long* image;  // batch * pixels counts; cleared here
@@ -219,7 +234,8 @@ struct FinishLaunch {
 // One block per (chunk of chunkPixels pixels, candidate): irradiance and squared error of its
 // pixels, summed in a fixed order (thread strides, then a shuffle tree, then warps in order);
 // the last block of a candidate adds the chunk sums in chunk order. The sum therefore does not
-// depend on the batch size or on which block finishes first.
+// depend on the batch size or on which block finishes first. With an SPSA step, the last
+// block of the whole batch then updates theta.
 template <int BLOCK, class Step>
 __global__ void __launch_bounds__(BLOCK) finishImages(const FinishLaunch f, const Step step) {
     __shared__ double sWarp[BLOCK / 32];
@@ -287,11 +303,13 @@ __global__ void __launch_bounds__(BLOCK) finishImages(const FinishLaunch f, cons
         __syncthreads();
         const int k = *step.iteration;
         const double ak = step.akByIteration[k], ck = step.ckByIteration[k];
+        const double ckNext = step.ckByIteration[k + 1];
         const bool box = step.loMm < step.hiMm;
         for (int i = threadIdx.x; i < step.controls; i += BLOCK) {
             double t = spsaUpdate(step.theta[i], sPlus, sMinus, step.q, step.seed, k, i, ak, ck);
             if (box) t = t < step.loMm ? step.loMm : (step.hiMm < t ? step.hiMm : t);
             step.theta[i] = t;
+            writeSpsaCandidates(step, k + 1, ckNext, i, t);
         }
         __syncthreads();
         if (threadIdx.x == 0) {

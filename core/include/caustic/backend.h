@@ -5,6 +5,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "caustic/renderer.h"
 
@@ -40,5 +41,11 @@ std::unique_ptr<Renderer> makeRenderer(const Scene& scene, const BSplineGrid& gr
 // renderer runs on a device; a negative number for the CPU renderer.
 double deviceMseSeconds(Renderer& r, const double* heights, int batch, const double* target,
                         double minSeconds);
+
+// Seconds per SPSA iteration (q gradient estimates: 2q evaluations and the update) from the
+// heights `theta0` against `target`: on a device the device-side loop (CudaSpsa, no host round
+// trip, timed with events), on the CPU the host loop (SpsaOptimizer) timed by the wall clock.
+double spsaIterationSeconds(Renderer& r, const std::vector<double>& theta0,
+                            const std::vector<double>& target, int q, int iterations);
 
 }  // namespace caustic

@@ -130,6 +130,16 @@ CAUSTIC_CPU_GPU inline std::uint32_t fluxCount32(float fluxW, double unitsPerW) 
 #endif
 }
 
+// The same count with the scale as a float: identical whenever unitsPerW = 2^e with
+// -126 <= e <= 127 (the product is then exact, or below 2^-126 and counted as 0 either way).
+CAUSTIC_CPU_GPU inline std::uint32_t fluxCount32(float fluxW, float unitsPerW) {
+#if CAUSTIC_IS_GPU_CODE
+    return __float2uint_rn(fluxW * unitsPerW);
+#else
+    return static_cast<std::uint32_t>(std::nearbyint(fluxW * unitsPerW));
+#endif
+}
+
 CAUSTIC_CPU_GPU inline std::uint64_t fluxCount64(float fluxW, double unitsPerW) {
 #if CAUSTIC_IS_GPU_CODE
     return __double2ull_rn(static_cast<double>(fluxW) * unitsPerW);
