@@ -153,8 +153,17 @@ int main(int argc, char** argv) {
         const SpsaGains g = calibrated(f, sr, start);
         const double tCal = since(t0);
         CudaSpsa loop(gpu, target.pixels, sr);
-        const OptimizerResult r = loop.run(start.heightsMm(), g, {});
+        std::vector<ProgressRecord> records;
+        OptimizerCallbacks cb;
+        cb.progress = [&](const ProgressRecord& rec, const std::vector<double>&) {
+            records.push_back(rec);
+        };
+        const OptimizerResult r = loop.run(start.heightsMm(), g, cb);
         const double total = since(t0);
+        std::printf("reconstruction gains a %.4g c %.4g A %.4g; mse every %d iterations:", g.a, g.c,
+                    g.A, 4 * sr.reportEvery);
+        for (std::size_t i = 0; i < records.size(); i += 4) std::printf(" %.3g", records[i].mse);
+        std::printf("\n");
         const BSplineSurface best(start.aperture(), start.nx(), start.ny(), r.bestHeights);
         const GeometryError e0 = geometryError(start, truth), e = geometryError(best, truth);
         out["reconstruction"] = {{"iterations", r.iterations},

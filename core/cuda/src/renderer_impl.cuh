@@ -19,7 +19,7 @@ namespace caustic {
 namespace cuda {
 
 constexpr int kFinishBlock = 256;
-constexpr int kChunkPixels = 4096;  // fixed per renderer: the MSE sum order never changes
+constexpr int kChunkPixels = 1024;  // fixed per renderer: the MSE sum order never changes
 
 // Large tiles: 2048 samples (256 threads x 8); small tiles: 256 samples (128 threads x 2).
 constexpr int kLargeBlock = 256, kLargeK = 8;

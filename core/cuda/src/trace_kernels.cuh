@@ -248,16 +248,32 @@ __global__ void __launch_bounds__(BLOCK) finishImages(const FinishLaunch f, cons
     unsigned long long* img = f.image + b * f.pixels;
     const unsigned int status = f.status[b];
     const bool bad = (status & kStatusOutOfRange) != 0u;
+    // Loads first, then stores: the pixels of one thread are independent round trips to L2,
+    // which matters at small batches where few blocks run.
+    constexpr int kPer = 4;
     double acc = 0.0;
-    for (long long i = begin + threadIdx.x; i < end; i += BLOCK) {
-        const unsigned long long n = img[i];
-        img[i] = 0ull;
-        const double irr = static_cast<double>(n) * f.wattsPerCount * f.invPixelAreaMm2;
-        if (f.irradiance)
-            f.irradiance[b * f.pixels + i] = bad ? __longlong_as_double(0x7ff8000000000000ll) : irr;
-        if (f.target) {
-            const double d = irr - f.target[i];
-            acc += d * d;
+    for (long long i0 = begin + threadIdx.x; i0 < end; i0 += BLOCK * kPer) {
+        unsigned long long n[kPer];
+        double t[kPer];
+#pragma unroll
+        for (int r = 0; r < kPer; ++r) {
+            const long long i = i0 + r * BLOCK;
+            n[r] = i < end ? img[i] : 0ull;
+            t[r] = (f.target && i < end) ? f.target[i] : 0.0;
+        }
+#pragma unroll
+        for (int r = 0; r < kPer; ++r) {
+            const long long i = i0 + r * BLOCK;
+            if (i >= end) break;
+            img[i] = 0ull;
+            const double irr = static_cast<double>(n[r]) * f.wattsPerCount * f.invPixelAreaMm2;
+            if (f.irradiance)
+                f.irradiance[b * f.pixels + i] =
+                    bad ? __longlong_as_double(0x7ff8000000000000ll) : irr;
+            if (f.target) {
+                const double d = irr - t[r];
+                acc += d * d;
+            }
         }
     }
 #pragma unroll
