@@ -111,6 +111,32 @@ INSTANTIATE_TEST_SUITE_P(
                        ::testing::Values(Sampler::Hammersley, Sampler::Random, Sampler::Jittered)),
     caseName);
 
+TEST(CudaRenderer, ReseededPatternMatchesTheCpuAndResetsToTheBase) {
+    SKIP_WITHOUT_GPU();
+    for (Sampler sampler : {Sampler::Hammersley, Sampler::Random, Sampler::Jittered}) {
+        Scene scene = sceneFor(LightType::Point, MaterialType::Refractive);
+        scene.render.sampler = sampler;
+        scene.render.samplesPerPatch = 512;
+        scene.render.splat = SplatKind::Bilinear;
+        const RenderSettings rs = RenderSettings::fromScene(scene.render);
+        const BSplineSurface s = wavy(scene, 0.5, 5);
+        CpuRenderer cpu(scene, s.grid(), rs);
+        CudaRenderer gpu(scene, s.grid(), rs);
+        const std::int64_t px = scene.receiver.pixelCount();
+        std::vector<double> base(px), a(px), b(px), again(px);
+        gpu.render(s.heightsMm().data(), 1, base.data());
+        cpu.setSampleSeed(12345);
+        gpu.setSampleSeed(12345);
+        cpu.render(s.heightsMm().data(), 1, a.data());
+        gpu.render(s.heightsMm().data(), 1, b.data());
+        EXPECT_LE(test::relativeL2(b, a), 2e-6) << static_cast<int>(sampler);
+        EXPECT_GT(test::relativeL2(b, base), 1e-4) << "the pattern did not change";
+        gpu.setSampleSeed(0);
+        gpu.render(s.heightsMm().data(), 1, again.data());
+        EXPECT_TRUE(sameBits(again, base));
+    }
+}
+
 TEST(CudaRenderer, BatchedEqualsOneByOneBitForBit) {
     SKIP_WITHOUT_GPU();
     Scene scene = sceneFor(LightType::Point, MaterialType::Refractive);

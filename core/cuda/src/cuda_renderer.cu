@@ -17,6 +17,7 @@ CudaRenderer::CudaRenderer(const Scene& scene, const BSplineGrid& grid,
                   options.tileSamples == cuda::kSmallBlock * cuda::kSmallK);
     CAUSTIC_CHECK_GE(options.windowPixels, -1);
     m.params = makeTraceParams(scene, grid, settings.samplesPerPatch);
+    m.sampler = settings.sampler;
     m.pixels = scene.receiver.pixelCount();
     m.controls = grid.nx * grid.ny;
     m.chunks = static_cast<int>((m.pixels + cuda::kChunkPixels - 1) / cuda::kChunkPixels);
@@ -104,6 +105,10 @@ void CudaRenderer::mse(const double* heights, int batch, const double* target, d
         m.checkStatus(nb);
         std::memcpy(mse + b0, m.hMse, std::size_t(nb) * sizeof(double));
     }
+}
+
+void CudaRenderer::setSampleSeed(std::uint32_t sampleSeed) {
+    impl_->sampler = reseeded(impl_->settings.sampler, sampleSeed);
 }
 
 void CudaRenderer::setTarget(const double* targetHost) {

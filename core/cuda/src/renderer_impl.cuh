@@ -76,7 +76,8 @@ struct CudaRenderer::Impl {
     double* dIrradiance = nullptr;  // sized on demand by render()
     int irradianceCapacity = 0;
     double* dTarget = nullptr;
-    float2* dUv = nullptr;       // the Hammersley points (patch-independent), or null
+    float2* dUv = nullptr;  // the base pattern's Hammersley points (patch-independent), or null
+    SamplerParams sampler;  // the pattern in use: settings.sampler, possibly reseeded
     double* hHeights = nullptr;  // pinned
     double* hMse = nullptr;      // pinned
     unsigned int* hStatus = nullptr;
@@ -236,8 +237,10 @@ struct CudaRenderer::Impl {
         const bool large = tileSamples == cuda::kLargeBlock * cuda::kLargeK;
         cuda::TraceLaunch a{};
         a.p = params;
-        a.sampler = settings.sampler;
-        a.uv = dUv;
+        a.sampler = sampler;
+        // The table holds the base pattern only; a reseeded one is computed per sample.
+        const bool basePattern = sampler.shiftU == 0.0f && sampler.shiftV == 0.0f;
+        a.uv = basePattern ? dUv : nullptr;
         a.heights = dHeightsIn;
         a.image = dImage;
         a.status = dStatus;

@@ -17,6 +17,7 @@
 // a point light) gets mse = +inf and an image of NaN.
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -47,6 +48,7 @@ class CudaRenderer final : public Renderer {
 
     void render(const double* heights, int batch, double* irradiance) override;
     void mse(const double* heights, int batch, const double* target, double* mse) override;
+    void setSampleSeed(std::uint32_t sampleSeed) override;
     std::string name() const override { return "cuda"; }
     const Scene& scene() const override;
     const BSplineGrid& grid() const override;

@@ -23,7 +23,7 @@ namespace caustic {
 
 class CudaSpsa {
   public:
-    // Blocking (blockingTolerance > 0) and q > 64 stay with SpsaOptimizer.
+    // Blocking (blockingTolerance > 0), resampling and q > 64 stay with SpsaOptimizer.
     static bool supports(const SpsaSettings& s);
 
     // target: pixelCount values in W/mm^2 (the objective's target).
