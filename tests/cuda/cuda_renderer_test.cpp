@@ -94,7 +94,7 @@ TEST_P(CudaParity, ImageMatchesTheCpuRenderer) {
     const double rel = test::relativeL2(b, a);
     RecordProperty("relative_l2", std::to_string(rel));
     std::printf("relative_l2 %.3e\n", rel);
-    // Integer accumulation (no float atomics): the 1e-5 bound of the issue applies to both
+    // Integer accumulation (no float atomics): the 1e-5 bound applies to both
     // splats, and identical per-sample arithmetic keeps nearest-splat pixels identical.
     EXPECT_LE(rel, 1e-5);
     // What remains is the rounding of counts (flux_quantum.h: at most 2^-30 N B per splat,
