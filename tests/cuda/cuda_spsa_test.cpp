@@ -92,7 +92,8 @@ bool sameBits(const std::vector<double>& a, const std::vector<double>& b) {
     return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(double)) == 0;
 }
 
-void expectDeviceLoopEqualsHostLoop(SplatKind splat, int q, int every, double lo, double hi) {
+void expectDeviceLoopEqualsHostLoop(SplatKind splat, int q, int every, double lo, double hi,
+                                    int firstIteration = 0) {
     const Problem p = problem(splat, 256, 64);
     SpsaSettings s = settingsFor(53, q, every);  // 53: the last period is shorter
     s.heightLoMm = lo;
@@ -104,10 +105,11 @@ void expectDeviceLoopEqualsHostLoop(SplatKind splat, int q, int every, double lo
     Recorded host, device;
     {
         Objective f(gpu, p.target);
-        host.result = SpsaOptimizer(s).run(f, p.start.heightsMm(), g, recorder(&host));
+        host.result =
+            SpsaOptimizer(s).run(f, p.start.heightsMm(), g, recorder(&host), firstIteration);
     }
     CudaSpsa loop(gpu, p.target.pixels, s);
-    device.result = loop.run(p.start.heightsMm(), g, recorder(&device));
+    device.result = loop.run(p.start.heightsMm(), g, recorder(&device), firstIteration);
 
     EXPECT_TRUE(sameBits(device.result.finalHeights, host.result.finalHeights));
     EXPECT_TRUE(sameBits(device.result.bestHeights, host.result.bestHeights));
@@ -127,7 +129,10 @@ void expectDeviceLoopEqualsHostLoop(SplatKind splat, int q, int every, double lo
         EXPECT_TRUE(sameBits(device.heights[i], host.heights[i])) << i;
     }
     // The loop moved: a test of a loop that stands still would prove nothing.
-    EXPECT_LT(host.result.bestMse, host.records.front().mse);
+    EXPECT_FALSE(sameBits(host.result.finalHeights, p.start.heightsMm()));
+    if (firstIteration == 0) {
+        EXPECT_LT(host.result.bestMse, host.records.front().mse);
+    }
 }
 
 TEST(CudaSpsa, DeviceLoopEqualsHostLoopBitForBit) {
@@ -135,6 +140,8 @@ TEST(CudaSpsa, DeviceLoopEqualsHostLoopBitForBit) {
     expectDeviceLoopEqualsHostLoop(SplatKind::Bilinear, 1, 10, 0, 0);
     expectDeviceLoopEqualsHostLoop(SplatKind::Nearest, 3, 7, 0, 0);
     expectDeviceLoopEqualsHostLoop(SplatKind::Bilinear, 2, 1, -0.05, 0.05);  // the box binds
+    // A run continued from iteration 13: the first graph runs up to the report at 20.
+    expectDeviceLoopEqualsHostLoop(SplatKind::Bilinear, 1, 10, 0, 0, 13);
 }
 
 TEST(CudaSpsa, TrajectoryAgreesWithTheCpuLoopOver100Iterations) {

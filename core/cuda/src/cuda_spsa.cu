@@ -53,8 +53,9 @@ struct CudaSpsa::State {
     double* hY[2] = {nullptr, nullptr};
     cudaEvent_t ready[2] = {nullptr, nullptr};
 
-    std::map<int, cudaGraphExec_t> graphs;  // by length, for the current seed
+    std::map<int, cudaGraphExec_t> graphs;  // by 2 * length + report, for the current seed
     std::uint32_t graphSeed = 0;
+    int hFirst = 0;  // source of the first iteration's index (stays alive until synchronised)
     int graphGeneration = -1;  // the renderer's buffer generation the graphs were captured with
 
     State(CudaRenderer& r, const std::vector<double>& t, const SpsaSettings& settings)
@@ -130,10 +131,12 @@ struct CudaSpsa::State {
     }
 
     // theta, k = 0 and the first candidates of a run with this seed.
-    void start(const std::vector<double>& theta, std::uint32_t seed) {
+    void start(const std::vector<double>& theta, std::uint32_t seed, int firstIteration) {
         CUDA_CHECK(cudaMemcpyAsync(dTheta, theta.data(), p * sizeof(double), cudaMemcpyHostToDevice,
                                    m.stream));
-        CUDA_CHECK(cudaMemsetAsync(dIteration, 0, sizeof(int), m.stream));
+        hFirst = firstIteration;
+        CUDA_CHECK(
+            cudaMemcpyAsync(dIteration, &hFirst, sizeof(int), cudaMemcpyHostToDevice, m.stream));
         enqueueFirstCandidates(seed);
         CUDA_CHECK(cudaStreamSynchronize(m.stream));
     }
@@ -186,15 +189,17 @@ struct CudaSpsa::State {
         return exec;
     }
 
-    cudaGraphExec_t periodGraph(int length, std::uint32_t seed) {
+    // `length` iterations, the first of them a report iteration when `report`.
+    cudaGraphExec_t periodGraph(int length, bool report, std::uint32_t seed) {
         if (seed != graphSeed || m.generation != graphGeneration) {
             clearGraphs();
             graphSeed = seed;
             graphGeneration = m.generation;
         }
-        auto it = graphs.find(length);
+        const int key = 2 * length + (report ? 1 : 0);
+        auto it = graphs.find(key);
         if (it != graphs.end()) return it->second;
-        return graphs[length] = capture(length, true, false, seed);
+        return graphs[key] = capture(length, report, false, seed);
     }
 
     double evaluateHost(const std::vector<double>& theta) {
@@ -211,7 +216,7 @@ CudaSpsa::CudaSpsa(CudaRenderer& renderer, const std::vector<double>& targetWPer
 CudaSpsa::~CudaSpsa() = default;
 
 OptimizerResult CudaSpsa::run(const std::vector<double>& theta0, const SpsaGains& gains,
-                              const OptimizerCallbacks& cb) {
+                              const OptimizerCallbacks& cb, int firstIteration) {
     State& st = *st_;
     const SpsaSettings& s = st.s;
     CudaRenderer::Impl& m = st.m;
@@ -222,7 +227,9 @@ OptimizerResult CudaSpsa::run(const std::vector<double>& theta0, const SpsaGains
     const int every = std::max(1, s.reportEvery);
     m.reserve(2 * q + 1);
     m.setTarget(st.target.data());  // the renderer may have scored another target meanwhile
-    st.uploadGains(gains, s.iterations);
+    CAUSTIC_CHECK_GE(firstIteration, 0);
+    const int kEnd = firstIteration + s.iterations;
+    st.uploadGains(gains, kEnd);
 
     OptimizerResult res;
     std::int64_t evaluations = 0;  // as the CPU loop counts them, the first evaluation included
@@ -248,7 +255,7 @@ OptimizerResult CudaSpsa::run(const std::vector<double>& theta0, const SpsaGains
             yCur = st.evaluateHost(theta0);
             evaluations += 1;
         }
-        st.start(theta0, seed);
+        st.start(theta0, seed, firstIteration);
         std::deque<Pending> pending;
         int next = 0;  // slot of the next graph
         auto retire = [&]() {
@@ -272,28 +279,33 @@ OptimizerResult CudaSpsa::run(const std::vector<double>& theta0, const SpsaGains
                 cb.progress(r, snapshot);
             }
         };
-        int k = 0;
-        while (k < s.iterations) {
+        // Graphs run from one report iteration (k % every == 0) to the next; a run that starts
+        // in between first runs up to the next report without one.
+        int k = firstIteration;
+        while (k < kEnd) {
             if (cb.cancelled && cb.cancelled()) {
                 res.cancelled = true;
                 break;
             }
-            const int length = std::min(every, s.iterations - k);
-            if (pending.size() == 2) retire();  // its slot is the one needed now
-            const cudaGraphExec_t g = st.periodGraph(length, seed);
+            const bool report = k % every == 0;
+            const int length = std::min(every - k % every, kEnd - k);
+            if (report && pending.size() == 2) retire();  // its slot is the one needed now
+            const cudaGraphExec_t g = st.periodGraph(length, report, seed);
             CUDA_CHECK(cudaGraphLaunch(g, m.stream));
-            CUDA_CHECK(cudaMemcpyAsync(st.hSnapshot[next], st.dSnapshot, st.p * sizeof(double),
-                                       cudaMemcpyDeviceToHost, m.stream));
-            CUDA_CHECK(cudaMemcpyAsync(st.hY[next], st.dY + 2 * q, sizeof(double),
-                                       cudaMemcpyDeviceToHost, m.stream));
-            CUDA_CHECK(cudaEventRecord(st.ready[next], m.stream));
-            pending.push_back({next, k, evaluations + 2 * q + 1});
-            evaluations += std::int64_t(2 * q) * length + 1;
-            next ^= 1;
+            if (report) {
+                CUDA_CHECK(cudaMemcpyAsync(st.hSnapshot[next], st.dSnapshot, st.p * sizeof(double),
+                                           cudaMemcpyDeviceToHost, m.stream));
+                CUDA_CHECK(cudaMemcpyAsync(st.hY[next], st.dY + 2 * q, sizeof(double),
+                                           cudaMemcpyDeviceToHost, m.stream));
+                CUDA_CHECK(cudaEventRecord(st.ready[next], m.stream));
+                pending.push_back({next, k, evaluations + 2 * q + 1});
+                next ^= 1;
+            }
+            evaluations += std::int64_t(2 * q) * length + (report ? 1 : 0);
             k += length;
         }
         while (!pending.empty()) retire();
-        res.iterations += k;
+        res.iterations += k - firstIteration;
         // The run's last point, exactly.
         std::vector<double> theta(st.p);
         CUDA_CHECK(cudaMemcpyAsync(theta.data(), st.dTheta, st.p * sizeof(double),

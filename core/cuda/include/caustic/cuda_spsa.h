@@ -33,10 +33,11 @@ class CudaSpsa {
     CudaSpsa(const CudaSpsa&) = delete;
     CudaSpsa& operator=(const CudaSpsa&) = delete;
 
-    // As SpsaOptimizer::run. Cancellation is polled before each graph, so up to two reporting
-    // periods may still run after it; progress records carry the time they were read.
+    // As SpsaOptimizer::run (iterations firstIteration .. firstIteration + iterations - 1).
+    // Cancellation is polled before each graph, so up to two reporting periods may still run
+    // after it; progress records carry the time they were read.
     OptimizerResult run(const std::vector<double>& theta0, const SpsaGains& gains,
-                        const OptimizerCallbacks& cb);
+                        const OptimizerCallbacks& cb, int firstIteration = 0);
 
     // Device seconds per iteration (2q evaluations and the update, no reporting): one graph of
     // `iterations` iterations from theta0, replayed, timed with CUDA events (median).
