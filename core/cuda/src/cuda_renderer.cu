@@ -1,0 +1,175 @@
+#include "renderer_impl.cuh"
+
+namespace caustic {
+
+CudaRenderer::CudaRenderer(const Scene& scene, const BSplineGrid& grid,
+                           const RenderSettings& settings, const CudaRendererOptions& options)
+    : impl_(std::make_unique<Impl>()) {
+    Impl& m = *impl_;
+    m.scene = scene;
+    m.grid = grid;
+    m.settings = settings;
+    m.options = options;
+    CAUSTIC_CHECK_GE(settings.samplesPerPatch, 1);
+    CAUSTIC_CHECK_EQ(settings.samplesPerPatch, settings.sampler.samplesPerPatch);
+    CAUSTIC_CHECK(options.tileSamples == 0 ||
+                  options.tileSamples == cuda::kLargeBlock * cuda::kLargeK ||
+                  options.tileSamples == cuda::kSmallBlock * cuda::kSmallK);
+    CAUSTIC_CHECK_GE(options.windowPixels, -1);
+    m.params = makeTraceParams(scene, grid, settings.samplesPerPatch);
+    m.sampler = settings.sampler;
+    m.pixels = scene.receiver.pixelCount();
+    m.controls = grid.nx * grid.ny;
+    m.chunks = static_cast<int>((m.pixels + cuda::kChunkPixels - 1) / cuda::kChunkPixels);
+    m.globalExp = caustic::globalFluxExponent(cuda::referenceFluxW(scene));
+    m.maxShift = maxPatchShift(grid.patchCount());
+
+    CUDA_CHECK(cudaSetDevice(options.device));
+    cudaDeviceProp prop{};
+    CUDA_CHECK(cudaGetDeviceProperties(&prop, options.device));
+    m.deviceName = prop.name;
+    m.multiprocessors = prop.multiProcessorCount;
+    CUDA_CHECK(cudaStreamCreateWithFlags(&m.stream, cudaStreamNonBlocking));
+    m.reserve(1);
+    // Hammersley points do not depend on the patch: one table, from the shared samplePoint.
+    if (settings.sampler.kind == Sampler::Hammersley) {
+        std::vector<float2> uv(settings.samplesPerPatch);
+        for (int i = 0; i < settings.samplesPerPatch; ++i) {
+            const SamplePoint sp = samplePoint(settings.sampler, 0, i);
+            uv[i] = make_float2(sp.u, sp.v);
+        }
+        cuda::deviceAlloc(&m.dUv, uv.size());
+        CUDA_CHECK(cudaMemcpyAsync(m.dUv, uv.data(), uv.size() * sizeof(float2),
+                                   cudaMemcpyHostToDevice, m.stream));
+        CUDA_CHECK(cudaStreamSynchronize(m.stream));
+    }
+}
+
+CudaRenderer::~CudaRenderer() = default;
+
+const Scene& CudaRenderer::scene() const {
+    return impl_->scene;
+}
+const BSplineGrid& CudaRenderer::grid() const {
+    return impl_->grid;
+}
+const RenderSettings& CudaRenderer::settings() const {
+    return impl_->settings;
+}
+std::string CudaRenderer::deviceName() const {
+    return impl_->deviceName;
+}
+int CudaRenderer::multiprocessors() const {
+    return impl_->multiprocessors;
+}
+int CudaRenderer::globalFluxExponent() const {
+    return impl_->globalExp;
+}
+void* CudaRenderer::stream() const {
+    return impl_->stream;
+}
+const unsigned int* CudaRenderer::statusDevice() const {
+    return impl_->dStatusOut;
+}
+
+// Host calls cut a batch into launches of at most this many candidates (buffers stay bounded).
+constexpr int kMaxLaunchBatch = 4096;
+
+void CudaRenderer::render(const double* heights, int batch, double* irradiance) {
+    Impl& m = *impl_;
+    CUDA_CHECK(cudaSetDevice(m.options.device));
+    for (int b0 = 0; b0 < batch; b0 += kMaxLaunchBatch) {
+        const int nb = std::min(kMaxLaunchBatch, batch - b0);
+        m.reserve(nb);
+        m.reserveIrradiance(nb);
+        m.uploadHeights(heights + std::size_t(b0) * m.controls, nb);
+        m.enqueue(m.dHeights, nb, nullptr, m.dIrradiance, nullptr);
+        CUDA_CHECK(cudaMemcpyAsync(irradiance + std::size_t(b0) * m.pixels, m.dIrradiance,
+                                   std::size_t(nb) * m.pixels * sizeof(double),
+                                   cudaMemcpyDeviceToHost, m.stream));
+        m.checkStatus(nb);
+    }
+}
+
+void CudaRenderer::mse(const double* heights, int batch, const double* target, double* mse) {
+    Impl& m = *impl_;
+    CUDA_CHECK(cudaSetDevice(m.options.device));
+    m.setTarget(target);
+    for (int b0 = 0; b0 < batch; b0 += kMaxLaunchBatch) {
+        const int nb = std::min(kMaxLaunchBatch, batch - b0);
+        m.reserve(nb);
+        m.uploadHeights(heights + std::size_t(b0) * m.controls, nb);
+        m.enqueue(m.dHeights, nb, m.dTarget, nullptr, m.dMse);
+        CUDA_CHECK(cudaMemcpyAsync(m.hMse, m.dMse, std::size_t(nb) * sizeof(double),
+                                   cudaMemcpyDeviceToHost, m.stream));
+        m.checkStatus(nb);
+        std::memcpy(mse + b0, m.hMse, std::size_t(nb) * sizeof(double));
+    }
+}
+
+void CudaRenderer::setSampleSeed(std::uint32_t sampleSeed) {
+    impl_->sampler = reseeded(impl_->settings.sampler, sampleSeed);
+}
+
+void CudaRenderer::setTarget(const double* targetHost) {
+    impl_->setTarget(targetHost);
+}
+
+void CudaRenderer::reserve(int batch) {
+    impl_->reserve(batch);
+}
+
+void CudaRenderer::enqueueMse(const double* heightsDevice, int batch, double* mseDevice) {
+    Impl& m = *impl_;
+    CAUSTIC_CHECK(m.targetValid);
+    m.enqueue(heightsDevice, batch, m.dTarget, nullptr, mseDevice);
+}
+
+double CudaRenderer::timeDeviceMse(const double* heightsHost, int batch, const double* targetHost,
+                                   double minSeconds) {
+    Impl& m = *impl_;
+    CUDA_CHECK(cudaSetDevice(m.options.device));
+    m.reserve(batch);
+    m.setTarget(targetHost);
+    m.uploadHeights(heightsHost, batch);
+    CUDA_CHECK(cudaStreamSynchronize(m.stream));
+
+    cudaGraph_t graph = nullptr;
+    cudaGraphExec_t exec = nullptr;
+    CUDA_CHECK(cudaStreamBeginCapture(m.stream, cudaStreamCaptureModeThreadLocal));
+    m.enqueue(m.dHeights, batch, m.dTarget, nullptr, m.dMse);
+    CUDA_CHECK(cudaStreamEndCapture(m.stream, &graph));
+    CUDA_CHECK(cudaGraphInstantiate(&exec, graph, 0));
+    cudaEvent_t start = nullptr, stop = nullptr;
+    CUDA_CHECK(cudaEventCreate(&start));
+    CUDA_CHECK(cudaEventCreate(&stop));
+
+    auto timeReplays = [&](int reps) {
+        CUDA_CHECK(cudaEventRecord(start, m.stream));
+        for (int r = 0; r < reps; ++r) CUDA_CHECK(cudaGraphLaunch(exec, m.stream));
+        CUDA_CHECK(cudaEventRecord(stop, m.stream));
+        CUDA_CHECK(cudaEventSynchronize(stop));
+        float ms = 0;
+        CUDA_CHECK(cudaEventElapsedTime(&ms, start, stop));
+        return 1e-3 * ms / reps;
+    };
+    timeReplays(3);  // warm-up: module load, first-touch of the buffers
+    const double one = timeReplays(3);
+    const int reps = static_cast<int>(std::clamp(0.005 / std::max(one, 1e-7), 1.0, 10000.0));
+    std::vector<double> samples;
+    double total = 0;
+    while (samples.size() < 5 || total < minSeconds) {
+        samples.push_back(timeReplays(reps));
+        total += samples.back() * reps;
+        if (samples.size() >= 1000) break;
+    }
+    std::sort(samples.begin(), samples.end());
+    m.checkStatus(batch);
+    CUDA_CHECK(cudaEventDestroy(start));
+    CUDA_CHECK(cudaEventDestroy(stop));
+    CUDA_CHECK(cudaGraphExecDestroy(exec));
+    CUDA_CHECK(cudaGraphDestroy(graph));
+    return samples[samples.size() / 2];
+}
+
+}  // namespace caustic

@@ -1,0 +1,303 @@
+// The CUDA renderer's state and launch sequence, shared by cuda_renderer.cu and cuda_spsa.cu.
+// Private to core/cuda.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "caustic/cuda_renderer.h"
+#include "caustic/error.h"
+#include "caustic/flux_quantum.h"
+#include "cuda_check.h"
+#include "trace_kernels.cuh"
+
+namespace caustic {
+
+namespace cuda {
+
+constexpr int kFinishBlock = 256;
+constexpr int kChunkPixels = 1024;  // fixed per renderer: the MSE sum order never changes
+
+// Large tiles: 2048 samples (256 threads x 8); small tiles: 256 samples (128 threads x 2).
+constexpr int kLargeBlock = 256, kLargeK = 8;
+constexpr int kSmallBlock = 128, kSmallK = 2;
+// Default shared windows (pixels): 32 KB for large tiles, 16 KB for small ones.
+constexpr int kLargeWindow = 8192, kSmallWindow = 4096;
+
+// The most flux the scene's light could physically send through the aperture, in W: the
+// reference of the image's unit (flux_quantum.h).
+inline double referenceFluxW(const Scene& s) {
+    const double r =
+        s.material.type == MaterialType::Reflective ? std::max(1.0, s.material.reflectance) : 1.0;
+    if (s.light.type == LightType::Point) return 4.0 * kPi * s.light.intensityWPerSr * r;
+    return s.light.irradianceWPerMm2 * s.surface.aperture.areaMm2() * r;
+}
+
+template <typename T>
+void deviceAlloc(T** p, std::size_t count) {
+    CUDA_CHECK(
+        cudaMalloc(reinterpret_cast<void**>(p), std::max<std::size_t>(1, count) * sizeof(T)));
+}
+template <typename T>
+void deviceFree(T*& p) {
+    if (p) cudaFree(p);  // in a destructor: nothing to throw to
+    p = nullptr;
+}
+
+}  // namespace cuda
+
+struct CudaRenderer::Impl {
+    Scene scene;
+    BSplineGrid grid;
+    RenderSettings settings;
+    CudaRendererOptions options;
+    TraceParams params;
+    cudaStream_t stream = nullptr;
+    std::string deviceName;
+    int multiprocessors = 1;
+    int globalExp = 0;
+    int maxShift = 0;
+    long long pixels = 0;
+    int controls = 0;
+    int chunks = 1;
+
+    int capacity = 0;    // candidates the buffers hold
+    int generation = 0;  // advanced whenever the buffers move (captured graphs go stale)
+    double* dHeights = nullptr;
+    unsigned long long* dImage = nullptr;
+    unsigned int* dStatus = nullptr;
+    unsigned int* dStatusOut = nullptr;
+    unsigned int* dCounter = nullptr;
+    double* dPartial = nullptr;
+    double* dMse = nullptr;
+    double* dIrradiance = nullptr;  // sized on demand by render()
+    int irradianceCapacity = 0;
+    double* dTarget = nullptr;
+    float2* dUv = nullptr;  // the base pattern's Hammersley points (patch-independent), or null
+    SamplerParams sampler;  // the pattern in use: settings.sampler, possibly reseeded
+    double* hHeights = nullptr;  // pinned
+    double* hMse = nullptr;      // pinned
+    unsigned int* hStatus = nullptr;
+    std::vector<double> targetShadow;  // the target last uploaded
+    bool targetValid = false;
+
+    ~Impl() {
+        if (stream) cudaStreamSynchronize(stream);
+        cuda::deviceFree(dHeights);
+        cuda::deviceFree(dImage);
+        cuda::deviceFree(dStatus);
+        cuda::deviceFree(dStatusOut);
+        cuda::deviceFree(dCounter);
+        cuda::deviceFree(dPartial);
+        cuda::deviceFree(dMse);
+        cuda::deviceFree(dIrradiance);
+        cuda::deviceFree(dTarget);
+        cuda::deviceFree(dUv);
+        if (hHeights) cudaFreeHost(hHeights);
+        if (hMse) cudaFreeHost(hMse);
+        if (hStatus) cudaFreeHost(hStatus);
+        if (stream) cudaStreamDestroy(stream);
+    }
+
+    void reserve(int batch) {
+        CAUSTIC_CHECK_GE(batch, 1);
+        if (batch <= capacity) return;
+        CUDA_CHECK(cudaStreamSynchronize(stream));
+        const int n = std::max(batch, 2 * capacity);
+        cuda::deviceFree(dHeights);
+        cuda::deviceFree(dImage);
+        cuda::deviceFree(dStatus);
+        cuda::deviceFree(dStatusOut);
+        cuda::deviceFree(dCounter);
+        cuda::deviceFree(dPartial);
+        cuda::deviceFree(dMse);
+        if (hHeights) CUDA_CHECK(cudaFreeHost(hHeights));
+        if (hMse) CUDA_CHECK(cudaFreeHost(hMse));
+        if (hStatus) CUDA_CHECK(cudaFreeHost(hStatus));
+        hHeights = nullptr;
+        hMse = nullptr;
+        hStatus = nullptr;
+        cuda::deviceAlloc(&dHeights, std::size_t(n) * controls);
+        cuda::deviceAlloc(&dImage, std::size_t(n) * pixels);
+        cuda::deviceAlloc(&dStatus, n);
+        cuda::deviceAlloc(&dStatusOut, n);
+        cuda::deviceAlloc(&dCounter, n);
+        cuda::deviceAlloc(&dPartial, std::size_t(n) * chunks);
+        cuda::deviceAlloc(&dMse, n);
+        CUDA_CHECK(cudaMallocHost(reinterpret_cast<void**>(&hHeights),
+                                  std::size_t(n) * controls * sizeof(double)));
+        CUDA_CHECK(
+            cudaMallocHost(reinterpret_cast<void**>(&hMse), std::size_t(n) * sizeof(double)));
+        CUDA_CHECK(
+            cudaMallocHost(reinterpret_cast<void**>(&hStatus), std::size_t(n) * sizeof(unsigned)));
+        // The kernels keep these zero between evaluations (the finish kernel clears them).
+        CUDA_CHECK(cudaMemsetAsync(dImage, 0, std::size_t(n) * pixels * sizeof(unsigned long long),
+                                   stream));
+        CUDA_CHECK(cudaMemsetAsync(dStatus, 0, std::size_t(n) * sizeof(unsigned), stream));
+        CUDA_CHECK(cudaMemsetAsync(dCounter, 0, std::size_t(n) * sizeof(unsigned), stream));
+        CUDA_CHECK(cudaStreamSynchronize(stream));
+        capacity = n;
+        ++generation;
+    }
+
+    void reserveIrradiance(int batch) {
+        if (batch <= irradianceCapacity) return;
+        CUDA_CHECK(cudaStreamSynchronize(stream));
+        cuda::deviceFree(dIrradiance);
+        cuda::deviceAlloc(&dIrradiance, std::size_t(batch) * pixels);
+        irradianceCapacity = batch;
+    }
+
+    void setTarget(const double* target) {
+        if (targetValid &&
+            std::memcmp(targetShadow.data(), target, std::size_t(pixels) * sizeof(double)) == 0)
+            return;
+        CUDA_CHECK(cudaStreamSynchronize(stream));
+        if (!dTarget) cuda::deviceAlloc(&dTarget, pixels);
+        targetShadow.assign(target, target + pixels);
+        // On the renderer's stream: a plain cudaMemcpy from pageable memory may return before
+        // its DMA is done and is not ordered with a non-blocking stream.
+        CUDA_CHECK(cudaMemcpyAsync(dTarget, targetShadow.data(),
+                                   std::size_t(pixels) * sizeof(double), cudaMemcpyHostToDevice,
+                                   stream));
+        CUDA_CHECK(cudaStreamSynchronize(stream));
+        targetValid = true;
+    }
+
+    int tileSamplesFor(int batch) const {
+        if (options.tileSamples != 0) return options.tileSamples;
+        const long long largeTiles =
+            static_cast<long long>(batch) * grid.patchCount() *
+            ((settings.samplesPerPatch + cuda::kLargeBlock * cuda::kLargeK - 1) /
+             (cuda::kLargeBlock * cuda::kLargeK));
+        return largeTiles >= 4LL * multiprocessors ? cuda::kLargeBlock * cuda::kLargeK
+                                                   : cuda::kSmallBlock * cuda::kSmallK;
+    }
+
+    template <int BLOCK, int K>
+    void launchTraceSized(const cuda::TraceLaunch& a, int batch) {
+        const LightType L = scene.light.type;
+        const MaterialType M = scene.material.type;
+        const SplatKind S = settings.splat;
+        const dim3 gridDim(static_cast<unsigned>(grid.patchCount() * a.tilesPerPatch),
+                           static_cast<unsigned>(batch));
+        const std::size_t shared = std::size_t(a.windowPixels) * sizeof(unsigned int);
+        // Eight specialisations: a feature the scene lacks costs nothing (habit 2).
+        auto go = [&](auto kernel) {
+            if (shared > 48 * 1024)
+                CUDA_CHECK(cudaFuncSetAttribute(kernel, cudaFuncAttributeMaxDynamicSharedMemorySize,
+                                                static_cast<int>(shared)));
+            kernel<<<gridDim, BLOCK, shared, stream>>>(a);
+            CUDA_CHECK_LAUNCH();
+        };
+        using LT = LightType;
+        using MT = MaterialType;
+        using ST = SplatKind;
+        if (L == LT::Point) {
+            if (M == MT::Refractive) {
+                if (S == ST::Nearest)
+                    go(cuda::traceTiles<LT::Point, MT::Refractive, ST::Nearest, BLOCK, K>);
+                else
+                    go(cuda::traceTiles<LT::Point, MT::Refractive, ST::Bilinear, BLOCK, K>);
+            } else {
+                if (S == ST::Nearest)
+                    go(cuda::traceTiles<LT::Point, MT::Reflective, ST::Nearest, BLOCK, K>);
+                else
+                    go(cuda::traceTiles<LT::Point, MT::Reflective, ST::Bilinear, BLOCK, K>);
+            }
+        } else {
+            if (M == MT::Refractive) {
+                if (S == ST::Nearest)
+                    go(cuda::traceTiles<LT::Directional, MT::Refractive, ST::Nearest, BLOCK, K>);
+                else
+                    go(cuda::traceTiles<LT::Directional, MT::Refractive, ST::Bilinear, BLOCK, K>);
+            } else {
+                if (S == ST::Nearest)
+                    go(cuda::traceTiles<LT::Directional, MT::Reflective, ST::Nearest, BLOCK, K>);
+                else
+                    go(cuda::traceTiles<LT::Directional, MT::Reflective, ST::Bilinear, BLOCK, K>);
+            }
+        }
+    }
+
+    // Renders `batch` candidates whose heights are at dHeightsIn (device, batch * controls)
+    // and finishes them: mse into mseOut (device, may be null), irradiance into irradianceOut
+    // (device, may be null), then `step` (cuda::NoStep or an SPSA update). Enqueued on the
+    // stream; no synchronisation, no allocation: safe inside graph capture.
+    template <class Step = cuda::NoStep>
+    void enqueue(const double* dHeightsIn, int batch, const double* target, double* irradianceOut,
+                 double* mseOut, const Step& step = {}) {
+        CAUSTIC_CHECK_LE(batch, capacity);
+        constexpr int kMaxGridY = 65535;
+        CAUSTIC_CHECK_LE(batch, kMaxGridY);
+        const int tileSamples = tileSamplesFor(batch);
+        const bool large = tileSamples == cuda::kLargeBlock * cuda::kLargeK;
+        cuda::TraceLaunch a{};
+        a.p = params;
+        a.sampler = sampler;
+        // The table holds the base pattern only; a reseeded one is computed per sample.
+        const bool basePattern = sampler.shiftU == 0.0f && sampler.shiftV == 0.0f;
+        a.uv = basePattern ? dUv : nullptr;
+        a.heights = dHeightsIn;
+        a.image = dImage;
+        a.status = dStatus;
+        a.pixels = pixels;
+        a.controls = controls;
+        a.spansX = grid.spansX();
+        a.samplesPerPatch = settings.samplesPerPatch;
+        a.tilesPerPatch = (settings.samplesPerPatch + tileSamples - 1) / tileSamples;
+        // Small tiles cover fewer pixels; a smaller window keeps more of their blocks resident.
+        const long long window = options.windowPixels >= 0 ? options.windowPixels
+                                 : large                   ? cuda::kLargeWindow
+                                                           : cuda::kSmallWindow;
+        a.windowPixels = static_cast<int>(std::min<long long>(window, pixels));
+        a.globalExp = globalExp;
+        a.maxShift = maxShift;
+        // An unbounded patch's splat may take a 1/(4 N P) share of 2^62 units.
+        a.unboundedLimit = static_cast<unsigned long long>(
+            std::ldexp(1.0, 62) / (4.0 * settings.samplesPerPatch * grid.patchCount()));
+        if (large)
+            launchTraceSized<cuda::kLargeBlock, cuda::kLargeK>(a, batch);
+        else
+            launchTraceSized<cuda::kSmallBlock, cuda::kSmallK>(a, batch);
+
+        cuda::FinishLaunch f{};
+        f.image = dImage;
+        f.target = target;
+        f.irradiance = irradianceOut;
+        f.partial = dPartial;
+        f.counter = dCounter;
+        f.status = dStatus;
+        f.statusOut = dStatusOut;
+        f.mse = mseOut;
+        f.pixels = pixels;
+        f.chunkPixels = cuda::kChunkPixels;
+        f.chunks = chunks;
+        f.wattsPerCount = std::ldexp(1.0, -globalExp);
+        f.invPixelAreaMm2 = 1.0 / scene.receiver.pixelAreaMm2();
+        cuda::finishImages<cuda::kFinishBlock, Step>
+            <<<dim3(static_cast<unsigned>(chunks), static_cast<unsigned>(batch)),
+               cuda::kFinishBlock, 0, stream>>>(f, step);
+        CUDA_CHECK_LAUNCH();
+    }
+
+    void uploadHeights(const double* heights, int batch) {
+        const std::size_t bytes = std::size_t(batch) * controls * sizeof(double);
+        std::memcpy(hHeights, heights, bytes);
+        CUDA_CHECK(cudaMemcpyAsync(dHeights, hHeights, bytes, cudaMemcpyHostToDevice, stream));
+    }
+
+    // After a synchronous evaluation: the kernels' invariant check.
+    void checkStatus(int batch) {
+        CUDA_CHECK(cudaMemcpyAsync(hStatus, dStatusOut, std::size_t(batch) * sizeof(unsigned),
+                                   cudaMemcpyDeviceToHost, stream));
+        CUDA_CHECK(cudaStreamSynchronize(stream));
+        for (int b = 0; b < batch; ++b)
+            CAUSTIC_CHECK_EQ(hStatus[b] & cuda::kStatusBoundViolated, 0u);
+    }
+};
+
+}  // namespace caustic

@@ -1,0 +1,338 @@
+// The CUDA renderer's kernels: launch and memory code around the shared physics of trace.h,
+// sampling.h, flux_quantum.h and spsa.h (habit 1: no second copy of the math).
+#pragma once
+
+#include <climits>
+#include <cstdint>
+#include <type_traits>
+
+#include "caustic/flux_quantum.h"
+#include "caustic/sampling.h"
+#include "caustic/spsa.h"
+#include "caustic/trace.h"
+
+namespace caustic::cuda {
+
+enum StatusBits : unsigned int {
+    kStatusOutOfRange = 1u,     // counts could overflow: mse = inf, image NaN
+    kStatusBoundViolated = 2u,  // a sample exceeded sampleFluxBoundW: a bug
+};
+
+// Everything the trace kernel reads. Plain data, passed by value (habit 2).
+struct TraceLaunch {
+    TraceParams p;
+    SamplerParams sampler;
+    const float2* uv;           // samplePoint(sampler, *, i) for i < N when it does not depend
+                                // on the patch (Hammersley), else null
+    const double* heights;      // batch * controls, x fastest
+    unsigned long long* image;  // batch * pixels counts of 2^-G W
+    unsigned int* status;       // batch
+    long long pixels;
+    int controls;  // nx * ny
+    int spansX;
+    int samplesPerPatch;
+    int tilesPerPatch;
+    int windowPixels;                   // shared window capacity; 0: always the image
+    int globalExp;                      // G
+    int maxShift;                       // maxPatchShift(patches)
+    unsigned long long unboundedLimit;  // largest count of one splat of an unbounded patch
+};
+
+// Minimum and maximum over the block; every thread gets both. Uses one barrier.
+template <int BLOCK>
+__device__ inline void blockMinMax(int& lo, int& hi, int* sLo, int* sHi) {
+#pragma unroll
+    for (int off = 16; off > 0; off >>= 1) {
+        lo = min(lo, __shfl_xor_sync(0xffffffffu, lo, off));
+        hi = max(hi, __shfl_xor_sync(0xffffffffu, hi, off));
+    }
+    const int warp = threadIdx.x >> 5;
+    if ((threadIdx.x & 31) == 0) {
+        sLo[warp] = lo;
+        sHi[warp] = hi;
+    }
+    __syncthreads();
+    lo = sLo[0];
+    hi = sHi[0];
+#pragma unroll
+    for (int w = 1; w < BLOCK / 32; ++w) {
+        lo = min(lo, sLo[w]);
+        hi = max(hi, sHi[w]);
+    }
+}
+
+// One block: tile blockIdx.x % tilesPerPatch of patch blockIdx.x / tilesPerPatch of candidate
+// blockIdx.y; BLOCK threads, K samples each (sample i = tile*BLOCK*K + k*BLOCK + thread).
+// Phase 1 traces the K samples into registers and finds the pixel-index range they splat
+// into (meanwhile warp 0 works out the patch's unit); phase 2 adds their counts to a shared
+// window over that range (or straight into the image when it does not fit) and adds the
+// window's non-zero counts to the image.
+template <LightType L, MaterialType M, SplatKind S, int BLOCK, int K>
+__global__ void __launch_bounds__(BLOCK) traceTiles(const TraceLaunch a) {
+    extern __shared__ unsigned int window[];
+    __shared__ int sLo[BLOCK / 32], sHi[BLOCK / 32];
+    __shared__ float sSpan[16];
+    __shared__ float sBound;
+    __shared__ FluxQuantum sQuantum;
+
+    const int b = blockIdx.y;
+    const int patch = static_cast<int>(blockIdx.x) / a.tilesPerPatch;
+    const int tile = static_cast<int>(blockIdx.x) - patch * a.tilesPerPatch;
+    const int pi = patch % a.spansX, pj = patch / a.spansX;
+    // The patch's 16 control heights, one thread each, then in every thread's registers.
+    if (threadIdx.x < 16) {
+        const int r = threadIdx.x >> 2, q = threadIdx.x & 3;
+        sSpan[threadIdx.x] = static_cast<float>(
+            a.heights[static_cast<long long>(b) * a.controls + (pj + r) * a.p.nx + pi + q]);
+    }
+    __syncthreads();
+    float span[16];
+#pragma unroll
+    for (int t = 0; t < 16; ++t) span[t] = sSpan[t];
+
+    const int width = a.p.width, height = a.p.height;
+    Hit hits[K];
+    int lo = INT_MAX, hi = -1;
+    const int i0 = tile * BLOCK * K + static_cast<int>(threadIdx.x);
+#pragma unroll
+    for (int k = 0; k < K; ++k) {
+        const int i = i0 + k * BLOCK;
+        hits[k] = Hit{0.0f, 0.0f, 0.0f};
+        if (i < a.samplesPerPatch) {
+            float u, v;
+            if (a.uv) {
+                const float2 t = a.uv[i];
+                u = t.x;
+                v = t.y;
+            } else {
+                const SamplePoint sp = samplePoint(a.sampler, patch, i);
+                u = sp.u;
+                v = sp.v;
+            }
+            hits[k] = traceSpanSample<L, M>(a.p, span, 4, pi, pj, u, v);
+        }
+        splat<S>(hits[k], width, height, [&](int idx, float) {
+            lo = min(lo, idx);
+            hi = max(hi, idx);
+        });
+    }
+    // The patch's unit, once per block (published by the barrier in blockMinMax).
+    if (threadIdx.x == 0) {
+        sBound = sampleFluxBoundW<L, M>(a.p, span, 4, pi, pj);
+        sQuantum = patchQuantum(sBound, a.samplesPerPatch, a.globalExp, a.maxShift);
+    }
+    blockMinMax<BLOCK>(lo, hi, sLo, sHi);
+    const float bound = sBound;
+    const FluxQuantum qn = sQuantum;
+    unsigned int* status = a.status + b;
+    bool violated = false;
+#pragma unroll
+    for (int k = 0; k < K; ++k) violated |= hits[k].fluxW > bound;
+    if (violated) atomicOr(status, kStatusBoundViolated);
+    if (qn.outOfRange) {  // uniform over the block, as everything below that returns early
+        if (threadIdx.x == 0) atomicOr(status, kStatusOutOfRange);
+        return;
+    }
+    if (hi < lo) return;  // nothing of this tile reaches the receiver
+
+    unsigned long long* image = a.image + static_cast<long long>(b) * a.pixels;
+    if (!qn.bounded) {  // global units per splat, 64-bit
+        const double unitsPerW = exp2i(qn.exponent);
+        bool overflow = false;
+#pragma unroll
+        for (int k = 0; k < K; ++k)
+            splat<S>(hits[k], width, height, [&](int idx, float f) {
+                const unsigned long long n = fluxCount64(f, unitsPerW);
+                if (n > a.unboundedLimit)
+                    overflow = true;
+                else if (n != 0ull)
+                    atomicAdd(image + idx, n);
+            });
+        if (overflow) atomicOr(status, kStatusOutOfRange);
+        return;
+    }
+    // 2^e as a float when it is one (flux_quantum.h: the counts are then the same).
+    const bool floatScale = qn.exponent >= -126 && qn.exponent <= 127;
+    const float unitsPerWf = floatScale ? __int_as_float((qn.exponent + 127) << 23) : 0.0f;
+    const double unitsPerW = exp2i(qn.exponent);
+    auto count = [&](float f) {
+        return floatScale ? fluxCount32(f, unitsPerWf) : fluxCount32(f, unitsPerW);
+    };
+    const int shift = a.globalExp - qn.exponent;
+    const int extent = hi - lo + 1;
+    if (extent > a.windowPixels) {  // too wide for the window: the same counts, unbuffered
+#pragma unroll
+        for (int k = 0; k < K; ++k)
+            splat<S>(hits[k], width, height, [&](int idx, float f) {
+                const unsigned int n = count(f);
+                if (n != 0u) atomicAdd(image + idx, static_cast<unsigned long long>(n) << shift);
+            });
+        return;
+    }
+    for (int j = threadIdx.x; j < extent; j += BLOCK) window[j] = 0u;
+    __syncthreads();
+#pragma unroll
+    for (int k = 0; k < K; ++k)
+        splat<S>(hits[k], width, height, [&](int idx, float f) {
+            const unsigned int n = count(f);
+            if (n != 0u) atomicAdd(window + (idx - lo), n);
+        });
+    __syncthreads();
+    for (int j = threadIdx.x; j < extent; j += BLOCK) {
+        const unsigned int n = window[j];
+        if (n != 0u) atomicAdd(image + lo + j, static_cast<unsigned long long>(n) << shift);
+    }
+}
+
+// The SPSA update of the iteration whose 2q probes were just scored (spsa.h, Eq. 1 and 2), run
+// by the last block to finish, exactly as the CPU loop: th_i = spsaUpdate(...), the box, and
+// the next iteration's candidates written for the next trace kernel (spsaProbe: row 2j is
+// th + c_k D_kj, row 2j+1 is th - c_k D_kj, row 2q is th itself).
+struct SpsaStepLaunch {
+    double* theta;
+    double* batch;  // (2q + 1) * controls: the candidates of the next iteration
+    const double* akByIteration;
+    const double* ckByIteration;  // up to the last iteration + 1
+    int* iteration;               // k; advanced here
+    unsigned int* finished;       // candidates finished in this launch; reset here
+    std::uint32_t seed;
+    int q;
+    int controls;
+    double loMm, hiMm;  // box on the heights when lo < hi
+};
+constexpr int kMaxSpsaQ = 64;
+
+struct NoStep {};
+
+__device__ inline void writeSpsaCandidates(const SpsaStepLaunch& s, int k, double ck, int i,
+                                           double theta) {
+    for (int j = 0; j < s.q; ++j) {
+        s.batch[static_cast<long long>(2 * j) * s.controls + i] =
+            spsaProbe(theta, +1.0, s.seed, k, j, i, ck);
+        s.batch[static_cast<long long>(2 * j + 1) * s.controls + i] =
+            spsaProbe(theta, -1.0, s.seed, k, j, i, ck);
+    }
+    s.batch[static_cast<long long>(2 * s.q) * s.controls + i] = theta;
+}
+
+struct FinishLaunch {
+    unsigned long long* image;  // batch * pixels counts; cleared here
+    const double* target;       // pixels, or null
+    double* irradiance;         // batch * pixels W/mm^2, or null
+    double* partial;            // batch * chunks
+    unsigned int* counter;      // batch, zero between launches
+    unsigned int* status;       // batch, cleared here
+    unsigned int* statusOut;    // batch: the status of this evaluation
+    double* mse;                // batch, or null
+    long long pixels;
+    int chunkPixels;
+    int chunks;
+    double wattsPerCount;  // 2^-G
+    double invPixelAreaMm2;
+};
+
+// One block per (chunk of chunkPixels pixels, candidate): irradiance and squared error of its
+// pixels, summed in a fixed order (thread strides, then a shuffle tree, then warps in order);
+// the last block of a candidate adds the chunk sums in chunk order. The sum therefore does not
+// depend on the batch size or on which block finishes first. With an SPSA step, the last
+// block of the whole batch then updates theta.
+template <int BLOCK, class Step>
+__global__ void __launch_bounds__(BLOCK) finishImages(const FinishLaunch f, const Step step) {
+    __shared__ double sWarp[BLOCK / 32];
+    __shared__ bool sLast, sStep;
+    __shared__ double sPlus[kMaxSpsaQ], sMinus[kMaxSpsaQ];
+    const int b = blockIdx.y;
+    const int chunk = blockIdx.x;
+    const long long begin = static_cast<long long>(chunk) * f.chunkPixels;
+    const long long end = min(f.pixels, begin + f.chunkPixels);
+    unsigned long long* img = f.image + b * f.pixels;
+    const unsigned int status = f.status[b];
+    const bool bad = (status & kStatusOutOfRange) != 0u;
+    // Loads first, then stores: the pixels of one thread are independent round trips to L2,
+    // which matters at small batches where few blocks run.
+    constexpr int kPer = 4;
+    double acc = 0.0;
+    for (long long i0 = begin + threadIdx.x; i0 < end; i0 += BLOCK * kPer) {
+        unsigned long long n[kPer];
+        double t[kPer];
+#pragma unroll
+        for (int r = 0; r < kPer; ++r) {
+            const long long i = i0 + r * BLOCK;
+            n[r] = i < end ? img[i] : 0ull;
+            t[r] = (f.target && i < end) ? f.target[i] : 0.0;
+        }
+#pragma unroll
+        for (int r = 0; r < kPer; ++r) {
+            const long long i = i0 + r * BLOCK;
+            if (i >= end) break;
+            img[i] = 0ull;
+            const double irr = static_cast<double>(n[r]) * f.wattsPerCount * f.invPixelAreaMm2;
+            if (f.irradiance)
+                f.irradiance[b * f.pixels + i] =
+                    bad ? __longlong_as_double(0x7ff8000000000000ll) : irr;
+            if (f.target) {
+                const double d = irr - t[r];
+                acc += d * d;
+            }
+        }
+    }
+#pragma unroll
+    for (int off = 16; off > 0; off >>= 1) acc += __shfl_down_sync(0xffffffffu, acc, off);
+    if ((threadIdx.x & 31) == 0) sWarp[threadIdx.x >> 5] = acc;
+    __syncthreads();
+    if (threadIdx.x == 0) {
+        double s = 0.0;
+#pragma unroll
+        for (int w = 0; w < BLOCK / 32; ++w) s += sWarp[w];
+        f.partial[static_cast<long long>(b) * f.chunks + chunk] = s;
+        __threadfence();
+        const unsigned int ticket = atomicAdd(f.counter + b, 1u);
+        sLast = ticket == static_cast<unsigned int>(f.chunks - 1);
+    }
+    __syncthreads();
+    if (sLast && threadIdx.x == 0) {
+        __threadfence();
+        const volatile double* part = f.partial + static_cast<long long>(b) * f.chunks;
+        double s = 0.0;
+        for (int k = 0; k < f.chunks; ++k) s += part[k];
+        if (f.mse)
+            f.mse[b] = bad ? __longlong_as_double(0x7ff0000000000000ll)
+                           : s / static_cast<double>(f.pixels);
+        f.statusOut[b] = status;
+        f.status[b] = 0u;
+        f.counter[b] = 0u;
+        sStep = false;
+        if constexpr (!std::is_same_v<Step, NoStep>) {
+            __threadfence();
+            sStep = atomicAdd(step.finished, 1u) == gridDim.y - 1;  // every candidate is done
+        }
+    }
+    if constexpr (!std::is_same_v<Step, NoStep>) {
+        __syncthreads();
+        if (!(sLast && sStep)) return;
+        __threadfence();
+        const volatile double* y = f.mse;
+        for (int j = threadIdx.x; j < step.q; j += BLOCK) {
+            sPlus[j] = y[2 * j];
+            sMinus[j] = y[2 * j + 1];
+        }
+        __syncthreads();
+        const int k = *step.iteration;
+        const double ak = step.akByIteration[k], ck = step.ckByIteration[k];
+        const double ckNext = step.ckByIteration[k + 1];
+        const bool box = step.loMm < step.hiMm;
+        for (int i = threadIdx.x; i < step.controls; i += BLOCK) {
+            double t = spsaUpdate(step.theta[i], sPlus, sMinus, step.q, step.seed, k, i, ak, ck);
+            if (box) t = t < step.loMm ? step.loMm : (step.hiMm < t ? step.hiMm : t);
+            step.theta[i] = t;
+            writeSpsaCandidates(step, k + 1, ckNext, i, t);
+        }
+        __syncthreads();
+        if (threadIdx.x == 0) {
+            *step.iteration = k + 1;
+            *step.finished = 0u;
+        }
+    }
+}
+
+}  // namespace caustic::cuda
