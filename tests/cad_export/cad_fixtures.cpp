@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <fstream>
@@ -36,8 +37,9 @@ BSplineSurface paraboloid(double a, int n, double focalMm, double z0Mm) {
 
 fs::path freshDir() {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    const fs::path d = fs::temp_directory_path() /
-                       ("caustic_cad_" + std::string(info->test_suite_name()) + "_" + info->name());
+    const fs::path d =
+        fs::temp_directory_path() / ("caustic_cad_" + std::string(info->test_suite_name()) + "_" +
+                                     info->name() + "_" + std::to_string(::getpid()));
     fs::remove_all(d);
     fs::create_directories(d);
     return d;

@@ -2,6 +2,7 @@
 // and the key, outputs written only on success and never clobbered on failure.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -42,7 +43,8 @@ class Cli : public ::testing::Test {
     void SetUp() override {
         dir_ = fs::temp_directory_path() /
                ("caustic_cli_" +
-                std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+                std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
+                std::to_string(::getpid()));
         fs::remove_all(dir_);
         fs::create_directories(dir_);
     }

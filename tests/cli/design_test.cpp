@@ -34,7 +34,8 @@ class Design : public ::testing::Test {
     void SetUp() override {
         dir_ = fs::temp_directory_path() /
                ("caustic_design_" +
-                std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+                std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
+                std::to_string(::getpid()));
         fs::remove_all(dir_);
         fs::create_directories(dir_);
         // A small refractor whose target is the caustic of the bundled ripple surface.

@@ -1,6 +1,7 @@
 #include "caustic/scene_io.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <filesystem>
@@ -120,7 +121,8 @@ INSTANTIATE_TEST_SUITE_P(
 
 TEST(SceneIo, NonFiniteNumbersAreRejected) {
     // JSON has no NaN; a number too large for a double is the way Inf arrives in a file.
-    const fs::path dir = fs::temp_directory_path() / "caustic_scene_io_test";
+    const fs::path dir =
+        fs::temp_directory_path() / ("caustic_scene_io_test_" + std::to_string(::getpid()));
     fs::create_directories(dir);
     const fs::path p = dir / "inf.json";
     std::string text = validScene().dump();
@@ -137,7 +139,8 @@ TEST(SceneIo, NonFiniteNumbersAreRejected) {
 }
 
 TEST(SceneIo, SurfaceFileRoundTripsExactly) {
-    const fs::path dir = fs::temp_directory_path() / "caustic_scene_io_test";
+    const fs::path dir =
+        fs::temp_directory_path() / ("caustic_scene_io_test_" + std::to_string(::getpid()));
     fs::create_directories(dir);
     const LoadedScene ls = parseScene(validScene(), "scene.json");
     BSplineSurface s = initialSurface(ls.scene);
