@@ -55,7 +55,8 @@ DesignConfig parseDesignConfig(const nlohmann::json& sceneJson, const std::strin
                     "multiresolution",
                     "diagonal_scaling",
                     "resample",
-                    "preconditioner"});
+                    "preconditioner",
+                    "fix_mean_height"});
         SpsaSettings& s = c.spsa;
         if (o.has("iterations"))
             s.iterations = static_cast<int>(o.at("iterations").integer(1, 1000000000));
@@ -89,7 +90,7 @@ DesignConfig parseDesignConfig(const nlohmann::json& sceneJson, const std::strin
         c.method = OptimizerMethod::Annealing;
         o.onlyKeys({"method", "iterations", "seed", "t0", "initial_acceptance",
                     "final_temperature_ratio", "step_mm", "calibration_moves", "report_every",
-                    "height_bounds_mm", "multiresolution", "diagonal_scaling"});
+                    "height_bounds_mm", "multiresolution", "diagonal_scaling", "fix_mean_height"});
         AnnealingSettings& s = c.annealing;
         if (o.has("iterations"))
             s.iterations = static_cast<int>(o.at("iterations").integer(1, 1000000000));
@@ -118,6 +119,7 @@ DesignConfig parseDesignConfig(const nlohmann::json& sceneJson, const std::strin
             s.heightHiMm = r.second;
         }
     }
+    if (o.has("fix_mean_height")) c.fixMeanHeight = o.at("fix_mean_height").boolean();
     if (o.has("preconditioner")) {
         const JsonView p = o.at("preconditioner");
         p.onlyKeys({"type", "refresh_every", "regularization", "probe_mm"});
@@ -202,6 +204,7 @@ nlohmann::json designConfigToJson(const DesignConfig& c) {
         if (s.heightLoMm < s.heightHiMm) j["height_bounds_mm"] = {s.heightLoMm, s.heightHiMm};
     }
     if (c.diagonalMaxScale > 0) j["diagonal_scaling"] = {{"max_scale", c.diagonalMaxScale}};
+    if (c.fixMeanHeight) j["fix_mean_height"] = true;
     if (c.preconditioner.enabled)
         j["preconditioner"] = {{"type", "gauss-newton"},
                                {"refresh_every", c.preconditioner.refreshEvery},
@@ -268,6 +271,9 @@ DesignOutcome runDesign(const Scene& scene, const BSplineSurface& initial,
         } else {
             param.reset();
         }
+        if (config.fixMeanHeight)
+            param = std::make_unique<MeanPreservingParametrization>(initial.nx(), initial.ny(),
+                                                                    std::move(param));
         base = at;
     };
     auto toHeights = [&](const std::vector<double>& u) {

@@ -74,6 +74,42 @@ double Parametrization::typicalGain(int samples) const {
     return total / samples;
 }
 
+std::vector<double> meanHeightWeights(int nx, int ny) {
+    auto axis = [](int n) {
+        const double integral[4] = {1.0 / 24, 11.0 / 24, 11.0 / 24, 1.0 / 24};
+        std::vector<double> w(n, 0.0);
+        for (int span = 0; span < n - 3; ++span)
+            for (int a = 0; a < 4; ++a) w[span + a] += integral[a] / (n - 3);
+        return w;
+    };
+    const std::vector<double> a = axis(nx), b = axis(ny);
+    std::vector<double> w(std::size_t(nx) * ny);
+    for (int j = 0; j < ny; ++j)
+        for (int i = 0; i < nx; ++i) w[std::size_t(j) * nx + i] = a[i] * b[j];
+    return w;
+}
+
+MeanPreservingParametrization::MeanPreservingParametrization(int nx, int ny,
+                                                             std::unique_ptr<Parametrization> inner)
+    : w_(meanHeightWeights(nx, ny)), inner_(std::move(inner)) {
+    CAUSTIC_CHECK(!inner_ || inner_->fineCount() == nx * ny);
+}
+
+void MeanPreservingParametrization::apply(const double* theta0, const double* u,
+                                          double* theta) const {
+    const int p = fineCount();
+    scratch_.assign(p, 0.0);
+    if (inner_) {
+        const std::vector<double> zero(p, 0.0);
+        inner_->apply(zero.data(), u, scratch_.data());
+    } else {
+        std::copy(u, u + p, scratch_.begin());
+    }
+    double mean = 0;
+    for (int i = 0; i < p; ++i) mean += w_[i] * scratch_[i];
+    for (int i = 0; i < p; ++i) theta[i] = theta0[i] + scratch_[i] - mean;
+}
+
 std::vector<double> diagonalScales(BatchFunction& f, const std::vector<double>& theta, double hMm,
                                    double maxScale) {
     const int p = static_cast<int>(theta.size());

@@ -6,6 +6,7 @@
 #include <functional>
 
 #include "caustic/cpu_renderer.h"
+#include "caustic/geometry_error.h"
 #include "caustic/spsa.h"
 #include "test_scenes.h"
 
@@ -53,6 +54,27 @@ TEST(Multires, IdentityWithoutLevelsAndLinearWithThem) {
     const std::vector<double> zero(20, 0.0);
     const auto pu = p.apply(zero, u), pv = p.apply(zero, v), pw = p.apply(zero, w);
     for (int i = 0; i < 20; ++i) EXPECT_NEAR(pw[i], pu[i] + pv[i], 1e-12);
+}
+
+TEST(Multires, MeanPreservingKeepsTheApertureMeanHeight) {
+    const int nx = 9, ny = 7;
+    const std::vector<double> w = meanHeightWeights(nx, ny);
+    double sum = 0;
+    for (double v : w) sum += v;
+    EXPECT_NEAR(sum, 1.0, 1e-12);
+    const MeanPreservingParametrization p(
+        nx, ny,
+        std::make_unique<MultiresParametrization>(nx, ny, std::vector<MultiresLevel>{{3, 2.0}}));
+    std::vector<double> theta0(nx * ny), u(p.dimension());
+    for (int i = 0; i < nx * ny; ++i) theta0[i] = 0.2 * std::sin(0.9 * i);
+    for (int i = 0; i < p.dimension(); ++i) u[i] = std::cos(1.7 * i) + 0.5;  // not zero-mean
+    const Aperture ap{-10, 30, 0, 20};
+    const BSplineSurface start(ap, nx, ny, theta0), moved(ap, nx, ny, p.apply(theta0, u));
+    const BSplineSurface flat(ap, nx, ny, {});
+    // The mean over the aperture (100 x 100 cell centres, so up to quadrature error) stays.
+    EXPECT_NEAR(geometryError(moved, flat, 400).meanOffsetMm,
+                geometryError(start, flat, 400).meanOffsetMm, 1e-5);
+    EXPECT_GT(geometryError(moved, start).rmsMm, 0.1);  // and the surface did change
 }
 
 TEST(Multires, DiagonalScalesFollowTheCurvature) {

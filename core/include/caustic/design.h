@@ -39,6 +39,7 @@ struct DesignConfig {
     // diagonalScales); maxScale caps the scales. 0: off.
     double diagonalMaxScale = 0;
     PreconditionerConfig preconditioner;  // SPSA only
+    bool fixMeanHeight = false;           // MeanPreservingParametrization (multires.h)
 
     int iterations() const {
         return method == OptimizerMethod::Spsa ? spsa.iterations : annealing.iterations;

@@ -12,6 +12,7 @@
 // paper's SPSA on the heights.
 #pragma once
 
+#include <memory>
 #include <vector>
 
 #include "caustic/objective.h"
@@ -60,6 +61,31 @@ class MultiresParametrization final : public Parametrization {
     std::vector<double> fineScale_;  // empty: all 1
     int dimension_;
 };
+
+// Keeps the surface's mean height over the aperture: theta = theta0 + v - (w . v) 1 with
+// v = inner(u) (or u itself without an inner parametrization) and w the exact weights of the
+// control heights in the aperture mean (meanHeightWeights). For a water surface this is its
+// volume, which waves do not change; it removes the least observable direction of a
+// refractor's reconstruction (a height offset that a deformation nearly compensates).
+class MeanPreservingParametrization final : public Parametrization {
+  public:
+    MeanPreservingParametrization(int nx, int ny, std::unique_ptr<Parametrization> inner);
+    int fineCount() const override { return static_cast<int>(w_.size()); }
+    int dimension() const override { return inner_ ? inner_->dimension() : fineCount(); }
+    bool identity() const override { return false; }
+    using Parametrization::apply;
+    void apply(const double* theta0, const double* u, double* theta) const override;
+
+  private:
+    std::vector<double> w_;
+    std::unique_ptr<Parametrization> inner_;
+    mutable std::vector<double> scratch_;
+};
+
+// Weights of the control heights in the surface's mean height over the aperture (sum 1):
+// w_ij = a_i b_j with a_i = (1 / (nx-3)) * sum over the spans s touching i of the integral of
+// basis function i - s over the span (1/24, 11/24, 11/24, 1/24).
+std::vector<double> meanHeightWeights(int nx, int ny);
 
 // Jacobi scaling from the objective's curvature along each height: s_i = sqrt(median(d) / d_i)
 // with d_i = y(th + h e_i) + y(th - h e_i) - 2 y(th) (central second differences, 2 * p
