@@ -1,5 +1,6 @@
 #include "caustic/preconditioner.h"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 
@@ -7,15 +8,23 @@
 
 namespace caustic {
 
-void DenseParametrization::apply(const double* theta0, const double* u, double* theta) const {
-    const Eigen::Map<const Eigen::VectorXd> uu(u, m_.cols());
-    Eigen::Map<Eigen::VectorXd> out(theta, m_.rows());
-    out = Eigen::Map<const Eigen::VectorXd>(theta0, m_.rows()) + m_ * uu;
+DenseParametrization::DenseParametrization(int rows, int cols, std::vector<double> rowMajor)
+    : rows_(rows), cols_(cols), m_(std::move(rowMajor)) {
+    CAUSTIC_CHECK_EQ(m_.size(), std::size_t(rows) * cols);
 }
 
-Eigen::MatrixXd gaussNewtonPreconditioner(Renderer& renderer, const std::vector<double>& theta,
-                                          double hMm, double regularization,
-                                          GaussNewtonInfo* info) {
+void DenseParametrization::apply(const double* theta0, const double* u, double* theta) const {
+    for (int r = 0; r < rows_; ++r) {
+        const double* row = m_.data() + std::size_t(r) * cols_;
+        double acc = 0;
+        for (int c = 0; c < cols_; ++c) acc += row[c] * u[c];
+        theta[r] = theta0[r] + acc;
+    }
+}
+
+DenseParametrization gaussNewtonPreconditioner(Renderer& renderer, const std::vector<double>& theta,
+                                               double hMm, double regularization,
+                                               GaussNewtonInfo* info) {
     const int p = static_cast<int>(theta.size());
     const std::int64_t pixels = renderer.scene().receiver.pixelCount();
     CAUSTIC_CHECK_EQ(p, renderer.grid().nx * renderer.grid().ny);
@@ -47,17 +56,21 @@ Eigen::MatrixXd gaussNewtonPreconditioner(Renderer& renderer, const std::vector<
     const double lmax = lambda.maxCoeff();
     const double mu = std::max(regularization * lmax, 1e-300);
     const Eigen::VectorXd inv = (lambda.array() + mu).rsqrt();
-    Eigen::MatrixXd m = es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose();
+    const Eigen::MatrixXd m = es.eigenvectors() * inv.asDiagonal() * es.eigenvectors().transpose();
+    std::vector<double> rowMajor(std::size_t(p) * p);
+    for (int r = 0; r < p; ++r)
+        for (int c = 0; c < p; ++c) rowMajor[std::size_t(r) * p + c] = m(r, c);
     // Scale so that a unit step in u moves a typical height by 1 mm.
-    const double gain = DenseParametrization(m).typicalGain();
-    if (gain > 0) m /= gain;
+    const double gain = DenseParametrization(p, p, rowMajor).typicalGain();
+    if (gain > 0)
+        for (double& v : rowMajor) v /= gain;
     if (info) {
         info->lambdaMin = lambda.minCoeff();
         info->lambdaMax = lmax;
         info->conditionNumber = (lmax + mu) / (lambda.minCoeff() + mu);
         info->renders = 2 * p;
     }
-    return m;
+    return DenseParametrization(p, p, std::move(rowMajor));
 }
 
 }  // namespace caustic

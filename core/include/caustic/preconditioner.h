@@ -14,7 +14,6 @@
 // batches: a calibration cost, paid again at every refresh.
 #pragma once
 
-#include <Eigen/Dense>
 #include <vector>
 
 #include "caustic/multires.h"
@@ -22,18 +21,22 @@
 
 namespace caustic {
 
+// theta = theta0 + M u for a dense rows x cols matrix M (row-major). Plain data: Eigen stays
+// inside the implementation, so no Eigen type crosses a library boundary (its alignment
+// depends on each translation unit's instruction set).
 class DenseParametrization final : public Parametrization {
   public:
-    explicit DenseParametrization(Eigen::MatrixXd m) : m_(std::move(m)) {}
-    int fineCount() const override { return static_cast<int>(m_.rows()); }
-    int dimension() const override { return static_cast<int>(m_.cols()); }
+    DenseParametrization(int rows, int cols, std::vector<double> rowMajor);
+    int fineCount() const override { return rows_; }
+    int dimension() const override { return cols_; }
     bool identity() const override { return false; }
     using Parametrization::apply;
     void apply(const double* theta0, const double* u, double* theta) const override;
-    const Eigen::MatrixXd& matrix() const { return m_; }
+    const std::vector<double>& matrix() const { return m_; }
 
   private:
-    Eigen::MatrixXd m_;
+    int rows_, cols_;
+    std::vector<double> m_;
 };
 
 struct GaussNewtonInfo {
@@ -42,10 +45,10 @@ struct GaussNewtonInfo {
     int renders = 0;
 };
 
-// M at heights theta (mm) with finite-difference probe hMm; regularization relative to the
-// largest eigenvalue.
-Eigen::MatrixXd gaussNewtonPreconditioner(Renderer& renderer, const std::vector<double>& theta,
-                                          double hMm, double regularization,
-                                          GaussNewtonInfo* info = nullptr);
+// M (p x p, row-major) at heights theta (mm) with finite-difference probe hMm; regularization
+// relative to the largest eigenvalue.
+DenseParametrization gaussNewtonPreconditioner(Renderer& renderer, const std::vector<double>& theta,
+                                               double hMm, double regularization,
+                                               GaussNewtonInfo* info = nullptr);
 
 }  // namespace caustic

@@ -1,0 +1,88 @@
+// runDesign end to end on a small refractor: the optimizer settings do what docs/design.md says.
+#include "caustic/design.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "caustic/cpu_renderer.h"
+#include "caustic/geometry_error.h"
+#include "caustic/multires.h"
+#include "caustic/preconditioner.h"
+#include "test_scenes.h"
+
+namespace caustic {
+namespace {
+
+struct Case {
+    Scene scene;
+    BSplineSurface truth, flat;
+    Image target;
+};
+
+Case smallReconstruction() {
+    Case c;
+    c.scene = test::flatScene(MaterialType::Refractive, LightType::Point, 30, 7, 120, -60, 45, 48);
+    c.scene.material.ior = 1.33;
+    c.scene.render.samplesPerPatch = 512;
+    c.scene.render.splat = SplatKind::Bilinear;
+    c.flat = makeInitialSurface(c.scene.surface);
+    c.truth = c.flat;
+    c.truth.fitFunction([](double x, double y) {
+        return 0.8 * std::sin(0.08 * x + 0.3) * std::cos(0.06 * y - 0.2);
+    });
+    // The target: far more samples, another sampler.
+    Scene t = c.scene;
+    t.render.samplesPerPatch = 16384;
+    t.render.sampler = Sampler::Jittered;
+    CpuRenderer r(t, c.truth.grid(), RenderSettings::fromScene(t.render));
+    c.target = r.render(c.truth);
+    return c;
+}
+
+TEST(Design, GaussNewtonCoordinatesEqualiseTheCurvature) {
+    // The Gauss-Newton curvature along a coordinate is |dR/du_k|^2, R the rendered image. In
+    // plain heights it spreads over orders of magnitude (the outer control points barely move
+    // the caustic); in the preconditioner's coordinates it is about the same for all.
+    const Case c = smallReconstruction();
+    CpuRenderer r(c.scene, c.flat.grid(), RenderSettings::fromScene(c.scene.render));
+    const std::vector<double>& theta = c.truth.heightsMm();
+    const DenseParametrization gn(gaussNewtonPreconditioner(r, theta, 1e-3, 1e-8));
+    const MultiresParametrization plain(c.flat.nx(), c.flat.ny(), {});
+    const std::int64_t px = c.scene.receiver.pixelCount();
+    auto spread = [&](const Parametrization& p) {
+        const int d = p.dimension();
+        const double h = 1e-3;
+        double lo = 1e300, hi = 0;
+        std::vector<double> a(px), b(px);
+        for (int k = 0; k < d; ++k) {
+            std::vector<double> u(d, 0.0);
+            u[k] = h;
+            r.render(p.apply(theta, u).data(), 1, a.data());
+            u[k] = -h;
+            r.render(p.apply(theta, u).data(), 1, b.data());
+            double n2 = 0;
+            for (std::int64_t i = 0; i < px; ++i) n2 += (a[i] - b[i]) * (a[i] - b[i]);
+            lo = std::min(lo, n2);
+            hi = std::max(hi, n2);
+        }
+        return hi / lo;
+    };
+    const double plainSpread = spread(plain), gnSpread = spread(gn);
+    EXPECT_GT(plainSpread, 20.0);
+    EXPECT_LT(gnSpread, 2.0) << "plain heights " << plainSpread;
+}
+
+TEST(Design, FixMeanHeightKeepsTheStartsMean) {
+    const Case c = smallReconstruction();
+    DesignConfig config;
+    config.spsa.iterations = 100;
+    config.fixMeanHeight = true;
+    CpuRenderer r(c.scene, c.flat.grid(), RenderSettings::fromScene(c.scene.render));
+    const DesignOutcome out = runDesign(c.scene, c.flat, c.target, r, config, {});
+    EXPECT_NEAR(geometryError(out.best, c.flat, 300).meanOffsetMm, 0.0, 1e-4);
+    EXPECT_GT(geometryError(out.best, c.flat).rmsMm, 1e-3);
+}
+
+}  // namespace
+}  // namespace caustic
