@@ -7,8 +7,10 @@ add_executable(caustic
   progress.cpp
   cmd_bench.cpp
   ${PROJECT_SOURCE_DIR}/bench/bench_scenes.cpp  # the benchmark configurations, built in code
+  cmd_tolerance.cpp
 )
-target_link_libraries(caustic PRIVATE caustic_core caustic_backends caustic_imageio CLI11::CLI11 caustic_warnings)
+target_link_libraries(caustic PRIVATE caustic_core caustic_backends caustic_imageio caustic_tolerance
+  CLI11::CLI11 caustic_warnings)
 set_target_properties(caustic PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
 # `caustic export`: the real command with CAD support, a one-line refusal without.

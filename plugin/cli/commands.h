@@ -10,5 +10,6 @@ void addInfoCommand(CLI::App& app);
 void addDesignCommand(CLI::App& app);
 void addExportCommand(CLI::App& app);
 void addBenchCommand(CLI::App& app);
+void addToleranceCommand(CLI::App& app);
 
 }  // namespace caustic::cli

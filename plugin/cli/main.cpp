@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
     caustic::cli::addDesignCommand(app);
     caustic::cli::addExportCommand(app);
     caustic::cli::addBenchCommand(app);
+    caustic::cli::addToleranceCommand(app);
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {
@@ -34,7 +35,7 @@ int main(int argc, char** argv) {
     } catch (const std::bad_alloc&) {
         std::fprintf(stderr, "caustic: error: out of memory\n");
         return 2;
-    } catch (const std::exception& e) {  // e.g. a CUDA failure: not the input's fault
+    } catch (const std::exception& e) {  // e.g. a CUDA failure, a report script: not the input
         std::fprintf(stderr, "caustic: error: %s\n", e.what());
         return 1;
     }

@@ -1,0 +1,270 @@
+// caustic tolerance DESIGN_DIR -o REPORT_DIR: the milling-tolerance Monte Carlo of a design
+// and its report (docs/tolerance.md).
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "caustic/design_folder.h"
+#include "caustic/error.h"
+#include "caustic/tolerance_report.h"
+#include "caustic/tolerance_study.h"
+#include "cli_common.h"
+#include "commands.h"
+
+namespace caustic::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ToleranceArgs {
+    std::string design, output;
+    std::vector<double> precisionsMm;
+    std::string model;
+    double correlationLengthMm = 0;
+    int trials = 0;
+    long long seed = -1;
+    std::vector<std::string> specs;
+    std::string sweep;
+    bool sweepGiven = false;
+    int sweepTrials = -1;
+    int sensitivityRegions = -1;
+    int sensitivityTrials = 0;
+    double yieldGoal = -1;
+    double metricBlurPx = -1;
+    bool noProgress = false;
+    RenderFlags flags;
+};
+
+// "0.005,0.01,0.2" -> values in mm; "none" or "" -> no sweep.
+std::vector<double> parseSweep(const std::string& s) {
+    std::vector<double> out;
+    if (s.empty() || s == "none") return out;
+    std::size_t at = 0;
+    while (at <= s.size()) {
+        const std::size_t comma = std::min(s.find(',', at), s.size());
+        const std::string item = s.substr(at, comma - at);
+        std::size_t used = 0;
+        double v = 0;
+        try {
+            v = std::stod(item, &used);
+        } catch (...) {
+            used = 0;
+        }
+        if (used == 0 || used != item.size() || !std::isfinite(v) || !(v > 0))
+            throw InputError("", "--sweep",
+                             "expected precisions in mm > 0 separated by commas (e.g. "
+                             "0.005,0.01,0.02,0.05,0.1,0.2) or none, got \"" +
+                                 s + "\"");
+        out.push_back(v);
+        at = comma + 1;
+    }
+    return out;
+}
+
+// Fails before any work when the report folder could not be made.
+void checkReportFolder(const std::string& folder) {
+    const fs::path p(folder);
+    std::error_code ec;
+    if (fs::exists(p, ec)) {
+        if (!fs::is_directory(p, ec)) throw InputError(folder, "", "expected a folder, got a file");
+        if (::access(p.c_str(), W_OK) != 0)
+            throw InputError(folder, "", "cannot write: the folder is not writable");
+        return;
+    }
+    const fs::path parent = p.parent_path().empty() ? fs::path(".") : p.parent_path();
+    if (!fs::is_directory(parent, ec))
+        throw InputError(folder, "",
+                         "cannot create the report folder: " + parent.string() + " does not exist");
+    if (::access(parent.c_str(), W_OK) != 0)
+        throw InputError(
+            folder, "", "cannot create the report folder: " + parent.string() + " is not writable");
+}
+
+class ProgressBar {
+  public:
+    explicit ProgressBar(bool enabled)
+        : enabled_(enabled), tty_(::isatty(STDERR_FILENO) == 1), t0_(Clock::now()) {}
+    void operator()(int done, int total, const char* phase) {
+        if (!enabled_) return;
+        const double s = std::chrono::duration<double>(Clock::now() - t0_).count();
+        const double f = total > 0 ? double(done) / total : 1.0;
+        if (tty_) {
+            constexpr int kWidth = 30;
+            const int full = static_cast<int>(f * kWidth);
+            std::string bar(full, '#');
+            bar.append(kWidth - full, '.');
+            std::fprintf(stderr, "\rtolerance [%s] %3d%% %d/%d renders, %.1f s, %-14s", bar.c_str(),
+                         static_cast<int>(100 * f), done, total, s, phase);
+            if (done == total) std::fprintf(stderr, "\n");
+        } else {
+            // A log file gets a line per tenth, not a carriage-return animation.
+            const int tenth = static_cast<int>(10 * f);
+            if (tenth > lastTenth_ || done == total) {
+                lastTenth_ = tenth;
+                std::fprintf(stderr, "tolerance: %3d%% %d/%d renders, %.1f s (%s)\n",
+                             static_cast<int>(100 * f), done, total, s, phase);
+            }
+        }
+        std::fflush(stderr);
+    }
+
+  private:
+    using Clock = std::chrono::steady_clock;
+    bool enabled_, tty_;
+    Clock::time_point t0_;
+    int lastTenth_ = -1;
+};
+
+std::string percent(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.1f%%", 100 * v);
+    return buf;
+}
+
+void runTolerance(const ToleranceArgs& a) {
+    // Everything the user gave is checked before the first render.
+    const DesignFolder design = loadDesignFolder(a.design);
+    ToleranceOptions o;
+    readToleranceSection(design.loaded.raw, design.scenePath, &o);
+    if (!a.precisionsMm.empty()) o.precisionsMm = a.precisionsMm;
+    for (double p : o.precisionsMm)
+        if (!(p >= 0) || !std::isfinite(p))
+            throw InputError("", "--precision", "expected precisions in mm >= 0");
+    if (!a.model.empty())
+        o.model.kind = a.model == "uniform"    ? ErrorModelKind::Uniform
+                       : a.model == "gaussian" ? ErrorModelKind::Gaussian
+                                               : ErrorModelKind::Correlated;
+    if (a.correlationLengthMm > 0) o.model.correlationLengthMm = a.correlationLengthMm;
+    if (a.trials > 0) o.trials = a.trials;
+    if (a.seed >= 0) o.seed = static_cast<std::uint64_t>(a.seed);
+    if (!a.specs.empty()) {
+        o.specs.clear();
+        for (const std::string& s : a.specs) o.specs.push_back(parseSpec(s, "", "--spec"));
+    }
+    if (a.sweepGiven) o.sweepMm = parseSweep(a.sweep);
+    if (a.sweepTrials >= 0) o.sweepTrials = a.sweepTrials;
+    if (o.sweepMm.empty()) o.sweepTrials = 0;
+    if (a.sensitivityRegions >= 0) o.sensitivityRegions = a.sensitivityRegions;
+    if (a.sensitivityTrials > 0) o.sensitivityTrials = a.sensitivityTrials;
+    if (a.yieldGoal >= 0) o.yieldGoal = a.yieldGoal;
+    if (a.metricBlurPx >= 0) o.metricBlurPx = a.metricBlurPx;
+    o.threads = a.flags.threads;
+    checkReportFolder(a.output);
+
+    // Trials render at twice the design's samples unless told otherwise.
+    RenderFlags flags = a.flags;
+    const Scene& designScene = design.loaded.scene;
+    if (flags.samplesPerPatch <= 0)
+        flags.samplesPerPatch =
+            o.samplesPerPatch > 0 ? o.samplesPerPatch : 2 * designScene.render.samplesPerPatch;
+    Scene scene;
+    const RenderSettings settings = applyRenderFlags(designScene, flags, &scene);
+    auto renderer = makeRenderer(scene, design.surface.grid(), settings, flags);
+
+    ProgressBar bar(!a.noProgress);
+    const ToleranceResult r =
+        runToleranceStudy(*renderer, design, o,
+                          [&](int done, int total, const char* phase) { bar(done, total, phase); });
+    const auto t0 = std::chrono::steady_clock::now();
+    writeToleranceReport(r, design, a.output);
+    const double reportS =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+
+    const BSplineGrid& g = design.surface.grid();
+    const MetricValues& n = r.nominalValues;
+    std::printf("tolerance study of %s: %d x %d control points, %s errors, seed %llu\n",
+                design.scenePath.c_str(), g.nx, g.ny, errorModelName(o.model.kind),
+                static_cast<unsigned long long>(o.seed));
+    std::printf("nominal: relrms_target %.4g, ssim_target %.4g, efficiency %.4g\n",
+                n[int(Metric::RelRmsTarget)], n[int(Metric::SsimTarget)],
+                n[int(Metric::Efficiency)]);
+    for (const Study& st : r.studies) {
+        const auto& s = st.summaries;
+        std::printf(
+            "precision %g mm, %zu trials: relrms_nominal mean %.4g p95 %.4g; ssim_target mean "
+            "%.4g p95 %.4g; efficiency mean %.4g\n",
+            st.precisionMm, st.trials.size(), s[int(Metric::RelRmsNominal)].mean,
+            s[int(Metric::RelRmsNominal)].p95, s[int(Metric::SsimTarget)].mean,
+            s[int(Metric::SsimTarget)].p95, s[int(Metric::Efficiency)].mean);
+        for (std::size_t k = 0; k < r.specs.size(); ++k)
+            std::printf("  yield %s: %s (95%% Wilson %s to %s)\n", r.specs[k].text.c_str(),
+                        percent(double(st.passes[k]) / double(st.trials.size())).c_str(),
+                        percent(st.yields[k].lo).c_str(), percent(st.yields[k].hi).c_str());
+    }
+    if (!r.sweep.empty()) {
+        if (r.requiredPrecisionMm >= 0)
+            std::printf("sweep: every spec met by %s of trials up to %g mm\n",
+                        percent(o.yieldGoal).c_str(), r.requiredPrecisionMm);
+        else
+            std::printf("sweep: no swept precision meets every spec in %s of trials\n",
+                        percent(o.yieldGoal).c_str());
+    }
+    std::printf(
+        "%d renders of %d patches x %d samples in %.2f s on %s (render %.2f s, errors and "
+        "metrics %.2f s); report %.2f s\n",
+        r.timing.renders, g.patchCount(), r.samplesPerPatch, r.timing.totalS, r.backend.c_str(),
+        r.timing.renderS, r.timing.metricsS, reportS);
+    std::printf("wrote %s/report.html, report.json, trials.csv, images/, surfaces/\n",
+                a.output.c_str());
+}
+
+}  // namespace
+
+void addToleranceCommand(CLI::App& app) {
+    auto args = std::make_shared<ToleranceArgs>();
+    CLI::App* cmd = app.add_subcommand(
+        "tolerance", "Monte Carlo milling-tolerance study of a design, with an HTML report");
+    cmd->add_option("design", args->design,
+                    "design folder (scene.json, surface.json, target.exr) or its scene file")
+        ->required();
+    cmd->add_option("-o,--output", args->output, "report folder (created)")->required();
+    cmd->add_option("--precision", args->precisionsMm,
+                    "machine precision in mm: +-MM (uniform) or sigma (gaussian, correlated); "
+                    "several values give several studies (default 0.02)");
+    cmd->add_option("--model", args->model, "error model: uniform (default), gaussian, correlated")
+        ->check(CLI::IsMember({"uniform", "gaussian", "correlated"}));
+    cmd->add_option("--correlation-length", args->correlationLengthMm,
+                    "correlated model: the distance in mm where the correlation falls to 1/e "
+                    "(default 10)")
+        ->check(CLI::PositiveNumber);
+    cmd->add_option("--trials", args->trials, "trials per precision (default 200)")
+        ->check(CLI::Range(1, 1000000));
+    cmd->add_option("--seed", args->seed, "seed of the error fields (default 0)")
+        ->check(CLI::Range(0ll, 0x7FFFFFFFFFFFFFFFll));
+    cmd->add_option("--spec", args->specs,
+                    "spec limit for the yield, e.g. relrms<=0.1 (against the nominal), "
+                    "ssim_target>=0.8; repeatable (default relrms<=0.1)");
+    cmd->add_option("--sweep", args->sweep,
+                    "precisions in mm for the sweep, comma-separated, or none "
+                    "(default 0.005,0.01,0.02,0.05,0.1,0.2)")
+        ->each([args](const std::string&) { args->sweepGiven = true; });
+    cmd->add_option("--sweep-trials", args->sweepTrials, "trials per swept precision (default 32)")
+        ->check(CLI::Range(0, 1000000));
+    cmd->add_option("--sensitivity-regions", args->sensitivityRegions,
+                    "regions per axis of the sensitivity map; 0 turns it off (default 8)")
+        ->check(CLI::Range(0, 64));
+    cmd->add_option("--sensitivity-trials", args->sensitivityTrials,
+                    "trials per region of the sensitivity map (default 2)")
+        ->check(CLI::Range(1, 1000));
+    cmd->add_option("--yield-goal", args->yieldGoal,
+                    "yield that the sweep's required precision must reach (default 0.9)")
+        ->check(CLI::Range(0.0, 1.0));
+    cmd->add_option("--metric-blur", args->metricBlurPx,
+                    "Gaussian smoothing in pixels of the renders before the metrics; 0 compares "
+                    "them as rendered (default 1)")
+        ->check(CLI::Range(0.0, 100.0));
+    cmd->add_flag("--no-progress", args->noProgress, "no progress bar on stderr");
+    addRenderFlags(cmd, &args->flags);
+    cmd->get_option("--samples")
+        ->description("samples per patch of every render (default: twice the scene's)");
+    cmd->callback([args] { runTolerance(*args); });
+}
+
+}  // namespace caustic::cli

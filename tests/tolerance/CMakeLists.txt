@@ -1,0 +1,27 @@
+# The tolerance study: error models, metrics, statistics, the study, the command and its page.
+add_library(caustic_tolerance_fixture STATIC design_fixture.cpp)
+target_include_directories(caustic_tolerance_fixture PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(caustic_tolerance_fixture PUBLIC caustic_tolerance caustic_imageio)
+
+add_executable(caustic_tolerance_tests
+  error_model_test.cpp
+  metrics_test.cpp
+  study_test.cpp
+)
+target_link_libraries(caustic_tolerance_tests PRIVATE caustic_tolerance caustic_tolerance_fixture
+  GTest::gtest_main caustic_warnings)
+# Many tiny renders: spinning OpenMP workers only steal the cores of parallel tests (ctest -j).
+gtest_discover_tests(caustic_tolerance_tests DISCOVERY_TIMEOUT 60
+  PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=passive")
+
+# The command and its page: runs `caustic`, Python (matplotlib) and headless Chromium.
+add_executable(caustic_tolerance_cli_tests cli_report_test.cpp)
+target_link_libraries(caustic_tolerance_cli_tests PRIVATE caustic_tolerance_fixture GTest::gtest_main)
+target_compile_definitions(caustic_tolerance_cli_tests PRIVATE CAUSTIC_BIN="$<TARGET_FILE:caustic>")
+add_dependencies(caustic_tolerance_cli_tests caustic)
+# One ctest entry: the suite renders its reports once and its tests share them.
+if(CAUSTIC_HAVE_OPENIMAGEIO)
+  add_test(NAME ToleranceCli.ReportsArePagesThatReproduce COMMAND caustic_tolerance_cli_tests)
+  set_tests_properties(ToleranceCli.ReportsArePagesThatReproduce PROPERTIES
+    ENVIRONMENT "OMP_WAIT_POLICY=passive" TIMEOUT 600)
+endif()

@@ -1,0 +1,31 @@
+// The tolerance report folder (docs/tolerance.md):
+//   report.html   self-contained page: nominal, typical and worst trials with difference
+//                 maps, a histogram per metric, metrics and yield against precision, the
+//                 sensitivity map (plots by matplotlib through tolerance/report/make_report.py)
+//   report.json   every number of the page
+//   trials.csv    one row per trial: set (study or sweep), precision_mm, trial, the metrics
+//   images/       nominal, target, typical and worst caustics as linear EXR (W/mm^2)
+//   surfaces/     the typical and worst trials' surfaces, to render or export again
+// report.json and trials.csv depend only on the inputs and the seed: byte-identical reruns.
+#pragma once
+
+#include <string>
+
+#include "caustic/design_folder.h"
+#include "caustic/tolerance_study.h"
+
+namespace caustic {
+
+std::string toleranceReportJson(const ToleranceResult& result, const DesignFolder& design);
+std::string toleranceTrialsCsv(const ToleranceResult& result);
+
+// Writes the folder (created when missing; each file atomically). Raises InputError when the
+// folder cannot be written and std::runtime_error when the page's script fails (the JSON and
+// CSV are written by then).
+void writeToleranceReport(const ToleranceResult& result, const DesignFolder& design,
+                          const std::string& folder);
+
+// The page's script: projectDataDir()/tolerance/report/make_report.py.
+std::string toleranceReportScript();
+
+}  // namespace caustic

@@ -1,0 +1,136 @@
+// Error fields are drawn serially inside one trial and in parallel across trials; Eigen must
+// not start threads of its own inside them (and its products stay deterministic).
+#define EIGEN_DONT_PARALLELIZE
+// GCC 12 reports false -Wmaybe-uninitialized inside Eigen's AVX-512 kernels (-march=native).
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include "caustic/error_model.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+
+#include "caustic/config.h"
+#include "caustic/error.h"
+
+namespace caustic {
+
+namespace {
+
+using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+std::uint64_t mix64(std::uint64_t z) {
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+}
+
+// The symmetric square root of the correlation matrix exp(-((i-k) h)^2 / l^2), i, k < n.
+// Through the eigen-decomposition: the Gaussian kernel's matrix is positive semidefinite but
+// numerically singular for l >> h, where a Cholesky factor would fail; tiny negative
+// eigenvalues from rounding are clamped to zero.
+std::vector<double> correlationSqrt(int n, double pitchMm, double lengthMm) {
+    Eigen::MatrixXd c(n, n);
+    for (int i = 0; i < n; ++i)
+        for (int k = 0; k < n; ++k) {
+            const double r = (i - k) * pitchMm / lengthMm;
+            c(i, k) = std::exp(-r * r);
+        }
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(c);
+    CAUSTIC_CHECK(es.info() == Eigen::Success);
+    const Eigen::VectorXd s = es.eigenvalues().cwiseMax(0.0).cwiseSqrt();
+    const Eigen::MatrixXd root = es.eigenvectors() * s.asDiagonal() * es.eigenvectors().transpose();
+    std::vector<double> out(std::size_t(n) * n);
+    for (int i = 0; i < n; ++i)
+        for (int k = 0; k < n; ++k) out[std::size_t(i) * n + k] = root(i, k);
+    return out;
+}
+
+// Two independent standard normals (Box-Muller; u1 in (0, 1] keeps the log finite).
+void normalPair(SplitMix64& rng, double* a, double* b) {
+    const double u1 = (double(rng.next() >> 11) + 1.0) * 0x1.0p-53;
+    const double u2 = rng.unit();
+    const double r = std::sqrt(-2.0 * std::log(u1));
+    *a = r * std::cos(2.0 * kPi * u2);
+    *b = r * std::sin(2.0 * kPi * u2);
+}
+
+void fillNormal(SplitMix64& rng, double* out, std::size_t n) {
+    std::size_t i = 0;
+    for (; i + 1 < n; i += 2) normalPair(rng, out + i, out + i + 1);
+    if (i < n) {
+        double spare;
+        normalPair(rng, out + i, &spare);
+    }
+}
+
+}  // namespace
+
+const char* errorModelName(ErrorModelKind kind) {
+    switch (kind) {
+        case ErrorModelKind::Gaussian:
+            return "gaussian";
+        case ErrorModelKind::Correlated:
+            return "correlated";
+        case ErrorModelKind::Uniform:
+        default:
+            return "uniform";
+    }
+}
+
+SplitMix64 trialStream(std::uint64_t seed, std::uint64_t trial) {
+    return SplitMix64{mix64(mix64(seed + 0x632BE59BD9B4E019ull) ^ (trial * 0xD1B54A32D192ED03ull))};
+}
+
+ErrorFieldSampler::ErrorFieldSampler(const BSplineGrid& grid, const ErrorModel& model,
+                                     std::uint64_t seed)
+    : grid_(grid), model_(model), seed_(seed) {
+    if (model_.kind == ErrorModelKind::Correlated) {
+        CAUSTIC_CHECK_GT(model_.correlationLengthMm, 0.0);
+        sqrtX_ = correlationSqrt(grid_.nx, grid_.hxMm, model_.correlationLengthMm);
+        sqrtY_ = correlationSqrt(grid_.ny, grid_.hyMm, model_.correlationLengthMm);
+    }
+}
+
+void ErrorFieldSampler::unitField(std::uint64_t trial, double* out) const {
+    const int nx = grid_.nx, ny = grid_.ny;
+    const std::size_t n = std::size_t(nx) * ny;
+    SplitMix64 rng = trialStream(seed_, trial);
+    switch (model_.kind) {
+        case ErrorModelKind::Uniform:
+            for (std::size_t i = 0; i < n; ++i) out[i] = 2.0 * rng.unit() - 1.0;
+            return;
+        case ErrorModelKind::Gaussian:
+            fillNormal(rng, out, n);
+            return;
+        case ErrorModelKind::Correlated: {
+            RowMatrix w(ny, nx);
+            fillNormal(rng, w.data(), n);
+            const Eigen::Map<const RowMatrix> sx(sqrtX_.data(), nx, nx);
+            const Eigen::Map<const RowMatrix> sy(sqrtY_.data(), ny, ny);
+            // e(j, i) = sum_b,a Sy(j, b) W(b, a) Sx(i, a): covariance Cy(j, l) Cx(i, k).
+            const RowMatrix e = sy * w * sx.transpose();
+            std::copy(e.data(), e.data() + n, out);
+            return;
+        }
+    }
+}
+
+SurfaceError surfaceError(const BSplineGrid& grid, const double* errorMm) {
+    constexpr int kPerAxis = 4;
+    double sum2 = 0, maxAbs = 0;
+    for (int pj = 0; pj < grid.spansY(); ++pj)
+        for (int pi = 0; pi < grid.spansX(); ++pi) {
+            const double* c = errorMm + std::size_t(pj) * grid.nx + pi;
+            for (int b = 0; b < kPerAxis; ++b)
+                for (int a = 0; a < kPerAxis; ++a) {
+                    const double u = (a + 0.5) / kPerAxis, v = (b + 0.5) / kPerAxis;
+                    const double z = evalSpan<double>(c, grid.nx, u, v).z;
+                    sum2 += z * z;
+                    maxAbs = std::max(maxAbs, std::fabs(z));
+                }
+        }
+    const double count = double(grid.patchCount()) * kPerAxis * kPerAxis;
+    return {std::sqrt(sum2 / count), maxAbs};
+}
+
+}  // namespace caustic
