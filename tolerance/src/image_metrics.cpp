@@ -5,7 +5,6 @@
 #include <limits>
 
 #include "caustic/error.h"
-#include "caustic/image_ops.h"
 
 namespace caustic {
 
@@ -28,6 +27,52 @@ const MetricInfo kMetrics[kMetricCount] = {
     {"surface_rms_error_mm", "surface height error, RMS", "mm", Better::Lower},
     {"surface_max_error_mm", "surface height error, max", "mm", Better::Lower},
 };
+
+// Separable Gaussian smoothing of src (w x h) into out, the kernel cut at 4 sigma and
+// renormalised at the borders (as image_ops.h's gaussianBlur). The nominal and every trial go
+// through this one function, so that a zero error reproduces the nominal's numbers exactly.
+void smoothInto(const double* src, int w, int h, double sigmaPx, double* out) {
+    const std::size_t n = std::size_t(w) * h;
+    if (!(sigmaPx > 0)) {
+        std::copy(src, src + n, out);
+        return;
+    }
+    const int r = std::max(1, static_cast<int>(std::ceil(4.0 * sigmaPx)));
+    thread_local std::vector<double> k, tmp;
+    k.resize(2 * r + 1);
+    for (int i = -r; i <= r; ++i) k[i + r] = std::exp(-0.5 * i * i / (sigmaPx * sigmaPx));
+    tmp.resize(n);
+    for (int y = 0; y < h; ++y) {
+        const double* row = src + std::size_t(y) * w;
+        for (int x = 0; x < w; ++x) {
+            const int a = std::max(0, x - r), b = std::min(w - 1, x + r);
+            double acc = 0, ws = 0;
+            for (int xx = a; xx <= b; ++xx) {
+                acc += k[xx - x + r] * row[xx];
+                ws += k[xx - x + r];
+            }
+            tmp[std::size_t(y) * w + x] = acc / ws;
+        }
+    }
+    for (int y = 0; y < h; ++y) {
+        const int a = std::max(0, y - r), b = std::min(h - 1, y + r);
+        double ws = 0;
+        for (int yy = a; yy <= b; ++yy) ws += k[yy - y + r];
+        double* o = out + std::size_t(y) * w;
+        std::fill(o, o + w, 0.0);
+        for (int yy = a; yy <= b; ++yy) {
+            const double kw = k[yy - y + r] / ws;
+            const double* t = tmp.data() + std::size_t(yy) * w;
+            for (int x = 0; x < w; ++x) o[x] += kw * t[x];
+        }
+    }
+}
+
+Image smoothed(const Image& img, double sigmaPx) {
+    Image out(img.width, img.height);
+    smoothInto(img.pixels.data(), img.width, img.height, sigmaPx, out.pixels.data());
+    return out;
+}
 
 double peakOf(const Image& img) {
     double p = 0;
@@ -115,7 +160,7 @@ MetricEvaluator::MetricEvaluator(const Receiver& receiver, const Image& nominal,
     : receiver_(receiver),
       blurPx_(metricBlurPx),
       support_(targetSupport(target, supportFraction)),
-      nominal_(gaussianBlur(nominal, metricBlurPx), nominal, receiver, support_),
+      nominal_(smoothed(nominal, metricBlurPx), nominal, receiver, support_),
       target_(target, target, receiver, support_),
       sourceFluxW_(sourceFluxW) {
     CAUSTIC_CHECK_EQ(nominal.width, receiver.width);
@@ -124,8 +169,8 @@ MetricEvaluator::MetricEvaluator(const Receiver& receiver, const Image& nominal,
     CAUSTIC_CHECK_EQ(target.height, receiver.height);
 }
 
-void MetricEvaluator::compare(const double* a, const double* raw, const ReferenceImage& r,
-                              MetricValues* out, int first) const {
+void MetricEvaluator::compare(const double* a, const SsimLocalStats& stats, double cx, double cy,
+                              const ReferenceImage& r, MetricValues* out, int first) const {
     const std::size_t n = r.image.pixels.size();
     double acc = 0;
     for (std::size_t i = 0; i < n; ++i) {
@@ -133,28 +178,27 @@ void MetricEvaluator::compare(const double* a, const double* raw, const Referenc
         acc += d * d;
     }
     const double mse = acc / double(n);
-    double cx, cy;
-    irradianceCentroidMm(raw, receiver_, &cx, &cy);
     MetricValues& m = *out;
     m[first + 0] = std::sqrt(mse) / r.supportMeanWPerMm2;
     m[first + 1] = mse;
     m[first + 2] = mse > 0 ? 10.0 * std::log10(r.peakWPerMm2 * r.peakWPerMm2 / mse)
                            : std::numeric_limits<double>::infinity();
-    m[first + 3] = r.ssim.compare(a);
+    m[first + 3] = r.ssim.compare(a, stats);
     m[first + 4] = std::hypot(cx - r.centroidXMm, cy - r.centroidYMm);
 }
 
 void MetricEvaluator::evaluate(const double* a, MetricValues* out) const {
-    const double* smooth = a;
-    Image blurred;
-    if (blurPx_ > 0) {
-        Image img(receiver_.width, receiver_.height);
-        std::copy(a, a + img.pixels.size(), img.pixels.begin());
-        blurred = gaussianBlur(img, blurPx_);
-        smooth = blurred.pixels.data();
-    }
-    compare(smooth, a, nominal_, out, static_cast<int>(Metric::RelRmsNominal));
-    compare(smooth, a, target_, out, static_cast<int>(Metric::RelRmsTarget));
+    // Per-thread buffers, reused from trial to trial (fresh ones cost page faults).
+    thread_local std::vector<double> smoothBuffer;
+    smoothBuffer.resize(support_.size());
+    smoothInto(a, receiver_.width, receiver_.height, blurPx_, smoothBuffer.data());
+    const double* smooth = smoothBuffer.data();
+    thread_local SsimLocalStats stats;
+    ssimLocalStats(smooth, receiver_.width, receiver_.height, &stats);
+    double cx, cy;
+    irradianceCentroidMm(a, receiver_, &cx, &cy);
+    compare(smooth, stats, cx, cy, nominal_, out, static_cast<int>(Metric::RelRmsNominal));
+    compare(smooth, stats, cx, cy, target_, out, static_cast<int>(Metric::RelRmsTarget));
     const std::size_t n = support_.size();
     double inside = 0, total = 0, peak = 0;
     for (std::size_t i = 0; i < n; ++i) {

@@ -32,14 +32,25 @@ void localMean(const double* src, int w, int h, double* tmp, double* out) {
     const double* k = window().w;
     for (int y = 0; y < h; ++y) {
         const double* row = src + std::size_t(y) * w;
+        double* t = tmp + std::size_t(y) * w;
+        // Interior columns: the whole window, tap by tap so that the loop over x vectorises.
+        const int i0 = std::min(w, kRadius), i1 = std::max(i0, w - kRadius);
+        std::fill(t + i0, t + i1, 0.0);
+        for (int d = -kRadius; d <= kRadius; ++d) {
+            const double kd = k[d + kRadius];
+            for (int x = i0; x < i1; ++x) t[x] += kd * row[x + d];
+        }
+        // Border columns: the window cut at the edge and renormalised.
         for (int x = 0; x < w; ++x) {
+            if (x == i0) x = i1;
+            if (x >= w) break;
             double acc = 0, ws = 0;
             const int a = std::max(0, x - kRadius), b = std::min(w - 1, x + kRadius);
             for (int xx = a; xx <= b; ++xx) {
                 acc += k[xx - x + kRadius] * row[xx];
                 ws += k[xx - x + kRadius];
             }
-            tmp[std::size_t(y) * w + x] = acc / ws;
+            t[x] = acc / ws;
         }
     }
     for (int y = 0; y < h; ++y) {
@@ -67,32 +78,50 @@ void validRange(int n, int* lo, int* hi) {
     }
 }
 
+// Per-thread scratch: trials are measured in parallel, and fresh half-megabyte buffers per
+// call would cost more in page faults than the filtering itself.
+std::vector<double>& scratch(int k, std::size_t n) {
+    thread_local std::vector<double> buffers[2];
+    buffers[k].resize(n);
+    return buffers[k];
+}
+
 }  // namespace
+
+void ssimLocalStats(const double* pixels, int w, int h, SsimLocalStats* out) {
+    const std::size_t n = std::size_t(w) * h;
+    std::vector<double>& sq = scratch(0, n);
+    std::vector<double>& tmp = scratch(1, n);
+    for (std::size_t i = 0; i < n; ++i) sq[i] = pixels[i] * pixels[i];
+    out->mean.resize(n);
+    out->meanSquare.resize(n);
+    localMean(pixels, w, h, tmp.data(), out->mean.data());
+    localMean(sq.data(), w, h, tmp.data(), out->meanSquare.data());
+}
 
 SsimReference::SsimReference(const Image& reference, double dynamicRange)
     : w_(reference.width), h_(reference.height) {
     CAUSTIC_CHECK_GT(dynamicRange, 0.0);
     c1_ = (0.01 * dynamicRange) * (0.01 * dynamicRange);
     c2_ = (0.03 * dynamicRange) * (0.03 * dynamicRange);
-    const std::size_t n = reference.pixels.size();
     ref_ = reference.pixels;
-    std::vector<double> sq(n), tmp(n);
-    for (std::size_t i = 0; i < n; ++i) sq[i] = ref_[i] * ref_[i];
-    mu_.resize(n);
-    sq_.resize(n);
-    localMean(ref_.data(), w_, h_, tmp.data(), mu_.data());
-    localMean(sq.data(), w_, h_, tmp.data(), sq_.data());
+    ssimLocalStats(ref_.data(), w_, h_, &stats_);
 }
 
 double SsimReference::compare(const double* pixels) const {
+    thread_local SsimLocalStats stats;
+    ssimLocalStats(pixels, w_, h_, &stats);
+    return compare(pixels, stats);
+}
+
+double SsimReference::compare(const double* pixels, const SsimLocalStats& st) const {
     const std::size_t n = ref_.size();
-    std::vector<double> prod(n), sq(n), tmp(n), mu(n), musq(n), muxy(n);
-    for (std::size_t i = 0; i < n; ++i) {
-        prod[i] = pixels[i] * ref_[i];
-        sq[i] = pixels[i] * pixels[i];
-    }
-    localMean(pixels, w_, h_, tmp.data(), mu.data());
-    localMean(sq.data(), w_, h_, tmp.data(), musq.data());
+    CAUSTIC_CHECK_EQ(st.mean.size(), n);
+    std::vector<double>& prod = scratch(0, n);
+    std::vector<double>& tmp = scratch(1, n);
+    thread_local std::vector<double> muxy;
+    muxy.resize(n);
+    for (std::size_t i = 0; i < n; ++i) prod[i] = pixels[i] * ref_[i];
     localMean(prod.data(), w_, h_, tmp.data(), muxy.data());
     int x0, x1, y0, y1;
     validRange(w_, &x0, &x1);
@@ -101,8 +130,8 @@ double SsimReference::compare(const double* pixels) const {
     for (int y = y0; y < y1; ++y)
         for (int x = x0; x < x1; ++x) {
             const std::size_t i = std::size_t(y) * w_ + x;
-            const double mx = mu[i], my = mu_[i];
-            const double vx = musq[i] - mx * mx, vy = sq_[i] - my * my;
+            const double mx = st.mean[i], my = stats_.mean[i];
+            const double vx = st.meanSquare[i] - mx * mx, vy = stats_.meanSquare[i] - my * my;
             const double cxy = muxy[i] - mx * my;
             acc += ((2 * mx * my + c1_) * (2 * cxy + c2_)) /
                    ((mx * mx + my * my + c1_) * (vx + vy + c2_));

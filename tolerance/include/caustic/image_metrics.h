@@ -105,8 +105,8 @@ class MetricEvaluator {
     double metricBlurPx() const { return blurPx_; }
 
   private:
-    void compare(const double* smooth, const double* raw, const ReferenceImage& r,
-                 MetricValues* out, int first) const;
+    void compare(const double* smooth, const SsimLocalStats& stats, double centroidXMm,
+                 double centroidYMm, const ReferenceImage& r, MetricValues* out, int first) const;
     Receiver receiver_;
     double blurPx_;
     std::vector<unsigned char> support_;

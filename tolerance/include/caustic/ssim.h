@@ -14,6 +14,12 @@
 
 namespace caustic {
 
+// The local (windowed) mean and mean square of an image: what SSIM needs of each side.
+struct SsimLocalStats {
+    std::vector<double> mean, meanSquare;  // width*height each
+};
+void ssimLocalStats(const double* pixels, int width, int height, SsimLocalStats* out);
+
 // The local statistics of a reference image, computed once and compared with many images.
 class SsimReference {
   public:
@@ -21,7 +27,9 @@ class SsimReference {
     SsimReference(const Image& reference, double dynamicRange);
 
     // The mean SSIM of `pixels` (width*height values, the reference's layout) against the
-    // reference. Thread-safe.
+    // reference; `stats` are the pixels' own (ssimLocalStats), so that one image compared
+    // with several references computes them once. Thread-safe.
+    double compare(const double* pixels, const SsimLocalStats& stats) const;
     double compare(const double* pixels) const;
 
     int width() const { return w_; }
@@ -30,7 +38,8 @@ class SsimReference {
   private:
     int w_, h_;
     double c1_, c2_;
-    std::vector<double> ref_, mu_, sq_;  // the reference, its local mean, local mean of squares
+    std::vector<double> ref_;
+    SsimLocalStats stats_;
 };
 
 double ssim(const Image& a, const Image& b, double dynamicRange);
