@@ -16,6 +16,7 @@
 #include "caustic/tolerance_study.h"
 #include "cli_common.h"
 #include "commands.h"
+#include "progress.h"
 
 namespace caustic::cli {
 
@@ -87,41 +88,6 @@ void checkReportFolder(const std::string& folder) {
             folder, "", "cannot create the report folder: " + parent.string() + " is not writable");
 }
 
-class ProgressBar {
-  public:
-    explicit ProgressBar(bool enabled)
-        : enabled_(enabled), tty_(::isatty(STDERR_FILENO) == 1), t0_(Clock::now()) {}
-    void operator()(int done, int total, const char* phase) {
-        if (!enabled_) return;
-        const double s = std::chrono::duration<double>(Clock::now() - t0_).count();
-        const double f = total > 0 ? double(done) / total : 1.0;
-        if (tty_) {
-            constexpr int kWidth = 30;
-            const int full = static_cast<int>(f * kWidth);
-            std::string bar(full, '#');
-            bar.append(kWidth - full, '.');
-            std::fprintf(stderr, "\rtolerance [%s] %3d%% %d/%d renders, %.1f s, %-14s", bar.c_str(),
-                         static_cast<int>(100 * f), done, total, s, phase);
-            if (done == total) std::fprintf(stderr, "\n");
-        } else {
-            // A log file gets a line per tenth, not a carriage-return animation.
-            const int tenth = static_cast<int>(10 * f);
-            if (tenth > lastTenth_ || done == total) {
-                lastTenth_ = tenth;
-                std::fprintf(stderr, "tolerance: %3d%% %d/%d renders, %.1f s (%s)\n",
-                             static_cast<int>(100 * f), done, total, s, phase);
-            }
-        }
-        std::fflush(stderr);
-    }
-
-  private:
-    using Clock = std::chrono::steady_clock;
-    bool enabled_, tty_;
-    Clock::time_point t0_;
-    int lastTenth_ = -1;
-};
-
 std::string percent(double v) {
     char buf[32];
     std::snprintf(buf, sizeof buf, "%.1f%%", 100 * v);
@@ -168,10 +134,13 @@ void runTolerance(const ToleranceArgs& a) {
     const RenderSettings settings = applyRenderFlags(designScene, flags, &scene);
     auto renderer = makeRenderer(scene, design.surface.grid(), settings, flags);
 
-    ProgressBar bar(!a.noProgress);
+    std::unique_ptr<ProgressBar> bar;  // the study knows its render count once it starts
     const ToleranceResult r =
-        runToleranceStudy(*renderer, design, o,
-                          [&](int done, int total, const char* phase) { bar(done, total, phase); });
+        runToleranceStudy(*renderer, design, o, [&](int done, int total, const char* phase) {
+            if (!bar) bar = std::make_unique<ProgressBar>("tolerance", total, !a.noProgress);
+            bar->update(done, std::string("renders, ") + phase);
+        });
+    if (bar) bar->finish("renders");
     const auto t0 = std::chrono::steady_clock::now();
     writeToleranceReport(r, design, a.output);
     const double reportS =
