@@ -39,6 +39,7 @@ struct ToleranceArgs {
     int sensitivityTrials = 0;
     double yieldGoal = -1;
     double metricBlurPx = -1;
+    int noiseFloorRenders = -1;
     bool noProgress = false;
     RenderFlags flags;
 };
@@ -121,6 +122,7 @@ void runTolerance(const ToleranceArgs& a) {
     if (a.sensitivityTrials > 0) o.sensitivityTrials = a.sensitivityTrials;
     if (a.yieldGoal >= 0) o.yieldGoal = a.yieldGoal;
     if (a.metricBlurPx >= 0) o.metricBlurPx = a.metricBlurPx;
+    if (a.noiseFloorRenders >= 0) o.noiseFloorRenders = a.noiseFloorRenders;
     o.threads = a.flags.threads;
     checkReportFolder(a.output);
 
@@ -202,7 +204,7 @@ void addToleranceCommand(CLI::App& app) {
     cmd->add_option("--correlation-length", args->correlationLengthMm,
                     "correlated model: the distance in mm where the correlation falls to 1/e "
                     "(default 10)")
-        ->check(CLI::PositiveNumber);
+        ->check(CLI::Range(1e-6, 1e6));
     cmd->add_option("--trials", args->trials, "trials per precision (default 200)")
         ->check(CLI::Range(1, 1000000));
     cmd->add_option("--seed", args->seed, "seed of the error fields (default 0)")
@@ -229,6 +231,10 @@ void addToleranceCommand(CLI::App& app) {
                     "Gaussian smoothing in pixels of the renders before the metrics; 0 compares "
                     "them as rendered (default 1)")
         ->check(CLI::Range(0.0, 100.0));
+    cmd->add_option("--noise-floor", args->noiseFloorRenders,
+                    "re-renders of the nominal with other samples, for the metrics' noise floor; "
+                    "0: none (default 4)")
+        ->check(CLI::Range(0, 64));
     cmd->add_flag("--no-progress", args->noProgress, "no progress bar on stderr");
     addRenderFlags(cmd, &args->flags);
     cmd->get_option("--samples")

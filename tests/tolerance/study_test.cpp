@@ -177,6 +177,28 @@ TEST(Tolerance, SensitivityIsZeroWhereTheLightMissesTheReceiver) {
         }
 }
 
+// The noise floor is sampling noise: other sample sets of the same surface differ from the
+// nominal's, by about 1/sqrt(samples).
+TEST(Tolerance, NoiseFloorShrinksWithTheSampleCount) {
+    const DesignFolder d = test::makeDesign(test::smallMirrorScene());
+    ToleranceOptions o = quickOptions();
+    o.trials = 1;
+    o.precisionsMm = {0.0};
+    o.metricBlurPx = 0;
+    double floor[2];
+    for (int k = 0; k < 2; ++k) {
+        Scene s = d.loaded.scene;
+        s.render.samplesPerPatch = k == 0 ? 256 : 4096;
+        CpuRenderer r(s, d.surface.grid(), RenderSettings::fromScene(s.render));
+        const ToleranceResult res = runToleranceStudy(r, d, o);
+        floor[k] = res.noiseFloor[int(Metric::RelRmsNominal)];
+        EXPECT_GT(floor[k], 0.0);
+        EXPECT_EQ(res.studies[0].summaries[int(Metric::RelRmsNominal)].max, 0.0);
+    }
+    // 16 times the samples: about a quarter of the noise (stratified samples do better).
+    EXPECT_LT(floor[1], 0.4 * floor[0]);
+}
+
 TEST(Tolerance, SceneSectionSetsOptionsAndRejectsUnknownKeys) {
     json scene = test::smallMirrorScene();
     scene["tolerance"] = json::parse(R"({"precision_mm": [0.01, 0.1], "model": "correlated",

@@ -311,14 +311,18 @@ def header_table(rep):
                  f"{rep['flux']['nominal_on_receiver_w']:.5g} W on the receiver (nominal), "
                  f"target {rep['flux']['target_w']:.5g} W"),
     ]
+    rows = [(k, html.escape(str(v))) for k, v in items]
     summary = rep["design"].get("summary")
     if isinstance(summary, dict):
+        # The design run's scalar results (best MSE, iterations, ...), as written.
         for k, v in summary.items():
-            if isinstance(v, (int, float, str)) and not isinstance(v, bool):
-                items.append((f"design: {k}", fmt(v) if not isinstance(v, str) else v))
+            if isinstance(v, str):
+                rows.append((f"design: {k}", html.escape(v)))
+            elif isinstance(v, (int, float)) and not isinstance(v, bool):
+                rows.append((f"design: {k}", fmt(v)))
     out = ["<table>"]
-    for k, v in items:
-        out.append(f'<tr><th class="l">{html.escape(k)}</th><td class="l">{v if k.startswith("design: ") else html.escape(str(v))}</td></tr>')
+    for k, v in rows:
+        out.append(f'<tr><th class="l">{html.escape(k)}</th><td class="l">{v}</td></tr>')
     out.append("</table>")
     return "\n".join(out)
 
@@ -338,14 +342,16 @@ def yield_table(rep):
 
 
 def stats_table(rep, study):
-    cols = ["nominal", "mean", "std", "p50", "p90", "p95", "p99", "worst", "worst trial"]
+    floor = rep.get("noise_floor") or {}
+    cols = ["nominal", "noise floor", "mean", "std", "p50", "p90", "p95", "p99", "worst",
+            "worst trial"]
     out = ['<table><tr><th class="l">metric</th>' + "".join(f"<th>{c}</th>" for c in cols) + "</tr>"]
     for m in rep["metrics"]:
         s = study["summary"][m["key"]]
         unit = f" ({m['unit']})" if m["unit"] else ""
         better = {"lower": " ↓", "higher": " ↑"}.get(m["better"], "")
-        cells = [rep["nominal"][m["key"]], s["mean"], s["std"], s["p50"], s["p90"], s["p95"],
-                 s["p99"], s["worst"], s["worst_trial"]]
+        cells = [rep["nominal"][m["key"]], floor.get(m["key"]), s["mean"], s["std"], s["p50"],
+                 s["p90"], s["p95"], s["p99"], s["worst"], s["worst_trial"]]
         out.append(f'<tr><td class="l">{html.escape(m["label"] + unit)}{better}</td>'
                    + "".join(f"<td>{fmt(c)}</td>" for c in cells) + "</tr>")
     out.append("</table>")
@@ -383,7 +389,10 @@ def main():
                 "interval is where the true yield lies with 95% confidence given the number of "
                 "trials. pXX in the tables is the level that XX% of the trials meet or beat "
                 "(↓ lower is better, ↑ higher is better). Comparisons with the nominal use the "
-                "same light samples, so they show the milling errors, not sampling noise.</p>")
+                "same light samples, so they show the milling errors, not sampling noise; the "
+                "noise floor column is what sampling noise alone gives: the nominal surface "
+                f"rendered with other samples ({rep['noise_floor_renders']} jittered sample "
+                "sets), measured like a trial.</p>")
     for k, st in enumerate(rep["studies"]):
         p = st["precision_mm"]
         body.append(f"<h2>Precision {p:g} mm ({html.escape(rep['model']['type'])})</h2>")

@@ -187,6 +187,8 @@ std::string toleranceReportJson(const ToleranceResult& r, const DesignFolder& d)
     int supportPixels = 0;
     for (unsigned char s : r.support) supportPixels += s;
     j["nominal"] = metricValuesJson(r.nominalValues);
+    j["noise_floor"] = o.noiseFloorRenders > 0 ? metricValuesJson(r.noiseFloor) : json(nullptr);
+    j["noise_floor_renders"] = o.noiseFloorRenders;
     j["flux"] = {{"source_w", r.sourceFluxW},
                  {"target_w", r.targetFluxW},
                  {"nominal_on_receiver_w", r.nominalValues[int(Metric::ReceiverFlux)]}};

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 
 #include "caustic/cpu_renderer.h"
 #include "caustic/error.h"
@@ -198,7 +199,8 @@ void readToleranceSection(const nlohmann::json& scene, const std::string& file,
     const detail::JsonView t(scene.at("tolerance"), file, "/tolerance");
     t.onlyKeys({"precision_mm", "model", "correlation_length_mm", "trials", "seed", "spec",
                 "sweep_mm", "sweep_trials", "sensitivity_regions", "sensitivity_trials",
-                "support_fraction", "metric_blur_px", "yield_goal", "samples_per_patch"});
+                "noise_floor_renders", "support_fraction", "metric_blur_px", "yield_goal",
+                "samples_per_patch"});
     if (t.has("precision_mm")) o->precisionsMm = precisionList(t.at("precision_mm"));
     if (t.has("model")) {
         const std::string m = t.at("model").oneOf({"uniform", "gaussian", "correlated"});
@@ -235,6 +237,8 @@ void readToleranceSection(const nlohmann::json& scene, const std::string& file,
         o->sensitivityRegions = static_cast<int>(t.at("sensitivity_regions").integer(0, 64));
     if (t.has("sensitivity_trials"))
         o->sensitivityTrials = static_cast<int>(t.at("sensitivity_trials").integer(1, 1000));
+    if (t.has("noise_floor_renders"))
+        o->noiseFloorRenders = static_cast<int>(t.at("noise_floor_renders").integer(0, 64));
     if (t.has("support_fraction"))
         o->supportFraction = t.at("support_fraction").number(0, 1, "a fraction in [0, 1]");
     if (t.has("metric_blur_px"))
@@ -297,6 +301,27 @@ ToleranceResult runToleranceStudy(Renderer& renderer, const DesignFolder& design
     eval.evaluate(res.nominal.pixels.data(), &res.nominalValues);
     res.nominalValues[int(Metric::SurfaceRmsError)] = 0;
     res.nominalValues[int(Metric::SurfaceMaxError)] = 0;
+
+    // The noise floor: other samples, same surface (CPU; a few renders).
+    res.noiseFloor.fill(std::numeric_limits<double>::quiet_NaN());
+    if (opt.noiseFloorRenders > 0) {
+        res.noiseFloor.fill(0.0);
+        std::vector<double> img(scene.receiver.pixelCount());
+        for (int k = 1; k <= opt.noiseFloorRenders; ++k) {
+            RenderSettings other = renderer.settings();
+            other.sampler = makeSamplerParams(Sampler::Jittered, other.samplesPerPatch,
+                                              static_cast<std::uint32_t>(k));
+            other.samplesPerPatch = other.sampler.samplesPerPatch;
+            CpuRenderer cpu(scene, grid, other, opt.threads);
+            cpu.render(nominal.data(), 1, img.data());
+            MetricValues v{};
+            eval.evaluate(img.data(), &v);
+            for (int m = 0; m < kMetricCount; ++m)
+                res.noiseFloor[m] += v[m] / opt.noiseFloorRenders;
+        }
+        res.noiseFloor[int(Metric::SurfaceRmsError)] = 0;
+        res.noiseFloor[int(Metric::SurfaceMaxError)] = 0;
+    }
 
     const ErrorFieldSampler sampler(grid, opt.model, opt.seed);
     TrialRunner runner(renderer, sampler, nominal, eval, opt, progress, total, &res.timing);

@@ -10,7 +10,10 @@
 //   - a sensitivity map: the control grid cut into R x R regions, each perturbed alone with
 //     the study's first `sensitivityTrials` fields; the mean MSE against the nominal that
 //     errors in that region alone cause;
-//   - a sweep: `sweepTrials` trials at each precision of `sweepMm` (summaries and yields).
+//   - a sweep: `sweepTrials` trials at each precision of `sweepMm` (summaries and yields);
+//   - a noise floor: the nominal surface re-rendered on the CPU with jittered samples (seeds
+//     1..noiseFloorRenders) instead of the renderer's, measured like a trial: the metrics'
+//     values for sampling noise alone.
 // The primary metric is the first spec's (relrms_nominal when there is no spec).
 // Same inputs and seed: the same numbers, whatever the thread count.
 #pragma once
@@ -41,6 +44,7 @@ struct ToleranceOptions {
     int sweepTrials = 32;                                            // 0: no sweep
     int sensitivityRegions = 8;  // per axis, capped at the control points; 0: no map
     int sensitivityTrials = 2;
+    int noiseFloorRenders = 4;      // re-renders of the nominal with other samples; 0: none
     double supportFraction = 0.01;  // the target's support: target > this * its peak
     double metricBlurPx = 1.0;      // smoothing of the renders before the metrics (pixels)
     double yieldGoal = 0.9;         // for the required precision read off the sweep
@@ -51,8 +55,8 @@ struct ToleranceOptions {
 
 // Reads the scene's optional "tolerance" section into `options` (keys: precision_mm,
 // model, correlation_length_mm, trials, seed, spec, sweep_mm, sweep_trials,
-// sensitivity_regions, sensitivity_trials, support_fraction, metric_blur_px, yield_goal,
-// samples_per_patch).
+// sensitivity_regions, sensitivity_trials, noise_floor_renders, support_fraction,
+// metric_blur_px, yield_goal, samples_per_patch).
 // Raises InputError naming the key for anything malformed or unknown.
 void readToleranceSection(const nlohmann::json& scene, const std::string& file,
                           ToleranceOptions* options);
@@ -103,6 +107,7 @@ struct ToleranceResult {
     int samplesPerPatch = 0;
     Image nominal, target;
     MetricValues nominalValues{};
+    MetricValues noiseFloor{};  // mean over the noise-floor renders; NaN when there are none
     double sourceFluxW = 0;
     double targetFluxW = 0;  // sum of the target times the pixel area
     std::vector<unsigned char> support;
