@@ -419,7 +419,7 @@ def main():
         body.append("<figure>" + sweep_figure(rep) + "<figcaption>Where the curves leave the "
                     "nominal and cross the spec is where the pattern is lost.</figcaption></figure>")
     body.append('<p class="note">Files: report.json (every number), trials.csv (one row per '
-                "trial), images/*.exr (linear irradiance, W/mm²), surfaces/*.json (the typical and "
+                "trial), images/ (linear EXR in W/mm² and PNG views on one white level), surfaces/*.json (the typical and "
                 "worst trials' surfaces, for caustic render).</p>")
     page = ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
             f"<title>Tolerance report</title><style>{STYLE}</style></head><body>\n"

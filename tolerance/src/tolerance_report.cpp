@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstdint>
@@ -78,6 +79,15 @@ json precisionJson(const PrecisionResult& pr, const std::vector<Spec>& specs) {
     }
     j["yield"] = y;
     return j;
+}
+
+// The 99.9th percentile of an image (its brightest pixels clip, as in writeViewablePng).
+double viewWhite(const Image& img) {
+    std::vector<double> v(img.pixels);
+    if (v.empty()) return 1.0;
+    const std::size_t k = std::min(v.size() - 1, std::size_t(0.999 * double(v.size())));
+    std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(k), v.end());
+    return v[k] > 0 ? v[k] : 1.0;
 }
 
 const char* samplerName(Sampler s) {
@@ -267,16 +277,19 @@ void writeToleranceReport(const ToleranceResult& r, const DesignFolder& d,
 
     const Aperture& ap = d.surface.aperture();
     const int nx = d.surface.nx(), ny = d.surface.ny();
-    if (imageIoAvailable()) {
-        writeExr((dir / "images" / "nominal.exr").string(), r.nominal);
-        writeExr((dir / "images" / "target.exr").string(), r.target);
-    }
+    // Linear EXR, and PNG views all on the nominal's white level, so that they compare.
+    const double white = viewWhite(r.nominal);
+    auto image = [&](const std::string& name, const Image& img) {
+        if (!imageIoAvailable()) return;
+        writeExr((dir / "images" / (name + ".exr")).string(), img);
+        writeViewablePng((dir / "images" / (name + ".png")).string(), img, white);
+    };
+    image("nominal", r.nominal);
+    image("target", r.target);
     for (const Study& st : r.studies) {
         const std::string label = precisionLabel(st.precisionMm);
-        if (imageIoAvailable()) {
-            writeExr((dir / "images" / (label + "_typical.exr")).string(), st.typical);
-            writeExr((dir / "images" / (label + "_worst.exr")).string(), st.worst);
-        }
+        image(label + "_typical", st.typical);
+        image(label + "_worst", st.worst);
         saveSurface(BSplineSurface(ap, nx, ny, st.typicalHeightsMm),
                     (dir / "surfaces" / (label + "_typical.json")).string());
         saveSurface(BSplineSurface(ap, nx, ny, st.worstHeightsMm),

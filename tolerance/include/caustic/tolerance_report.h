@@ -4,7 +4,8 @@
 //                 sensitivity map (plots by matplotlib through tolerance/report/make_report.py)
 //   report.json   every number of the page
 //   trials.csv    one row per trial: set (study or sweep), precision_mm, trial, the metrics
-//   images/       nominal, target, typical and worst caustics as linear EXR (W/mm^2)
+//   images/       nominal, target, typical and worst caustics as linear EXR (W/mm^2), and as
+//                 PNG views on one white level (the nominal's 99.9th percentile)
 //   surfaces/     the typical and worst trials' surfaces, to render or export again
 // report.json and trials.csv depend only on the inputs and the seed: byte-identical reruns.
 #pragma once
