@@ -25,3 +25,12 @@ if(CAUSTIC_HAVE_OPENIMAGEIO)
   set_tests_properties(ToleranceCli.ReportsArePagesThatReproduce PROPERTIES
     ENVIRONMENT "OMP_WAIT_POLICY=passive" TIMEOUT 600)
 endif()
+
+# The E-reflector sample (needs image files for its target).
+if(CAUSTIC_HAVE_OPENIMAGEIO)
+  add_executable(caustic_tolerance_sample_tests sample_test.cpp)
+  target_link_libraries(caustic_tolerance_sample_tests PRIVATE caustic_tolerance GTest::gtest_main)
+  target_compile_definitions(caustic_tolerance_sample_tests PRIVATE
+    CAUSTIC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CAUSTIC_PYTHON="${CAUSTIC_PYTHON_EXECUTABLE}")
+  gtest_discover_tests(caustic_tolerance_sample_tests DISCOVERY_TIMEOUT 60)
+endif()
