@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "caustic/error.h"
+#include "separable_filter.h"
 
 namespace caustic {
 
@@ -28,9 +29,10 @@ const MetricInfo kMetrics[kMetricCount] = {
     {"surface_max_error_mm", "surface height error, max", "mm", Better::Lower},
 };
 
-// Separable Gaussian smoothing of src (w x h) into out, the kernel cut at 4 sigma and
-// renormalised at the borders (as image_ops.h's gaussianBlur). The nominal and every trial go
-// through this one function, so that a zero error reproduces the nominal's numbers exactly.
+// Gaussian smoothing of src (w x h) into out, the kernel cut at 4 sigma and renormalised at
+// the borders (as image_ops.h's gaussianBlur, which allocates per call: too slow per trial). The
+// nominal and every trial go through this one function, so that a zero error reproduces the
+// nominal's numbers exactly.
 void smoothInto(const double* src, int w, int h, double sigmaPx, double* out) {
     const std::size_t n = std::size_t(w) * h;
     if (!(sigmaPx > 0)) {
@@ -40,32 +42,11 @@ void smoothInto(const double* src, int w, int h, double sigmaPx, double* out) {
     const int r = std::max(1, static_cast<int>(std::ceil(4.0 * sigmaPx)));
     thread_local std::vector<double> k, tmp;
     k.resize(2 * r + 1);
-    for (int i = -r; i <= r; ++i) k[i + r] = std::exp(-0.5 * i * i / (sigmaPx * sigmaPx));
+    double sum = 0;
+    for (int i = -r; i <= r; ++i) sum += k[i + r] = std::exp(-0.5 * i * i / (sigmaPx * sigmaPx));
+    for (double& v : k) v /= sum;
     tmp.resize(n);
-    for (int y = 0; y < h; ++y) {
-        const double* row = src + std::size_t(y) * w;
-        for (int x = 0; x < w; ++x) {
-            const int a = std::max(0, x - r), b = std::min(w - 1, x + r);
-            double acc = 0, ws = 0;
-            for (int xx = a; xx <= b; ++xx) {
-                acc += k[xx - x + r] * row[xx];
-                ws += k[xx - x + r];
-            }
-            tmp[std::size_t(y) * w + x] = acc / ws;
-        }
-    }
-    for (int y = 0; y < h; ++y) {
-        const int a = std::max(0, y - r), b = std::min(h - 1, y + r);
-        double ws = 0;
-        for (int yy = a; yy <= b; ++yy) ws += k[yy - y + r];
-        double* o = out + std::size_t(y) * w;
-        std::fill(o, o + w, 0.0);
-        for (int yy = a; yy <= b; ++yy) {
-            const double kw = k[yy - y + r] / ws;
-            const double* t = tmp.data() + std::size_t(yy) * w;
-            for (int x = 0; x < w; ++x) o[x] += kw * t[x];
-        }
-    }
+    detail::separableFilter(src, w, h, k.data(), r, tmp.data(), out);
 }
 
 Image smoothed(const Image& img, double sigmaPx) {

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "caustic/error.h"
+#include "separable_filter.h"
 
 namespace caustic {
 
@@ -27,44 +28,9 @@ const Window& window() {
     return win;
 }
 
-// Separable weighted local mean of src (w x h), renormalised where the window is cut.
+// The windowed local mean of src (w x h).
 void localMean(const double* src, int w, int h, double* tmp, double* out) {
-    const double* k = window().w;
-    for (int y = 0; y < h; ++y) {
-        const double* row = src + std::size_t(y) * w;
-        double* t = tmp + std::size_t(y) * w;
-        // Interior columns: the whole window, tap by tap so that the loop over x vectorises.
-        const int i0 = std::min(w, kRadius), i1 = std::max(i0, w - kRadius);
-        std::fill(t + i0, t + i1, 0.0);
-        for (int d = -kRadius; d <= kRadius; ++d) {
-            const double kd = k[d + kRadius];
-            for (int x = i0; x < i1; ++x) t[x] += kd * row[x + d];
-        }
-        // Border columns: the window cut at the edge and renormalised.
-        for (int x = 0; x < w; ++x) {
-            if (x == i0) x = i1;
-            if (x >= w) break;
-            double acc = 0, ws = 0;
-            const int a = std::max(0, x - kRadius), b = std::min(w - 1, x + kRadius);
-            for (int xx = a; xx <= b; ++xx) {
-                acc += k[xx - x + kRadius] * row[xx];
-                ws += k[xx - x + kRadius];
-            }
-            t[x] = acc / ws;
-        }
-    }
-    for (int y = 0; y < h; ++y) {
-        const int a = std::max(0, y - kRadius), b = std::min(h - 1, y + kRadius);
-        double ws = 0;
-        for (int yy = a; yy <= b; ++yy) ws += k[yy - y + kRadius];
-        double* o = out + std::size_t(y) * w;
-        std::fill(o, o + w, 0.0);
-        for (int yy = a; yy <= b; ++yy) {
-            const double kw = k[yy - y + kRadius] / ws;
-            const double* t = tmp + std::size_t(yy) * w;
-            for (int x = 0; x < w; ++x) o[x] += kw * t[x];
-        }
-    }
+    detail::separableFilter(src, w, h, window().w, kRadius, tmp, out);
 }
 
 // The pixel range the mean runs over along an axis of n pixels.
