@@ -2,6 +2,7 @@
 // a real browser, and bad input that writes nothing.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -48,7 +49,8 @@ const char* kStudy =
 class ToleranceCli : public ::testing::Test {
   protected:
     static void SetUpTestSuite() {
-        root_ = fs::temp_directory_path() / "caustic_tolerance_cli";
+        // Per process: other checkouts on the machine may run this suite at the same time.
+        root_ = fs::temp_directory_path() / ("caustic_tolerance_cli_" + std::to_string(::getpid()));
         fs::remove_all(root_);
         fs::create_directories(root_);
         caustic::test::writeDesignFolder(root_ / "design", caustic::test::smallMirrorScene());
@@ -179,7 +181,8 @@ class ToleranceCliInput : public ::testing::Test {
     void SetUp() override {
         dir_ = fs::temp_directory_path() /
                ("caustic_tolerance_input_" +
-                std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+                std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
+                std::to_string(::getpid()));
         fs::remove_all(dir_);
         fs::create_directories(dir_);
     }

@@ -1,6 +1,7 @@
 // The E-reflector sample stays valid: its target is what its script writes, and its design
 // folder loads with the tolerance settings the docs quote.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -25,7 +26,8 @@ std::string slurp(const fs::path& p) {
 const fs::path kSample = fs::path(CAUSTIC_SOURCE_DIR) / "samples" / "e_reflector";
 
 TEST(EReflectorSample, TargetScriptWritesTheCommittedPng) {
-    const fs::path out = fs::temp_directory_path() / "caustic_letter_e_test.png";
+    const fs::path out =
+        fs::temp_directory_path() / ("caustic_letter_e_" + std::to_string(::getpid()) + ".png");
     const std::string cmd = std::string(CAUSTIC_PYTHON) + " " +
                             (kSample / "make_letter_e.py").string() + " " + out.string();
     ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
