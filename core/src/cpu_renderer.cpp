@@ -79,8 +79,7 @@ void CpuRenderer::renderChunk(Chunk& c, const float* heights) const {
     const int spansX = grid_.spansX();
     const int width = params_.width, height = params_.height;
     const TraceParams p = params_;
-    alignas(64) int ix[kBlock], iy[kBlock];
-    alignas(64) float tx[kBlock], ty[kBlock], fl[kBlock];
+    alignas(64) float fx[kBlock], fy[kBlock], fl[kBlock];
     alignas(64) float us[kBlock], vs[kBlock];
     double* buf = c.fluxW.data();
     std::int64_t lo = std::numeric_limits<std::int64_t>::max(), hi = -1;
@@ -105,19 +104,18 @@ void CpuRenderer::renderChunk(Chunk& c, const float* heights) const {
                     vs[k] = sp.v;
                 }
             }
-            // Trace and place the block's samples (vectorised), then deposit them (scalar).
+            // Trace the block's samples (vectorised), then place and deposit them (scalar). The
+            // footprint stays out of the simd loop: its tests are control flow to GCC 12, which
+            // then leaves the whole trace scalar (5 times slower).
 #pragma omp simd
             for (int k = 0; k < m; ++k) {
                 const Hit h = traceSample<L, M>(p, heights, pi, pj, u[k], v[k]);
-                const Footprint f = footprint<S>(h, width, height);
-                ix[k] = f.ix;
-                iy[k] = f.iy;
-                tx[k] = f.tx;
-                ty[k] = f.ty;
-                fl[k] = f.fluxW;
+                fx[k] = h.fx;
+                fy[k] = h.fy;
+                fl[k] = h.fluxW;
             }
             for (int k = 0; k < m; ++k) {
-                const Footprint f{ix[k], iy[k], tx[k], ty[k], fl[k]};
+                const Footprint f = footprint<S>(Hit{fx[k], fy[k], fl[k]}, width, height);
                 if (!(f.fluxW > 0.0f)) continue;
                 if (footprintInterior<S>(f, width, height)) {
                     // The common case: no border checks, one range update per sample.
