@@ -31,6 +31,7 @@ endif()
 # The tolerance study (docs/benchmarks.md, docs/tolerance.md).
 if(TARGET caustic_tolerance)
   add_executable(caustic_bench_tolerance bench_tolerance.cpp)
-  target_link_libraries(caustic_bench_tolerance PRIVATE caustic_tolerance benchmark::benchmark caustic_opt)
+  target_link_libraries(caustic_bench_tolerance PRIVATE caustic_tolerance caustic_backends
+    benchmark::benchmark caustic_opt)
   set_target_properties(caustic_bench_tolerance PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 endif()

@@ -1,12 +1,14 @@
 // Google Benchmark target for the tolerance study (docs/benchmarks.md): 200 trials of a
-// 64 x 64 control point mirror at 2,048 samples per patch, the paper's E-reflector setting.
-// Peer, in the same run: the same 200 perturbed surfaces rendered through the renderer alone,
-// so the study's own cost (error fields, metrics, statistics) is the difference.
+// 64 x 64 control point mirror at 2,048 samples per patch, the paper's E-reflector setting,
+// on each backend (the CUDA cases skip without a device). Peer, in the same run: the same 200
+// perturbed surfaces rendered through the same renderer alone (in the study's batches), so the
+// study's own cost (error fields, metrics, statistics, extra renders) is the difference.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 #include <vector>
 
+#include "caustic/backend.h"
 #include "caustic/cpu_renderer.h"
 #include "caustic/error_model.h"
 #include "caustic/image_ops.h"
@@ -50,57 +52,79 @@ DesignFolder eReflectorDesign() {
     return d;
 }
 
-void BM_ToleranceStudy(benchmark::State& st) {
-    const DesignFolder d = eReflectorDesign();
+// The backend's renderer, or nullptr (and the case skipped) when it cannot run here.
+std::unique_ptr<Renderer> rendererFor(benchmark::State& st, const DesignFolder& d, Backend b) {
+    if (b == Backend::Cuda && !cudaBackendUsable()) {
+        st.SkipWithError(("no CUDA device: " + cudaDeviceDescription()).c_str());
+        return nullptr;
+    }
     const Scene& s = d.loaded.scene;
-    CpuRenderer r(s, d.surface.grid(), RenderSettings::fromScene(s.render));
+    return makeRenderer(s, d.surface.grid(), RenderSettings::fromScene(s.render), b);
+}
+
+void BM_ToleranceStudy(benchmark::State& st, Backend backend) {
+    const DesignFolder d = eReflectorDesign();
+    const auto renderer = rendererFor(st, d, backend);
+    if (!renderer) return;
+    Renderer& r = *renderer;
     ToleranceOptions o;
     o.precisionsMm = {0.02};
     o.trials = kTrials;
     o.sweepTrials = 0;
     o.sensitivityRegions = 0;
-    double renderS = 0, metricsS = 0;
+    double renderS = 0, metricsS = 0, relrms = 0;
     for (auto _ : st) {
         const ToleranceResult res = runToleranceStudy(r, d, o);
         benchmark::DoNotOptimize(res.studies.data());
         renderS += res.timing.renderS;
         metricsS += res.timing.metricsS;
+        relrms = res.studies[0].summaries[int(Metric::RelRmsNominal)].mean;
     }
+    st.counters["relrms_nominal_mean"] = relrms;  // the backends should agree closely
     st.counters["trials_per_s"] =
         benchmark::Counter(double(kTrials) * st.iterations(), benchmark::Counter::kIsRate);
     st.counters["render_s"] = renderS / st.iterations();
     st.counters["errors_metrics_s"] = metricsS / st.iterations();
 }
 
-void BM_RenderPeer(benchmark::State& st) {
+void BM_RenderPeer(benchmark::State& st, Backend backend) {
     const DesignFolder d = eReflectorDesign();
+    const auto renderer = rendererFor(st, d, backend);
+    if (!renderer) return;
+    Renderer& r = *renderer;
     const Scene& s = d.loaded.scene;
-    CpuRenderer r(s, d.surface.grid(), RenderSettings::fromScene(s.render));
     const ErrorFieldSampler sampler(d.surface.grid(), ErrorModel{}, 0);
     const std::size_t nc = d.surface.heightsMm().size();
-    std::vector<double> heights(nc * kTrials), images(s.receiver.pixelCount());
+    std::vector<double> heights(nc * kTrials),
+        images(std::size_t(s.receiver.pixelCount()) * kTrials);
     for (int t = 0; t < kTrials; ++t) {
         sampler.unitField(t, heights.data() + t * nc);
         for (std::size_t i = 0; i < nc; ++i)
             heights[t * nc + i] = d.surface.heightsMm()[i] + 0.02 * heights[t * nc + i];
     }
     for (auto _ : st) {
-        for (int t = 0; t < kTrials; ++t) r.render(heights.data() + t * nc, 1, images.data());
+        r.render(heights.data(), kTrials, images.data());  // one batch, as the study does
         benchmark::DoNotOptimize(images.data());
     }
     st.counters["trials_per_s"] =
         benchmark::Counter(double(kTrials) * st.iterations(), benchmark::Counter::kIsRate);
 }
 
-BENCHMARK(BM_ToleranceStudy)
-    ->Name("BM_ToleranceStudy/e_reflector/200_trials")
+BENCHMARK_CAPTURE(BM_ToleranceStudy, e_reflector_200_trials_cpu, Backend::Cpu)
     ->Unit(benchmark::kSecond)
     ->Iterations(1)
     ->UseRealTime();
-BENCHMARK(BM_RenderPeer)
-    ->Name("BM_RenderPeer/e_reflector/200_renders")
+BENCHMARK_CAPTURE(BM_RenderPeer, e_reflector_200_renders_cpu, Backend::Cpu)
     ->Unit(benchmark::kSecond)
     ->Iterations(1)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_ToleranceStudy, e_reflector_200_trials_cuda, Backend::Cuda)
+    ->Unit(benchmark::kSecond)
+    ->Iterations(3)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_RenderPeer, e_reflector_200_renders_cuda, Backend::Cuda)
+    ->Unit(benchmark::kSecond)
+    ->Iterations(3)
     ->UseRealTime();
 
 }  // namespace
