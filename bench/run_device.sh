@@ -5,7 +5,7 @@
 # the summary is printed last.
 #
 #   COMMIT=<hash> bench/run_device.sh [stage...]     stages: build test sanitize bench peer fma
-#                                                   spsa (default: all)
+#                                                   spsa reconstruct (default: all)
 # The machine needs CMake, a C++20 compiler, nvcc, Eigen, nlohmann-json, CLI11, GoogleTest
 # and Google Benchmark; OpenImageIO, OpenCASCADE and OpenMesh are not used.
 set -u -o pipefail
@@ -13,7 +13,7 @@ OUT=${OUT:-/tmp/caustic-device-out}
 LOG=/tmp/caustic-logs
 mkdir -p "$OUT" "$LOG"
 export NCCL_NVLS_ENABLE=0 TORCH_SYMM_MEM_DISABLE_MULTICAST=1 NVSHMEM_DISABLE_NVLS=1
-STAGES=${*:-build test bench peer spsa sanitize fma}
+STAGES=${*:-build test bench peer spsa reconstruct sanitize fma}
 has() { [[ " $STAGES " == *" $1 "* ]]; }
 JOBS=$(nproc)
 SUMMARY=$LOG/summary.txt
@@ -43,7 +43,7 @@ if has build; then
   t0=$SECONDS
   if cmake -S . -B build "${GEN[@]}" "${CONFIG[@]}" >"$LOG/build.txt" 2>&1 &&
      cmake --build build -j"$JOBS" --target caustic caustic_cuda_tests caustic_backend_tests \
-       caustic_bench caustic_spsa_bench >>"$LOG/build.txt" 2>&1; then
+       caustic_bench caustic_spsa_bench caustic_reconstruct >>"$LOG/build.txt" 2>&1; then
     note "build: ok ($((SECONDS - t0)) s)"
   else
     note "build: FAILED"; tail -40 "$LOG/build.txt"; exit 1
@@ -97,6 +97,17 @@ if has spsa && [ -x build/bin/caustic_spsa_bench ]; then
   TRUTH=()
   [ -f samples/reconstruction/smooth_truth.json ] && TRUTH=(--truth samples/reconstruction/smooth_truth.json)
   ./build/bin/caustic_spsa_bench "${TRUTH[@]}" --json "$LOG/spsa.json" 2>&1 | tee "$LOG/spsa.txt" | tail -30 >>"$SUMMARY"
+fi
+
+# The paper's reconstruction experiment (docs/reconstruction.md): three cases, three seeds, SPSA
+# and annealing at equal evaluations; the page is written elsewhere with --docs-from.
+if has reconstruct && ! late 120 reconstruct; then
+  t0=$SECONDS
+  timeout $((BUDGET - SECONDS > 60 ? BUDGET - SECONDS - 30 : 30)) python3 scripts/reconstruction.py \
+    --backend cuda --seeds ${RECONSTRUCT_SEEDS:-1,2,3} --out "$OUT/reconstruction" --no-docs \
+    >"$LOG/reconstruction.txt" 2>&1
+  note "reconstruction: exit $? ($((SECONDS - t0)) s)"
+  cat "$LOG/reconstruction.txt" | tail -12 >>"$SUMMARY"
 fi
 
 if has sanitize && ! late 200 sanitize; then

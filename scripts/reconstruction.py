@@ -2,18 +2,21 @@
 """The paper's water-surface reconstruction experiment (section 6, Fig. 6-10), rerunnable.
 
 For each ground-truth surface in samples/reconstruction/ (smooth, rough, very rough; 12 x 12
-control points over 100 x 100 mm):
-  1. its caustic is rendered with far more samples than the optimizer uses and another
-     sampler (jittered, 262,144 samples per patch, against the optimizer's Hammersley set):
-     no "inverse crime";
-  2. `caustic design` reconstructs the surface from a flat start with SPSA, recording the
-     geometry error against the truth (RMS height difference at 100 x 100 fixed locations,
-     raw and with the mean offset removed);
-  3. the same with simulated annealing at the same number of evaluations.
+control points over 100 x 100 mm), `caustic_reconstruct` (bench/reconstruct.cpp):
+  1. renders its caustic with far more samples than the optimizer uses and another sampler
+     (jittered, 262,144 samples per patch, against the optimizer's Hammersley set): no
+     "inverse crime";
+  2. reconstructs the surface from a flat start with SPSA, with the settings of
+     samples/reconstruction/<case>.json, recording the geometry error against the truth (RMS
+     height difference at 100 x 100 fixed locations, raw and with the mean offset removed);
+  3. the same with simulated annealing given the same number of evaluations.
 Then it plots MSE and geometry error against evaluations and writes docs/reconstruction.md.
+It needs no image library, so the runs can be made on a GPU machine (--backend cuda) and the
+page written elsewhere from their folder (--docs-from).
 
 usage: scripts/reconstruction.py [--cases smooth,rough,very_rough] [--iterations N]
-                                 [--out out/reconstruction] [--no-docs] [--rerender]
+                                 [--backend cpu|cuda|auto] [--out out/reconstruction]
+                                 [--no-docs] [--docs-from DIR] [--seeds 1,2,3]
 """
 import argparse
 import csv
@@ -26,7 +29,7 @@ import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SAMPLES = os.path.join(ROOT, "samples", "reconstruction")
-CAUSTIC = os.path.join(ROOT, "build", "bin", "caustic")
+RECONSTRUCT = os.path.join(ROOT, "build", "bin", "caustic_reconstruct")
 THRESHOLDS_MM = [0.1, 0.05, 0.01, 0.005]
 TARGET_SAMPLES = 262144
 
@@ -54,28 +57,33 @@ def first_reaching(rows, key, threshold):
     return None
 
 
-def render_target(case, rerender):
-    target = os.path.join(SAMPLES, case + "_target.exr")
-    if os.path.exists(target) and not rerender:
-        return target
-    run([CAUSTIC, "render", os.path.join(SAMPLES, "scene.json"),
-         "--surface", os.path.join(SAMPLES, case + "_truth.json"),
-         "--samples", str(TARGET_SAMPLES), "--sampler", "jittered", "--render-seed", "7",
-         "-o", target])
-    return target
+def at_evaluations(rows, key, evaluations):
+    """The best value of `key` among records made within `evaluations` evaluations."""
+    vals = [float(r[key]) for r in rows if int(r["evaluations"]) <= evaluations]
+    return min(vals) if vals else None
 
 
-def design(case, method, out, iterations=None):
-    args = [CAUSTIC, "design", os.path.join(SAMPLES, case + ".json"), "-o", out,
-            "--reference", os.path.join(SAMPLES, case + "_truth.json"), "--quiet"]
-    if method:
-        args += ["--method", method]
+def reconstruct(case, method, out, backend, iterations=None, seed=None):
+    args = [RECONSTRUCT, os.path.join(SAMPLES, case + ".json"), "-o", out,
+            "--truth", os.path.join(SAMPLES, case + "_truth.json"), "--backend", backend,
+            "--target-samples", str(TARGET_SAMPLES), "--method", method]
     if iterations:
         args += ["--iterations", str(iterations)]
-    wall = run(args, os.path.join(out + ".log"))
+    if seed is not None:
+        args += ["--seed", str(seed)]
+    wall = run(args, out + ".log")
     with open(os.path.join(out, "summary.json")) as f:
         summary = json.load(f)
-    return summary, read_csv(os.path.join(out, "convergence.csv")), wall
+    summary["wall_seconds"] = wall
+    with open(os.path.join(out, "summary.json"), "w") as f:
+        json.dump(summary, f, indent=1)
+    return summary
+
+
+def load_run(out):
+    with open(os.path.join(out, "summary.json")) as f:
+        summary = json.load(f)
+    return summary, read_csv(os.path.join(out, "convergence.csv"))
 
 
 def plot(case, spsa_rows, san_rows, path):
@@ -123,107 +131,109 @@ def commit():
 
 
 def fmt_reach(x):
-    return "%d evals, %.0f s" % x if x else "not reached"
+    return "%d evals, %.1f s" % x if x else "not reached"
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--cases", default="smooth,rough,very_rough")
     ap.add_argument("--iterations", type=int, default=None, help="SPSA iterations (default: the case's scene)")
+    ap.add_argument("--seeds", default="1", help="optimizer seeds, one run of each method per seed")
+    ap.add_argument("--backend", default="auto", choices=["cpu", "cuda", "auto"])
     ap.add_argument("--out", default=os.path.join(ROOT, "out", "reconstruction"))
     ap.add_argument("--docs", default=os.path.join(ROOT, "docs", "reconstruction.md"))
     ap.add_argument("--no-docs", action="store_true")
-    ap.add_argument("--rerender", action="store_true", help="render the targets again")
+    ap.add_argument("--docs-from", default=None, help="write the page from the runs in this folder")
     args = ap.parse_args()
+    cases = args.cases.split(",")
+    seeds = [int(x) for x in args.seeds.split(",")]
+    if args.docs_from:
+        write_docs(args, args.docs_from, cases, seeds)
+        return
     os.makedirs(args.out, exist_ok=True)
+    for case in cases:
+        for seed in seeds:
+            base = os.path.join(args.out, "%s_seed%d" % (case, seed))
+            spsa = reconstruct(case, "spsa", base + "_spsa", args.backend, args.iterations, seed)
+            # Annealing gets as many moves as SPSA made evaluations; its own calibration comes
+            # on top, and the comparison reads both at SPSA's count (at_evaluations).
+            san = reconstruct(case, "annealing", base + "_annealing", args.backend,
+                              int(spsa["evaluations"]), seed)
+            g, h = spsa["geometry_error"], san["geometry_error"]
+            print("%-10s seed %d SPSA %.5f mm (%.5f offset removed), MSE %.3e, %.1f s | SA %.5f mm "
+                  "(%.5f), MSE %.3e, %.1f s | %d evals"
+                  % (case, seed, g["rms_mm"], g["rms_offset_removed_mm"], spsa["best_mse"],
+                     spsa["seconds"], h["rms_mm"], h["rms_offset_removed_mm"], san["best_mse"],
+                     san["seconds"], spsa["evaluations"]))
+            sys.stdout.flush()
+    with open(os.path.join(args.out, "machine.txt"), "w") as f:
+        f.write("%s; commit %s\n" % (machine(), commit()))
+    if not args.no_docs:
+        write_docs(args, args.out, cases, seeds)
+
+
+def write_docs(args, folder, cases, seeds):
     img_dir = os.path.join(ROOT, "docs", "img")
     os.makedirs(img_dir, exist_ok=True)
-
-    results = []
-    for case in args.cases.split(","):
-        render_target(case, args.rerender)
-        spsa, spsa_rows, spsa_wall = design(case, None, os.path.join(args.out, case + "_spsa"), args.iterations)
-        budget = int(spsa["evaluations"])
-        # Annealing's own calibration moves count too: give it the same total.
-        san_cal = 17
-        san, san_rows, san_wall = design(case, "annealing", os.path.join(args.out, case + "_annealing"),
-                                         max(1, budget - san_cal))
-        plot_path = os.path.join(img_dir, "reconstruction_%s.png" % case)
-        plot(case, spsa_rows, san_rows, plot_path)
-        row = {"case": case, "spsa": spsa, "san": san, "spsa_wall": spsa_wall, "san_wall": san_wall,
-               "plot": os.path.relpath(plot_path, os.path.dirname(args.docs)),
-               "reach": {}}
-        for t in THRESHOLDS_MM:
-            row["reach"][t] = {
-                "spsa": first_reaching(spsa_rows, "geometry_rms_mm", t),
-                "spsa_offset": first_reaching(spsa_rows, "geometry_rms_offset_removed_mm", t),
-                "san": first_reaching(san_rows, "geometry_rms_mm", t),
-                "san_offset": first_reaching(san_rows, "geometry_rms_offset_removed_mm", t),
-            }
-        results.append(row)
-        g, h = spsa["geometry_error"], san["geometry_error"]
-        print("%-10s SPSA %.5f mm (%.5f offset removed), MSE %.3e | SA %.5f mm (%.5f), MSE %.3e | %d evals"
-              % (case, g["rms_mm"], g["rms_offset_removed_mm"], spsa["best_mse"], h["rms_mm"],
-                 h["rms_offset_removed_mm"], san["best_mse"], budget))
-        sys.stdout.flush()
-
-    with open(os.path.join(args.out, "results.json"), "w") as f:
-        json.dump([{k: v for k, v in r.items() if k != "reach"} | {"reach": {str(t): v for t, v in r["reach"].items()}}
-                   for r in results], f, indent=1)
-    if args.no_docs:
-        return
-    write_docs(args, results)
-
-
-def write_docs(args, results):
+    where = machine() + "; commit " + commit()
+    if os.path.exists(os.path.join(folder, "machine.txt")):
+        with open(os.path.join(folder, "machine.txt")) as f:
+            where = f.read().strip()
     lines = []
     w = lines.append
     w("# Water-surface reconstruction (the paper's section 6)")
     w("")
     w("Produced by `scripts/reconstruction.py` (rerun it to reproduce; it takes the settings from")
-    w("`samples/reconstruction/<case>.json`). Machine: %s. Commit: `%s`." % (machine(), commit()))
+    w("`samples/reconstruction/<case>.json`). Runs made on: %s." % where)
     w("")
     w("Each ground-truth surface (`samples/reconstruction/<case>_truth.json`, 12 x 12 control")
     w("points over 100 x 100 mm, water n = 1.33, point light 200 mm above, receiver 100 mm below,")
     w("128 x 128 pixels) casts the target caustic, rendered with %d jittered samples per patch;" % TARGET_SAMPLES)
     w("the optimizer renders with its own Hammersley set. Every run starts from the flat surface.")
     w("Geometry error: RMS height difference to the truth at 100 x 100 fixed locations over the")
-    w("aperture, raw and with the mean height offset removed (a constant offset barely changes the")
-    w("caustic, so it is the least observable part of the error). Simulated annealing gets the same")
-    w("number of evaluations as SPSA.")
+    w("aperture, raw and with the mean height offset removed. Simulated annealing gets as many")
+    w("moves as SPSA made evaluations; the comparison column reads it at SPSA's evaluation count.")
     w("")
-    w("| case | method | settings | evaluations | wall time | best MSE | geometry RMS (mm) | offset removed (mm) |")
-    w("|---|---|---|---|---|---|---|---|")
-    for r in results:
-        for key, name, wall in (("spsa", "SPSA", r["spsa_wall"]), ("san", "simulated annealing", r["san_wall"])):
-            s = r[key]
-            opt = dict(s["optimizer"])
-            for k in ("method", "seed", "report_every", "calibration_directions", "calibration_moves",
-                      "max_restarts", "restart_mse", "alpha", "gamma", "blocking_tolerance",
-                      "initial_acceptance", "q"):
-                opt.pop(k, None)
-            settings = ", ".join("%s %s" % (k, json.dumps(v)) for k, v in opt.items() if v is not None)
-            g = s["geometry_error"]
-            w("| %s | %s | %s | %d | %.0f s | %.3e | %.5f | %.5f |" % (
-                r["case"].replace("_", " "), name, settings, s["evaluations"], wall, s["best_mse"],
-                g["rms_mm"], g["rms_offset_removed_mm"]))
+    w("| case | seed | method | evaluations | wall time | best MSE | geometry RMS (mm) | offset removed (mm) | annealing at SPSA's count (mm) |")
+    w("|---|---|---|---|---|---|---|---|---|")
+    results = {}
+    for case in cases:
+        for seed in seeds:
+            base = os.path.join(folder, "%s_seed%d" % (case, seed))
+            spsa, spsa_rows = load_run(base + "_spsa")
+            san, san_rows = load_run(base + "_annealing")
+            results[(case, seed)] = (spsa, spsa_rows, san, san_rows)
+            same = at_evaluations(san_rows, "geometry_rms_mm", int(spsa["evaluations"]))
+            for s, name in ((spsa, "SPSA"), (san, "simulated annealing")):
+                g = s["geometry_error"]
+                w("| %s | %d | %s | %d | %.1f s | %.3e | %.5f | %.5f | %s |" % (
+                    case.replace("_", " "), seed, name, s["evaluations"], s["seconds"], s["best_mse"],
+                    g["rms_mm"], g["rms_offset_removed_mm"],
+                    ("%.5f" % same) if name != "SPSA" and same is not None else ""))
     w("")
-    w("Evaluations and wall time until the geometry error first falls to a threshold (raw RMS /")
-    w("offset removed):")
+    opt = results[(cases[0], seeds[0])][0]["optimizer"]
+    w("SPSA settings (from the case files): `%s`." % json.dumps(
+        {k: opt[k] for k in ("iterations", "step_mm", "resample", "fix_mean_height", "preconditioner") if k in opt}))
+    w("Backend: %s." % results[(cases[0], seeds[0])][0].get("device", "?"))
     w("")
-    w("| case | threshold | SPSA | SPSA, offset removed | annealing | annealing, offset removed |")
-    w("|---|---|---|---|---|---|")
-    for r in results:
+    w("Evaluations and seconds until the raw geometry error first falls to a threshold:")
+    w("")
+    w("| case | seed | threshold | SPSA | annealing |")
+    w("|---|---|---|---|---|")
+    for (case, seed), (spsa, spsa_rows, san, san_rows) in results.items():
         for t in THRESHOLDS_MM:
-            x = r["reach"][t]
-            w("| %s | %g mm | %s | %s | %s | %s |" % (r["case"].replace("_", " "), t, fmt_reach(x["spsa"]),
-                                                   fmt_reach(x["spsa_offset"]), fmt_reach(x["san"]),
-                                                   fmt_reach(x["san_offset"])))
+            w("| %s | %d | %g mm | %s | %s |" % (case.replace("_", " "), seed, t,
+                                               fmt_reach(first_reaching(spsa_rows, "geometry_rms_mm", t)),
+                                               fmt_reach(first_reaching(san_rows, "geometry_rms_mm", t))))
     w("")
-    for r in results:
-        w("## %s" % r["case"].replace("_", " "))
+    for case in cases:
+        seed = seeds[0]
+        spsa, spsa_rows, san, san_rows = results[(case, seed)]
+        path = os.path.join(img_dir, "reconstruction_%s.png" % case)
+        plot(case, spsa_rows, san_rows, path)
+        w("## %s" % case.replace("_", " "))
         w("")
-        w("![%s](%s)" % (r["case"], r["plot"]))
+        w("![%s](%s)" % (case, os.path.relpath(path, os.path.dirname(args.docs))))
         w("")
     with open(args.docs, "w") as f:
         f.write("\n".join(lines) + "\n")

@@ -1,0 +1,128 @@
+// The water-surface reconstruction of the paper's section 6 without image files: the target
+// is rendered here from the known surface (many jittered samples, not the optimizer's
+// Hammersley set), then runDesign reconstructs the surface from the scene's start with the
+// scene's optimizer settings, recording the geometry error against the truth. It needs no
+// OpenImageIO, so it runs on a GPU machine that lacks it (scripts/reconstruction.py runs the
+// same experiment through `caustic design` and its EXR targets).
+//
+//   caustic_reconstruct SCENE --truth SURFACE -o DIR [--method spsa|annealing]
+//       [--iterations N] [--seed S] [--backend cpu|cuda|auto] [--target-samples N]
+//
+// DIR receives convergence.csv (the columns of `caustic design --reference`), surface.json
+// and summary.json.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+#include <string>
+
+#include "caustic/backend.h"
+#include "caustic/design.h"
+#include "caustic/error.h"
+#include "caustic/file_util.h"
+#include "caustic/geometry_error.h"
+#include "caustic/scene_io.h"
+
+namespace {
+
+using namespace caustic;
+
+struct Args {
+    std::string scene, truth, out, method, backend = "auto";
+    int iterations = 0, targetSamples = 262144;
+    long long seed = -1;
+    unsigned targetSeed = 7;
+};
+
+int run(const Args& a) {
+    std::filesystem::create_directories(a.out);
+    const LoadedScene loaded = loadScene(a.scene);
+    const Scene& scene = loaded.scene;
+    const BSplineSurface truth = loadSurface(a.truth);
+    checkSurfaceFitsScene(truth, scene, a.truth);
+    const BSplineSurface start = initialSurface(scene);
+    DesignConfig config = parseDesignConfig(loaded.raw, a.scene);
+    if (a.method == "annealing") config.method = OptimizerMethod::Annealing;
+    if (a.iterations > 0) config.spsa.iterations = config.annealing.iterations = a.iterations;
+    if (a.seed >= 0) config.spsa.seed = config.annealing.seed = static_cast<std::uint32_t>(a.seed);
+    const Backend backend = resolveBackend(parseBackend(a.backend));
+
+    // The target: the truth's caustic with another sampler and far more samples.
+    RenderSettings ts = RenderSettings::fromScene(scene.render);
+    ts.sampler = makeSamplerParams(Sampler::Jittered, a.targetSamples, a.targetSeed);
+    ts.samplesPerPatch = ts.sampler.samplesPerPatch;
+    Image target(scene.receiver.width, scene.receiver.height);
+    makeRenderer(scene, truth.grid(), ts, backend)
+        ->render(truth.heightsMm().data(), 1, target.pixels.data());
+
+    auto renderer =
+        makeRenderer(scene, start.grid(), RenderSettings::fromScene(scene.render), backend);
+    std::ostringstream csv;
+    csv << "run,iteration,evaluations,mse,best_mse,a_k,c_k,temperature,acceptance,seconds,"
+           "geometry_rms_mm,geometry_rms_offset_removed_mm,geometry_mean_offset_mm\n";
+    OptimizerCallbacks cb;
+    cb.progress = [&](const ProgressRecord& r, const std::vector<double>& h) {
+        const GeometryError g =
+            geometryError(BSplineSurface(start.aperture(), start.nx(), start.ny(), h), truth);
+        char buf[512];
+        std::snprintf(
+            buf, sizeof buf, "%d,%d,%lld,%.17g,%.17g,%.9g,%.9g,%.9g,%.6f,%.4f,%.9g,%.9g,%.9g\n",
+            r.run, r.iteration, static_cast<long long>(r.evaluations), r.mse, r.bestMse, r.ak, r.ck,
+            r.temperature, r.acceptance, r.seconds, g.rmsMm, g.rmsOffsetRemovedMm, g.meanOffsetMm);
+        csv << buf;
+    };
+    const DesignOutcome o = runDesign(scene, start, target, *renderer, config, cb);
+    const GeometryError g = geometryError(o.best, truth);
+    const double seconds = o.result.seconds;
+    const nlohmann::json summary = {
+        {"scene", a.scene},
+        {"truth", a.truth},
+        {"backend", renderer->name()},
+        {"device", backend == Backend::Cuda ? cudaDeviceDescription() : std::string("cpu")},
+        {"target",
+         {{"sampler", "jittered"}, {"samples_per_patch", a.targetSamples}, {"seed", a.targetSeed}}},
+        {"optimizer", designConfigToJson(config)},
+        {"calibration", o.calibration},
+        {"evaluations", o.result.evaluations},
+        {"seconds", seconds},
+        {"initial_mse", o.initialMse},
+        {"best_mse", o.result.bestMse},
+        {"geometry_error",
+         {{"rms_mm", g.rmsMm},
+          {"rms_offset_removed_mm", g.rmsOffsetRemovedMm},
+          {"mean_offset_mm", g.meanOffsetMm},
+          {"max_abs_mm", g.maxAbsMm}}}};
+    const std::filesystem::path dir(a.out);
+    writeFileAtomic((dir / "convergence.csv").string(), csv.str());
+    saveSurface(o.best, (dir / "surface.json").string());
+    writeFileAtomic((dir / "summary.json").string(), summary.dump(1) + "\n");
+    std::printf(
+        "%s %s: %lld evaluations, %.1f s, mse %.3e -> %.3e, geometry %.5f mm RMS "
+        "(%.5f offset removed)\n",
+        a.scene.c_str(), config.method == OptimizerMethod::Spsa ? "spsa" : "annealing",
+        static_cast<long long>(o.result.evaluations), seconds, o.initialMse, o.result.bestMse,
+        g.rmsMm, g.rmsOffsetRemovedMm);
+    return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    CLI::App app{"reconstruct a known surface from its caustic (the paper's section 6)"};
+    Args a;
+    app.add_option("scene", a.scene, "scene with an optimizer section")->required();
+    app.add_option("--truth", a.truth, "the surface whose caustic is the target")->required();
+    app.add_option("-o,--output", a.out, "output folder")->required();
+    app.add_option("--method", a.method)->check(CLI::IsMember({"spsa", "annealing"}));
+    app.add_option("--iterations", a.iterations)->check(CLI::PositiveNumber);
+    app.add_option("--seed", a.seed);
+    app.add_option("--backend", a.backend)->check(CLI::IsMember({"cpu", "cuda", "auto"}));
+    app.add_option("--target-samples", a.targetSamples, "jittered samples per patch of the target");
+    CLI11_PARSE(app, argc, argv);
+    try {
+        return run(a);
+    } catch (const caustic::InputError& e) {
+        std::fprintf(stderr, "caustic_reconstruct: %s\n", e.what());
+        return 2;
+    }
+}
