@@ -7,6 +7,7 @@
 //
 //   caustic_reconstruct SCENE --truth SURFACE -o DIR [--method spsa|annealing]
 //       [--iterations N] [--seed S] [--backend cpu|cuda|auto] [--target-samples N]
+//       [--start SURFACE]
 //
 // DIR receives convergence.csv (the columns of `caustic design --reference`), surface.json
 // and summary.json.
@@ -28,7 +29,7 @@ namespace {
 using namespace caustic;
 
 struct Args {
-    std::string scene, truth, out, method, backend = "auto";
+    std::string scene, truth, out, method, backend = "auto", start;
     int iterations = 0, targetSamples = 262144;
     long long seed = -1;
     unsigned targetSeed = 7;
@@ -40,7 +41,7 @@ int run(const Args& a) {
     const Scene& scene = loaded.scene;
     const BSplineSurface truth = loadSurface(a.truth);
     checkSurfaceFitsScene(truth, scene, a.truth);
-    const BSplineSurface start = initialSurface(scene);
+    const BSplineSurface start = a.start.empty() ? initialSurface(scene) : loadSurface(a.start);
     DesignConfig config = parseDesignConfig(loaded.raw, a.scene);
     if (a.method == "annealing") config.method = OptimizerMethod::Annealing;
     if (a.iterations > 0) config.spsa.iterations = config.annealing.iterations = a.iterations;
@@ -117,6 +118,7 @@ int main(int argc, char** argv) {
     app.add_option("--iterations", a.iterations)->check(CLI::PositiveNumber);
     app.add_option("--seed", a.seed);
     app.add_option("--backend", a.backend)->check(CLI::IsMember({"cpu", "cuda", "auto"}));
+    app.add_option("--start", a.start, "start from this surface instead of the scene's init");
     app.add_option("--target-samples", a.targetSamples, "jittered samples per patch of the target");
     CLI11_PARSE(app, argc, argv);
     try {

@@ -225,16 +225,25 @@ DesignOutcome runDesign(const Scene& scene, const BSplineSurface& initial,
     const std::int64_t pixels = scene.receiver.pixelCount();
     CAUSTIC_CHECK_EQ(relativeTarget.size(), pixels);
 
-    // The target carries the flux the starting surface sends onto the receiver.
+    // A relative target carries the flux the starting surface sends onto the receiver; an
+    // irradiance target (a rendered caustic, "values": "irradiance") is used as it is: the
+    // flux of the start can differ from the wanted one (light leaving the receiver, the
+    // aperture's solid angle at other heights), and scaling would move the optimum.
     std::vector<double> img(pixels);
     renderer.render(initial.heightsMm().data(), 1, img.data());
     double sum = 0;
     for (double v : img) sum += v;
-    out.targetFluxW = sum * scene.receiver.pixelAreaMm2();
-    if (!(out.targetFluxW > 0))
+    if (!(sum > 0))
         throw InputError(scene.path, "/receiver",
                          "expected a receiver that light reaches from the starting surface");
-    out.target = scaleTargetToFlux(relativeTarget, out.targetFluxW, scene.receiver.pixelAreaMm2());
+    if (scene.target.irradiance) {
+        out.target = relativeTarget;
+        out.targetFluxW = relativeTarget.sum() * scene.receiver.pixelAreaMm2();
+    } else {
+        out.targetFluxW = sum * scene.receiver.pixelAreaMm2();
+        out.target =
+            scaleTargetToFlux(relativeTarget, out.targetFluxW, scene.receiver.pixelAreaMm2());
+    }
 
     Objective f(renderer, out.target);
     const std::vector<double>& theta0 = initial.heightsMm();

@@ -149,12 +149,14 @@ Receiver parseReceiver(const JsonView& r) {
 }
 
 TargetSpec parseTarget(const JsonView& t, const std::string& scenePath) {
-    t.onlyKeys({"image", "blur_sigma"});
+    t.onlyKeys({"image", "blur_sigma", "values"});
     TargetSpec spec;
     spec.present = true;
     spec.imagePath = resolveRelative(scenePath, t.at("image", "an image path").string());
     if (t.has("blur_sigma"))
         spec.blurSigmaPx = t.at("blur_sigma").number(0, 1e4, "a blur sigma in pixels >= 0");
+    if (t.has("values"))
+        spec.irradiance = t.at("values").oneOf({"relative", "irradiance"}) == "irradiance";
     return spec;
 }
 

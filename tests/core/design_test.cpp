@@ -8,6 +8,7 @@
 #include "caustic/cpu_renderer.h"
 #include "caustic/geometry_error.h"
 #include "caustic/multires.h"
+#include "caustic/objective.h"
 #include "caustic/preconditioner.h"
 #include "test_scenes.h"
 
@@ -82,6 +83,32 @@ TEST(Design, FixMeanHeightKeepsTheStartsMean) {
     const DesignOutcome out = runDesign(c.scene, c.flat, c.target, r, config, {});
     EXPECT_NEAR(geometryError(out.best, c.flat, 300).meanOffsetMm, 0.0, 1e-4);
     EXPECT_GT(geometryError(out.best, c.flat).rmsMm, 1e-3);
+}
+
+TEST(Design, IrradianceTargetIsUsedUnscaled) {
+    // The target is the truth's own render, so the truth is the exact optimum (MSE 0) of an
+    // irradiance target. The flat start sends another flux onto the receiver; a relative
+    // target is scaled to it, which puts the truth off the optimum.
+    Case c = smallReconstruction();
+    CpuRenderer r(c.scene, c.flat.grid(), RenderSettings::fromScene(c.scene.render));
+    const Image target = r.render(c.truth);
+    const double area = c.scene.receiver.pixelAreaMm2();
+    const double startFlux = r.render(c.flat).sum() * area;
+    const double truthFlux = target.sum() * area;
+    ASSERT_GT(std::abs(startFlux / truthFlux - 1), 5e-4);  // the case is meaningful
+    DesignConfig config;
+    config.spsa.iterations = 1;
+    auto truthMse = [&](bool irradiance) {
+        c.scene.target.irradiance = irradiance;
+        const DesignOutcome out = runDesign(c.scene, c.flat, target, r, config, {});
+        EXPECT_NEAR(out.targetFluxW, irradiance ? truthFlux : startFlux, 1e-9 * truthFlux);
+        Objective f(r, out.target);
+        return f.evaluate(c.truth.heightsMm());
+    };
+    EXPECT_EQ(truthMse(true), 0.0);
+    const double mean = truthFlux / area / static_cast<double>(target.size());
+    const double shift = (startFlux / truthFlux - 1) * mean;  // the scaling's mean error
+    EXPECT_GT(truthMse(false), 0.5 * shift * shift);
 }
 
 }  // namespace

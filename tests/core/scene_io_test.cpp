@@ -115,6 +115,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"focal length 0", "/surface/init",
                 json::parse(R"({"type":"paraboloid","vertex_z":0,"focal_length":0})"), false,
                 "/surface/init/focal_length"},
+        BadCase{"target values", "/target", json::parse(R"({"image":"t.exr","values":"absolute"})"),
+                false, "/target/values"},
         BadCase{"directional zero", "/light",
                 json::parse(R"({"type":"directional","direction":[0,0,0],"irradiance":1})"), false,
                 "/light/direction"}));

@@ -59,6 +59,9 @@ struct TargetSpec {
     bool present = false;
     std::string imagePath;  // resolved against the scene's folder
     double blurSigmaPx = 0;
+    // false: a relative pattern, scaled to the flux the starting surface sends onto the
+    // receiver; true ("values": "irradiance"): W/mm^2 as stored, e.g. a rendered caustic.
+    bool irradiance = false;
 };
 
 struct RenderSpec {
