@@ -13,6 +13,9 @@ target_link_libraries(caustic PRIVATE caustic_core caustic_backends caustic_imag
   CLI11::CLI11 caustic_warnings)
 set_target_properties(caustic PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 
+# The design folder `caustic design` writes, shared with the Python module.
+target_link_libraries(caustic PRIVATE caustic_frontend)
+
 # `caustic export`: the real command with CAD support, a one-line refusal without.
 target_sources(caustic PRIVATE cmd_export.cpp)
 if(TARGET caustic_cad)

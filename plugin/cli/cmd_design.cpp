@@ -1,17 +1,12 @@
 // caustic design SCENE -o DIR: find the surface whose caustic matches the scene's target.
 #include <csignal>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <memory>
-#include <sstream>
 
 #include "caustic/design.h"
+#include "caustic/design_output.h"
 #include "caustic/error.h"
-#include "caustic/file_util.h"
 #include "caustic/geometry_error.h"
-#include "caustic/image_io.h"
-#include "caustic/python_runner.h"
 #include "caustic/scene_io.h"
 #include "caustic/target_io.h"
 #include "cli_common.h"
@@ -21,8 +16,6 @@
 namespace caustic::cli {
 
 namespace {
-
-namespace fs = std::filesystem;
 
 volatile std::sig_atomic_t gInterrupted = 0;
 void onSigint(int) {
@@ -58,47 +51,6 @@ void applyOverrides(const DesignArgs& a, DesignConfig* c) {
     if (a.t0 > 0) t.t0 = a.t0;
 }
 
-const char* splatName(SplatKind s) {
-    return s == SplatKind::Nearest ? "nearest" : "bilinear";
-}
-const char* samplerName(Sampler s) {
-    return s == Sampler::Hammersley ? "hammersley" : s == Sampler::Random ? "random" : "jittered";
-}
-
-std::string csvRow(const ProgressRecord& r, const GeometryError* g) {
-    char buf[512];
-    std::snprintf(buf, sizeof buf, "%d,%d,%lld,%.17g,%.17g,%.9g,%.9g,%.9g,%.6f,%.4f", r.run,
-                  r.iteration, static_cast<long long>(r.evaluations), r.mse, r.bestMse, r.ak, r.ck,
-                  r.temperature, r.acceptance, r.seconds);
-    std::string s = buf;
-    if (g) {
-        std::snprintf(buf, sizeof buf, ",%.9g,%.9g,%.9g", g->rmsMm, g->rmsOffsetRemovedMm,
-                      g->meanOffsetMm);
-        s += buf;
-    }
-    return s + "\n";
-}
-
-// The design folder's own scene: the input scene with the designed surface and the target as
-// the objective used it, so the folder stands alone (docs/design.md).
-nlohmann::json selfContainedScene(const nlohmann::json& raw, const Scene& scene,
-                                  const RenderSettings& rs, const DesignConfig& config) {
-    nlohmann::json j = raw;
-    j["surface"]["init"] = {{"type", "file"}, {"path", "surface.json"}};
-    j["target"] = {{"image", "target.exr"}};
-    j["render"] = {{"samples_per_patch", rs.samplesPerPatch},
-                   {"splat", splatName(rs.splat)},
-                   {"sampler", samplerName(rs.sampler.kind)},
-                   {"seed", scene.render.seed}};
-    // Gains left to calibration are null in the settings: leave them out, so that a rerun
-    // calibrates again (the default).
-    nlohmann::json opt = designConfigToJson(config);
-    for (auto it = opt.begin(); it != opt.end();)
-        it = it.value().is_null() ? opt.erase(it) : std::next(it);
-    j["optimizer"] = opt;
-    return j;
-}
-
 void runDesignCommand(const DesignArgs& a) {
     // Ctrl-C from here on stops the run cleanly (the optimizer polls the flag).
     gInterrupted = 0;
@@ -107,13 +59,7 @@ void runDesignCommand(const DesignArgs& a) {
         ~RestoreSigint() { std::signal(SIGINT, previous); }
     } restore{std::signal(SIGINT, onSigint)};
     // Fail on unusable outputs before computing anything.
-    ensureDirectory(a.out);
-    const fs::path dir(a.out);
-    const char* outputs[] = {"surface.json",   "caustic.exr",     "caustic.png",
-                             "target.exr",     "target.png",      "difference.exr",
-                             "difference.png", "convergence.csv", "convergence.png",
-                             "summary.json",   "scene.json"};
-    for (const char* name : outputs) checkWritable((dir / name).string());
+    prepareDesignFolder(a.out);
 
     const SceneAndSurface in = loadSceneAndSurface(a.scene, a.surface);
     Scene scene;
@@ -143,10 +89,7 @@ void runDesignCommand(const DesignArgs& a) {
         static_cast<long long>(renderer->samplesPerEvaluation()), renderer->name().c_str());
     std::fflush(stdout);
 
-    std::ostringstream csv;
-    csv << "run,iteration,evaluations,mse,best_mse,a_k,c_k,temperature,acceptance,seconds";
-    if (reference) csv << ",geometry_rms_mm,geometry_rms_offset_removed_mm,geometry_mean_offset_mm";
-    csv << "\n";
+    std::string csv = convergenceCsvHeader(reference != nullptr);
     ProgressBar bar("design", std::int64_t(total) * runsMax, !a.quiet);
     OptimizerCallbacks cb;
     cb.progress = [&](const ProgressRecord& r, const std::vector<double>& h) {
@@ -156,7 +99,7 @@ void runDesignCommand(const DesignArgs& a) {
                 BSplineSurface(in.surface.aperture(), in.surface.nx(), in.surface.ny(), h),
                 *reference);
         }
-        csv << csvRow(r, reference ? &g : nullptr);
+        csv += convergenceCsvRow(r, reference ? &g : nullptr);
         char status[160];
         if (reference)
             std::snprintf(status, sizeof status, "mse %.3e best %.3e geom %.4f mm", r.mse,
@@ -174,74 +117,41 @@ void runDesignCommand(const DesignArgs& a) {
     }
 
     // Outputs, each written atomically.
-    Image caustic(scene.receiver.width, scene.receiver.height);
-    renderer->render(outcome.best.heightsMm().data(), 1, caustic.pixels.data());
-    Image diff = caustic;
-    for (std::size_t i = 0; i < diff.pixels.size(); ++i) diff.pixels[i] -= outcome.target.pixels[i];
-    double white = 0;
-    for (double v : outcome.target.pixels) white = std::max(white, v);
-    saveSurface(outcome.best, (dir / "surface.json").string());
-    writeExr((dir / "caustic.exr").string(), caustic);
-    writeViewablePng((dir / "caustic.png").string(), caustic, white);
-    writeExr((dir / "target.exr").string(), outcome.target);
-    writeViewablePng((dir / "target.png").string(), outcome.target, white);
-    writeExr((dir / "difference.exr").string(), diff);
-    writeDifferencePng((dir / "difference.png").string(), diff, white);
-    writeFileAtomic((dir / "convergence.csv").string(), csv.str());
-    writeFileAtomic((dir / "scene.json").string(),
-                    selfContainedScene(in.loaded.raw, scene, rs, config).dump(2) + "\n");
-    const PythonResult plot =
-        runPython(projectDataDir() + "/plugin/cli/plot_convergence.py",
-                  {(dir / "convergence.csv").string(), (dir / "convergence.png").string(),
-                   fs::path(a.scene).filename().string()});
-
-    const OptimizerResult& r = outcome.result;
-    nlohmann::json summary = {
-        {"scene", a.scene},
-        {"optimizer", designConfigToJson(config)},
-        {"calibration", outcome.calibration},
-        {"render",
-         {{"samples_per_patch", rs.samplesPerPatch},
-          {"splat", splatName(rs.splat)},
-          {"sampler", samplerName(rs.sampler.kind)},
-          {"samples_per_evaluation", renderer->samplesPerEvaluation()},
-          {"backend", renderer->name()}}},
-        {"target_flux_w", outcome.targetFluxW},
-        {"initial_mse", outcome.initialMse},
-        {"best_mse", r.bestMse},
-        {"final_mse", r.finalMse},
-        {"evaluations", r.evaluations},
-        {"iterations", r.iterations},
-        {"runs", r.runs},
-        {"seconds", r.seconds},
-        {"stop_reason", r.stopReason},
-        {"convergence_plot", plot.exitCode == 0},
-    };
+    DesignFolderContent content{.scenePath = a.scene,
+                                .rawScene = in.loaded.raw,
+                                .scene = scene,
+                                .settings = rs,
+                                .config = config,
+                                .outcome = outcome,
+                                .convergenceCsv = csv};
+    nlohmann::json geometry;
     if (reference) {
         const GeometryError g = geometryError(outcome.best, *reference);
-        summary["geometry_error"] = {{"reference", a.reference},
-                                     {"rms_mm", g.rmsMm},
-                                     {"rms_offset_removed_mm", g.rmsOffsetRemovedMm},
-                                     {"mean_offset_mm", g.meanOffsetMm},
-                                     {"max_abs_mm", g.maxAbsMm}};
+        geometry = {{"reference", a.reference},
+                    {"rms_mm", g.rmsMm},
+                    {"rms_offset_removed_mm", g.rmsOffsetRemovedMm},
+                    {"mean_offset_mm", g.meanOffsetMm},
+                    {"max_abs_mm", g.maxAbsMm}};
+        content.extraSummary["geometry_error"] = geometry;
     }
-    writeFileAtomic((dir / "summary.json").string(), summary.dump(2) + "\n");
+    const DesignFolderWritten written = writeDesignFolder(a.out, content, *renderer);
 
+    const OptimizerResult& r = outcome.result;
     std::printf("best MSE %.6g (start %.6g) after %lld evaluations in %.1f s%s\n", r.bestMse,
                 outcome.initialMse, static_cast<long long>(r.evaluations), r.seconds,
                 r.cancelled ? " (interrupted)" : "");
     if (reference)
         std::printf(
             "geometry error against %s: %.5f mm RMS, %.5f mm with the mean offset removed\n",
-            a.reference.c_str(), summary["geometry_error"]["rms_mm"].get<double>(),
-            summary["geometry_error"]["rms_offset_removed_mm"].get<double>());
-    if (plot.exitCode != 0)
+            a.reference.c_str(), geometry["rms_mm"].get<double>(),
+            geometry["rms_offset_removed_mm"].get<double>());
+    if (!written.convergencePlot)
         std::fprintf(stderr, "caustic: warning: convergence plot not written (%s)\n",
-                     plot.output.substr(0, 200).c_str());
+                     written.plotOutput.substr(0, 200).c_str());
     std::printf(
         "wrote %s: surface.json, caustic.exr/.png, target.exr/.png, difference.exr/.png, "
         "convergence.csv%s, summary.json, scene.json\n",
-        a.out.c_str(), plot.exitCode == 0 ? ", convergence.png" : "");
+        a.out.c_str(), written.convergencePlot ? ", convergence.png" : "");
     if (r.cancelled) {
         std::fflush(stdout);
         std::exit(130);  // interrupted: the best surface so far is written

@@ -1,0 +1,54 @@
+// The design folder (docs/design.md), as every front end writes it: `caustic design`, the
+// Python module's design() and the FreeCAD workbench all end a run with writeDesignFolder, so
+// that `caustic render`, `caustic export` and the tolerance study read any of them the same.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "caustic/design.h"
+#include "caustic/geometry_error.h"
+#include "caustic/image.h"
+#include "caustic/renderer.h"
+#include "caustic/scene.h"
+
+namespace caustic {
+
+// The files of a design folder, in the order they are written.
+const std::vector<std::string>& designFolderFiles();
+
+// Creates the folder when missing and raises InputError unless every file of it can be
+// written. Called before a run, so that a long design never ends on an unwritable folder.
+void prepareDesignFolder(const std::string& folder);
+
+// convergence.csv: the header, and one row per progress record (with the three geometry
+// columns when `geometry` is given: reconstruction runs against a known surface).
+std::string convergenceCsvHeader(bool withGeometry);
+std::string convergenceCsvRow(const ProgressRecord& r, const GeometryError* geometry);
+
+struct DesignFolderContent {
+    const std::string& scenePath;    // the scene file as given (summary.json, the plot title)
+    const nlohmann::json& rawScene;  // the scene file as read
+    const Scene& scene;              // the scene as designed (render flags applied)
+    const RenderSettings& settings;
+    const DesignConfig& config;
+    const DesignOutcome& outcome;
+    std::string convergenceCsv{};  // the whole file; empty: built from outcome.records
+    nlohmann::json extraSummary = nlohmann::json::object();  // merged into summary.json
+};
+
+struct DesignFolderWritten {
+    Image caustic;           // the best surface's caustic, W/mm^2
+    nlohmann::json summary;  // summary.json as written
+    bool convergencePlot = false;
+    std::string plotOutput;  // the plot script's output when it failed
+};
+
+// Renders the best surface with `renderer` (made for content.scene) and writes every file of
+// designFolderFiles(), each atomically. The scene.json written is self-contained: its
+// surface.init is surface.json and its target.image is target.exr.
+DesignFolderWritten writeDesignFolder(const std::string& folder, const DesignFolderContent& content,
+                                      Renderer& renderer);
+
+}  // namespace caustic

@@ -1,0 +1,148 @@
+#include "caustic/design_output.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+
+#include "caustic/file_util.h"
+#include "caustic/image_io.h"
+#include "caustic/python_runner.h"
+#include "caustic/scene_io.h"
+
+namespace caustic {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const char* splatName(SplatKind s) {
+    return s == SplatKind::Nearest ? "nearest" : "bilinear";
+}
+const char* samplerName(Sampler s) {
+    return s == Sampler::Hammersley ? "hammersley" : s == Sampler::Random ? "random" : "jittered";
+}
+
+// The folder's own scene: the input scene with the designed surface and the target as the
+// objective used it, so the folder stands alone.
+nlohmann::json selfContainedScene(const nlohmann::json& raw, const Scene& scene,
+                                  const RenderSettings& rs, const DesignConfig& config) {
+    nlohmann::json j = raw;
+    j["surface"]["init"] = {{"type", "file"}, {"path", "surface.json"}};
+    j["target"] = {{"image", "target.exr"}};
+    j["render"] = {{"samples_per_patch", rs.samplesPerPatch},
+                   {"splat", splatName(rs.splat)},
+                   {"sampler", samplerName(rs.sampler.kind)},
+                   {"seed", scene.render.seed}};
+    // Gains left to calibration are null in the settings: leave them out, so that a rerun
+    // calibrates again (the default).
+    nlohmann::json opt = designConfigToJson(config);
+    for (auto it = opt.begin(); it != opt.end();)
+        it = it.value().is_null() ? opt.erase(it) : std::next(it);
+    j["optimizer"] = opt;
+    return j;
+}
+
+}  // namespace
+
+const std::vector<std::string>& designFolderFiles() {
+    static const std::vector<std::string> files = {
+        "surface.json",    "caustic.exr",    "caustic.png",    "target.exr",
+        "target.png",      "difference.exr", "difference.png", "convergence.csv",
+        "convergence.png", "summary.json",   "scene.json"};
+    return files;
+}
+
+void prepareDesignFolder(const std::string& folder) {
+    ensureDirectory(folder);
+    for (const std::string& name : designFolderFiles())
+        checkWritable((fs::path(folder) / name).string());
+}
+
+std::string convergenceCsvHeader(bool withGeometry) {
+    std::string s = "run,iteration,evaluations,mse,best_mse,a_k,c_k,temperature,acceptance,seconds";
+    if (withGeometry)
+        s += ",geometry_rms_mm,geometry_rms_offset_removed_mm,geometry_mean_offset_mm";
+    return s + "\n";
+}
+
+std::string convergenceCsvRow(const ProgressRecord& r, const GeometryError* g) {
+    char buf[512];
+    std::snprintf(buf, sizeof buf, "%d,%d,%lld,%.17g,%.17g,%.9g,%.9g,%.9g,%.6f,%.4f", r.run,
+                  r.iteration, static_cast<long long>(r.evaluations), r.mse, r.bestMse, r.ak, r.ck,
+                  r.temperature, r.acceptance, r.seconds);
+    std::string s = buf;
+    if (g) {
+        std::snprintf(buf, sizeof buf, ",%.9g,%.9g,%.9g", g->rmsMm, g->rmsOffsetRemovedMm,
+                      g->meanOffsetMm);
+        s += buf;
+    }
+    return s + "\n";
+}
+
+DesignFolderWritten writeDesignFolder(const std::string& folder, const DesignFolderContent& c,
+                                      Renderer& renderer) {
+    const fs::path dir(folder);
+    const DesignOutcome& outcome = c.outcome;
+    const Scene& scene = c.scene;
+    std::string csv = c.convergenceCsv;
+    if (csv.empty()) {
+        csv = convergenceCsvHeader(false);
+        for (const ProgressRecord& r : outcome.records) csv += convergenceCsvRow(r, nullptr);
+    }
+
+    Image caustic(scene.receiver.width, scene.receiver.height);
+    renderer.render(outcome.best.heightsMm().data(), 1, caustic.pixels.data());
+    Image diff = caustic;
+    for (std::size_t i = 0; i < diff.pixels.size(); ++i) diff.pixels[i] -= outcome.target.pixels[i];
+    double white = 0;
+    for (double v : outcome.target.pixels) white = std::max(white, v);
+    saveSurface(outcome.best, (dir / "surface.json").string());
+    writeExr((dir / "caustic.exr").string(), caustic);
+    writeViewablePng((dir / "caustic.png").string(), caustic, white);
+    writeExr((dir / "target.exr").string(), outcome.target);
+    writeViewablePng((dir / "target.png").string(), outcome.target, white);
+    writeExr((dir / "difference.exr").string(), diff);
+    writeDifferencePng((dir / "difference.png").string(), diff, white);
+    writeFileAtomic((dir / "convergence.csv").string(), csv);
+    writeFileAtomic((dir / "scene.json").string(),
+                    selfContainedScene(c.rawScene, scene, c.settings, c.config).dump(2) + "\n");
+    const PythonResult plot =
+        runPython(projectDataDir() + "/plugin/cli/plot_convergence.py",
+                  {(dir / "convergence.csv").string(), (dir / "convergence.png").string(),
+                   fs::path(c.scenePath).filename().string()});
+
+    const OptimizerResult& r = outcome.result;
+    nlohmann::json summary = {
+        {"scene", c.scenePath},
+        {"optimizer", designConfigToJson(c.config)},
+        {"calibration", outcome.calibration},
+        {"render",
+         {{"samples_per_patch", c.settings.samplesPerPatch},
+          {"splat", splatName(c.settings.splat)},
+          {"sampler", samplerName(c.settings.sampler.kind)},
+          {"samples_per_evaluation", renderer.samplesPerEvaluation()},
+          {"backend", renderer.name()}}},
+        {"target_flux_w", outcome.targetFluxW},
+        {"initial_mse", outcome.initialMse},
+        {"best_mse", r.bestMse},
+        {"final_mse", r.finalMse},
+        {"evaluations", r.evaluations},
+        {"iterations", r.iterations},
+        {"runs", r.runs},
+        {"seconds", r.seconds},
+        {"stop_reason", r.stopReason},
+        {"convergence_plot", plot.exitCode == 0},
+    };
+    for (auto it = c.extraSummary.begin(); it != c.extraSummary.end(); ++it)
+        summary[it.key()] = it.value();
+    writeFileAtomic((dir / "summary.json").string(), summary.dump(2) + "\n");
+    DesignFolderWritten w;
+    w.caustic = std::move(caustic);
+    w.summary = std::move(summary);
+    w.convergencePlot = plot.exitCode == 0;
+    if (!w.convergencePlot) w.plotOutput = plot.output;
+    return w;
+}
+
+}  // namespace caustic
