@@ -1,0 +1,225 @@
+// design(): the run `caustic design` makes, with Python callbacks for progress and cancel.
+#include <atomic>
+#include <optional>
+
+#include "bindings.h"
+#include "caustic/design.h"
+#include "caustic/design_output.h"
+#include "caustic/error.h"
+#include "caustic/scene_check.h"
+#include "caustic/target_io.h"
+
+namespace caustic::python {
+
+namespace {
+
+// What design() returns.
+struct DesignResult {
+    BSplineSurface surface;
+    double bestMse = 0, initialMse = 0, finalMse = 0, targetFluxW = 0, seconds = 0;
+    long long evaluations = 0;
+    int iterations = 0, runs = 1;
+    bool cancelled = false;
+    std::string stopReason, outputDir;
+    py::object target, caustic, records, calibration, summary;
+};
+
+py::dict recordToDict(const ProgressRecord& r, int totalIterations) {
+    py::dict d;
+    d["run"] = r.run;
+    d["iteration"] = r.iteration;
+    d["total_iterations"] = totalIterations;
+    d["evaluations"] = r.evaluations;
+    d["mse"] = r.mse;
+    d["best_mse"] = r.bestMse;
+    d["a_k"] = r.ak;
+    d["c_k"] = r.ck;
+    d["temperature"] = r.temperature;
+    d["acceptance"] = r.acceptance;
+    d["seconds"] = r.seconds;
+    return d;
+}
+
+// A cancel argument: None, a callable returning true to stop, or anything with is_set()
+// (threading.Event).
+py::object cancelPredicate(py::handle cancel) {
+    if (cancel.is_none()) return py::none();
+    if (py::hasattr(cancel, "is_set")) return cancel.attr("is_set");
+    if (!PyCallable_Check(cancel.ptr()))
+        throw InputError("", "cancel", "expected a callable or a threading.Event");
+    return py::reinterpret_borrow<py::object>(cancel);
+}
+
+DesignResult design(const LoadedScene& loaded, py::handle outputDir, py::handle surface,
+                    py::handle optimizer, int samples, const std::string& splat, int threads,
+                    const std::string& backend, py::handle progress, py::handle cancel) {
+    // Everything is checked before the first render, as on the command line.
+    nlohmann::json raw = loaded.raw;
+    if (!optimizer.is_none()) {
+        if (!py::isinstance<py::dict>(optimizer))
+            throw InputError("", "optimizer", "expected a dict of optimizer settings");
+        if (!raw.contains("optimizer") || !raw["optimizer"].is_object())
+            raw["optimizer"] = nlohmann::json::object();
+        const nlohmann::json o = toJson(optimizer);
+        for (auto it = o.begin(); it != o.end(); ++it) raw["optimizer"][it.key()] = it.value();
+    }
+    const std::string& scenePath = loaded.scene.path;
+    const DesignConfig config = parseDesignConfig(raw, scenePath);
+    const Scene scene = withRenderOverrides(loaded.scene, samples, splat);
+    const RenderSettings rs = RenderSettings::fromScene(scene.render);
+    const BSplineSurface start = surfaceFor(loaded, surface, "surface");
+    checkSceneWithSurface(scene, start);
+    const std::string out = pathArg(outputDir);
+    if (!out.empty()) prepareDesignFolder(out);
+    const Image relative = loadTarget(scene);
+    auto renderer = makeRenderer(scene, start.grid(), rs, threads, backend);
+    const py::object stop = cancelPredicate(cancel);
+    if (!progress.is_none() && !PyCallable_Check(progress.ptr()))
+        throw InputError("", "progress", "expected a callable(record, heights)");
+    const py::object onProgress = py::reinterpret_borrow<py::object>(progress);
+
+    const int runsMax = config.method == OptimizerMethod::Spsa && config.spsa.restartMse > 0
+                            ? 1 + config.spsa.maxRestarts
+                            : 1;
+    const int totalIterations = config.iterations() * runsMax;
+    // A callback that raises stops the run; the exception is raised again once the engine
+    // has returned (it must not unwind through the optimizer). Ctrl-C (a pending SIGINT on
+    // the main thread) stops it too, and is raised after the folder is written.
+    std::optional<py::error_already_set> failure;
+    bool interrupted = false;
+    OptimizerCallbacks cb;
+    cb.progress = [&](const ProgressRecord& r, const std::vector<double>& h) {
+        if (onProgress.is_none() || failure) return;
+        py::gil_scoped_acquire acquire;
+        try {
+            onProgress(recordToDict(r, totalIterations), heightsToArray(h, start.nx(), start.ny()));
+        } catch (py::error_already_set& e) {
+            failure.emplace(std::move(e));
+        }
+    };
+    cb.cancelled = [&]() -> bool {
+        if (failure || interrupted) return true;
+        py::gil_scoped_acquire acquire;
+        if (PyErr_CheckSignals() != 0) {
+            interrupted = true;
+            PyErr_Clear();
+            return true;
+        }
+        if (stop.is_none()) return false;
+        try {
+            return py::bool_(stop());
+        } catch (py::error_already_set& e) {
+            failure.emplace(std::move(e));
+            return true;
+        }
+    };
+
+    std::optional<DesignOutcome> outcome;
+    {
+        py::gil_scoped_release release;
+        outcome.emplace(runDesign(scene, start, relative, *renderer, config, cb));
+    }
+    if (failure) throw std::move(*failure);
+
+    DesignResult res;
+    const OptimizerResult& r = outcome->result;
+    res.surface = outcome->best;
+    res.bestMse = r.bestMse;
+    res.initialMse = outcome->initialMse;
+    res.finalMse = r.finalMse;
+    res.targetFluxW = outcome->targetFluxW;
+    res.seconds = r.seconds;
+    res.evaluations = r.evaluations;
+    res.iterations = r.iterations;
+    res.runs = r.runs;
+    res.cancelled = r.cancelled;
+    res.stopReason = r.stopReason;
+    res.outputDir = out;
+    res.target = imageToArray(outcome->target);
+    res.calibration = fromJson(outcome->calibration);
+    py::list records;
+    for (const ProgressRecord& rec : outcome->records)
+        records.append(recordToDict(rec, totalIterations));
+    res.records = records;
+    res.summary = py::none();
+    Image caustic(scene.receiver.width, scene.receiver.height);
+    if (!out.empty()) {
+        DesignFolderWritten written;
+        {
+            py::gil_scoped_release release;
+            const DesignFolderContent content{.scenePath = scenePath,
+                                              .rawScene = raw,
+                                              .scene = scene,
+                                              .settings = rs,
+                                              .config = config,
+                                              .outcome = *outcome};
+            written = writeDesignFolder(out, content, *renderer);
+        }
+        caustic = written.caustic;
+        res.summary = fromJson(written.summary);
+        if (!written.convergencePlot)
+            PyErr_WarnEx(
+                PyExc_RuntimeWarning,
+                ("convergence plot not written: " + written.plotOutput.substr(0, 200)).c_str(), 1);
+    } else {
+        py::gil_scoped_release release;
+        renderer->render(outcome->best.heightsMm().data(), 1, caustic.pixels.data());
+    }
+    res.caustic = imageToArray(caustic);
+    if (interrupted) {
+        PyErr_SetNone(PyExc_KeyboardInterrupt);
+        throw py::error_already_set();
+    }
+    return res;
+}
+
+}  // namespace
+
+void registerDesign(py::module_& m) {
+    py::class_<DesignResult>(m, "DesignResult", "What design() found (docs/design.md).")
+        .def_readonly("surface", &DesignResult::surface, "the best surface found")
+        .def_readonly("best_mse", &DesignResult::bestMse, "its objective, (W/mm^2)^2")
+        .def_readonly("initial_mse", &DesignResult::initialMse, "the starting surface's")
+        .def_readonly("final_mse", &DesignResult::finalMse, "the last iterate's")
+        .def_readonly("target_flux_w", &DesignResult::targetFluxW,
+                      "the target's total flux (what the start sends onto the receiver), W")
+        .def_readonly("seconds", &DesignResult::seconds)
+        .def_readonly("evaluations", &DesignResult::evaluations)
+        .def_readonly("iterations", &DesignResult::iterations)
+        .def_readonly("runs", &DesignResult::runs)
+        .def_readonly("cancelled", &DesignResult::cancelled)
+        .def_readonly("stop_reason", &DesignResult::stopReason,
+                      "\"iterations\", \"cancelled\" or \"target reached\"")
+        .def_readonly("output_dir", &DesignResult::outputDir, "the design folder, or \"\"")
+        .def_readonly("target", &DesignResult::target,
+                      "the target as the objective used it, (height, width) W/mm^2")
+        .def_readonly("caustic", &DesignResult::caustic,
+                      "the best surface's caustic, (height, width) W/mm^2")
+        .def_readonly("records", &DesignResult::records, "every progress record, in order")
+        .def_readonly("calibration", &DesignResult::calibration)
+        .def_readonly("summary", &DesignResult::summary,
+                      "summary.json as written (None without an output folder)");
+
+    m.def("design", &design, py::arg("scene"), py::arg("output_dir") = py::none(), py::kw_only(),
+          py::arg("surface") = py::none(), py::arg("optimizer") = py::none(),
+          py::arg("samples") = 0, py::arg("splat") = "", py::arg("threads") = 0,
+          py::arg("backend") = "auto", py::arg("progress") = py::none(),
+          py::arg("cancel") = py::none(),
+          R"(Finds the surface whose caustic matches the scene's target: `caustic design`.
+
+output_dir: write the design folder there (docs/design.md), as the command does.
+surface: start from this Surface instead of the scene's surface.init.
+optimizer: settings over the scene's "optimizer" object, e.g. {"iterations": 200, "seed": 3}
+  (docs/design.md lists the keys; a bad one raises InputError naming /optimizer/<key>).
+samples, splat: override the scene's render settings. threads: 0 = all cores.
+progress(record, heights): called every report_every iterations with a dict (run, iteration,
+  total_iterations, evaluations, mse, best_mse, a_k, c_k, temperature, acceptance, seconds)
+  and the current (ny, nx) control heights.
+cancel: a callable returning True to stop, or a threading.Event; polled every iteration.
+  A cancelled run keeps its best surface (result.cancelled is True).
+The GIL is released while the engine runs, so other Python threads keep running; a callback
+that raises stops the run and its exception is raised here. Ctrl-C stops the run, writes the
+folder, then raises KeyboardInterrupt.)");
+}
+
+}  // namespace caustic::python
