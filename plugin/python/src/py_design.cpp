@@ -24,10 +24,11 @@ struct DesignResult {
     py::object target, caustic, records, calibration, summary;
 };
 
-py::dict recordToDict(const ProgressRecord& r, int totalIterations) {
+py::dict recordToDict(const ProgressRecord& r, int perRun, int totalIterations) {
     py::dict d;
     d["run"] = r.run;
     d["iteration"] = r.iteration;
+    d["iterations_per_run"] = perRun;
     d["total_iterations"] = totalIterations;
     d["evaluations"] = r.evaluations;
     d["mse"] = r.mse;
@@ -92,7 +93,7 @@ DesignResult design(const LoadedScene& loaded, py::handle outputDir, py::handle 
         if (onProgress.is_none() || failure) return;
         py::gil_scoped_acquire acquire;
         try {
-            onProgress(recordToDict(r, totalIterations), heightsToArray(h, start.nx(), start.ny()));
+            onProgress(recordToDict(r, config.iterations(), totalIterations), heightsToArray(h, start.nx(), start.ny()));
         } catch (py::error_already_set& e) {
             failure.emplace(std::move(e));
         }
@@ -139,7 +140,7 @@ DesignResult design(const LoadedScene& loaded, py::handle outputDir, py::handle 
     res.calibration = fromJson(outcome->calibration);
     py::list records;
     for (const ProgressRecord& rec : outcome->records)
-        records.append(recordToDict(rec, totalIterations));
+        records.append(recordToDict(rec, config.iterations(), totalIterations));
     res.records = records;
     res.summary = py::none();
     Image caustic(scene.receiver.width, scene.receiver.height);
@@ -213,7 +214,7 @@ optimizer: settings over the scene's "optimizer" object, e.g. {"iterations": 200
   (docs/design.md lists the keys; a bad one raises InputError naming /optimizer/<key>).
 samples, splat: override the scene's render settings. threads: 0 = all cores.
 progress(record, heights): called every report_every iterations with a dict (run, iteration,
-  total_iterations, evaluations, mse, best_mse, a_k, c_k, temperature, acceptance, seconds)
+  iterations_per_run, total_iterations (all runs allowed), evaluations, mse, best_mse, a_k, c_k, temperature, acceptance, seconds)
   and the current (ny, nx) control heights.
 cancel: a callable returning True to stop, or a threading.Event; polled every iteration.
   A cancelled run keeps its best surface (result.cancelled is True).

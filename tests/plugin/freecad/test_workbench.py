@@ -1,0 +1,226 @@
+"""The Caustic Design workbench in freecadcmd (headless): it is installed where FreeCAD looks,
+a small design runs in the background, and the surface it inserts is a valid native B-spline
+face or solid that agrees with the engine and with our exported STEP."""
+import json
+import os
+import shutil
+import tempfile
+import time
+import unittest
+
+import FreeCAD
+import Part
+import numpy as np
+
+import caustic
+import caustic_freecad
+from caustic_freecad import document, geometry, jobs, scene_object
+
+SOURCE_DIR = os.environ["CAUSTIC_SOURCE_DIR"]
+
+
+def ring_target(path, n=48):
+    """A bright ring on a dim ground: the pattern the small designs aim at."""
+    y, x = np.mgrid[0:n, 0:n]
+    r = np.hypot(x - (n - 1) / 2, y - (n - 1) / 2) / (n / 2)
+    caustic.write_exr(path, 0.2 + np.exp(-((r - 0.55) / 0.15) ** 2))
+
+
+def small_params(target, **over):
+    p = {"target_image": target, "control_points": 8, "resolution_x": 24, "resolution_y": 24,
+         "samples_per_patch": 64, "iterations": 30, "aperture_width": 60,
+         "aperture_height": 40, "receiver_width": 120, "receiver_height": 120,
+         "receiver_z": -80, "light_z": 150}
+    p.update(over)
+    return p
+
+
+class WorkbenchTest(unittest.TestCase):
+    def setUp(self):
+        self.tmp = tempfile.mkdtemp(prefix="caustic_freecad_")
+        self.doc = FreeCAD.newDocument("CausticTest")
+        self.target = os.path.join(self.tmp, "ring.exr")
+        ring_target(self.target)
+
+    def tearDown(self):
+        FreeCAD.closeDocument(self.doc.Name)
+        shutil.rmtree(self.tmp, ignore_errors=True)
+
+    def design(self, **over):
+        """A small design of a new scene object, run as the GUI runs it (DesignJob)."""
+        obj = scene_object.make_scene(self.doc, small_params(self.target, **over))
+        folder = os.path.join(self.tmp, obj.Name)
+        scene = document.write_scene(obj, folder)
+        job = jobs.DesignJob(scene, document.next_design_folder(folder)).start()
+        self.assertTrue(job.wait(300), "the design did not finish in 300 s")
+        self.assertIsNone(job.error)
+        return job
+
+
+class Installation(WorkbenchTest):
+    def test_installed_in_the_user_mod_directory_and_init_ran(self):
+        mod = os.path.join(FreeCAD.getUserAppDataDir(), "Mod", "CausticDesign")
+        self.assertTrue(os.path.isdir(mod), mod)
+        # FreeCAD put the folder on sys.path, and both packages come through it.
+        self.assertTrue(caustic_freecad.__file__.startswith(mod))
+        self.assertTrue(caustic.__file__.startswith(mod))
+        self.assertEqual(os.path.realpath(os.path.dirname(caustic_freecad.__file__)),
+                         os.path.realpath(os.path.join(SOURCE_DIR, "plugin/freecad/caustic_freecad")))
+        # Init.py ran: the importer is registered.
+        self.assertIn("caustic_freecad.importer", FreeCAD.getImportType("json"))
+
+
+class SceneObject(WorkbenchTest):
+    def test_scene_object_makes_a_valid_scene_and_previews_it(self):
+        obj = scene_object.make_scene(self.doc, small_params(self.target))
+        scene = caustic.parse_scene(scene_object.to_scene_dict(obj), "scene.json")
+        self.assertEqual(scene.aperture, (-30, 30, -20, 20))
+        self.assertEqual(scene.control_points, (8, 8))
+        self.assertEqual(scene.receiver["z"], -80)
+        self.assertTrue(scene.has_target)
+        aperture, receiver, light = obj.Shape.childShapes()
+        self.assertAlmostEqual(aperture.Area, 60 * 40, places=6)
+        self.assertAlmostEqual(receiver.BoundBox.ZMin, -80, places=9)
+        self.assertAlmostEqual(light.BoundBox.Center.z, 150, places=6)
+
+    def test_scene_object_survives_save_and_reload(self):
+        obj = scene_object.make_scene(self.doc, small_params(self.target, material="reflective",
+                                                             receiver_z=300))
+        before = scene_object.params_of(obj)
+        path = os.path.join(self.tmp, "scene.FCStd")
+        self.doc.saveAs(path)
+        FreeCAD.closeDocument(self.doc.Name)
+        self.doc = FreeCAD.openDocument(path)
+        (again,) = document.scene_objects(self.doc)
+        self.assertEqual(scene_object.params_of(again), before)
+        self.assertEqual(document.work_folder(self.doc, again),
+                         os.path.join(self.tmp, "scene_caustic", again.Name))
+
+    def test_bad_parameters_raise_input_error_naming_the_key(self):
+        obj = scene_object.make_scene(self.doc, small_params(self.target, ior=0.0))
+        with self.assertRaises(caustic.InputError) as e:
+            document.write_scene(obj, os.path.join(self.tmp, "bad"))
+        self.assertEqual(e.exception.pointer, "/material/ior")
+        self.assertFalse(os.path.exists(os.path.join(self.tmp, "bad", "scene.json")))
+
+
+class Design(WorkbenchTest):
+    def test_design_runs_and_the_inserted_face_is_the_engines_surface_and_our_step(self):
+        job = self.design()
+        r = job.result
+        self.assertLess(r.best_mse, r.initial_mse)
+        self.assertEqual(r.iterations, 30)
+        self.assertGreater(job.fraction, 0.99)
+        self.assertTrue(job.records and job.records[-1]["iteration"] == 30)
+
+        obj = document.insert_design(self.doc, job.output_dir)
+        shape = obj.Shape
+        self.assertTrue(shape.isValid())
+        self.assertEqual((len(shape.Faces), len(shape.Solids)), (1, 0))
+        bs = shape.Faces[0].Surface
+        self.assertIsInstance(bs, Part.BSplineSurface)
+        self.assertEqual((bs.UDegree, bs.VDegree, bs.NbUPoles, bs.NbVPoles), (3, 3, 8, 8))
+        self.assertEqual(bs.getUMultiplicities()[0], 4)  # clamped by segment(), exactly
+        self.assertEqual(obj.Objective, "best %.4g (start %.4g)" % (r.best_mse, r.initial_mse))
+
+        # The native face is the engine's surface: z(x, y) agrees to rounding.
+        surface = caustic.load_surface(os.path.join(job.output_dir, "surface.json"))
+        worst = 0.0
+        for x in np.linspace(-30, 30, 13):
+            for y in np.linspace(-20, 20, 9):
+                p = bs.value(x, y)
+                worst = max(worst, abs(p.x - x), abs(p.y - y),
+                            abs(p.z - float(surface.evaluate(x, y))))
+        self.assertLess(worst, 1e-9)
+
+        # ... and our exported STEP of it.
+        scene = caustic.load_scene(os.path.join(job.output_dir, "scene.json"))
+        step = os.path.join(self.tmp, "face.step")
+        caustic.export(surface, scene, step=step)
+        read = Part.read(step)
+        (step_face,) = geometry.bspline_faces(read)
+        self.assertLess(geometry.max_deviation(shape, step_face), 1e-7)
+        self.assertAlmostEqual(shape.Area / step_face.Area, 1.0, places=9)
+
+    def test_inserted_solid_is_the_exported_part(self):
+        job = self.design(iterations=10)
+        obj = document.insert_design(self.doc, job.output_dir, solid=True, thickness=4.0)
+        solid = obj.Shape
+        self.assertTrue(solid.isValid())
+        self.assertTrue(solid.isClosed())
+        self.assertEqual((len(solid.Solids), len(solid.Faces)), (1, 6))
+        self.assertEqual(obj.Part, "lens blank")
+
+        scene = caustic.load_scene(os.path.join(job.output_dir, "scene.json"))
+        surface = caustic.load_surface(os.path.join(job.output_dir, "surface.json"))
+        step, stl = os.path.join(self.tmp, "part.step"), os.path.join(self.tmp, "part.stl")
+        report = caustic.export(surface, scene, step=step, stl=stl, solid=True, back="flat",
+                                thickness=4.0)
+        exact = report["part"]["volume_mm3"]
+        self.assertAlmostEqual(solid.Volume / exact, 1.0, delta=1e-6)
+        read = Part.read(step)
+        self.assertTrue(read.isValid())
+        self.assertEqual(len(read.Solids), 1)
+        # FreeCAD integrates volumes at its default precision: measured 1.5e-6 relative for
+        # the STEP's solid (the exact value is the exporter's height integral).
+        self.assertAlmostEqual(read.Volume / exact, 1.0, delta=1e-5)
+        self.assertLess(geometry.max_deviation(solid, geometry.bspline_faces(read)[0]), 1e-7)
+        bb, rb = solid.optimalBoundingBox(False), read.optimalBoundingBox(False)
+        for a, b in ((bb.XMin, rb.XMin), (bb.XMax, rb.XMax), (bb.YMin, rb.YMin),
+                     (bb.ZMin, rb.ZMin), (bb.ZMax, rb.ZMax)):
+            self.assertAlmostEqual(a, b, delta=1e-6)
+
+        import Mesh
+        mesh = Mesh.Mesh(stl)
+        self.assertTrue(mesh.isSolid())
+        self.assertAlmostEqual(mesh.Volume / solid.Volume, 1.0, delta=1e-3)
+
+    def test_cancel_stops_the_background_design_and_keeps_the_best(self):
+        obj = scene_object.make_scene(self.doc, small_params(self.target, iterations=10 ** 8))
+        folder = os.path.join(self.tmp, obj.Name)
+        job = jobs.DesignJob(document.write_scene(obj, folder),
+                             document.next_design_folder(folder)).start()
+        deadline = time.monotonic() + 120
+        while len(job.records) < 3 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        self.assertFalse(job.done)  # it runs in the background
+        job.cancel()
+        self.assertTrue(job.wait(120))
+        self.assertIsNone(job.error)
+        self.assertTrue(job.result.cancelled)
+        self.assertLessEqual(job.result.best_mse, job.result.initial_mse)
+        self.assertTrue(os.path.exists(os.path.join(job.output_dir, "surface.json")))
+        self.assertIn("cancelled", job.status)
+
+
+class Importer(WorkbenchTest):
+    def test_opening_a_surface_file_gives_its_face(self):
+        path = os.path.join(SOURCE_DIR, "samples/water/ripple_surface.json")
+        # FreeCAD's File > Open calls the importer Init.py registered (FEM's mesh importer
+        # also claims *.json; the GUI lets the user pick).
+        from caustic_freecad import importer
+        doc = importer.open(path)
+        try:
+            (obj,) = doc.Objects
+            self.assertTrue(obj.Shape.isValid())
+            self.assertAlmostEqual(obj.Shape.BoundBox.XMin, -50, places=9)
+            self.assertAlmostEqual(obj.Shape.BoundBox.XMax, 50, places=9)
+            s = caustic.load_surface(path)
+            self.assertAlmostEqual(obj.Shape.Faces[0].Surface.value(10, -20).z,
+                                   float(s.evaluate(10, -20)), places=10)
+        finally:
+            FreeCAD.closeDocument(doc.Name)
+
+
+@unittest.skipUnless(caustic.has_tolerance, "built without the tolerance study")
+class Tolerance(WorkbenchTest):
+    def test_tolerance_job_writes_a_report(self):
+        job = self.design(iterations=10)
+        out = os.path.join(job.output_dir, "tolerance")
+        t = jobs.ToleranceJob(job.output_dir, out, precision_mm=[0.05], trials=4, sweep_mm=[],
+                              sensitivity_regions=0, noise_floor_renders=0).start()
+        self.assertTrue(t.wait(300))
+        self.assertIsNone(t.error)
+        self.assertEqual(t.result["studies"][0]["trials"], 4)
+        with open(os.path.join(out, "report.json")) as f:
+            self.assertEqual(json.load(f), t.result)
