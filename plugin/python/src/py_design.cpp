@@ -93,7 +93,8 @@ DesignResult design(const LoadedScene& loaded, py::handle outputDir, py::handle 
         if (onProgress.is_none() || failure) return;
         py::gil_scoped_acquire acquire;
         try {
-            onProgress(recordToDict(r, config.iterations(), totalIterations), heightsToArray(h, start.nx(), start.ny()));
+            onProgress(recordToDict(r, config.iterations(), totalIterations),
+                       heightsToArray(h, start.nx(), start.ny()));
         } catch (py::error_already_set& e) {
             failure.emplace(std::move(e));
         }
