@@ -10,7 +10,7 @@ PACKAGES=(
   libocct-data-exchange-dev libtbb-dev libopenmesh-dev
   libnlopt-cxx-dev
   python3 python3-dev pybind11-dev python3-pytest python3-numpy python3-matplotlib
-  admesh freecad chromium xvfb clang-format
+  admesh freecad chromium xvfb xauth clang-format
 )
 
 missing=()

@@ -5,6 +5,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/install-deps.sh
 scripts/build.sh
+scripts/install-freecad.sh   # the Caustic Design workbench, where FreeCAD finds it
 mkdir -p out/water
 ./build/bin/caustic info samples/water/scene.json --surface samples/water/ripple_surface.json
 ./build/bin/caustic render samples/water/scene.json --surface samples/water/ripple_surface.json \

@@ -8,8 +8,8 @@ pybind11_add_module(_caustic
   src/py_export.cpp
   src/py_tolerance.cpp
 )
-target_link_libraries(_caustic PRIVATE caustic_core caustic_imageio caustic_frontend
-  caustic_warnings)
+target_link_libraries(_caustic PRIVATE caustic_core caustic_backends caustic_imageio
+  caustic_frontend caustic_warnings)
 if(TARGET caustic_cad)
   target_link_libraries(_caustic PRIVATE caustic_cad)
   target_compile_definitions(_caustic PRIVATE CAUSTIC_HAVE_CAD=1)

@@ -22,6 +22,7 @@ from ._caustic import (  # noqa: F401
     InputError,
     Scene,
     Surface,
+    backends,
     design,
     export,
     has_cad,
@@ -58,7 +59,7 @@ def bspline_poles(surface):
 
 
 __all__ = [
-    "Cancelled", "DesignResult", "InputError", "Scene", "Surface", "bspline_poles", "design",
-    "export", "has_cad", "has_tolerance", "load_scene", "load_surface", "load_target",
+    "Cancelled", "DesignResult", "InputError", "Scene", "Surface", "backends", "bspline_poles",
+    "design", "export", "has_cad", "has_tolerance", "load_scene", "load_surface", "load_target",
     "parse_scene", "read_image", "render", "tolerance", "write_exr",
 ]

@@ -43,7 +43,7 @@ BSplineSurface surfaceFor(const LoadedScene& scene, py::handle surface, const st
 // The scene with the render overrides a call was given (samples <= 0, splat "": the scene's).
 Scene withRenderOverrides(const Scene& scene, int samplesPerPatch, const std::string& splat);
 
-// The renderer of a call. backend: "cpu" or "auto" (CUDA is not in this module yet).
+// The renderer of a call (backend.h): backend "cpu", "cuda" or "auto"; threads for the CPU.
 std::unique_ptr<Renderer> makeRenderer(const Scene& scene, const BSplineGrid& grid,
                                        const RenderSettings& settings, int threads,
                                        const std::string& backend);

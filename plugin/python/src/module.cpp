@@ -7,7 +7,7 @@
 #include <cmath>
 
 #include "bindings.h"
-#include "caustic/cpu_renderer.h"
+#include "caustic/backend.h"
 #include "caustic/error.h"
 #include "caustic/image_io.h"
 #include "caustic/scene_check.h"
@@ -107,12 +107,10 @@ Scene withRenderOverrides(const Scene& scene, int samplesPerPatch, const std::st
 std::unique_ptr<Renderer> makeRenderer(const Scene& scene, const BSplineGrid& grid,
                                        const RenderSettings& settings, int threads,
                                        const std::string& backend) {
-    if (backend != "cpu" && backend != "auto")
-        throw InputError("", "backend",
-                         "expected \"cpu\" or \"auto\" (this module has no CUDA backend), got \"" +
-                             backend + "\"");
     if (threads < 0 || threads > 4096) throw InputError("", "threads", "expected 0 to 4096");
-    return std::make_unique<CpuRenderer>(scene, grid, settings, threads);
+    BackendOptions o;
+    o.cpuThreads = threads;
+    return caustic::makeRenderer(scene, grid, settings, parseBackend(backend, "backend"), o);
 }
 
 void registerErrors(py::module_& m) {
@@ -193,6 +191,18 @@ receiver, target and render settings. Made by load_scene or parse_scene.)")
                    (s.scene.path.empty() ? std::string("(no file)") : s.scene.path) + ">";
         });
 
+    m.def(
+        "backends",
+        [] {
+            py::dict d;
+            d["cuda_built"] = cudaBackendBuilt();
+            d["cuda_usable"] = cudaBackendUsable();
+            d["device"] = cudaDeviceDescription();
+            return d;
+        },
+        "What renderers this build has: cuda_built, cuda_usable (a device is present) and the "
+        "device's description. Every call that renders takes backend=\"cpu\", \"cuda\" or "
+        "\"auto\" (CUDA when usable).");
     m.def(
         "load_scene", [](py::handle path) { return loadScene(pathArg(path)); }, py::arg("path"),
         "Reads a scene file. Raises InputError naming the file and key for anything malformed.");

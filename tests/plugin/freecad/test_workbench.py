@@ -132,6 +132,7 @@ class Design(WorkbenchTest):
                 worst = max(worst, abs(p.x - x), abs(p.y - y),
                             abs(p.z - float(surface.evaluate(x, y))))
         self.assertLess(worst, 1e-9)
+        print("\n[ figures ] native face vs engine: max |dz| %.2e mm" % worst)
 
         # ... and our exported STEP of it.
         scene = caustic.load_scene(os.path.join(job.output_dir, "scene.json"))
@@ -139,8 +140,11 @@ class Design(WorkbenchTest):
         caustic.export(surface, scene, step=step)
         read = Part.read(step)
         (step_face,) = geometry.bspline_faces(read)
-        self.assertLess(geometry.max_deviation(shape, step_face), 1e-7)
+        deviation = geometry.max_deviation(shape, step_face)
+        self.assertLess(deviation, 1e-7)
         self.assertAlmostEqual(shape.Area / step_face.Area, 1.0, places=9)
+        print("[ figures ] native face vs STEP face: max distance %.2e mm, area ratio - 1 = %.2e"
+              % (deviation, shape.Area / step_face.Area - 1))
 
     def test_inserted_solid_is_the_exported_part(self):
         job = self.design(iterations=10)
@@ -156,15 +160,19 @@ class Design(WorkbenchTest):
         step, stl = os.path.join(self.tmp, "part.step"), os.path.join(self.tmp, "part.stl")
         report = caustic.export(surface, scene, step=step, stl=stl, solid=True, back="flat",
                                 thickness=4.0)
+        # The exact volume is the exporter's height integral. FreeCAD's Volume integrates at
+        # its default precision: measured 0.9e-6 (native) and 1.1e-6 (STEP) relative here.
         exact = report["part"]["volume_mm3"]
-        self.assertAlmostEqual(solid.Volume / exact, 1.0, delta=1e-6)
+        self.assertAlmostEqual(solid.Volume / exact, 1.0, delta=5e-6)
         read = Part.read(step)
         self.assertTrue(read.isValid())
         self.assertEqual(len(read.Solids), 1)
-        # FreeCAD integrates volumes at its default precision: measured 1.5e-6 relative for
-        # the STEP's solid (the exact value is the exporter's height integral).
-        self.assertAlmostEqual(read.Volume / exact, 1.0, delta=1e-5)
-        self.assertLess(geometry.max_deviation(solid, geometry.bspline_faces(read)[0]), 1e-7)
+        self.assertAlmostEqual(read.Volume / exact, 1.0, delta=5e-6)
+        deviation = geometry.max_deviation(solid, geometry.bspline_faces(read)[0])
+        self.assertLess(deviation, 1e-7)
+        print("\n[ figures ] native solid vs exact volume: %.2e relative; STEP solid vs exact: "
+              "%.2e; face distance %.2e mm" % (solid.Volume / exact - 1, read.Volume / exact - 1,
+                                              deviation))
         bb, rb = solid.optimalBoundingBox(False), read.optimalBoundingBox(False)
         for a, b in ((bb.XMin, rb.XMin), (bb.XMax, rb.XMax), (bb.YMin, rb.YMin),
                      (bb.ZMin, rb.ZMin), (bb.ZMax, rb.ZMax)):
@@ -174,6 +182,8 @@ class Design(WorkbenchTest):
         mesh = Mesh.Mesh(stl)
         self.assertTrue(mesh.isSolid())
         self.assertAlmostEqual(mesh.Volume / solid.Volume, 1.0, delta=1e-3)
+        print("[ figures ] STL mesh vs native solid volume: %.2e relative"
+              % (mesh.Volume / solid.Volume - 1))
 
     def test_cancel_stops_the_background_design_and_keeps_the_best(self):
         obj = scene_object.make_scene(self.doc, small_params(self.target, iterations=10 ** 8))

@@ -78,3 +78,17 @@ def test_render_releases_the_gil():
         samples *= 4
     assert seconds > 0.1
     assert ticks > 100, f"the main thread ran {ticks} times in {seconds:.3f} s"
+
+
+def test_backends_are_named_and_checked():
+    b = caustic.backends()
+    assert set(b) == {"cuda_built", "cuda_usable", "device"}
+    scene = collimated_scene(MIRROR, (-20, 20, -10, 10), receiver_z=100)
+    np.testing.assert_array_equal(caustic.render(scene, backend="cpu"),
+                                  caustic.render(scene, backend="cpu", threads=1))
+    with pytest.raises(caustic.InputError) as e:
+        caustic.render(scene, backend="gpu")
+    assert e.value.pointer == "backend"
+    if not b["cuda_usable"]:
+        with pytest.raises(caustic.InputError):
+            caustic.render(scene, backend="cuda")
