@@ -1,5 +1,6 @@
 """Task panels of the workbench (PySide2 widgets built in code): a new scene, a design run
 with progress and cancel, a tolerance study."""
+import html
 import os
 import webbrowser
 
@@ -36,10 +37,18 @@ def _combo(choices, value):
     return w
 
 
+def _path_label(path, parts=2):
+    """A label showing the last `parts` components of a path (all of it as the tooltip)."""
+    label = QtWidgets.QLabel(os.path.join("...", *path.split(os.sep)[-parts:]))
+    label.setToolTip(path)
+    return label
+
+
 def _error_text(e):
+    """The error for a rich-text label (escaped)."""
     if isinstance(e, caustic.InputError):
-        return str(e)
-    return "%s: %s" % (type(e).__name__, e)
+        return html.escape(str(e))
+    return html.escape("%s: %s" % (type(e).__name__, e))
 
 
 class ScenePanel:
@@ -181,6 +190,7 @@ class JobPanel:
         self.layout.addWidget(self.bar)
         self.status = QtWidgets.QLabel("")
         self.status.setWordWrap(True)
+        self.status.setTextFormat(QtCore.Qt.RichText)
         self.layout.addWidget(self.status)
         self.timer = QtCore.QTimer()
         self.timer.setInterval(200)
@@ -208,7 +218,7 @@ class JobPanel:
     def poll(self):
         job = self.job
         self.bar.setValue(int(1000 * job.fraction))
-        self.status.setText(job.status)
+        self.status.setText(html.escape(job.status))
         if not job.done:
             return
         self.timer.stop()
@@ -247,7 +257,7 @@ class DesignPanel(JobPanel):
         folder = document.work_folder(doc, self.scene_obj)
         scene = document.write_scene(self.scene_obj, folder)
         out = document.next_design_folder(folder)
-        self.status.setText("writing to " + out)
+        self.status.setText(html.escape("writing to " + out))
         return jobs.DesignJob(scene, out, optimizer={"iterations": self.iterations.value()})
 
     def finished(self, job):
@@ -264,8 +274,10 @@ class DesignPanel(JobPanel):
             self.status.setText("<b>Designed, but not inserted:</b> " + _error_text(e))
             return
         r = job.result
-        self.status.setText("%s<br>inserted %s (%s); folder %s"
-                            % (job.status, obj.Label, obj.Part, job.output_dir))
+        self.status.setText("%s<br>inserted %s (%s) from .../%s"
+                            % (html.escape(job.status), html.escape(obj.Label), obj.Part,
+                               html.escape(os.path.basename(job.output_dir))))
+        self.status.setToolTip(job.output_dir)
         FreeCADGui.Selection.clearSelection()
         FreeCADGui.Selection.addSelection(obj)
         FreeCAD.Console.PrintMessage("caustic: %s, %d evaluations in %.1f s\n"
@@ -275,13 +287,14 @@ class DesignPanel(JobPanel):
 class TolerancePanel(JobPanel):
     title = "Caustic tolerance"
 
-    def __init__(self, surface_obj):
+    def __init__(self, surface_obj, open_report=True):
         super().__init__()
+        self.open_report = open_report
         self.design_dir = document.design_folder_of(surface_obj)
         self.precision = _spin(0.02, 0.0, 100.0, 4, "mm")
         self.trials = _ispin(200, 1, 10 ** 6)
         self.model = _combo(["uniform", "gaussian", "correlated"], "uniform")
-        self.options.addRow("Design", QtWidgets.QLabel(self.design_dir))
+        self.options.addRow("Design", _path_label(self.design_dir))
         self.options.addRow("Machine precision", self.precision)
         self.options.addRow("Error model", self.model)
         self.options.addRow("Trials", self.trials)
@@ -293,8 +306,11 @@ class TolerancePanel(JobPanel):
 
     def finished(self, job):
         study = job.result["studies"][0]
-        lines = ["%s: %.1f%% of %d trials" % (y["spec"], 100 * y["yield"], y["trials"])
+        lines = [html.escape("%s: %.1f%% of %d trials" % (y["spec"], 100 * y["yield"], y["trials"]))
                  for y in study["yield"]]
         page = os.path.join(job.report_dir, "report.html")
-        self.status.setText("<br>".join(lines) + "<br>report: " + page)
-        webbrowser.open("file://" + page)
+        self.status.setText("<br>".join(lines) + "<br>report: .../%s/tolerance/report.html"
+                            % html.escape(os.path.basename(self.design_dir)))
+        self.status.setToolTip(page)
+        if self.open_report:
+            webbrowser.open("file://" + page)
