@@ -64,8 +64,9 @@ class Installation(WorkbenchTest):
         # FreeCAD put the folder on sys.path, and both packages come through it.
         self.assertTrue(caustic_freecad.__file__.startswith(mod))
         self.assertTrue(caustic.__file__.startswith(mod))
+        source = os.path.join(SOURCE_DIR, "plugin/freecad/caustic_freecad")
         self.assertEqual(os.path.realpath(os.path.dirname(caustic_freecad.__file__)),
-                         os.path.realpath(os.path.join(SOURCE_DIR, "plugin/freecad/caustic_freecad")))
+                         os.path.realpath(source))
         # Init.py ran: the importer is registered.
         self.assertIn("caustic_freecad.importer", FreeCAD.getImportType("json"))
 

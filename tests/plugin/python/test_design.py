@@ -41,7 +41,8 @@ def test_same_run_as_the_command_line(design_scene, tmp_path):
     subprocess.run([exe, "design", design_scene.path, "-o", str(tmp_path / "cli"), "--quiet"],
                    check=True, capture_output=True)
     r = caustic.design(design_scene, tmp_path / "py")
-    assert (tmp_path / "cli/surface.json").read_bytes() == (tmp_path / "py/surface.json").read_bytes()
+    cli_surface = (tmp_path / "cli/surface.json").read_bytes()
+    assert cli_surface == (tmp_path / "py/surface.json").read_bytes()
     assert ((tmp_path / "cli/convergence.csv").read_text().splitlines()[0]
             == (tmp_path / "py/convergence.csv").read_text().splitlines()[0])
     cli = json.loads((tmp_path / "cli/summary.json").read_text())
