@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Takes the screenshots of docs/freecad.md: FreeCAD's GUI under Xvfb runs the workbench's
 # session (tests/plugin/freecad/gui_session.py) on samples/freecad/ring.png with a 16 x 16
-# refractor, and saves docs/images/freecad_*.png (reduced to 128 colours to stay small).
+# refractor (and, when built with tolerance/, a 100-trial tolerance study of it), and saves
+# docs/images/freecad_*.png (reduced to 128 colours to stay small).
 # Needs a build (scripts/build.sh); installs the workbench into a temporary HOME.
 set -euo pipefail
 root="$(cd "$(dirname "$0")/.." && pwd)"
@@ -11,6 +12,7 @@ HOME="$home" "$root/scripts/install-freecad.sh" --build-dir "$root/build" >/dev/
 mkdir -p "$root/docs/images"
 HOME="$home" TMPDIR="$home" QTWEBENGINE_DISABLE_SANDBOX=1 \
   CAUSTIC_GUI_TARGET="$root/samples/freecad/ring.png" CAUSTIC_GUI_SHOTS="$root/docs/images" \
+  CAUSTIC_GUI_TRIALS=100 \
   CAUSTIC_GUI_PARAMS='{"control_points": 16, "resolution_x": 64, "resolution_y": 64,
                        "samples_per_patch": 256, "iterations": 1500}' \
   xvfb-run -a -s "-screen 0 1280x900x24" freecad "$root/tests/plugin/freecad/gui_session.py"

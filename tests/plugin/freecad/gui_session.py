@@ -1,6 +1,8 @@
 """A session in FreeCAD's GUI (run under Xvfb): the Caustic Design workbench activates and
 shows its commands; a scene is set up from a target image in the scene panel, designed in
-the background from the design panel, and inserted with its caustic on the receiver.
+the background from the design panel, and inserted with its caustic on the receiver; the
+Export and Insert commands run with their file dialogs answered; when the module has the
+tolerance study, the tolerance panel runs one (CAUSTIC_GUI_TRIALS trials, default 8).
 
   HOME=<home with the workbench> xvfb-run -a freecad gui_session.py
 
@@ -67,10 +69,9 @@ def shot(name, width=1100, height=760, tab=None):
     for _ in range(5):
         QtWidgets.QApplication.processEvents()
     picture = mw.grab()
+    gl = ("QOpenGLWidget", "QGLWidget", "QuarterWidget", "SIM::Coin3D::Quarter::QuarterWidget")
     views = [w for w in mw.findChildren(QtWidgets.QWidget)
-             if w.metaObject().className() in ("QOpenGLWidget", "QGLWidget",
-                                               "QuarterWidget", "SIM::Coin3D::Quarter::QuarterWidget")
-             and w.isVisible()]
+             if w.metaObject().className() in gl and w.isVisible()]
     if views and FreeCADGui.ActiveDocument:
         view = max(views, key=lambda w: w.width() * w.height())
         tmp = os.path.join(folder, ".view.png")
@@ -179,6 +180,77 @@ def designed():
     # The selection's highlight would hide the surface's colour in the picture.
     FreeCADGui.Selection.clearSelection()
     shot("freecad_designed.png", tab=0)
+    commands_with_dialogs()
+    import caustic
+    if not caustic.has_tolerance:
+        finish()
+        return
+    doc = FreeCAD.ActiveDocument
+    surface = [o for o in doc.Objects if hasattr(o, "DesignFolder")][0]
+    FreeCADGui.Selection.clearSelection()
+    FreeCADGui.Selection.addSelection(surface)
+    check("tolerance command active", FreeCADGui.Command.get("Caustic_Tolerance").isActive())
+    from caustic_freecad import panels
+    panel = panels.TolerancePanel(surface, open_report=False)
+    panel.trials.setValue(int(os.environ.get("CAUSTIC_GUI_TRIALS", "8")))
+    FreeCADGui.Control.showDialog(panel)
+    state["tolerance"] = panel
+    panel.start()
+    later(200, wait_for_tolerance)
+
+
+def commands_with_dialogs():
+    """Export STEP/STL and Insert design folder as the user runs them, with their file dialogs
+    answered (and the message box they end with closed)."""
+    doc = FreeCAD.ActiveDocument
+    (surface,) = [o for o in doc.Objects if hasattr(o, "DesignFolder")]
+    step = os.path.join(surface.DesignFolder, "gui_part.step")
+    dialogs = QtWidgets.QFileDialog, QtWidgets.QMessageBox
+    saved = (dialogs[0].getSaveFileName, dialogs[0].getExistingDirectory, dialogs[1].information,
+             dialogs[1].warning)
+    warnings = []
+    try:
+        dialogs[0].getSaveFileName = staticmethod(lambda *a, **k: (step, ""))
+        dialogs[0].getExistingDirectory = staticmethod(lambda *a, **k: surface.DesignFolder)
+        dialogs[1].information = staticmethod(lambda *a, **k: None)
+        # A command that fails says so in a modal warning: record it instead of blocking.
+        dialogs[1].warning = staticmethod(lambda parent, title, text, *a, **k:
+                                          warnings.append("%s: %s" % (title, text)))
+        FreeCADGui.Selection.clearSelection()
+        FreeCADGui.Selection.addSelection(surface)
+        FreeCADGui.runCommand("Caustic_Export")
+        import Part
+        check("export command writes STEP and report",
+              os.path.exists(step) and Part.read(step).isValid()
+              and os.path.exists(os.path.join(surface.DesignFolder, "gui_part_report.json")))
+        FreeCADGui.runCommand("Caustic_InsertDesign")
+        again = [o for o in doc.Objects if hasattr(o, "DesignFolder")]
+        check("insert command inserts the folder", len(again) == 2
+              and abs(again[1].Shape.Area - surface.Shape.Area) < 1e-9 * surface.Shape.Area)
+        if len(again) == 2:
+            again[1].ViewObject.Visibility = False  # the same surface again
+        for w in warnings:
+            print("warning: " + w, flush=True)
+        check("commands warn about nothing", not warnings)
+    finally:
+        dialogs[0].getSaveFileName, dialogs[0].getExistingDirectory = saved[:2]
+        dialogs[1].information, dialogs[1].warning = saved[2:]
+
+
+def wait_for_tolerance():
+    panel = state["tolerance"]
+    if not (panel.job.done and not panel.timer.isActive()):
+        later(100, wait_for_tolerance)
+        return
+    check("tolerance report written", panel.job.error is None and os.path.exists(
+        os.path.join(panel.job.report_dir, "report.html")))
+    # finished() ran: the panel shows the yield of every spec and the report's place.
+    check("tolerance panel shows the yield",
+          "of %d trials" % panel.trials.value() in panel.status.text()
+          and "report.html" in panel.status.text())
+    FreeCADGui.Selection.clearSelection()
+    shot("freecad_tolerance.png")
+    FreeCADGui.Control.closeDialog()
     finish()
 
 
