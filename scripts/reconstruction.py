@@ -63,9 +63,14 @@ def at_evaluations(rows, key, evaluations):
     return min(vals) if vals else None
 
 
+def truth_of(case):
+    """smooth_free reconstructs the smooth truth, from other settings."""
+    return case[:-len("_free")] if case.endswith("_free") else case
+
+
 def reconstruct(case, method, out, backend, iterations=None, seed=None):
     args = [RECONSTRUCT, os.path.join(SAMPLES, case + ".json"), "-o", out,
-            "--truth", os.path.join(SAMPLES, case + "_truth.json"), "--backend", backend,
+            "--truth", os.path.join(SAMPLES, truth_of(case) + "_truth.json"), "--backend", backend,
             "--target-samples", str(TARGET_SAMPLES), "--method", method]
     if iterations:
         args += ["--iterations", str(iterations)]
@@ -173,7 +178,7 @@ def main():
 
 
 def write_docs(args, folder, cases, seeds):
-    img_dir = os.path.join(ROOT, "docs", "img")
+    img_dir = os.path.join(ROOT, "docs", "images")
     os.makedirs(img_dir, exist_ok=True)
     where = machine() + "; commit " + commit()
     if os.path.exists(os.path.join(folder, "machine.txt")):

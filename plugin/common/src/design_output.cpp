@@ -29,7 +29,8 @@ nlohmann::json selfContainedScene(const nlohmann::json& raw, const Scene& scene,
                                   const RenderSettings& rs, const DesignConfig& config) {
     nlohmann::json j = raw;
     j["surface"]["init"] = {{"type", "file"}, {"path", "surface.json"}};
-    j["target"] = {{"image", "target.exr"}};
+    // target.exr holds W/mm^2 as the objective used them: a rerun takes them as they are.
+    j["target"] = {{"image", "target.exr"}, {"values", "irradiance"}};
     j["render"] = {{"samples_per_patch", rs.samplesPerPatch},
                    {"splat", splatName(rs.splat)},
                    {"sampler", samplerName(rs.sampler.kind)},
