@@ -20,6 +20,20 @@ BSplineSurface::BSplineSurface(Aperture aperture, int nx, int ny, std::vector<do
     grid_.y0Mm = aperture.y0Mm;
     grid_.hxMm = aperture.widthMm() / (nx - 3);
     grid_.hyMm = aperture.heightMm() / (ny - 3);
+    updateFrame();
+}
+
+double frameCoordinateMm(double centreMm, double extentMm) {
+    if (!(extentMm > 0) || !std::isfinite(centreMm)) return 0.0;
+    const double q = std::exp2(std::ceil(std::log2(extentMm)));
+    return q * std::nearbyint(centreMm / q);
+}
+
+void BSplineSurface::updateFrame() {
+    double mean = 0;
+    for (double h : heightsMm_) mean += h;
+    mean /= static_cast<double>(heightsMm_.size());
+    grid_.zFrameMm = frameCoordinateMm(mean, std::max(aperture_.widthMm(), aperture_.heightMm()));
 }
 
 HeightDerivatives BSplineSurface::evaluate(double xMm, double yMm) const {

@@ -136,7 +136,7 @@ void CpuRenderer::renderChunk(Chunk& c, const float* heights) const {
 
 void CpuRenderer::renderFlux(const double* heights, double* fluxW) {
     const std::size_t nc = heightsF_.size();
-    for (std::size_t i = 0; i < nc; ++i) heightsF_[i] = static_cast<float>(heights[i]);
+    for (std::size_t i = 0; i < nc; ++i) heightsF_[i] = heightInFrame(params_, heights[i]);
     const float* h = heightsF_.data();
     const LightType L = scene_.light.type;
     const MaterialType M = scene_.material.type;
@@ -236,7 +236,7 @@ void CpuRenderer::mse(const double* heights, int batch, const double* target, do
 
 double CpuRenderer::incidentFluxW(const double* heights) const {
     std::vector<float> h(std::size_t(grid_.nx) * grid_.ny);
-    for (std::size_t i = 0; i < h.size(); ++i) h[i] = static_cast<float>(heights[i]);
+    for (std::size_t i = 0; i < h.size(); ++i) h[i] = heightInFrame(params_, heights[i]);
     const int patches = grid_.patchCount(), spansX = grid_.spansX();
     const int n = settings_.samplesPerPatch;
     std::vector<double> perPatch(patches);  // summed in order below: deterministic

@@ -1,5 +1,6 @@
 #include "caustic/scene.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace caustic {
@@ -28,23 +29,28 @@ BSplineSurface makeInitialSurface(const SurfaceSpec& spec) {
 
 TraceParams makeTraceParams(const Scene& scene, const BSplineGrid& grid, int samplesPerPatch) {
     TraceParams p;
+    // The local frame (trace.h): every position is taken relative to it here, in double.
+    const double extent = std::max(grid.x1Mm() - grid.x0Mm, grid.y1Mm() - grid.y0Mm);
+    const Vec3d frame{frameCoordinateMm(0.5 * (grid.x0Mm + grid.x1Mm()), extent),
+                      frameCoordinateMm(0.5 * (grid.y0Mm + grid.y1Mm()), extent), grid.zFrameMm};
+    p.zFrameMm = frame.z;
     const Light& l = scene.light;
-    p.lightPosMm = vec_cast<float>(l.positionMm);
+    p.lightPosMm = vec_cast<float>(l.positionMm - frame);
     p.intensityWPerSr = static_cast<float>(l.intensityWPerSr);
     p.lightDir = vec_cast<float>(l.direction);
     p.irradianceWPerMm2 = static_cast<float>(l.irradianceWPerMm2);
     p.eta = static_cast<float>(scene.material.iorOutside / scene.material.ior);
     p.reflectance = static_cast<float>(scene.material.reflectance);
-    p.x0Mm = static_cast<float>(grid.x0Mm);
-    p.y0Mm = static_cast<float>(grid.y0Mm);
+    p.x0Mm = static_cast<float>(grid.x0Mm - frame.x);
+    p.y0Mm = static_cast<float>(grid.y0Mm - frame.y);
     p.hxMm = static_cast<float>(grid.hxMm);
     p.hyMm = static_cast<float>(grid.hyMm);
     p.nx = grid.nx;
     p.ny = grid.ny;
     const Receiver& r = scene.receiver;
-    p.receiverZMm = static_cast<float>(r.zMm);
-    p.rx0Mm = static_cast<float>(r.x0Mm);
-    p.ry1Mm = static_cast<float>(r.y1Mm);
+    p.receiverZMm = static_cast<float>(r.zMm - frame.z);
+    p.rx0Mm = static_cast<float>(r.x0Mm - frame.x);
+    p.ry1Mm = static_cast<float>(r.y1Mm - frame.y);
     p.pixelsPerMmX = static_cast<float>(r.width / (r.x1Mm - r.x0Mm));
     p.pixelsPerMmY = static_cast<float>(r.height / (r.y1Mm - r.y0Mm));
     p.width = r.width;

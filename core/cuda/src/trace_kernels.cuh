@@ -82,8 +82,8 @@ __global__ void __launch_bounds__(BLOCK) traceTiles(const TraceLaunch a) {
     // The patch's 16 control heights, one thread each, then in every thread's registers.
     if (threadIdx.x < 16) {
         const int r = threadIdx.x >> 2, q = threadIdx.x & 3;
-        sSpan[threadIdx.x] = static_cast<float>(
-            a.heights[static_cast<long long>(b) * a.controls + (pj + r) * a.p.nx + pi + q]);
+        sSpan[threadIdx.x] = heightInFrame(
+            a.p, a.heights[static_cast<long long>(b) * a.controls + (pj + r) * a.p.nx + pi + q]);
     }
     __syncthreads();
     float span[16];

@@ -80,6 +80,10 @@ struct BSplineGrid {
     int nx = 4, ny = 4;         // control points per axis (>= 4)
     double x0Mm = 0, y0Mm = 0;  // aperture corner (minimum x, minimum y)
     double hxMm = 1, hyMm = 1;  // span pitch
+    // The height of the local frame the renderers' float arithmetic runs in (trace.h): heights,
+    // light and receiver are taken relative to it, in double, before they become floats.
+    // frameHeightMm below: 0 unless the surface sits more than half an aperture away from z = 0.
+    double zFrameMm = 0;
 
     CAUSTIC_CPU_GPU int spansX() const { return nx - 3; }
     CAUSTIC_CPU_GPU int spansY() const { return ny - 3; }
@@ -90,6 +94,12 @@ struct BSplineGrid {
     CAUSTIC_CPU_GPU double controlXMm(int i) const { return x0Mm + (i - 1) * hxMm; }
     CAUSTIC_CPU_GPU double controlYMm(int j) const { return y0Mm + (j - 1) * hyMm; }
 };
+
+// The frame coordinate for values around `centreMm` on a part `extentMm` across: a multiple of
+// the power of two Q >= extentMm nearest to centreMm (0 while |centreMm| < Q/2). Coarse on
+// purpose: ordinary scenes keep the frame at the origin, and the frame does not move with
+// small changes of the heights.
+double frameCoordinateMm(double centreMm, double extentMm);
 
 struct Aperture {
     double x0Mm = 0, x1Mm = 0, y0Mm = 0, y1Mm = 0;
@@ -118,6 +128,9 @@ class BSplineSurface {
     std::vector<double>& heightsMm() { return heightsMm_; }
     double heightMm(int i, int j) const { return heightsMm_[j * grid_.nx + i]; }
 
+    // grid().zFrameMm follows the heights given to the constructor or set by fitFunction; heights
+    // changed through heightsMm() keep the frame (any frame is correct; a near one is precise).
+
     // z and its first and second derivatives at (x, y); points outside the aperture are
     // evaluated on the nearest border span (the polynomial continued), not clamped.
     HeightDerivatives evaluate(double xMm, double yMm) const;
@@ -131,6 +144,8 @@ class BSplineSurface {
     void fitFunction(F&& f);
 
   private:
+    void updateFrame();  // grid_.zFrameMm from the mean height
+
     Aperture aperture_{};
     BSplineGrid grid_{};
     std::vector<double> heightsMm_;
@@ -151,6 +166,7 @@ void BSplineSurface::fitFunction(F&& f) {
             heightsMm_[j * nx + i] = acc;
         }
     }
+    updateFrame();
 }
 
 }  // namespace caustic

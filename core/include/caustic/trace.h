@@ -24,6 +24,13 @@ enum class MaterialType : int { Refractive = 0, Reflective = 1 };
 enum class SplatKind : int { Nearest = 0, Bilinear = 1 };
 
 // Everything a sample needs besides the heights. Plain data (habit 2).
+//
+// Positions are in the scene's local frame: relative to (frameCoordinateMm of the aperture's
+// centre in x and y, the grid's zFrameMm in z), subtracted in double on the host. Heights reach
+// the float arithmetic through heightInFrame, also subtracted in double. Float then resolves a
+// scene anywhere: a 100 mm surface 100 m above the origin keeps the 1e-8 mm resolution it has
+// at z = 0, where plain float positions would resolve 8e-3 mm. Scenes near the origin have the
+// frame at the origin and are computed exactly as without it.
 struct TraceParams {
     // light
     Vec3f lightPosMm{0, 0, 0};    // point light
@@ -42,7 +49,13 @@ struct TraceParams {
     float pixelsPerMmX = 1, pixelsPerMmY = 1;
     int width = 1, height = 1;
     float invSamples = 1;  // 1 / samples per patch
+    double zFrameMm = 0;   // the frame's height in scene coordinates
 };
+
+// A control height (mm, scene coordinates) in the frame, as the float arithmetic takes it.
+CAUSTIC_CPU_GPU inline float heightInFrame(const TraceParams& p, double heightMm) {
+    return static_cast<float>(heightMm - p.zFrameMm);
+}
 
 // Where a sample lands, in continuous pixel coordinates (fx: columns from the -x edge,
 // fy: rows from the +y edge), with its flux in W. flux == 0 means the sample is dropped.
