@@ -1,5 +1,6 @@
 #include "caustic/flux.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace caustic {
@@ -28,6 +29,27 @@ double flatApertureFluxW(const Scene& scene, double zMm) {
                rectangleSolidAngleSr(a.x0Mm, a.x1Mm, a.y0Mm, a.y1Mm, L.x, L.y, d);
     }
     return scene.light.irradianceWPerMm2 * std::fabs(scene.light.direction.z) * a.areaMm2();
+}
+
+double referenceFluxW(const Scene& scene, const BSplineGrid& grid) {
+    const double r = scene.material.type == MaterialType::Reflective
+                         ? std::max(1.0, scene.material.reflectance)
+                         : 1.0;
+    if (scene.light.type != LightType::Point)
+        return scene.light.irradianceWPerMm2 * scene.surface.aperture.areaMm2() * r;
+    const double w = grid.x1Mm() - grid.x0Mm, h = grid.y1Mm() - grid.y0Mm;
+    const double e = kReferenceHeightWidths * std::max(w, h);
+    const double radius = std::sqrt(0.25 * w * w + 0.25 * h * h + e * e);
+    const Vec3d c{0.5 * (grid.x0Mm + grid.x1Mm()), 0.5 * (grid.y0Mm + grid.y1Mm()), grid.zFrameMm};
+    const double dist = length(scene.light.positionMm - c);
+    double omega = 4.0 * kPi;
+    if (dist > radius) {
+        // The cap of a ball of radius R seen from distance D: 2 pi (1 - sqrt(1 - (R/D)^2)),
+        // written without the cancellation for D >> R.
+        const double s2 = (radius / dist) * (radius / dist);
+        omega = std::min(omega, 2.0 * kPi * s2 / (1.0 + std::sqrt(1.0 - s2)));
+    }
+    return scene.light.intensityWPerSr * omega * r;
 }
 
 }  // namespace caustic

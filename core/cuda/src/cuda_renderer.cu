@@ -1,3 +1,4 @@
+#include "caustic/flux.h"
 #include "renderer_impl.cuh"
 
 namespace caustic {
@@ -21,7 +22,7 @@ CudaRenderer::CudaRenderer(const Scene& scene, const BSplineGrid& grid,
     m.pixels = scene.receiver.pixelCount();
     m.controls = grid.nx * grid.ny;
     m.chunks = static_cast<int>((m.pixels + cuda::kChunkPixels - 1) / cuda::kChunkPixels);
-    m.globalExp = caustic::globalFluxExponent(cuda::referenceFluxW(scene));
+    m.globalExp = caustic::globalFluxExponent(referenceFluxW(scene, grid));
     m.maxShift = maxPatchShift(grid.patchCount());
 
     CUDA_CHECK(cudaSetDevice(options.device));

@@ -27,15 +27,6 @@ constexpr int kSmallBlock = 128, kSmallK = 2;
 // Default shared windows (pixels): 32 KB for large tiles, 16 KB for small ones.
 constexpr int kLargeWindow = 8192, kSmallWindow = 4096;
 
-// The most flux the scene's light could physically send through the aperture, in W: the
-// reference of the image's unit (flux_quantum.h).
-inline double referenceFluxW(const Scene& s) {
-    const double r =
-        s.material.type == MaterialType::Reflective ? std::max(1.0, s.material.reflectance) : 1.0;
-    if (s.light.type == LightType::Point) return 4.0 * kPi * s.light.intensityWPerSr * r;
-    return s.light.irradianceWPerMm2 * s.surface.aperture.areaMm2() * r;
-}
-
 template <typename T>
 void deviceAlloc(T** p, std::size_t count) {
     CUDA_CHECK(
