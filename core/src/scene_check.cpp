@@ -15,6 +15,25 @@ std::int64_t cpuRendererBytes(const Scene& scene, const BSplineGrid& grid) {
     return CpuRenderer::bytesFor(grid.patchCount(), scene.receiver.pixelCount());
 }
 
+double minimumLightDistanceMm(const Scene& scene, const BSplineGrid& grid, int samplesPerPatch) {
+    if (scene.light.type != LightType::Point) return 0.0;
+    return kLightDistanceInSpacings * std::sqrt(grid.hxMm * grid.hyMm / samplesPerPatch);
+}
+
+double lightToSurfaceDistanceMm(const Scene& scene, const BSplineSurface& surface) {
+    const Vec3d L = scene.light.positionMm;
+    const Aperture& a = surface.aperture();
+    const auto& h = surface.heightsMm();
+    const auto [lo, hi] = std::minmax_element(h.begin(), h.end());
+    auto gap = [](double v, double v0, double v1) {
+        return v < v0 ? v0 - v : (v > v1 ? v - v1 : 0.0);
+    };
+    const double gx = gap(L.x, a.x0Mm, a.x1Mm), gy = gap(L.y, a.y0Mm, a.y1Mm);
+    const double gz = gap(L.z, *lo, *hi);
+    if (gx > 0 || gy > 0 || gz > 0) return std::sqrt(gx * gx + gy * gy + gz * gz);
+    return std::fabs(L.z - surface.heightAt(L.x, L.y));
+}
+
 void checkSceneWithSurface(const Scene& scene, const BSplineSurface& surface) {
     const auto& h = surface.heightsMm();
     const auto [lo, hi] = std::minmax_element(h.begin(), h.end());
@@ -26,12 +45,18 @@ void checkSceneWithSurface(const Scene& scene, const BSplineSurface& surface) {
         throw InputError(scene.path, "/receiver/z", os.str());
     }
     if (scene.light.type == LightType::Point) {
-        const Vec3d L = scene.light.positionMm;
-        const Aperture& a = surface.aperture();
-        const bool above = L.x >= a.x0Mm && L.x <= a.x1Mm && L.y >= a.y0Mm && L.y <= a.y1Mm;
-        if (above && std::fabs(L.z - surface.heightAt(L.x, L.y)) == 0.0)
-            throw InputError(scene.path, "/light/position",
-                             "expected a light off the surface, got a point on it");
+        const double d = lightToSurfaceDistanceMm(scene, surface);
+        const int n = scene.render.samplesPerPatch;
+        const double dMin = minimumLightDistanceMm(scene, surface.grid(), n);
+        if (!(d >= dMin)) {
+            std::ostringstream os;
+            os.precision(3);
+            os << "expected a light at least " << dMin << " mm from the surface (" << n
+               << " samples per patch resolve the light's footprint down to that distance; more "
+                  "samples per patch or a finer control grid bring it closer), got "
+               << d << " mm";
+            throw InputError(scene.path, "/light/position", os.str());
+        }
     }
 
     const std::int64_t need = cpuRendererBytes(scene, surface.grid());
