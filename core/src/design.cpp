@@ -224,6 +224,22 @@ DesignOutcome runDesign(const Scene& scene, const BSplineSurface& initial,
     DesignOutcome out;
     const std::int64_t pixels = scene.receiver.pixelCount();
     CAUSTIC_CHECK_EQ(relativeTarget.size(), pixels);
+    // Front ends read targets through target_io, which refuses these; a target handed over in
+    // memory gets the same answer instead of NaN heights.
+    double targetSum = 0;
+    for (std::int64_t i = 0; i < pixels; ++i) {
+        const double v = relativeTarget.pixels[i];
+        if (!std::isfinite(v) || v < 0)
+            throw InputError(scene.path, "/target/image",
+                             "expected finite, non-negative target values, got " +
+                                 std::to_string(v) + " at pixel (" +
+                                 std::to_string(i % relativeTarget.width) + ", " +
+                                 std::to_string(i / relativeTarget.width) + ")");
+        targetSum += v;
+    }
+    if (!(targetSum > 0))
+        throw InputError(scene.path, "/target/image",
+                         "expected a target with some light in it, got an all-zero image");
 
     // The target carries the flux the starting surface sends onto the receiver.
     std::vector<double> img(pixels);

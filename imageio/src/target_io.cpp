@@ -1,5 +1,7 @@
 #include "caustic/target_io.h"
 
+#include <algorithm>
+
 #include "caustic/error.h"
 #include "caustic/image_io.h"
 #include "caustic/image_ops.h"
@@ -26,6 +28,9 @@ Image loadTarget(const Scene& scene) {
                          "expected an image with some light in it, got an all-black image: " +
                              scene.target.imagePath);
     img = resampleImage(img, scene.receiver.width, scene.receiver.height);
+    // The resampling filter rings around sharp edges (a single bright pixel: -1e-8 of its
+    // value); a target has no negative light, so the ringing is cut off.
+    for (double& v : img.pixels) v = std::max(v, 0.0);
     return gaussianBlur(img, scene.target.blurSigmaPx);
 }
 
