@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include "caustic/error.h"
 #include "caustic/trace.h"
@@ -49,7 +50,10 @@ CpuRenderer::CpuRenderer(const Scene& scene, const BSplineGrid& grid,
     for (int c = 0; c < n; ++c) {
         chunks_[c].patchBegin = static_cast<int>(std::int64_t(patches) * c / n);
         chunks_[c].patchEnd = static_cast<int>(std::int64_t(patches) * (c + 1) / n);
-        chunks_[c].fluxW.assign(scene_.receiver.pixelCount(), 0.0);
+        if (settings_.accumulation == Accumulation::Float)
+            chunks_[c].fluxWf.assign(scene_.receiver.pixelCount(), 0.0f);
+        else
+            chunks_[c].fluxW.assign(scene_.receiver.pixelCount(), 0.0);
     }
     prepareSamples();
     heightsF_.resize(std::size_t(grid_.nx) * grid_.ny);
@@ -73,7 +77,7 @@ void CpuRenderer::setSampleSeed(std::uint32_t sampleSeed) {
     prepareSamples();
 }
 
-template <LightType L, MaterialType M, SplatKind S>
+template <LightType L, MaterialType M, SplatKind S, typename A>
 void CpuRenderer::renderChunk(Chunk& c, const float* heights) const {
     const int n = settings_.samplesPerPatch;
     const int spansX = grid_.spansX();
@@ -81,7 +85,11 @@ void CpuRenderer::renderChunk(Chunk& c, const float* heights) const {
     const TraceParams p = params_;
     alignas(64) float fx[kBlock], fy[kBlock], fl[kBlock];
     alignas(64) float us[kBlock], vs[kBlock];
-    double* buf = c.fluxW.data();
+    A* buf;
+    if constexpr (std::is_same_v<A, float>)
+        buf = c.fluxWf.data();
+    else
+        buf = c.fluxW.data();
     std::int64_t lo = std::numeric_limits<std::int64_t>::max(), hi = -1;
     auto add = [&](std::int64_t idx, float f) {
         buf[idx] += f;
@@ -134,52 +142,59 @@ void CpuRenderer::renderChunk(Chunk& c, const float* heights) const {
     c.hi = hi;
 }
 
+template <typename A>
+void CpuRenderer::renderChunkFor(Chunk& c, const float* heights) const {
+    const LightType L = scene_.light.type;
+    const MaterialType M = scene_.material.type;
+    const SplatKind S = settings_.splat;
+    // Three scene features, eight specialisations: a feature a scene lacks costs nothing.
+    if (L == LightType::Point) {
+        if (M == MaterialType::Refractive) {
+            if (S == SplatKind::Nearest)
+                renderChunk<LightType::Point, MaterialType::Refractive, SplatKind::Nearest, A>(
+                    c, heights);
+            else
+                renderChunk<LightType::Point, MaterialType::Refractive, SplatKind::Bilinear, A>(
+                    c, heights);
+        } else {
+            if (S == SplatKind::Nearest)
+                renderChunk<LightType::Point, MaterialType::Reflective, SplatKind::Nearest, A>(
+                    c, heights);
+            else
+                renderChunk<LightType::Point, MaterialType::Reflective, SplatKind::Bilinear, A>(
+                    c, heights);
+        }
+    } else {
+        if (M == MaterialType::Refractive) {
+            if (S == SplatKind::Nearest)
+                renderChunk<LightType::Directional, MaterialType::Refractive, SplatKind::Nearest,
+                            A>(c, heights);
+            else
+                renderChunk<LightType::Directional, MaterialType::Refractive, SplatKind::Bilinear,
+                            A>(c, heights);
+        } else {
+            if (S == SplatKind::Nearest)
+                renderChunk<LightType::Directional, MaterialType::Reflective, SplatKind::Nearest,
+                            A>(c, heights);
+            else
+                renderChunk<LightType::Directional, MaterialType::Reflective, SplatKind::Bilinear,
+                            A>(c, heights);
+        }
+    }
+}
+
 void CpuRenderer::renderFlux(const double* heights, double* fluxW) {
     const std::size_t nc = heightsF_.size();
     for (std::size_t i = 0; i < nc; ++i) heightsF_[i] = heightInFrame(params_, heights[i]);
     const float* h = heightsF_.data();
-    const LightType L = scene_.light.type;
-    const MaterialType M = scene_.material.type;
-    const SplatKind S = settings_.splat;
     const int nChunks = static_cast<int>(chunks_.size());
 
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads_)
     for (int c = 0; c < nChunks; ++c) {
-        Chunk& ch = chunks_[c];
-        // Three scene features, eight specialisations: a feature a scene lacks costs nothing.
-        if (L == LightType::Point) {
-            if (M == MaterialType::Refractive) {
-                if (S == SplatKind::Nearest)
-                    renderChunk<LightType::Point, MaterialType::Refractive, SplatKind::Nearest>(ch,
-                                                                                                h);
-                else
-                    renderChunk<LightType::Point, MaterialType::Refractive, SplatKind::Bilinear>(ch,
-                                                                                                 h);
-            } else {
-                if (S == SplatKind::Nearest)
-                    renderChunk<LightType::Point, MaterialType::Reflective, SplatKind::Nearest>(ch,
-                                                                                                h);
-                else
-                    renderChunk<LightType::Point, MaterialType::Reflective, SplatKind::Bilinear>(ch,
-                                                                                                 h);
-            }
-        } else {
-            if (M == MaterialType::Refractive) {
-                if (S == SplatKind::Nearest)
-                    renderChunk<LightType::Directional, MaterialType::Refractive,
-                                SplatKind::Nearest>(ch, h);
-                else
-                    renderChunk<LightType::Directional, MaterialType::Refractive,
-                                SplatKind::Bilinear>(ch, h);
-            } else {
-                if (S == SplatKind::Nearest)
-                    renderChunk<LightType::Directional, MaterialType::Reflective,
-                                SplatKind::Nearest>(ch, h);
-                else
-                    renderChunk<LightType::Directional, MaterialType::Reflective,
-                                SplatKind::Bilinear>(ch, h);
-            }
-        }
+        if (settings_.accumulation == Accumulation::Float)
+            renderChunkFor<float>(chunks_[c], h);
+        else
+            renderChunkFor<double>(chunks_[c], h);
     }
 
     // Add the chunk buffers in chunk order, pixel block by pixel block, and clear them again.
@@ -191,10 +206,18 @@ void CpuRenderer::renderFlux(const double* heights, double* fluxW) {
         std::fill(fluxW + b0, fluxW + b1, 0.0);
         for (Chunk& ch : chunks_) {
             const std::int64_t lo = std::max(b0, ch.lo), hi = std::min(b1 - 1, ch.hi);
-            double* src = ch.fluxW.data();
-            for (std::int64_t i = lo; i <= hi; ++i) {
-                fluxW[i] += src[i];
-                src[i] = 0.0;
+            if (ch.fluxWf.empty()) {
+                double* src = ch.fluxW.data();
+                for (std::int64_t i = lo; i <= hi; ++i) {
+                    fluxW[i] += src[i];
+                    src[i] = 0.0;
+                }
+            } else {
+                float* src = ch.fluxWf.data();
+                for (std::int64_t i = lo; i <= hi; ++i) {
+                    fluxW[i] += static_cast<double>(src[i]);
+                    src[i] = 0.0f;
+                }
             }
         }
     }

@@ -46,10 +46,13 @@ class CpuRenderer final : public Renderer {
     struct Chunk {
         int patchBegin = 0, patchEnd = 0;
         std::vector<double> fluxW;     // receiver-sized, kept zero outside [lo, hi] between renders
+        std::vector<float> fluxWf;     // the same in float (Accumulation::Float), else empty
         std::int64_t lo = 0, hi = -1;  // pixel index range touched by the last render
     };
-    template <LightType L, MaterialType M, SplatKind S>
+    template <LightType L, MaterialType M, SplatKind S, typename A>
     void renderChunk(Chunk& c, const float* heights) const;
+    template <typename A>
+    void renderChunkFor(Chunk& c, const float* heights) const;
     void prepareSamples();
 
     Scene scene_;

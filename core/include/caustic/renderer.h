@@ -13,9 +13,16 @@
 
 namespace caustic {
 
+// How the CPU renderer sums splats per pixel: double (default; each pixel's sum keeps ~1e-16
+// relative error) or float (half the memory traffic; relative error grows with the samples a
+// pixel gets, measured in docs/speed-accuracy.md). The CUDA renderer sums exact integers
+// whatever this says.
+enum class Accumulation : int { Double = 0, Float = 1 };
+
 struct RenderSettings {
     int samplesPerPatch = 2048;
     SplatKind splat = SplatKind::Nearest;
+    Accumulation accumulation = Accumulation::Double;
     SamplerParams sampler;  // its samplesPerPatch is authoritative for jittered grids
 
     static RenderSettings fromScene(const RenderSpec& spec) {
