@@ -8,6 +8,7 @@
 #include <type_traits>
 
 #include "caustic/error.h"
+#include "caustic/physics.h"
 #include "caustic/trace.h"
 
 namespace caustic {
@@ -43,6 +44,7 @@ CpuRenderer::CpuRenderer(const Scene& scene, const BSplineGrid& grid,
     CAUSTIC_CHECK_GE(settings_.samplesPerPatch, 1);
     CAUSTIC_CHECK_EQ(settings_.samplesPerPatch, settings_.sampler.samplesPerPatch);
     params_ = makeTraceParams(scene_, grid_, settings_.samplesPerPatch);
+    physics_ = makePhysicsParams(scene_);
     sampler_ = settings_.sampler;
     const int patches = grid_.patchCount();
     const int n = chunkCountFor(patches, scene_.receiver.pixelCount());
@@ -77,7 +79,7 @@ void CpuRenderer::setSampleSeed(std::uint32_t sampleSeed) {
     prepareSamples();
 }
 
-template <LightType L, MaterialType M, SplatKind S, typename A>
+template <LightType L, MaterialType M, SplatKind S, typename A, bool X>
 void CpuRenderer::renderChunk(Chunk& c, const float* heights) const {
     const int n = settings_.samplesPerPatch;
     const int spansX = grid_.spansX();
@@ -115,12 +117,23 @@ void CpuRenderer::renderChunk(Chunk& c, const float* heights) const {
             // Trace the block's samples (vectorised), then place and deposit them (scalar). The
             // footprint stays out of the simd loop: its tests are control flow to GCC 12, which
             // then leaves the whole trace scalar (5 times slower).
+            if constexpr (X) {
+                const PhysicsParams x = physics_;
+                for (int k = 0; k < m; ++k) {
+                    const PhysicsRandom r = physicsRandom(sampler_.seed, patch, s0 + k);
+                    const Hit h = traceSamplePhysics<L, M>(p, x, heights, pi, pj, u[k], v[k], r);
+                    fx[k] = h.fx;
+                    fy[k] = h.fy;
+                    fl[k] = h.fluxW;
+                }
+            } else {
 #pragma omp simd
-            for (int k = 0; k < m; ++k) {
-                const Hit h = traceSample<L, M>(p, heights, pi, pj, u[k], v[k]);
-                fx[k] = h.fx;
-                fy[k] = h.fy;
-                fl[k] = h.fluxW;
+                for (int k = 0; k < m; ++k) {
+                    const Hit h = traceSample<L, M>(p, heights, pi, pj, u[k], v[k]);
+                    fx[k] = h.fx;
+                    fy[k] = h.fy;
+                    fl[k] = h.fluxW;
+                }
             }
             for (int k = 0; k < m; ++k) {
                 const Footprint f = footprint<S>(Hit{fx[k], fy[k], fl[k]}, width, height);
@@ -142,7 +155,7 @@ void CpuRenderer::renderChunk(Chunk& c, const float* heights) const {
     c.hi = hi;
 }
 
-template <typename A>
+template <typename A, bool X>
 void CpuRenderer::renderChunkFor(Chunk& c, const float* heights) const {
     const LightType L = scene_.light.type;
     const MaterialType M = scene_.material.type;
@@ -151,34 +164,34 @@ void CpuRenderer::renderChunkFor(Chunk& c, const float* heights) const {
     if (L == LightType::Point) {
         if (M == MaterialType::Refractive) {
             if (S == SplatKind::Nearest)
-                renderChunk<LightType::Point, MaterialType::Refractive, SplatKind::Nearest, A>(
+                renderChunk<LightType::Point, MaterialType::Refractive, SplatKind::Nearest, A, X>(
                     c, heights);
             else
-                renderChunk<LightType::Point, MaterialType::Refractive, SplatKind::Bilinear, A>(
+                renderChunk<LightType::Point, MaterialType::Refractive, SplatKind::Bilinear, A, X>(
                     c, heights);
         } else {
             if (S == SplatKind::Nearest)
-                renderChunk<LightType::Point, MaterialType::Reflective, SplatKind::Nearest, A>(
+                renderChunk<LightType::Point, MaterialType::Reflective, SplatKind::Nearest, A, X>(
                     c, heights);
             else
-                renderChunk<LightType::Point, MaterialType::Reflective, SplatKind::Bilinear, A>(
+                renderChunk<LightType::Point, MaterialType::Reflective, SplatKind::Bilinear, A, X>(
                     c, heights);
         }
     } else {
         if (M == MaterialType::Refractive) {
             if (S == SplatKind::Nearest)
-                renderChunk<LightType::Directional, MaterialType::Refractive, SplatKind::Nearest,
-                            A>(c, heights);
+                renderChunk<LightType::Directional, MaterialType::Refractive, SplatKind::Nearest, A,
+                            X>(c, heights);
             else
                 renderChunk<LightType::Directional, MaterialType::Refractive, SplatKind::Bilinear,
-                            A>(c, heights);
+                            A, X>(c, heights);
         } else {
             if (S == SplatKind::Nearest)
-                renderChunk<LightType::Directional, MaterialType::Reflective, SplatKind::Nearest,
-                            A>(c, heights);
+                renderChunk<LightType::Directional, MaterialType::Reflective, SplatKind::Nearest, A,
+                            X>(c, heights);
             else
                 renderChunk<LightType::Directional, MaterialType::Reflective, SplatKind::Bilinear,
-                            A>(c, heights);
+                            A, X>(c, heights);
         }
     }
 }
@@ -191,10 +204,14 @@ void CpuRenderer::renderFlux(const double* heights, double* fluxW) {
 
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads_)
     for (int c = 0; c < nChunks; ++c) {
+        // Optional physics is a fifth specialisation: off, the paper's loop runs unchanged.
+        const bool x = physics_.any();
         if (settings_.accumulation == Accumulation::Float)
-            renderChunkFor<float>(chunks_[c], h);
+            x ? renderChunkFor<float, true>(chunks_[c], h)
+              : renderChunkFor<float, false>(chunks_[c], h);
         else
-            renderChunkFor<double>(chunks_[c], h);
+            x ? renderChunkFor<double, true>(chunks_[c], h)
+              : renderChunkFor<double, false>(chunks_[c], h);
     }
 
     // Add the chunk buffers in chunk order, pixel block by pixel block, and clear them again.

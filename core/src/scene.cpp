@@ -59,4 +59,32 @@ TraceParams makeTraceParams(const Scene& scene, const BSplineGrid& grid, int sam
     return p;
 }
 
+PhysicsParams makePhysicsParams(const Scene& scene) {
+    PhysicsParams x;
+    const Material& m = scene.material;
+    x.fresnel = m.fresnel;
+    x.fresnelEta = static_cast<float>(m.iorOutside / m.ior);
+    x.absorptionPerMm = static_cast<float>(m.absorptionPerMm);
+    x.wavelengths =
+        static_cast<int>(std::min<std::size_t>(m.wavelengthsNm.size(), kMaxWavelengths));
+    for (int k = 0; k < x.wavelengths; ++k) {
+        const double l = m.wavelengthsNm[k] * 1e-3, ld = kCauchyReferenceNm * 1e-3;  // um
+        x.etas[k] = static_cast<float>(m.iorOutside /
+                                       (m.ior + m.cauchyBUm2 * (1 / (l * l) - 1 / (ld * ld))));
+    }
+    if (scene.light.type == LightType::Point)
+        x.lightRadiusMm = static_cast<float>(scene.light.radiusMm);
+    return x;
+}
+
+std::vector<std::string> optionalPhysics(const Scene& scene) {
+    std::vector<std::string> out;
+    if (scene.material.fresnel) out.push_back("fresnel");
+    if (scene.material.absorptionPerMm > 0) out.push_back("absorption");
+    if (!scene.material.wavelengthsNm.empty()) out.push_back("dispersion");
+    if (scene.light.type == LightType::Point && scene.light.radiusMm > 0)
+        out.push_back("extended_source");
+    return out;
+}
+
 }  // namespace caustic

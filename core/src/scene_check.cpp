@@ -47,7 +47,8 @@ void checkSceneWithSurface(const Scene& scene, const BSplineSurface& surface) {
     if (scene.light.type == LightType::Point) {
         const double d = lightToSurfaceDistanceMm(scene, surface);
         const int n = scene.render.samplesPerPatch;
-        const double dMin = minimumLightDistanceMm(scene, surface.grid(), n);
+        // A glowing ball must stay clear of the surface by its radius as well.
+        const double dMin = minimumLightDistanceMm(scene, surface.grid(), n) + scene.light.radiusMm;
         if (!(d >= dMin)) {
             std::ostringstream os;
             os.precision(3);

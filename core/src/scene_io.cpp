@@ -48,10 +48,12 @@ Light parseLight(const JsonView& l) {
     const std::string type =
         l.at("type", "\"point\" or \"directional\"").oneOf({"point", "directional"});
     if (type == "point") {
-        l.onlyKeys({"type", "position", "intensity"});
+        l.onlyKeys({"type", "position", "intensity", "radius"});
         light.type = LightType::Point;
         light.positionMm = l.at("position", "[x, y, z] in mm").vec3();
         light.intensityWPerSr = l.at("intensity", "W/sr > 0").positive("an intensity in W/sr > 0");
+        if (l.has("radius"))
+            light.radiusMm = l.at("radius").number(0, 1e12, "a source radius in mm >= 0");
     } else {
         l.onlyKeys({"type", "direction", "irradiance"});
         light.type = LightType::Directional;
@@ -105,18 +107,53 @@ SurfaceSpec parseSurfaceSpec(const JsonView& s, const std::string& scenePath) {
     return spec;
 }
 
+// The optional physics of a refractor (physics.h): absorption and dispersion.
+void parseRefractorPhysics(const JsonView& m, Material& mat) {
+    if (m.has("absorption"))
+        mat.absorptionPerMm =
+            m.at("absorption").number(0, 1e6, "an absorption coefficient in 1/mm >= 0");
+    if (m.has("dispersion")) {
+        const JsonView d = m.at("dispersion");
+        d.onlyKeys({"cauchy_b", "wavelengths"});
+        mat.cauchyBUm2 = d.at("cauchy_b", "a Cauchy coefficient B in um^2").number();
+        const JsonView w = d.at("wavelengths", "an array of 1 to 8 wavelengths in nm");
+        if (!w.json().is_array() || w.json().empty() || w.json().size() > kMaxWavelengths)
+            w.fail("expected an array of 1 to 8 wavelengths in nm, got " + w.describe());
+        for (std::size_t i = 0; i < w.json().size(); ++i) {
+            const JsonView wi = w.at(i);
+            const double l = wi.positive("a wavelength in nm > 0");
+            const double ld = kCauchyReferenceNm;
+            const double n = mat.ior + mat.cauchyBUm2 * 1e6 * (1 / (l * l) - 1 / (ld * ld));
+            if (!(n > 0))
+                wi.fail("expected a wavelength where the Cauchy index is > 0, got " +
+                        wi.describe() + " nm (index " + std::to_string(n) + ")");
+            mat.wavelengthsNm.push_back(l);
+        }
+    }
+}
+
 Material parseMaterial(const JsonView& m) {
     Material mat;
     const std::string t =
         m.at("type", "\"refractive\" or \"reflective\"").oneOf({"refractive", "reflective"});
+    if (m.has("fresnel")) mat.fresnel = m.at("fresnel").boolean();
     if (t == "refractive") {
-        m.onlyKeys({"type", "ior", "ior_outside"});
+        m.onlyKeys({"type", "ior", "ior_outside", "fresnel", "absorption", "dispersion"});
         mat.type = MaterialType::Refractive;
         mat.ior = m.at("ior", "an index of refraction > 0").positive("an index of refraction > 0");
         mat.iorOutside =
             m.has("ior_outside") ? m.at("ior_outside").positive("an index of refraction > 0") : 1.0;
+        parseRefractorPhysics(m, mat);
+    } else if (mat.fresnel) {
+        // A bare dielectric of index `ior`: it reflects the Fresnel share, not a constant.
+        m.onlyKeys({"type", "fresnel", "ior", "ior_outside"});
+        mat.type = MaterialType::Reflective;
+        mat.ior = m.at("ior", "the index of refraction > 0 of the reflecting dielectric")
+                      .positive("an index of refraction > 0");
+        mat.iorOutside =
+            m.has("ior_outside") ? m.at("ior_outside").positive("an index of refraction > 0") : 1.0;
     } else {
-        m.onlyKeys({"type", "reflectance"});
+        m.onlyKeys({"type", "reflectance", "fresnel"});
         mat.type = MaterialType::Reflective;
         if (m.has("reflectance")) {
             const JsonView r = m.at("reflectance");

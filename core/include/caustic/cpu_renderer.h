@@ -49,9 +49,10 @@ class CpuRenderer final : public Renderer {
         std::vector<float> fluxWf;     // the same in float (Accumulation::Float), else empty
         std::int64_t lo = 0, hi = -1;  // pixel index range touched by the last render
     };
-    template <LightType L, MaterialType M, SplatKind S, typename A>
+    // X: the scene asks for optional physics (physics.h); false runs the paper's model only.
+    template <LightType L, MaterialType M, SplatKind S, typename A, bool X>
     void renderChunk(Chunk& c, const float* heights) const;
-    template <typename A>
+    template <typename A, bool X>
     void renderChunkFor(Chunk& c, const float* heights) const;
     void prepareSamples();
 
@@ -60,6 +61,7 @@ class CpuRenderer final : public Renderer {
     RenderSettings settings_;
     SamplerParams sampler_;  // the pattern in use: settings_.sampler, possibly reseeded
     TraceParams params_;
+    PhysicsParams physics_;
     int threads_;
     std::vector<Chunk> chunks_;
     std::vector<float> tableU_, tableV_;  // Hammersley points, shared by every patch

@@ -5,8 +5,10 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "caustic/bspline.h"
+#include "caustic/physics.h"
 #include "caustic/sampling.h"
 #include "caustic/trace.h"
 #include "caustic/vec.h"
@@ -19,6 +21,7 @@ struct Light {
     double intensityWPerSr = 0;    // point
     Vec3d direction{0, 0, -1};     // directional, unit length
     double irradianceWPerMm2 = 0;  // directional, across the beam
+    double radiusMm = 0;           // point: 0, or a glowing ball of this radius (physics.h)
 };
 
 enum class SurfaceInitKind { Plane, Paraboloid, File };
@@ -43,6 +46,11 @@ struct Material {
     double ior = 1.5;         // receiver's side of the surface
     double iorOutside = 1.0;  // light's side of the surface
     double reflectance = 1.0;
+    // Optional physics (physics.h), off by default.
+    bool fresnel = false;               // refractive: transmit 1 - R; reflective: reflect R
+    double absorptionPerMm = 0;         // refractive: Beer-Lambert coefficient, 1/mm
+    double cauchyBUm2 = 0;              // refractive: n(l) = ior + B (1/l^2 - 1/l_d^2), um^2
+    std::vector<double> wavelengthsNm;  // refractive: empty (one index) or 1..8 wavelengths
 };
 
 struct Receiver {
@@ -84,5 +92,12 @@ BSplineSurface makeInitialSurface(const SurfaceSpec& spec);
 
 // The plain-data parameters of a scene's samples.
 TraceParams makeTraceParams(const Scene& scene, const BSplineGrid& grid, int samplesPerPatch);
+
+// The scene's optional physics (physics.h) as plain data; any() is false when it asks for none.
+PhysicsParams makePhysicsParams(const Scene& scene);
+
+// The optional physics the scene asks for, as docs/scene-format.md names them ("fresnel",
+// "absorption", "dispersion", "extended_source"); empty for the paper's model.
+std::vector<std::string> optionalPhysics(const Scene& scene);
 
 }  // namespace caustic

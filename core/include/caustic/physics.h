@@ -1,0 +1,108 @@
+// Physics beyond the paper, each off unless the scene asks for it (docs/scene-format.md):
+//   Fresnel      a refractor transmits 1 - R(theta) of each sample's flux, a reflector
+//                (a bare dielectric of index `ior`) reflects R(theta), unpolarised light;
+//   absorption   Beer-Lambert in the medium of index `ior` between surface and receiver:
+//                exp(-alpha * path length);
+//   dispersion   each sample carries one of K wavelengths (equal shares), with the Cauchy
+//                index n(lambda) = ior + B (1/lambda^2 - 1/lambda_d^2), lambda_d = 587.6 nm;
+//   extended     a point light becomes a uniformly glowing ball of radius R (isotropic
+//   source       emission from every point of its volume, intensity I in total).
+// The renderer is specialised on whether any of them is on (cpu_renderer.cpp): a scene that
+// asks for none runs the paper's sample loop unchanged. Written once for CPU and GPU (habit 1);
+// the CUDA renderer does not run them yet and refuses such scenes (backend.h).
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+
+#include "caustic/config.h"
+#include "caustic/sampling.h"
+#include "caustic/trace.h"
+
+namespace caustic {
+
+inline constexpr int kMaxWavelengths = 8;
+inline constexpr double kCauchyReferenceNm = 587.6;  // the helium d line: `ior` is given there
+
+// The optional physics of a scene as plain data for the samples (makePhysicsParams).
+struct PhysicsParams {
+    bool fresnel = false;
+    float absorptionPerMm = 0;  // 0: none
+    int wavelengths = 0;        // 0: none (the scene's single index); else etas[0..K)
+    float etas[kMaxWavelengths] = {};
+    float lightRadiusMm = 0;  // 0: a point
+    float fresnelEta = 1;     // a reflector's ior_outside / ior (fresnel only)
+    CAUSTIC_CPU_GPU bool any() const {
+        return fresnel || absorptionPerMm > 0 || wavelengths > 0 || lightRadiusMm > 0;
+    }
+};
+
+// Unpolarised Fresnel reflectance of a dielectric interface for light arriving at cos(theta_i)
+// = cosi from index n1 into n2, eta = n1 / n2; 1 beyond the critical angle. At normal
+// incidence ((n1 - n2) / (n1 + n2))^2.
+template <typename T>
+CAUSTIC_CPU_GPU inline T fresnelReflectance(T cosi, T eta) {
+    const T sin2t = eta * eta * (T(1) - cosi * cosi);
+    const bool tir = sin2t >= T(1);
+    const T cost = std::sqrt(tir ? T(0) : T(1) - sin2t);
+    const T rs = (eta * cosi - cost) / (eta * cosi + cost);
+    const T rp = (cosi - eta * cost) / (cosi + eta * cost);
+    return tir ? T(1) : T(0.5) * (rs * rs + rp * rp);
+}
+
+// Four uniform numbers in [0, 1) for sample i of a patch, independent of the sample's (u, v)
+// (the Hammersley points would correlate a wavelength or a source point with the position).
+struct PhysicsRandom {
+    float a, b, c, w;  // a, b, c: the source point; w: the wavelength
+};
+CAUSTIC_CPU_GPU inline PhysicsRandom physicsRandom(std::uint32_t seed, int patch, int i) {
+    const std::uint32_t key =
+        hash32(seed ^ hash32(static_cast<std::uint32_t>(patch) * 0x27D4EB2Fu + 0x165667B1u));
+    const std::uint32_t k = key + 4u * static_cast<std::uint32_t>(i);
+    return {hashToUnit(hash32(k)), hashToUnit(hash32(k + 1u)), hashToUnit(hash32(k + 2u)),
+            hashToUnit(hash32(k + 3u))};
+}
+
+// traceSample with the optional physics of `x`; the same landing point and flux as
+// traceSample<L, M> when x.any() is false. `r` picks the wavelength and the source point.
+template <LightType L, MaterialType M, typename H>
+CAUSTIC_CPU_GPU inline Hit traceSamplePhysics(const TraceParams& p0, const PhysicsParams& x,
+                                              const H* heights, int pi, int pj, float u, float v,
+                                              PhysicsRandom r) {
+    TraceParams p = p0;
+    if constexpr (L == LightType::Point) {
+        // A uniform point of the ball: radius R cbrt(a), direction from (b, c).
+        const float rad = x.lightRadiusMm * std::cbrt(r.a);
+        const float cz = 1.0f - 2.0f * r.b, sz = std::sqrt(std::fmax(0.0f, 1.0f - cz * cz));
+        const float phi = 6.2831853f * r.c;
+        p.lightPosMm =
+            p.lightPosMm + Vec3f{rad * sz * std::cos(phi), rad * sz * std::sin(phi), rad * cz};
+    }
+    int k = 0;
+    if (x.wavelengths > 0) {
+        k = static_cast<int>(r.w * static_cast<float>(x.wavelengths));
+        k = k < x.wavelengths ? k : x.wavelengths - 1;
+        p.eta = x.etas[k];
+    }
+    const Incidence in = illuminate<L>(p, heights, pi, pj, u, v);
+    float flux = in.fluxW;
+    Vec3f out;
+    const float cosi = std::fabs(dot(in.dir, in.normal));
+    if constexpr (M == MaterialType::Reflective) {
+        out = reflect(in.dir, in.normal);
+        flux *= x.fresnel ? fresnelReflectance(cosi, x.fresnelEta) : p.reflectance;
+    } else {
+        bool ok;
+        out = refract(in.dir, in.normal, p.eta, ok);
+        flux = ok ? flux : 0.0f;
+        if (x.fresnel) flux *= 1.0f - fresnelReflectance(cosi, p.eta);
+    }
+    const float t = (p.receiverZMm - in.pointMm.z) / out.z;  // = path length: |out| = 1
+    if (!(t > 0.0f)) flux = 0.0f;
+    if (x.absorptionPerMm > 0) flux *= std::exp(-x.absorptionPerMm * (t > 0.0f ? t : 0.0f));
+    const float hx = in.pointMm.x + t * out.x;
+    const float hy = in.pointMm.y + t * out.y;
+    return {(hx - p.rx0Mm) * p.pixelsPerMmX, (p.ry1Mm - hy) * p.pixelsPerMmY, flux};
+}
+
+}  // namespace caustic
