@@ -78,7 +78,17 @@ Backend resolveBackend(Backend b, const std::string& where) {
 std::unique_ptr<Renderer> makeRenderer(const Scene& scene, const BSplineGrid& grid,
                                        const RenderSettings& settings, Backend backend,
                                        const BackendOptions& options) {
-    const Backend b = resolveBackend(backend);
+    Backend b = backend;
+    // The CUDA renderer runs the paper's model only (physics.h): optional physics picks the CPU.
+    const std::vector<std::string> extra = optionalPhysics(scene);
+    if (!extra.empty()) {
+        if (b == Backend::Cuda)
+            throw InputError(scene.path, "/material",
+                             "expected --backend cpu or auto: the CUDA renderer does not model " +
+                                 extra.front() + " yet");
+        b = Backend::Cpu;
+    }
+    b = resolveBackend(b);
 #if defined(CAUSTIC_BACKENDS_HAVE_CUDA)
     if (b == Backend::Cuda) {
         CudaRendererOptions o;

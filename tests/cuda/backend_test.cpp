@@ -54,5 +54,21 @@ TEST(Backend, FactoryBuildsTheRendererItNames) {
     }
 }
 
+// The CUDA renderer runs the paper's model only (physics.h): it refuses optional physics.
+TEST(Backend, CudaRefusesOptionalPhysicsAndAutoPicksTheCpu) {
+    Scene scene =
+        test::flatScene(MaterialType::Refractive, LightType::Point, 50, 8, 200, -100, 75, 16);
+    scene.material.absorptionPerMm = 0.01;
+    const BSplineSurface s = makeInitialSurface(scene.surface);
+    const RenderSettings rs = RenderSettings::fromScene(scene.render);
+    try {
+        makeRenderer(scene, s.grid(), rs, Backend::Cuda);
+        ADD_FAILURE() << "expected an InputError";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("absorption"), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(makeRenderer(scene, s.grid(), rs, Backend::Auto)->name(), "cpu");
+}
+
 }  // namespace
 }  // namespace caustic

@@ -17,6 +17,7 @@ CudaRenderer::CudaRenderer(const Scene& scene, const BSplineGrid& grid,
                   options.tileSamples == cuda::kLargeBlock * cuda::kLargeK ||
                   options.tileSamples == cuda::kSmallBlock * cuda::kSmallK);
     CAUSTIC_CHECK_GE(options.windowPixels, -1);
+    CAUSTIC_CHECK(optionalPhysics(scene).empty());  // the paper's model only (backend.cpp)
     m.params = makeTraceParams(scene, grid, settings.samplesPerPatch);
     m.sampler = settings.sampler;
     m.pixels = scene.receiver.pixelCount();
