@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "caustic/cpu_renderer.h"
 #include "caustic/flux.h"
@@ -13,6 +14,12 @@
 namespace caustic::cli {
 
 namespace {
+
+std::string formatNumber(double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%g", v);
+    return buf;
+}
 
 struct InfoArgs {
     std::string scene, surface;
@@ -78,16 +85,23 @@ void runInfo(const InfoArgs& a) {
                    {"sampler", settings.sampler.kind == Sampler::Hammersley ? "hammersley"
                                : settings.sampler.kind == Sampler::Random   ? "random"
                                                                             : "jittered"}};
-    // What the physics includes: the paper's model; extra effects are listed when a scene asks.
-    j["modelled"] = {
-        {"bounces", 1},
-        {"self_occlusion", false},
-        {"fresnel", false},
-        {"absorption", false},
-        {"dispersion", false},
-        {"extended_source", false},
-        {"total_internal_reflection",
-         scene.material.type == MaterialType::Refractive ? "drops the sample" : "n/a"}};
+    // What the physics includes: the paper's model, plus what the scene asks for (physics.h).
+    const Material& m = scene.material;
+    const bool point = scene.light.type == LightType::Point;
+    j["modelled"] = {{"bounces", 1},
+                     {"self_occlusion", false},
+                     {"fresnel", m.fresnel},
+                     {"absorption", m.absorptionPerMm > 0},
+                     {"dispersion", !m.wavelengthsNm.empty()},
+                     {"extended_source", point && scene.light.radiusMm > 0},
+                     {"total_internal_reflection",
+                      m.type == MaterialType::Refractive ? "drops the sample" : "n/a"}};
+    if (m.absorptionPerMm > 0) j["modelled"]["absorption_per_mm"] = m.absorptionPerMm;
+    if (!m.wavelengthsNm.empty()) {
+        j["modelled"]["wavelengths_nm"] = m.wavelengthsNm;
+        j["modelled"]["cauchy_b_um2"] = m.cauchyBUm2;
+    }
+    if (point && scene.light.radiusMm > 0) j["modelled"]["source_radius_mm"] = scene.light.radiusMm;
     j["flux"] = {{"through_aperture_w", incidentW},
                  {"on_receiver_w", receivedW},
                  {"on_receiver_share", incidentW > 0 ? receivedW / incidentW : 0.0}};
@@ -127,12 +141,27 @@ void runInfo(const InfoArgs& a) {
     std::printf("render       %d samples per patch, %lld per evaluation, %s splat\n",
                 settings.samplesPerPatch, static_cast<long long>(renderer->samplesPerEvaluation()),
                 settings.splat == SplatKind::Nearest ? "nearest" : "bilinear");
-    std::printf(
-        "modelled     single bounce, no self-occlusion, no Fresnel, no absorption, no "
-        "dispersion, point-like source%s\n",
-        scene.material.type == MaterialType::Refractive
-            ? "; total internal reflection drops the sample"
-            : "");
+    std::string modelled = "single bounce, no self-occlusion";
+    modelled += m.fresnel
+                    ? (m.type == MaterialType::Refractive
+                           ? ", Fresnel transmission"
+                           : ", Fresnel reflection of a dielectric of index " + formatNumber(m.ior))
+                    : ", no Fresnel";
+    modelled += m.absorptionPerMm > 0 ? ", absorption " + formatNumber(m.absorptionPerMm) + " /mm"
+                                      : ", no absorption";
+    if (!m.wavelengthsNm.empty()) {
+        modelled += ", dispersion (Cauchy B " + formatNumber(m.cauchyBUm2) + " um^2) at";
+        for (double l : m.wavelengthsNm) modelled += " " + formatNumber(l);
+        modelled += " nm";
+    } else {
+        modelled += ", no dispersion";
+    }
+    modelled += point && scene.light.radiusMm > 0
+                    ? ", a glowing ball of radius " + formatNumber(scene.light.radiusMm) + " mm"
+                    : (point ? ", point-like source" : ", parallel beam");
+    if (m.type == MaterialType::Refractive)
+        modelled += "; total internal reflection drops the sample";
+    std::printf("modelled     %s\n", modelled.c_str());
     std::printf("flux         %.6g W through the aperture", incidentW);
     if (flat)
         std::printf(" (closed form for this flat surface: %.6g W)", flatApertureFluxW(scene, *lo));
