@@ -20,10 +20,20 @@ SceneAndSurface loadSceneAndSurface(const std::string& scenePath, const std::str
     return out;
 }
 
+int qualitySamplesPerPatch(const std::string& quality) {
+    if (quality == "draft") return 256;
+    if (quality == "final") return 16384;
+    return 2048;  // standard
+}
+
 void addRenderFlags(CLI::App* cmd, RenderFlags* flags) {
     cmd->add_option("--samples", flags->samplesPerPatch,
                     "samples per patch (default: the scene's render.samples_per_patch)")
         ->check(CLI::Range(1, 1 << 24));
+    cmd->add_option("--quality", flags->quality,
+                    "draft, standard or final: samples per patch from docs/speed-accuracy.md "
+                    "(--samples overrides)")
+        ->check(CLI::IsMember({"draft", "standard", "final"}));
     cmd->add_option("--splat", flags->splat, "nearest (the paper) or bilinear")
         ->check(CLI::IsMember({"nearest", "bilinear"}));
     cmd->add_option("--sampler", flags->sampler, "hammersley (the paper), random or jittered")
@@ -38,6 +48,10 @@ void addRenderFlags(CLI::App* cmd, RenderFlags* flags) {
 
 RenderSettings applyRenderFlags(const Scene& scene, const RenderFlags& flags, Scene* adjusted) {
     *adjusted = scene;
+    if (!flags.quality.empty()) {
+        adjusted->render.samplesPerPatch = qualitySamplesPerPatch(flags.quality);
+        adjusted->render.sampler = Sampler::Hammersley;
+    }
     if (flags.samplesPerPatch > 0) adjusted->render.samplesPerPatch = flags.samplesPerPatch;
     if (!flags.splat.empty())
         adjusted->render.splat =

@@ -30,7 +30,12 @@ struct RenderFlags {
     long long seed = -1;      // < 0: the scene's render seed
     int threads = 0;          // 0: all cores
     std::string backend = "auto";
+    std::string quality;  // "": the scene's; draft, standard or final (docs/speed-accuracy.md)
 };
+// Samples per patch of a --quality preset, chosen on the measured Pareto front of render
+// error against time (docs/speed-accuracy.md): draft 256, standard 2048, final 16384, with the
+// Hammersley sampler (which dominates random and jittered at every budget measured).
+int qualitySamplesPerPatch(const std::string& quality);
 void addRenderFlags(CLI::App* cmd, RenderFlags* flags);
 RenderSettings applyRenderFlags(const Scene& scene, const RenderFlags& flags, Scene* adjusted);
 

@@ -84,6 +84,43 @@ TEST_F(Cli, InfoReportsTheFluxBudget) {
     EXPECT_NEAR(j["flux"]["on_receiver_w"].get<double>() / analytic, 1.0, 1e-3);
 }
 
+TEST_F(Cli, InfoSaysWhatIsModelled) {
+    json plain = water();
+    Result r = run("info " + writeScene(plain).string() + " --json", dir_);
+    ASSERT_EQ(r.code, 0) << r.err;
+    json j = json::parse(r.out);
+    for (const char* k : {"fresnel", "absorption", "dispersion", "extended_source"})
+        EXPECT_FALSE(j["modelled"][k].get<bool>()) << k;
+    const double paperW = j["flux"]["on_receiver_w"];
+
+    json lossy = water();
+    lossy["material"]["fresnel"] = true;
+    lossy["material"]["absorption"] = 0.001;
+    r = run("info " + writeScene(lossy, "lossy.json").string() + " --json", dir_);
+    ASSERT_EQ(r.code, 0) << r.err;
+    j = json::parse(r.out);
+    EXPECT_TRUE(j["modelled"]["fresnel"].get<bool>());
+    EXPECT_TRUE(j["modelled"]["absorption"].get<bool>());
+    EXPECT_FALSE(j["modelled"]["dispersion"].get<bool>());
+    EXPECT_EQ(j["render"]["backend"], "cpu");
+    // Water transmits at most 98% (Fresnel) and loses ~10% over the 100 mm to the receiver.
+    EXPECT_LT(j["flux"]["on_receiver_w"].get<double>(), 0.9 * paperW);
+    r = run("info " + (dir_ / "lossy.json").string(), dir_);
+    EXPECT_NE(r.out.find("Fresnel transmission, absorption 0.001 /mm"), std::string::npos) << r.out;
+}
+
+TEST_F(Cli, QualityPresetsSetTheSamplesPerPatch) {
+    const fs::path scene = writeScene(water());
+    for (const auto& [q, n] : {std::pair{"draft", 256}, {"standard", 2048}, {"final", 16384}}) {
+        const Result r = run("info " + scene.string() + " --json --quality " + q, dir_);
+        ASSERT_EQ(r.code, 0) << r.err;
+        EXPECT_EQ(json::parse(r.out)["render"]["samples_per_patch"], n) << q;
+    }
+    // --samples overrides the preset.
+    const Result r = run("info " + scene.string() + " --json --quality final --samples 64", dir_);
+    EXPECT_EQ(json::parse(r.out)["render"]["samples_per_patch"], 64);
+}
+
 TEST_F(Cli, RenderWritesLinearExrAndViewablePng) {
     if (!CAUSTIC_HAVE_OIIO) GTEST_SKIP() << "built without OpenImageIO";
     const fs::path scene = writeScene(water());
