@@ -41,3 +41,15 @@ add_executable(caustic_reconstruct reconstruct.cpp)
 target_link_libraries(caustic_reconstruct PRIVATE caustic_core caustic_backends CLI11::CLI11
   caustic_warnings caustic_opt)
 set_target_properties(caustic_reconstruct PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+# The speed/accuracy measurements of docs/speed-accuracy.md (bench/speed_accuracy.py runs it).
+# Without OpenImageIO (GPU machines) the design mode takes --target-surface only.
+add_executable(caustic_speed_accuracy speed_accuracy.cpp)
+target_link_libraries(caustic_speed_accuracy PRIVATE caustic_backends caustic_warnings caustic_opt)
+if(TARGET caustic_imageio)
+  target_link_libraries(caustic_speed_accuracy PRIVATE caustic_imageio)
+  target_compile_definitions(caustic_speed_accuracy PRIVATE CAUSTIC_SPEED_ACCURACY_IMAGEIO=1)
+else()
+  target_compile_definitions(caustic_speed_accuracy PRIVATE CAUSTIC_SPEED_ACCURACY_IMAGEIO=0)
+endif()
+set_target_properties(caustic_speed_accuracy PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# The GPU half of docs/speed-accuracy.md, on a CUDA machine: builds the engine, the CUDA backend
+# and caustic_speed_accuracy (no OpenImageIO, OpenCASCADE or OpenMesh needed), then measures
+# render error against the 2^20-samples-per-patch reference and seconds per evaluation on the
+# GPU (batch 1 and 512: one SPSA step's renders in one call), over samples per patch, samplers
+# and receiver resolution, on the same scene and surface as the CPU tables. The CPU rows of the
+# same run are the peer. JSON lines go to $OUT/speed_accuracy_gpu.jsonl and
+# $OUT/speed_accuracy_cpu_peer.jsonl; a table is printed last.
+#
+#   COMMIT=<hash> bench/run_speed_accuracy_device.sh
+set -u -o pipefail
+OUT=${OUT:-/tmp/caustic-device-out}
+mkdir -p "$OUT"
+export NCCL_NVLS_ENABLE=0
+JOBS=$(nproc)
+SCENE=samples/water/scene.json
+SURF=samples/water/ripple_surface.json
+{
+  echo "commit ${COMMIT:-$(git rev-parse --short HEAD 2>/dev/null || echo unknown)}; $(date -u +%FT%TZ)"
+  echo "gpu: $(nvidia-smi --query-gpu=name,driver_version --format=csv,noheader 2>&1)"
+  echo "cpu: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2) x $JOBS"
+} | tee "$OUT/speed_accuracy_env.txt"
+
+cmake -S . -B build -DCAUSTIC_WITH_OPENIMAGEIO=OFF -DCAUSTIC_WITH_CAD=OFF -DCAUSTIC_WITH_PYTHON=OFF \
+  -DCAUSTIC_WITH_CUDA=ON -DCMAKE_BUILD_TYPE=Release >"$OUT/speed_accuracy_build.txt" 2>&1 &&
+  cmake --build build -j"$JOBS" --target caustic_speed_accuracy >>"$OUT/speed_accuracy_build.txt" 2>&1 ||
+  { echo "build FAILED"; tail -30 "$OUT/speed_accuracy_build.txt"; exit 1; }
+
+SA=./build/bin/caustic_speed_accuracy
+SAMPLES=64,256,1024,4096,16384,32768
+: >"$OUT/speed_accuracy_gpu.jsonl"
+for batch in 1 512; do
+  # The CUDA backend sums exact integers: the accumulation axis does not apply there.
+  $SA render $SCENE $SURF --backend cuda --samples $SAMPLES --samplers hammersley,random,jittered \
+    --accumulation double --seeds 2 --batch $batch --min-time 0.5 >>"$OUT/speed_accuracy_gpu.jsonl"
+done
+$SA render $SCENE $SURF --backend cuda --samples $SAMPLES --samplers hammersley --accumulation double \
+  --resolutions 64,256,512 --seeds 2 --batch 512 --min-time 0.5 >>"$OUT/speed_accuracy_gpu.jsonl"
+# The CPU of this machine as the peer (double and float accumulation, Hammersley).
+$SA render $SCENE $SURF --backend cpu --samples 1024,4096,16384 --samplers hammersley \
+  --accumulation double,float --seeds 2 --min-time 0.5 >"$OUT/speed_accuracy_cpu_peer.jsonl"
+
+/usr/bin/env python3 - "$OUT"/speed_accuracy_gpu.jsonl "$OUT"/speed_accuracy_cpu_peer.jsonl <<'PY'
+import json, sys
+print(f"{'backend':8} {'res':>9} {'sampler':10} {'acc':7} {'batch':>5} {'spp':>6} {'rel L2':>10} {'ms/eval':>10}")
+for path in sys.argv[1:]:
+    for line in open(path):
+        j = json.loads(line)
+        res = "x".join(map(str, j["resolution"]))
+        print(f"{j['backend']:8} {res:>9} {j['sampler']:10} {j['accumulation']:7} {j['batch']:>5} "
+              f"{j['samples_per_patch']:>6} {j['relative_l2']:10.3e} {1e3*j['seconds_per_evaluation']:10.4f}")
+PY
