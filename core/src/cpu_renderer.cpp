@@ -5,8 +5,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include "caustic/error.h"
+#include "caustic/physics.h"
 #include "caustic/trace.h"
 
 namespace caustic {
@@ -42,6 +44,7 @@ CpuRenderer::CpuRenderer(const Scene& scene, const BSplineGrid& grid,
     CAUSTIC_CHECK_GE(settings_.samplesPerPatch, 1);
     CAUSTIC_CHECK_EQ(settings_.samplesPerPatch, settings_.sampler.samplesPerPatch);
     params_ = makeTraceParams(scene_, grid_, settings_.samplesPerPatch);
+    physics_ = makePhysicsParams(scene_);
     sampler_ = settings_.sampler;
     const int patches = grid_.patchCount();
     const int n = chunkCountFor(patches, scene_.receiver.pixelCount());
@@ -49,7 +52,10 @@ CpuRenderer::CpuRenderer(const Scene& scene, const BSplineGrid& grid,
     for (int c = 0; c < n; ++c) {
         chunks_[c].patchBegin = static_cast<int>(std::int64_t(patches) * c / n);
         chunks_[c].patchEnd = static_cast<int>(std::int64_t(patches) * (c + 1) / n);
-        chunks_[c].fluxW.assign(scene_.receiver.pixelCount(), 0.0);
+        if (settings_.accumulation == Accumulation::Float)
+            chunks_[c].fluxWf.assign(scene_.receiver.pixelCount(), 0.0f);
+        else
+            chunks_[c].fluxW.assign(scene_.receiver.pixelCount(), 0.0);
     }
     prepareSamples();
     heightsF_.resize(std::size_t(grid_.nx) * grid_.ny);
@@ -73,7 +79,7 @@ void CpuRenderer::setSampleSeed(std::uint32_t sampleSeed) {
     prepareSamples();
 }
 
-template <LightType L, MaterialType M, SplatKind S>
+template <LightType L, MaterialType M, SplatKind S, typename A, bool X>
 void CpuRenderer::renderChunk(Chunk& c, const float* heights) const {
     const int n = settings_.samplesPerPatch;
     const int spansX = grid_.spansX();
@@ -81,7 +87,11 @@ void CpuRenderer::renderChunk(Chunk& c, const float* heights) const {
     const TraceParams p = params_;
     alignas(64) float fx[kBlock], fy[kBlock], fl[kBlock];
     alignas(64) float us[kBlock], vs[kBlock];
-    double* buf = c.fluxW.data();
+    A* buf;
+    if constexpr (std::is_same_v<A, float>)
+        buf = c.fluxWf.data();
+    else
+        buf = c.fluxW.data();
     std::int64_t lo = std::numeric_limits<std::int64_t>::max(), hi = -1;
     auto add = [&](std::int64_t idx, float f) {
         buf[idx] += f;
@@ -107,12 +117,23 @@ void CpuRenderer::renderChunk(Chunk& c, const float* heights) const {
             // Trace the block's samples (vectorised), then place and deposit them (scalar). The
             // footprint stays out of the simd loop: its tests are control flow to GCC 12, which
             // then leaves the whole trace scalar (5 times slower).
+            if constexpr (X) {
+                const PhysicsParams x = physics_;
+                for (int k = 0; k < m; ++k) {
+                    const PhysicsRandom r = physicsRandom(sampler_.seed, patch, s0 + k);
+                    const Hit h = traceSamplePhysics<L, M>(p, x, heights, pi, pj, u[k], v[k], r);
+                    fx[k] = h.fx;
+                    fy[k] = h.fy;
+                    fl[k] = h.fluxW;
+                }
+            } else {
 #pragma omp simd
-            for (int k = 0; k < m; ++k) {
-                const Hit h = traceSample<L, M>(p, heights, pi, pj, u[k], v[k]);
-                fx[k] = h.fx;
-                fy[k] = h.fy;
-                fl[k] = h.fluxW;
+                for (int k = 0; k < m; ++k) {
+                    const Hit h = traceSample<L, M>(p, heights, pi, pj, u[k], v[k]);
+                    fx[k] = h.fx;
+                    fy[k] = h.fy;
+                    fl[k] = h.fluxW;
+                }
             }
             for (int k = 0; k < m; ++k) {
                 const Footprint f = footprint<S>(Hit{fx[k], fy[k], fl[k]}, width, height);
@@ -134,52 +155,63 @@ void CpuRenderer::renderChunk(Chunk& c, const float* heights) const {
     c.hi = hi;
 }
 
-void CpuRenderer::renderFlux(const double* heights, double* fluxW) {
-    const std::size_t nc = heightsF_.size();
-    for (std::size_t i = 0; i < nc; ++i) heightsF_[i] = static_cast<float>(heights[i]);
-    const float* h = heightsF_.data();
+template <typename A, bool X>
+void CpuRenderer::renderChunkFor(Chunk& c, const float* heights) const {
     const LightType L = scene_.light.type;
     const MaterialType M = scene_.material.type;
     const SplatKind S = settings_.splat;
+    // Three scene features, eight specialisations: a feature a scene lacks costs nothing.
+    if (L == LightType::Point) {
+        if (M == MaterialType::Refractive) {
+            if (S == SplatKind::Nearest)
+                renderChunk<LightType::Point, MaterialType::Refractive, SplatKind::Nearest, A, X>(
+                    c, heights);
+            else
+                renderChunk<LightType::Point, MaterialType::Refractive, SplatKind::Bilinear, A, X>(
+                    c, heights);
+        } else {
+            if (S == SplatKind::Nearest)
+                renderChunk<LightType::Point, MaterialType::Reflective, SplatKind::Nearest, A, X>(
+                    c, heights);
+            else
+                renderChunk<LightType::Point, MaterialType::Reflective, SplatKind::Bilinear, A, X>(
+                    c, heights);
+        }
+    } else {
+        if (M == MaterialType::Refractive) {
+            if (S == SplatKind::Nearest)
+                renderChunk<LightType::Directional, MaterialType::Refractive, SplatKind::Nearest, A,
+                            X>(c, heights);
+            else
+                renderChunk<LightType::Directional, MaterialType::Refractive, SplatKind::Bilinear,
+                            A, X>(c, heights);
+        } else {
+            if (S == SplatKind::Nearest)
+                renderChunk<LightType::Directional, MaterialType::Reflective, SplatKind::Nearest, A,
+                            X>(c, heights);
+            else
+                renderChunk<LightType::Directional, MaterialType::Reflective, SplatKind::Bilinear,
+                            A, X>(c, heights);
+        }
+    }
+}
+
+void CpuRenderer::renderFlux(const double* heights, double* fluxW) {
+    const std::size_t nc = heightsF_.size();
+    for (std::size_t i = 0; i < nc; ++i) heightsF_[i] = heightInFrame(params_, heights[i]);
+    const float* h = heightsF_.data();
     const int nChunks = static_cast<int>(chunks_.size());
 
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads_)
     for (int c = 0; c < nChunks; ++c) {
-        Chunk& ch = chunks_[c];
-        // Three scene features, eight specialisations: a feature a scene lacks costs nothing.
-        if (L == LightType::Point) {
-            if (M == MaterialType::Refractive) {
-                if (S == SplatKind::Nearest)
-                    renderChunk<LightType::Point, MaterialType::Refractive, SplatKind::Nearest>(ch,
-                                                                                                h);
-                else
-                    renderChunk<LightType::Point, MaterialType::Refractive, SplatKind::Bilinear>(ch,
-                                                                                                 h);
-            } else {
-                if (S == SplatKind::Nearest)
-                    renderChunk<LightType::Point, MaterialType::Reflective, SplatKind::Nearest>(ch,
-                                                                                                h);
-                else
-                    renderChunk<LightType::Point, MaterialType::Reflective, SplatKind::Bilinear>(ch,
-                                                                                                 h);
-            }
-        } else {
-            if (M == MaterialType::Refractive) {
-                if (S == SplatKind::Nearest)
-                    renderChunk<LightType::Directional, MaterialType::Refractive,
-                                SplatKind::Nearest>(ch, h);
-                else
-                    renderChunk<LightType::Directional, MaterialType::Refractive,
-                                SplatKind::Bilinear>(ch, h);
-            } else {
-                if (S == SplatKind::Nearest)
-                    renderChunk<LightType::Directional, MaterialType::Reflective,
-                                SplatKind::Nearest>(ch, h);
-                else
-                    renderChunk<LightType::Directional, MaterialType::Reflective,
-                                SplatKind::Bilinear>(ch, h);
-            }
-        }
+        // Optional physics is a fifth specialisation: off, the paper's loop runs unchanged.
+        const bool x = physics_.any();
+        if (settings_.accumulation == Accumulation::Float)
+            x ? renderChunkFor<float, true>(chunks_[c], h)
+              : renderChunkFor<float, false>(chunks_[c], h);
+        else
+            x ? renderChunkFor<double, true>(chunks_[c], h)
+              : renderChunkFor<double, false>(chunks_[c], h);
     }
 
     // Add the chunk buffers in chunk order, pixel block by pixel block, and clear them again.
@@ -191,10 +223,18 @@ void CpuRenderer::renderFlux(const double* heights, double* fluxW) {
         std::fill(fluxW + b0, fluxW + b1, 0.0);
         for (Chunk& ch : chunks_) {
             const std::int64_t lo = std::max(b0, ch.lo), hi = std::min(b1 - 1, ch.hi);
-            double* src = ch.fluxW.data();
-            for (std::int64_t i = lo; i <= hi; ++i) {
-                fluxW[i] += src[i];
-                src[i] = 0.0;
+            if (ch.fluxWf.empty()) {
+                double* src = ch.fluxW.data();
+                for (std::int64_t i = lo; i <= hi; ++i) {
+                    fluxW[i] += src[i];
+                    src[i] = 0.0;
+                }
+            } else {
+                float* src = ch.fluxWf.data();
+                for (std::int64_t i = lo; i <= hi; ++i) {
+                    fluxW[i] += static_cast<double>(src[i]);
+                    src[i] = 0.0f;
+                }
             }
         }
     }
@@ -236,7 +276,7 @@ void CpuRenderer::mse(const double* heights, int batch, const double* target, do
 
 double CpuRenderer::incidentFluxW(const double* heights) const {
     std::vector<float> h(std::size_t(grid_.nx) * grid_.ny);
-    for (std::size_t i = 0; i < h.size(); ++i) h[i] = static_cast<float>(heights[i]);
+    for (std::size_t i = 0; i < h.size(); ++i) h[i] = heightInFrame(params_, heights[i]);
     const int patches = grid_.patchCount(), spansX = grid_.spansX();
     const int n = settings_.samplesPerPatch;
     std::vector<double> perPatch(patches);  // summed in order below: deterministic

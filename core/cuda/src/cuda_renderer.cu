@@ -1,3 +1,4 @@
+#include "caustic/flux.h"
 #include "renderer_impl.cuh"
 
 namespace caustic {
@@ -16,12 +17,13 @@ CudaRenderer::CudaRenderer(const Scene& scene, const BSplineGrid& grid,
                   options.tileSamples == cuda::kLargeBlock * cuda::kLargeK ||
                   options.tileSamples == cuda::kSmallBlock * cuda::kSmallK);
     CAUSTIC_CHECK_GE(options.windowPixels, -1);
+    CAUSTIC_CHECK(optionalPhysics(scene).empty());  // the paper's model only (backend.cpp)
     m.params = makeTraceParams(scene, grid, settings.samplesPerPatch);
     m.sampler = settings.sampler;
     m.pixels = scene.receiver.pixelCount();
     m.controls = grid.nx * grid.ny;
     m.chunks = static_cast<int>((m.pixels + cuda::kChunkPixels - 1) / cuda::kChunkPixels);
-    m.globalExp = caustic::globalFluxExponent(cuda::referenceFluxW(scene));
+    m.globalExp = caustic::globalFluxExponent(referenceFluxW(scene, grid));
     m.maxShift = maxPatchShift(grid.patchCount());
 
     CUDA_CHECK(cudaSetDevice(options.device));
