@@ -1,17 +1,24 @@
 // caustic design SCENE -o DIR: find the surface whose caustic matches the scene's target.
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 
 #include "caustic/design.h"
 #include "caustic/design_output.h"
 #include "caustic/error.h"
+#include "caustic/file_util.h"
 #include "caustic/geometry_error.h"
 #include "caustic/scene_io.h"
 #include "caustic/target_io.h"
 #include "cli_common.h"
 #include "commands.h"
 #include "progress.h"
+
+#if CAUSTIC_HAVE_CAD
+#include "caustic/cad_export.h"
+#include "export_flags.h"
+#endif
 
 namespace caustic::cli {
 
@@ -25,6 +32,9 @@ void onSigint(int) {
 struct DesignArgs {
     std::string scene, out, surface, reference;
     RenderFlags flags;
+#if CAUSTIC_HAVE_CAD
+    ExportFlags exportFlags;  // CAD files of the best surface, written after the folder
+#endif
     bool quiet = false;
     // Optimizer overrides (unset: the scene's optimizer object, then the defaults).
     std::string method;
@@ -76,6 +86,14 @@ void runDesignCommand(const DesignArgs& a) {
             throw InputError(a.reference, "/aperture", "expected the scene's aperture");
     }
     auto renderer = makeRenderer(scene, in.surface.grid(), rs, a.flags);
+#if CAUSTIC_HAVE_CAD
+    // The export's options and files are checked now, not after a long run.
+    const std::string surfaceOut = (std::filesystem::path(a.out) / "surface.json").string();
+    const ExportOutputs& eo = a.exportFlags.outputs;
+    const ExportOptions exportOptions = exportOptionsFor(in.loaded, a.exportFlags, surfaceOut);
+    for (const std::string* f : {&eo.step, &eo.iges, &eo.stl, &eo.obj, &eo.ply, &eo.report})
+        if (!f->empty()) checkWritable(*f);
+#endif
 
     const int total = config.iterations();
     const int runsMax = config.method == OptimizerMethod::Spsa && config.spsa.restartMse > 0
@@ -152,6 +170,17 @@ void runDesignCommand(const DesignArgs& a) {
         "wrote %s: surface.json, caustic.exr/.png, target.exr/.png, difference.exr/.png, "
         "convergence.csv%s, summary.json, scene.json\n",
         a.out.c_str(), written.convergencePlot ? ", convergence.png" : "");
+#if CAUSTIC_HAVE_CAD
+    if (eo.any()) {
+        checkExportableSurface(outcome.best, surfaceOut);
+        const ManufacturabilityReport m =
+            exportSurface(outcome.best, in.loaded.scene, exportOptions);
+        std::printf("%s", toText(m).c_str());
+        for (const std::string* f : {&m.files.step, &m.files.iges, &m.files.stl, &m.files.obj,
+                                     &m.files.ply, &m.files.report})
+            if (!f->empty()) std::printf("wrote %s\n", f->c_str());
+    }
+#endif
     if (r.cancelled) {
         std::fflush(stdout);
         std::exit(130);  // interrupted: the best surface so far is written
@@ -199,6 +228,9 @@ void addDesignCommand(CLI::App& app) {
         ->check(CLI::PositiveNumber);
     cmd->add_flag("--quiet", a->quiet, "no progress bar");
     addRenderFlags(cmd, &a->flags);
+#if CAUSTIC_HAVE_CAD
+    addExportFlags(cmd, &a->exportFlags);
+#endif
     cmd->callback([a] { runDesignCommand(*a); });
 }
 

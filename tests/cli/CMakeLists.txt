@@ -11,7 +11,8 @@ gtest_discover_tests(caustic_cli_tests DISCOVERY_TIMEOUT 60)
 add_executable(caustic_design_tests design_test.cpp)
 target_link_libraries(caustic_design_tests PRIVATE GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(caustic_design_tests PRIVATE
-  CAUSTIC_BIN="$<TARGET_FILE:caustic>" CAUSTIC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  CAUSTIC_BIN="$<TARGET_FILE:caustic>" CAUSTIC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  CAUSTIC_HAVE_CAD=$<TARGET_EXISTS:caustic_cad>)
 add_dependencies(caustic_design_tests caustic)
 if(CAUSTIC_HAVE_OPENIMAGEIO)
   gtest_discover_tests(caustic_design_tests DISCOVERY_TIMEOUT 60)

@@ -4,6 +4,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -84,6 +85,39 @@ TEST_F(Design, WritesEveryOutputAndImproves) {
     EXPECT_EQ(csv.rfind("run,iteration,evaluations,mse,best_mse,a_k,c_k", 0), 0u);
     EXPECT_GE(std::count(csv.begin(), csv.end(), '\n'), 7);
 }
+
+#if CAUSTIC_HAVE_CAD
+TEST_F(Design, ExportsTheBestSurfaceAfterTheRun) {
+    const fs::path out = dir_ / "out";
+    const fs::path stl = dir_ / "part.stl", step = dir_ / "part.step", rep = dir_ / "part.json";
+    // An unwritable export path fails before the run: nothing is written.
+    EXPECT_EQ(run("design " + scene_.string() + " -o " + out.string() + " --quiet --step " +
+                      (dir_ / "missing" / "part.step").string(),
+                  dir_ / "log.txt"),
+              2)
+        << slurp(dir_ / "log.txt");
+    EXPECT_FALSE(fs::exists(out / "surface.json"));
+    ASSERT_EQ(run("design " + scene_.string() + " -o " + out.string() + " --quiet --iterations 10" +
+                      " --solid --thickness 3 --step " + step.string() + " --stl " + stl.string() +
+                      " --report " + rep.string(),
+                  dir_ / "log.txt"),
+              0)
+        << slurp(dir_ / "log.txt");
+    // The exported part is the designed surface, not the flat start: its height range is
+    // not empty and lies inside the control heights' range (a B-spline's convex hull).
+    const json surface = json::parse(slurp(out / "surface.json"));
+    const json report = json::parse(slurp(rep));
+    double lo = 1e300, hi = -1e300;
+    for (double h : surface["heights"]) lo = std::min(lo, h), hi = std::max(hi, h);
+    const double zMin = report["height_range_mm"][0], zMax = report["height_range_mm"][1];
+    EXPECT_GT(zMax - zMin, 1e-4);
+    EXPECT_GE(zMin, lo - 1e-9);
+    EXPECT_LE(zMax, hi + 1e-9);
+    EXPECT_EQ(report["part"]["thickness_mm"], 3.0);
+    EXPECT_GT(fs::file_size(stl), 84u);  // a binary STL with facets
+    EXPECT_NE(slurp(step).find("B_SPLINE_SURFACE"), std::string::npos);
+}
+#endif
 
 TEST_F(Design, SameSeedSameSurfaceOtherSeedOther) {
     ASSERT_EQ(
