@@ -5,7 +5,8 @@
 # the summary is printed last.
 #
 #   COMMIT=<hash> bench/run_device.sh [stage...]     stages: build test sanitize bench peer fma
-#                                                   spsa reconstruct (default: all)
+#                                                   spsa reconstruct tolerance accuracy
+#                                                   (default: all)
 # The machine needs CMake, a C++20 compiler, nvcc, Eigen, nlohmann-json, CLI11, GoogleTest
 # and Google Benchmark; OpenImageIO, OpenCASCADE and OpenMesh are not used.
 set -u -o pipefail
@@ -13,7 +14,7 @@ OUT=${OUT:-/tmp/caustic-device-out}
 LOG=/tmp/caustic-logs
 mkdir -p "$OUT" "$LOG"
 export NCCL_NVLS_ENABLE=0 TORCH_SYMM_MEM_DISABLE_MULTICAST=1 NVSHMEM_DISABLE_NVLS=1
-STAGES=${*:-build test bench peer spsa reconstruct sanitize fma}
+STAGES=${*:-build test bench peer spsa reconstruct tolerance accuracy sanitize fma}
 has() { [[ " $STAGES " == *" $1 "* ]]; }
 JOBS=$(nproc)
 SUMMARY=$LOG/summary.txt
@@ -43,7 +44,8 @@ if has build; then
   t0=$SECONDS
   if cmake -S . -B build "${GEN[@]}" "${CONFIG[@]}" >"$LOG/build.txt" 2>&1 &&
      cmake --build build -j"$JOBS" --target caustic caustic_cuda_tests caustic_backend_tests \
-       caustic_bench caustic_spsa_bench caustic_reconstruct >>"$LOG/build.txt" 2>&1; then
+       caustic_bench caustic_spsa_bench caustic_reconstruct \
+       caustic_bench_tolerance caustic_speed_accuracy >>"$LOG/build.txt" 2>&1; then
     note "build: ok ($((SECONDS - t0)) s)"
   else
     note "build: FAILED"; tail -40 "$LOG/build.txt"; exit 1
@@ -52,7 +54,7 @@ if has build; then
 fi
 
 if has test; then
-  (cd build && ctest -j"$JOBS" --output-on-failure -R "CudaParity|CudaRenderer|CudaSpsa|Backend|FluxQuantum" \
+  (cd build && ctest -j"$JOBS" --output-on-failure -R "CudaParity|CudaRenderer|CudaSpsa|CudaExtremes|Backend|FluxQuantum" \
      >"$LOG/ctest_cuda.txt" 2>&1)
   note "cuda tests: $(grep -E 'tests passed|tests failed' "$LOG/ctest_cuda.txt")"
   grep -E "Failed|\*\*\*" "$LOG/ctest_cuda.txt" | head -20 | tee -a "$SUMMARY"
@@ -99,15 +101,35 @@ if has spsa && [ -x build/bin/caustic_spsa_bench ]; then
   ./build/bin/caustic_spsa_bench "${TRUTH[@]}" --json "$LOG/spsa.json" 2>&1 | tee "$LOG/spsa.txt" | tail -30 >>"$SUMMARY"
 fi
 
-# The paper's reconstruction experiment (docs/reconstruction.md): three cases, three seeds, SPSA
-# and annealing at equal evaluations; the page is written elsewhere with --docs-from.
+# The paper's reconstruction experiment (docs/reconstruction.md): the three cases at the water
+# level over seeds, the paper's free variants once; SPSA and annealing at equal evaluations.
+# The page is written elsewhere with --docs-from.
 if has reconstruct && ! late 120 reconstruct; then
   t0=$SECONDS
-  timeout $((BUDGET - SECONDS > 60 ? BUDGET - SECONDS - 30 : 30)) python3 scripts/reconstruction.py \
-    --backend cuda --seeds ${RECONSTRUCT_SEEDS:-1,2,3} --out "$OUT/reconstruction" --no-docs \
+  R=(python3 scripts/reconstruction.py --backend cuda --out "$OUT/reconstruction" --no-docs)
+  { timeout 200 "${R[@]}" --seeds "${RECONSTRUCT_SEEDS:-1,2}" &&
+    timeout 150 "${R[@]}" --cases smooth_free,rough_free,very_rough_free --seeds 1; } \
     >"$LOG/reconstruction.txt" 2>&1
   note "reconstruction: exit $? ($((SECONDS - t0)) s)"
-  cat "$LOG/reconstruction.txt" | tail -12 >>"$SUMMARY"
+  tail -12 "$LOG/reconstruction.txt" >>"$SUMMARY"
+  (cd "$OUT" && tar czf reconstruction.tgz reconstruction && rm -rf reconstruction)
+fi
+
+# The tolerance study on the GPU (docs/benchmarks.md): 200 trials and their render-only peer.
+if has tolerance && ! late 60 tolerance && [ -x build/bin/caustic_bench_tolerance ]; then
+  timeout 120 ./build/bin/caustic_bench_tolerance --benchmark_filter='cuda' \
+    --benchmark_out="$LOG/tolerance.json" --benchmark_out_format=json >"$LOG/tolerance.txt" 2>&1
+  note "tolerance: exit $?"
+  grep -E "^BM_" "$LOG/tolerance.txt" | sed -E 's/ +/ /g' | cut -c1-200 >>"$SUMMARY"
+fi
+
+# Speed against accuracy on the GPU (docs/speed-accuracy.md).
+if has accuracy && ! late 120 accuracy; then
+  t0=$SECONDS
+  timeout $((BUDGET - SECONDS > 60 ? BUDGET - SECONDS - 20 : 30)) bench/run_speed_accuracy_device.sh \
+    >"$LOG/speed_accuracy.txt" 2>&1
+  note "speed-accuracy: exit $? ($((SECONDS - t0)) s)"
+  tail -70 "$LOG/speed_accuracy.txt" >>"$SUMMARY"
 fi
 
 if has sanitize && ! late 200 sanitize; then
