@@ -49,14 +49,7 @@ double incidentW(const Scene& scene, const BSplineSurface& s, int samples = 2048
     return CpuRenderer(scene, s.grid(), rs).incidentFluxW(s.heightsMm().data());
 }
 
-// The surface of the scene plus seeded noise of amplitude `amp` mm.
-BSplineSurface wavy(const Scene& scene, double amp, unsigned seed) {
-    BSplineSurface s = makeInitialSurface(scene.surface);
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<double> u(-amp, amp);
-    for (double& h : s.heightsMm()) h += u(rng);
-    return s;
-}
+using caustic::test::wavy;
 
 // --- grazing incidence -------------------------------------------------------------------
 

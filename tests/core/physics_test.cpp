@@ -34,13 +34,7 @@ double total(const std::vector<double>& f) {
     return t;
 }
 
-BSplineSurface wavy(const Scene& scene, double amp, unsigned seed) {
-    BSplineSurface s = makeInitialSurface(scene.surface);
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<double> u(-amp, amp);
-    for (double& h : s.heightsMm()) h += u(rng);
-    return s;
-}
+using caustic::test::wavy;
 
 // A directional light at `thetaDeg` from the normal onto a flat 20 mm refractor; the receiver
 // `depthMm` below is wide enough for the whole refracted beam.

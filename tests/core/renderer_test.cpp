@@ -10,13 +10,7 @@
 namespace caustic {
 namespace {
 
-BSplineSurface wavy(const Scene& scene, double amp, unsigned seed) {
-    BSplineSurface s = makeInitialSurface(scene.surface);
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<double> u(-amp, amp);
-    for (double& h : s.heightsMm()) h += u(rng);
-    return s;
-}
+using caustic::test::wavy;
 
 Scene waterLike() {
     Scene s =

@@ -21,14 +21,7 @@ namespace {
         if (!cudaDeviceAvailable()) GTEST_SKIP() << "no CUDA device: " << queryCudaDevice().error; \
     } while (0)
 
-BSplineSurface wavy(const Scene& scene, double amp, unsigned seed, double lift = 0) {
-    BSplineSurface s0 = makeInitialSurface(scene.surface);
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<double> u(-amp, amp);
-    std::vector<double> h = s0.heightsMm();
-    for (double& z : h) z += u(rng) + lift;
-    return BSplineSurface(scene.surface.aperture, scene.surface.nx, scene.surface.ny, h);
-}
+using caustic::test::wavy;
 
 void expectParity(const Scene& scene, const BSplineSurface& s, double tol) {
     RenderSettings rs = RenderSettings::fromScene(scene.render);

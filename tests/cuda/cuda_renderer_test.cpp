@@ -24,13 +24,7 @@ namespace {
         if (!cudaDeviceAvailable()) GTEST_SKIP() << "no CUDA device: " << queryCudaDevice().error; \
     } while (0)
 
-BSplineSurface wavy(const Scene& scene, double amp, unsigned seed) {
-    BSplineSurface s = makeInitialSurface(scene.surface);
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<double> u(-amp, amp);
-    for (double& h : s.heightsMm()) h += u(rng);
-    return s;
-}
+using caustic::test::wavy;
 
 // The four light x material combinations, each with a caustic that is not flat.
 Scene sceneFor(LightType light, MaterialType material) {

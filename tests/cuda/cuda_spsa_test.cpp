@@ -23,13 +23,7 @@ namespace {
         if (!cudaDeviceAvailable()) GTEST_SKIP() << "no CUDA device: " << queryCudaDevice().error; \
     } while (0)
 
-BSplineSurface wavy(const Scene& scene, double amp, unsigned seed) {
-    BSplineSurface s = makeInitialSurface(scene.surface);
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<double> u(-amp, amp);
-    for (double& h : s.heightsMm()) h += u(rng);
-    return s;
-}
+using caustic::test::wavy;
 
 // A water-like refractor whose target is the caustic of a wavy surface; the search starts flat.
 struct Problem {

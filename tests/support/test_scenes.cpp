@@ -1,8 +1,17 @@
 #include "test_scenes.h"
 
 #include <cmath>
+#include <random>
 
 namespace caustic::test {
+
+BSplineSurface wavy(const Scene& scene, double amp, unsigned seed, double lift) {
+    BSplineSurface s = makeInitialSurface(scene.surface);
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(-amp, amp);
+    for (double& h : s.heightsMm()) h += u(rng) + lift;
+    return s;
+}
 
 Scene flatScene(MaterialType material, LightType light, double a, int n, double h, double zr,
                 double r, int res) {

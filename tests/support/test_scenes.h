@@ -11,6 +11,10 @@ namespace caustic::test {
 Scene flatScene(MaterialType material, LightType light, double a, int n, double h, double zr,
                 double r, int res);
 
+// The scene's initial surface plus seeded uniform noise in [-amp, amp] mm on every control
+// height, and `lift` mm on all of them.
+BSplineSurface wavy(const Scene& scene, double amp, unsigned seed, double lift = 0);
+
 // Relative L2 distance ||a - b|| / ||b||.
 double relativeL2(const std::vector<double>& a, const std::vector<double>& b);
 
