@@ -79,6 +79,30 @@ void CpuRenderer::setSampleSeed(std::uint32_t sampleSeed) {
     prepareSamples();
 }
 
+namespace {
+
+// The vectorised trace of one block of samples, apart from the splat and the accumulator:
+// inlined into renderChunk, GCC 12 vectorised it in some of the splat and accumulation
+// specialisations and not in others (bilinear ran 5 times slower than it should).
+template <LightType L, MaterialType M>
+[[gnu::noinline, gnu::flatten]] void traceBlock(const TraceParams& params,
+                                                const float* __restrict heights, int pi, int pj,
+                                                const float* __restrict u,
+                                                const float* __restrict v, int m,
+                                                float* __restrict fx, float* __restrict fy,
+                                                float* __restrict fl) {
+    const TraceParams p = params;
+#pragma omp simd
+    for (int k = 0; k < m; ++k) {
+        const Hit h = traceSample<L, M>(p, heights, pi, pj, u[k], v[k]);
+        fx[k] = h.fx;
+        fy[k] = h.fy;
+        fl[k] = h.fluxW;
+    }
+}
+
+}  // namespace
+
 template <LightType L, MaterialType M, SplatKind S, typename A, bool X>
 void CpuRenderer::renderChunk(Chunk& c, const float* heights) const {
     const int n = settings_.samplesPerPatch;
@@ -127,13 +151,7 @@ void CpuRenderer::renderChunk(Chunk& c, const float* heights) const {
                     fl[k] = h.fluxW;
                 }
             } else {
-#pragma omp simd
-                for (int k = 0; k < m; ++k) {
-                    const Hit h = traceSample<L, M>(p, heights, pi, pj, u[k], v[k]);
-                    fx[k] = h.fx;
-                    fy[k] = h.fy;
-                    fl[k] = h.fluxW;
-                }
+                traceBlock<L, M>(p, heights, pi, pj, u, v, m, fx, fy, fl);
             }
             for (int k = 0; k < m; ++k) {
                 const Footprint f = footprint<S>(Hit{fx[k], fy[k], fl[k]}, width, height);
