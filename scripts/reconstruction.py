@@ -200,8 +200,8 @@ def write_docs(args, folder, cases, seeds):
     w("water is known), `<case>_free` at z = 0 with the mean free, as in the paper.")
     w("Geometry error: RMS height difference to the truth at 100 x 100 fixed locations over the")
     w("aperture, raw and with the mean height offset removed. Simulated annealing gets as many")
-    w("moves as SPSA made evaluations; the last column reads its geometry error at SPSA's")
-    w("evaluation count. Wall times are the optimizer's own (calibration included, target")
+    w("moves as SPSA made evaluations; the last column is the smallest geometry error it recorded")
+    w("within SPSA's evaluation count. Wall times are the optimizer's own (calibration included, target")
     w("rendering excluded).")
     w("")
     w("| case | seed | method | evaluations | wall time | best MSE | geometry RMS (mm) | offset removed (mm) | annealing at SPSA's count (mm) |")
@@ -210,6 +210,8 @@ def write_docs(args, folder, cases, seeds):
     for case in cases:
         for seed in seeds:
             base = os.path.join(folder, "%s_seed%d" % (case, seed))
+            if not os.path.exists(os.path.join(base + "_spsa", "summary.json")):
+                continue  # not every case need run with every seed
             spsa, spsa_rows = load_run(base + "_spsa")
             san, san_rows = load_run(base + "_annealing")
             results[(case, seed)] = (spsa, spsa_rows, san, san_rows)
@@ -222,7 +224,8 @@ def write_docs(args, folder, cases, seeds):
                     ("%.5f" % same) if name != "SPSA" and same is not None else ""))
     w("")
     opt = results[(cases[0], seeds[0])][0]["optimizer"]
-    w("SPSA settings (from the case files): `%s`." % json.dumps(
+    w("SPSA settings of `%s.json` (the `_free` files differ in the start, z = 0, and in" % cases[0])
+    w("`fix_mean_height`, false): `%s`." % json.dumps(
         {k: opt[k] for k in ("iterations", "step_mm", "resample", "fix_mean_height", "preconditioner") if k in opt}))
     w("Backend: %s." % results[(cases[0], seeds[0])][0].get("device", "?"))
     w("")
@@ -237,7 +240,7 @@ def write_docs(args, folder, cases, seeds):
                                                fmt_reach(first_reaching(san_rows, "geometry_rms_mm", t))))
     w("")
     for case in cases:
-        seed = seeds[0]
+        seed = min(sd for (c, sd) in results if c == case)
         spsa, spsa_rows, san, san_rows = results[(case, seed)]
         path = os.path.join(img_dir, "reconstruction_%s.png" % case)
         plot(case, spsa_rows, san_rows, path)
