@@ -6,9 +6,13 @@ cd "$(dirname "$0")/.."
 scripts/install-deps.sh
 scripts/build.sh
 scripts/install-freecad.sh   # the Caustic Design workbench, where FreeCAD finds it
-mkdir -p out/water
-./build/bin/caustic info samples/water/scene.json --surface samples/water/ripple_surface.json
-./build/bin/caustic render samples/water/scene.json --surface samples/water/ripple_surface.json \
-  -o out/water/caustic.exr
+# The main job: design a water surface from its caustic (the paper's reconstruction, smooth
+# case: 12,000 SPSA iterations, about 40 s on two cores), then export it as a part.
+mkdir -p out/smooth
+./build/bin/caustic info samples/reconstruction/smooth.json
+./build/bin/caustic design samples/reconstruction/smooth.json -o out/smooth \
+  --reference samples/reconstruction/smooth_truth.json \
+  --solid --thickness 10 --step out/smooth/part.step --stl out/smooth/part.stl
 echo
-echo "outputs: $(pwd)/out/water/caustic.exr (linear W/mm^2) and $(pwd)/out/water/caustic.png"
+echo "outputs: $(pwd)/out/smooth/ (surface.json, caustic.png, target.png, difference.png,"
+echo "         convergence.png, summary.json; part.step and part.stl, the lens blank)"
