@@ -38,7 +38,7 @@ endif()
 
 # The paper's reconstruction experiment without image files (docs/reconstruction.md).
 add_executable(caustic_reconstruct reconstruct.cpp)
-target_link_libraries(caustic_reconstruct PRIVATE caustic_core caustic_backends CLI11::CLI11
+target_link_libraries(caustic_reconstruct PRIVATE caustic_core caustic_backends caustic_frontend CLI11::CLI11
   caustic_warnings caustic_opt)
 set_target_properties(caustic_reconstruct PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 

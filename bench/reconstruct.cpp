@@ -14,11 +14,11 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
-#include <sstream>
 #include <string>
 
 #include "caustic/backend.h"
 #include "caustic/design.h"
+#include "caustic/design_output.h"
 #include "caustic/error.h"
 #include "caustic/file_util.h"
 #include "caustic/geometry_error.h"
@@ -58,19 +58,12 @@ int run(const Args& a) {
 
     auto renderer =
         makeRenderer(scene, start.grid(), RenderSettings::fromScene(scene.render), backend);
-    std::ostringstream csv;
-    csv << "run,iteration,evaluations,mse,best_mse,a_k,c_k,temperature,acceptance,seconds,"
-           "geometry_rms_mm,geometry_rms_offset_removed_mm,geometry_mean_offset_mm\n";
+    std::string csv = convergenceCsvHeader(true);
     OptimizerCallbacks cb;
     cb.progress = [&](const ProgressRecord& r, const std::vector<double>& h) {
         const GeometryError g =
             geometryError(BSplineSurface(start.aperture(), start.nx(), start.ny(), h), truth);
-        char buf[512];
-        std::snprintf(
-            buf, sizeof buf, "%d,%d,%lld,%.17g,%.17g,%.9g,%.9g,%.9g,%.6f,%.4f,%.9g,%.9g,%.9g\n",
-            r.run, r.iteration, static_cast<long long>(r.evaluations), r.mse, r.bestMse, r.ak, r.ck,
-            r.temperature, r.acceptance, r.seconds, g.rmsMm, g.rmsOffsetRemovedMm, g.meanOffsetMm);
-        csv << buf;
+        csv += convergenceCsvRow(r, &g);
     };
     const DesignOutcome o = runDesign(scene, start, target, *renderer, config, cb);
     const GeometryError g = geometryError(o.best, truth);
@@ -94,7 +87,7 @@ int run(const Args& a) {
           {"mean_offset_mm", g.meanOffsetMm},
           {"max_abs_mm", g.maxAbsMm}}}};
     const std::filesystem::path dir(a.out);
-    writeFileAtomic((dir / "convergence.csv").string(), csv.str());
+    writeFileAtomic((dir / "convergence.csv").string(), csv);
     saveSurface(o.best, (dir / "surface.json").string());
     writeFileAtomic((dir / "summary.json").string(), summary.dump(1) + "\n");
     std::printf(
