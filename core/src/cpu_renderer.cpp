@@ -175,43 +175,11 @@ void CpuRenderer::renderChunk(Chunk& c, const float* heights) const {
 
 template <typename A, bool X>
 void CpuRenderer::renderChunkFor(Chunk& c, const float* heights) const {
-    const LightType L = scene_.light.type;
-    const MaterialType M = scene_.material.type;
-    const SplatKind S = settings_.splat;
-    // Three scene features, eight specialisations: a feature a scene lacks costs nothing.
-    if (L == LightType::Point) {
-        if (M == MaterialType::Refractive) {
-            if (S == SplatKind::Nearest)
-                renderChunk<LightType::Point, MaterialType::Refractive, SplatKind::Nearest, A, X>(
-                    c, heights);
-            else
-                renderChunk<LightType::Point, MaterialType::Refractive, SplatKind::Bilinear, A, X>(
-                    c, heights);
-        } else {
-            if (S == SplatKind::Nearest)
-                renderChunk<LightType::Point, MaterialType::Reflective, SplatKind::Nearest, A, X>(
-                    c, heights);
-            else
-                renderChunk<LightType::Point, MaterialType::Reflective, SplatKind::Bilinear, A, X>(
-                    c, heights);
-        }
-    } else {
-        if (M == MaterialType::Refractive) {
-            if (S == SplatKind::Nearest)
-                renderChunk<LightType::Directional, MaterialType::Refractive, SplatKind::Nearest, A,
-                            X>(c, heights);
-            else
-                renderChunk<LightType::Directional, MaterialType::Refractive, SplatKind::Bilinear,
-                            A, X>(c, heights);
-        } else {
-            if (S == SplatKind::Nearest)
-                renderChunk<LightType::Directional, MaterialType::Reflective, SplatKind::Nearest, A,
-                            X>(c, heights);
-            else
-                renderChunk<LightType::Directional, MaterialType::Reflective, SplatKind::Bilinear,
-                            A, X>(c, heights);
-        }
-    }
+    withSceneFeatures(
+        scene_.light.type, scene_.material.type, settings_.splat, [&](auto l, auto m, auto s) {
+            renderChunk<decltype(l)::value, decltype(m)::value, decltype(s)::value, A, X>(c,
+                                                                                          heights);
+        });
 }
 
 void CpuRenderer::renderFlux(const double* heights, double* fluxW) {

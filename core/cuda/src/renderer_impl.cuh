@@ -184,34 +184,10 @@ struct CudaRenderer::Impl {
             kernel<<<gridDim, BLOCK, shared, stream>>>(a);
             CUDA_CHECK_LAUNCH();
         };
-        using LT = LightType;
-        using MT = MaterialType;
-        using ST = SplatKind;
-        if (L == LT::Point) {
-            if (M == MT::Refractive) {
-                if (S == ST::Nearest)
-                    go(cuda::traceTiles<LT::Point, MT::Refractive, ST::Nearest, BLOCK, K>);
-                else
-                    go(cuda::traceTiles<LT::Point, MT::Refractive, ST::Bilinear, BLOCK, K>);
-            } else {
-                if (S == ST::Nearest)
-                    go(cuda::traceTiles<LT::Point, MT::Reflective, ST::Nearest, BLOCK, K>);
-                else
-                    go(cuda::traceTiles<LT::Point, MT::Reflective, ST::Bilinear, BLOCK, K>);
-            }
-        } else {
-            if (M == MT::Refractive) {
-                if (S == ST::Nearest)
-                    go(cuda::traceTiles<LT::Directional, MT::Refractive, ST::Nearest, BLOCK, K>);
-                else
-                    go(cuda::traceTiles<LT::Directional, MT::Refractive, ST::Bilinear, BLOCK, K>);
-            } else {
-                if (S == ST::Nearest)
-                    go(cuda::traceTiles<LT::Directional, MT::Reflective, ST::Nearest, BLOCK, K>);
-                else
-                    go(cuda::traceTiles<LT::Directional, MT::Reflective, ST::Bilinear, BLOCK, K>);
-            }
-        }
+        withSceneFeatures(L, M, S, [&](auto l, auto m, auto s) {
+            go(cuda::traceTiles<decltype(l)::value, decltype(m)::value, decltype(s)::value, BLOCK,
+                                K>);
+        });
     }
 
     // Renders `batch` candidates whose heights are at dHeightsIn (device, batch * controls)

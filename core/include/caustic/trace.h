@@ -11,6 +11,7 @@
 #pragma once
 
 #include <cmath>
+#include <type_traits>
 
 #include "caustic/bspline.h"
 #include "caustic/config.h"
@@ -133,6 +134,30 @@ template <LightType L, MaterialType M, typename H>
 CAUSTIC_CPU_GPU inline Hit traceSample(const TraceParams& p, const H* heights, int pi, int pj,
                                        float u, float v) {
     return traceSpanSample<L, M>(p, heights + pj * p.nx + pi, p.nx, pi, pj, u, v);
+}
+
+// Calls f(light, material, splat) with the scene's three features as compile-time constants
+// (std::integral_constant; `decltype(light)::value` is the LightType), so that every
+// combination runs its own specialisation and a feature a scene lacks costs nothing. Host
+// code: the renderers' dispatch (CPU chunks, CUDA kernel launches).
+template <typename F>
+inline void withSceneFeatures(LightType l, MaterialType m, SplatKind s, F&& f) {
+    auto splat = [&](auto lc, auto mc) {
+        if (s == SplatKind::Nearest)
+            f(lc, mc, std::integral_constant<SplatKind, SplatKind::Nearest>{});
+        else
+            f(lc, mc, std::integral_constant<SplatKind, SplatKind::Bilinear>{});
+    };
+    auto material = [&](auto lc) {
+        if (m == MaterialType::Refractive)
+            splat(lc, std::integral_constant<MaterialType, MaterialType::Refractive>{});
+        else
+            splat(lc, std::integral_constant<MaterialType, MaterialType::Reflective>{});
+    };
+    if (l == LightType::Point)
+        material(std::integral_constant<LightType, LightType::Point>{});
+    else
+        material(std::integral_constant<LightType, LightType::Directional>{});
 }
 
 // Where a hit's flux goes on the receiver. Nearest (the paper): pixel (ix, iy). Bilinear: a
