@@ -11,15 +11,11 @@
 #include "caustic/cpu_renderer.h"
 #include "caustic/cuda_device.h"
 #include "caustic/cuda_renderer.h"
+#include "cuda_test_util.h"
 #include "test_scenes.h"
 
 namespace caustic {
 namespace {
-
-#define SKIP_WITHOUT_GPU()                                                                         \
-    do {                                                                                           \
-        if (!cudaDeviceAvailable()) GTEST_SKIP() << "no CUDA device: " << queryCudaDevice().error; \
-    } while (0)
 
 using caustic::test::wavy;
 

@@ -14,15 +14,11 @@
 
 #include "caustic/cpu_renderer.h"
 #include "caustic/cuda_device.h"
+#include "cuda_test_util.h"
 #include "test_scenes.h"
 
 namespace caustic {
 namespace {
-
-#define SKIP_WITHOUT_GPU()                                                                         \
-    do {                                                                                           \
-        if (!cudaDeviceAvailable()) GTEST_SKIP() << "no CUDA device: " << queryCudaDevice().error; \
-    } while (0)
 
 using caustic::test::wavy;
 

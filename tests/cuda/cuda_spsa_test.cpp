@@ -13,15 +13,11 @@
 #include "caustic/cuda_renderer.h"
 #include "caustic/objective.h"
 #include "caustic/spsa.h"
+#include "cuda_test_util.h"
 #include "test_scenes.h"
 
 namespace caustic {
 namespace {
-
-#define SKIP_WITHOUT_GPU()                                                                         \
-    do {                                                                                           \
-        if (!cudaDeviceAvailable()) GTEST_SKIP() << "no CUDA device: " << queryCudaDevice().error; \
-    } while (0)
 
 using caustic::test::wavy;
 
