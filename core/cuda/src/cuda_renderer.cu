@@ -1,4 +1,5 @@
 #include "caustic/flux.h"
+#include "graph_timing.h"
 #include "renderer_impl.cuh"
 
 namespace caustic {
@@ -142,36 +143,11 @@ double CudaRenderer::timeDeviceMse(const double* heightsHost, int batch, const d
     m.enqueue(m.dHeights, batch, m.dTarget, nullptr, m.dMse);
     CUDA_CHECK(cudaStreamEndCapture(m.stream, &graph));
     CUDA_CHECK(cudaGraphInstantiate(&exec, graph, 0));
-    cudaEvent_t start = nullptr, stop = nullptr;
-    CUDA_CHECK(cudaEventCreate(&start));
-    CUDA_CHECK(cudaEventCreate(&stop));
-
-    auto timeReplays = [&](int reps) {
-        CUDA_CHECK(cudaEventRecord(start, m.stream));
-        for (int r = 0; r < reps; ++r) CUDA_CHECK(cudaGraphLaunch(exec, m.stream));
-        CUDA_CHECK(cudaEventRecord(stop, m.stream));
-        CUDA_CHECK(cudaEventSynchronize(stop));
-        float ms = 0;
-        CUDA_CHECK(cudaEventElapsedTime(&ms, start, stop));
-        return 1e-3 * ms / reps;
-    };
-    timeReplays(3);  // warm-up: module load, first-touch of the buffers
-    const double one = timeReplays(3);
-    const int reps = static_cast<int>(std::clamp(0.005 / std::max(one, 1e-7), 1.0, 10000.0));
-    std::vector<double> samples;
-    double total = 0;
-    while (samples.size() < 5 || total < minSeconds) {
-        samples.push_back(timeReplays(reps));
-        total += samples.back() * reps;
-        if (samples.size() >= 1000) break;
-    }
-    std::sort(samples.begin(), samples.end());
+    const double seconds = cuda::medianReplaySeconds(exec, m.stream, minSeconds);
     m.checkStatus(batch);
-    CUDA_CHECK(cudaEventDestroy(start));
-    CUDA_CHECK(cudaEventDestroy(stop));
     CUDA_CHECK(cudaGraphExecDestroy(exec));
     CUDA_CHECK(cudaGraphDestroy(graph));
-    return samples[samples.size() / 2];
+    return seconds;
 }
 
 }  // namespace caustic

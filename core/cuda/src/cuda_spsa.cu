@@ -3,6 +3,7 @@
 #include <map>
 
 #include "caustic/cuda_spsa.h"
+#include "graph_timing.h"
 #include "renderer_impl.cuh"
 
 namespace caustic {
@@ -345,33 +346,15 @@ double CudaSpsa::timeIterations(const std::vector<double>& theta0, const SpsaGai
                                cudaMemcpyHostToDevice, m.stream));
     CUDA_CHECK(cudaStreamSynchronize(m.stream));
     const cudaGraphExec_t exec = st.capture(iterations, false, true, st.s.seed);
-    cudaEvent_t start = nullptr, stop = nullptr;
-    CUDA_CHECK(cudaEventCreate(&start));
-    CUDA_CHECK(cudaEventCreate(&stop));
-    auto once = [&](int reps) {
-        CUDA_CHECK(cudaEventRecord(start, m.stream));
-        for (int r = 0; r < reps; ++r) CUDA_CHECK(cudaGraphLaunch(exec, m.stream));
-        CUDA_CHECK(cudaEventRecord(stop, m.stream));
-        CUDA_CHECK(cudaEventSynchronize(stop));
-        float ms = 0;
-        CUDA_CHECK(cudaEventElapsedTime(&ms, start, stop));
-        return 1e-3 * ms / (double(reps) * iterations);
-    };
-    once(2);  // warm-up
-    const double one = once(1) * iterations;
-    const int reps = static_cast<int>(std::clamp(0.01 / std::max(one, 1e-7), 1.0, 1000.0));
-    std::vector<double> samples;
-    double total = 0;
-    while (samples.size() < 5 || total < minSeconds) {
-        samples.push_back(once(reps));
-        total += samples.back() * reps * iterations;
-        if (samples.size() >= 1000) break;
-    }
-    std::sort(samples.begin(), samples.end());
-    CUDA_CHECK(cudaEventDestroy(start));
-    CUDA_CHECK(cudaEventDestroy(stop));
+    // One replay runs `iterations` iterations; batches of about 10 ms.
+    cuda::ReplayTiming t;
+    t.warmupReplays = 2;
+    t.probeReplays = 1;
+    t.batchSeconds = 0.01;
+    t.maxBatchReplays = 1000;
+    const double seconds = cuda::medianReplaySeconds(exec, m.stream, minSeconds, t) / iterations;
     CUDA_CHECK(cudaGraphExecDestroy(exec));
-    return samples[samples.size() / 2];
+    return seconds;
 }
 
 }  // namespace caustic
