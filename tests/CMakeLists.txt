@@ -2,7 +2,7 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # Shared helpers for building scenes in tests.
-add_library(caustic_test_support STATIC support/test_scenes.cpp)
+add_library(caustic_test_support STATIC support/test_scenes.cpp support/command.cpp)
 target_include_directories(caustic_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(caustic_test_support PUBLIC caustic_core GTest::gtest)
 

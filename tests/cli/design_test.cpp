@@ -12,17 +12,13 @@
 #include <sstream>
 #include <thread>
 
+#include "command.h"
+
 namespace {
 
 namespace fs = std::filesystem;
+using caustic::test::slurp;
 using nlohmann::json;
-
-std::string slurp(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-}
 
 int run(const std::string& args, const fs::path& log) {
     const std::string cmd = std::string(CAUSTIC_BIN) + " " + args + " >" + log.string() + " 2>&1";

@@ -16,7 +16,7 @@ gtest_discover_tests(caustic_tolerance_tests DISCOVERY_TIMEOUT 60
 
 # The command and its page: runs `caustic`, Python (matplotlib) and headless Chromium.
 add_executable(caustic_tolerance_cli_tests cli_report_test.cpp)
-target_link_libraries(caustic_tolerance_cli_tests PRIVATE caustic_tolerance_fixture GTest::gtest_main)
+target_link_libraries(caustic_tolerance_cli_tests PRIVATE caustic_tolerance_fixture caustic_test_support GTest::gtest_main)
 target_compile_definitions(caustic_tolerance_cli_tests PRIVATE CAUSTIC_BIN="$<TARGET_FILE:caustic>")
 add_dependencies(caustic_tolerance_cli_tests caustic)
 # One ctest entry: the suite renders its reports once and its tests share them.
@@ -29,7 +29,7 @@ endif()
 # The E-reflector sample (needs image files for its target).
 if(CAUSTIC_HAVE_OPENIMAGEIO)
   add_executable(caustic_tolerance_sample_tests sample_test.cpp)
-  target_link_libraries(caustic_tolerance_sample_tests PRIVATE caustic_tolerance GTest::gtest_main)
+  target_link_libraries(caustic_tolerance_sample_tests PRIVATE caustic_tolerance caustic_test_support GTest::gtest_main)
   target_compile_definitions(caustic_tolerance_sample_tests PRIVATE
     CAUSTIC_SOURCE_DIR="${PROJECT_SOURCE_DIR}" CAUSTIC_PYTHON="${CAUSTIC_PYTHON_EXECUTABLE}")
   gtest_discover_tests(caustic_tolerance_sample_tests DISCOVERY_TIMEOUT 60)

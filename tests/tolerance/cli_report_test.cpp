@@ -12,6 +12,7 @@
 #include <string>
 
 #include "caustic/scene_io.h"
+#include "command.h"
 #include "design_fixture.h"
 
 namespace {
@@ -19,23 +20,11 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-struct Result {
-    int code;
-    std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-}
+using caustic::test::slurp;
+using Result = caustic::test::CommandResult;
 
 Result run(const std::string& command, const fs::path& dir) {
-    const fs::path out = dir / "stdout.txt", err = dir / "stderr.txt";
-    const std::string cmd = command + " >" + out.string() + " 2>" + err.string();
-    const int status = std::system(cmd.c_str());
-    return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, slurp(out), slurp(err)};
+    return caustic::test::runCommand(command, dir);
 }
 
 Result tolerance(const std::string& args, const fs::path& dir) {

@@ -10,18 +10,13 @@
 
 #include "caustic/design_folder.h"
 #include "caustic/tolerance_study.h"
+#include "command.h"
 
 namespace caustic {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string slurp(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::stringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
-}
+using caustic::test::slurp;
 
 const fs::path kSample = fs::path(CAUSTIC_SOURCE_DIR) / "samples" / "e_reflector";
 
