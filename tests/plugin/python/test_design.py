@@ -118,6 +118,6 @@ def test_bad_settings_raise_before_anything_is_written(design_scene, tmp_path):
 
 def test_design_releases_the_gil(design_scene):
     ticks, seconds = ticks_during(
-        lambda: caustic.design(design_scene, optimizer={"iterations": 200}, threads=1))
+        lambda: caustic.design(design_scene, optimizer={"iterations": 2000}, threads=1))
     assert seconds > 0.1
     assert ticks > 100, f"the main thread ran {ticks} times in {seconds:.3f} s"
