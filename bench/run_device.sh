@@ -4,9 +4,8 @@
 # cost of exact arithmetic (a second build with FMA contraction). Logs go to $OUT/logs.tgz;
 # the summary is printed last.
 #
-#   COMMIT=<hash> bench/run_device.sh [stage...]     stages: build test sanitize bench peer fma
-#                                                   spsa reconstruct tolerance accuracy
-#                                                   (default: all)
+#   COMMIT=<hash> [PEER=torch_peer.py] bench/run_device.sh [stage...]
+#       stages: build test sanitize bench peer fma spsa reconstruct tolerance accuracy (default: all)
 # The machine needs CMake, a C++20 compiler, nvcc, Eigen, nlohmann-json, CLI11, GoogleTest
 # and Google Benchmark; OpenImageIO, OpenCASCADE and OpenMesh are not used.
 set -u -o pipefail
@@ -86,12 +85,13 @@ if has bench; then
 fi
 
 if has peer && ! late 60 peer; then
-  if [ -f torch_peer.py ]; then
-    PYTHONUNBUFFERED=1 timeout 300 python3 torch_peer.py >"$LOG/torch_peer.json" 2>"$LOG/torch_peer.err"
+  PEER=${PEER:-torch_peer.py}
+  if [ -f "$PEER" ]; then
+    PYTHONUNBUFFERED=1 timeout 300 python3 "$PEER" >"$LOG/torch_peer.json" 2>"$LOG/torch_peer.err"
     note "torch peer (same session): $(tr -d '\n ' <"$LOG/torch_peer.json")"
     tail -3 "$LOG/torch_peer.err" >>"$SUMMARY"
   else
-    note "torch peer: torch_peer.py not found"
+    note "torch peer: $PEER not found"
   fi
 fi
 
