@@ -40,6 +40,32 @@ $SA render $SCENE $SURF --backend cuda --samples $SAMPLES --samplers hammersley 
 $SA render $SCENE $SURF --backend cpu --samples 1024,4096,16384 --samplers hammersley \
   --accumulation double,float --seeds 2 --min-time 0.5 >"$OUT/speed_accuracy_cpu_peer.jsonl"
 
+# Design quality against wall time on the GPU (part (c)): the smooth water reconstruction at the
+# optimizer's samples per patch, and the E reflector from its parabolic start, its target the
+# caustic of samples/e_reflector/design/surface.json (the letter E; no image file is read here),
+# judged by the relative RMS of the final caustic to that target. The E rows at draft samples
+# also on the CPU of this machine, as the peer.
+: >"$OUT/design_gpu.jsonl"
+for n in 256 1024 2048 8192; do
+  timeout 60 $SA design samples/reconstruction/smooth.json --backend cuda --samples $n \
+    --target-surface samples/reconstruction/smooth_truth.json --splat bilinear >>"$OUT/design_gpu.jsonl"
+done
+E=(samples/e_reflector/scene.json --target-surface samples/e_reflector/design/surface.json
+   --splat nearest --iterations 6000)
+for n in 256 1024 2048 4096 16384; do
+  timeout 90 $SA design "${E[@]}" --backend cuda --samples $n >>"$OUT/design_gpu.jsonl"
+done
+timeout 120 $SA design "${E[@]}" --backend cpu --samples 256 >>"$OUT/design_gpu.jsonl"
+
+/usr/bin/env python3 - "$OUT"/design_gpu.jsonl <<'PY'
+import json, sys
+print(f"{'backend':8} {'scene':40} {'spp':>6} {'seconds':>8} {'geometry mm':>12} {'relrms':>10}")
+for line in open(sys.argv[1]):
+    j = json.loads(line)
+    print(f"{j['backend']:8} {j['scene']:40} {j['samples_per_patch']:>6} {j['seconds']:8.2f} "
+          f"{j.get('geometry_rms_mm', float('nan')):12.5f} {j['relative_rms_to_target']:10.3e}")
+PY
+
 /usr/bin/env python3 - "$OUT"/speed_accuracy_gpu.jsonl "$OUT"/speed_accuracy_cpu_peer.jsonl <<'PY'
 import json, sys
 print(f"{'backend':8} {'res':>9} {'sampler':10} {'acc':7} {'batch':>5} {'spp':>6} {'rel L2':>10} {'ms/eval':>10}")
