@@ -36,6 +36,43 @@ void BSplineSurface::updateFrame() {
     grid_.zFrameMm = frameCoordinateMm(mean, std::max(aperture_.widthMm(), aperture_.heightMm()));
 }
 
+std::vector<double> BSplineSurface::heightsOnGrid(const std::vector<double>& xsMm,
+                                                  const std::vector<double>& ysMm) const {
+    const int nx = grid_.nx, ny = grid_.ny;
+    const std::size_t mx = xsMm.size(), my = ysMm.size();
+    // The span and basis weights of one coordinate, as in evaluate.
+    auto weights = [](double s, int count, int& first, double w[4]) {
+        first = std::clamp(static_cast<int>(std::floor(s)), 0, count - 4);
+        double dw[4];
+        cubicBasis(s - first, w, dw);
+    };
+    // Pass 1: every control row combined along x at each xs: rows[j][c] = sum_a B_a c_{j, i+a}.
+    std::vector<double> rows(std::size_t(ny) * mx);
+    for (std::size_t c = 0; c < mx; ++c) {
+        int i;
+        double bu[4];
+        weights((xsMm[c] - grid_.x0Mm) / grid_.hxMm, nx, i, bu);
+        for (int j = 0; j < ny; ++j) {
+            const double* h = heightsMm_.data() + std::size_t(j) * nx + i;
+            rows[std::size_t(j) * mx + c] =
+                bu[0] * h[0] + bu[1] * h[1] + bu[2] * h[2] + bu[3] * h[3];
+        }
+    }
+    // Pass 2: four combined rows along y at each ys.
+    std::vector<double> z(my * mx);
+    for (std::size_t r = 0; r < my; ++r) {
+        int j;
+        double bv[4];
+        weights((ysMm[r] - grid_.y0Mm) / grid_.hyMm, ny, j, bv);
+        const double* r0 = rows.data() + std::size_t(j) * mx;
+        double* out = z.data() + r * mx;
+        for (std::size_t c = 0; c < mx; ++c)
+            out[c] = bv[0] * r0[c] + bv[1] * r0[c + mx] + bv[2] * r0[c + 2 * mx] +
+                     bv[3] * r0[c + 3 * mx];
+    }
+    return z;
+}
+
 HeightDerivatives BSplineSurface::evaluate(double xMm, double yMm) const {
     const double sx = (xMm - grid_.x0Mm) / grid_.hxMm;
     const double sy = (yMm - grid_.y0Mm) / grid_.hyMm;

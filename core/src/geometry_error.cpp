@@ -9,16 +9,18 @@ namespace caustic {
 GeometryError geometryError(const BSplineSurface& a, const BSplineSurface& b, int n) {
     CAUSTIC_CHECK_GE(n, 1);
     const Aperture& ap = a.aperture();
+    std::vector<double> xs(n), ys(n);
+    for (int i = 0; i < n; ++i) {
+        xs[i] = ap.x0Mm + (i + 0.5) * ap.widthMm() / n;
+        ys[i] = ap.y0Mm + (i + 0.5) * ap.heightMm() / n;
+    }
+    const std::vector<double> za = a.heightsOnGrid(xs, ys), zb = b.heightsOnGrid(xs, ys);
     double sum = 0, sum2 = 0, maxAbs = 0;
-    for (int j = 0; j < n; ++j) {
-        const double y = ap.y0Mm + (j + 0.5) * ap.heightMm() / n;
-        for (int i = 0; i < n; ++i) {
-            const double x = ap.x0Mm + (i + 0.5) * ap.widthMm() / n;
-            const double d = a.heightAt(x, y) - b.heightAt(x, y);
-            sum += d;
-            sum2 += d * d;
-            maxAbs = std::max(maxAbs, std::fabs(d));
-        }
+    for (std::size_t k = 0; k < za.size(); ++k) {
+        const double d = za[k] - zb[k];
+        sum += d;
+        sum2 += d * d;
+        maxAbs = std::max(maxAbs, std::fabs(d));
     }
     const double m = double(n) * n;
     GeometryError e;

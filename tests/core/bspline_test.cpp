@@ -93,6 +93,20 @@ TEST(BSpline, SpanEvaluationMatchesSurfaceEvaluation) {
                 }
 }
 
+TEST(BSpline, GridEvaluationMatchesPointEvaluation) {
+    // Irregular coordinates, span borders and points beyond the aperture (the border spans'
+    // polynomials continued, as heightAt does).
+    const BSplineSurface s = randomSurface(9, 7, 3);
+    const std::vector<double> xs{-35, -30, -12.3, 0, 10, 19.99, 20, 41.7, 50, 55};
+    const std::vector<double> ys{-20, -25, -3.3, 0, 13.3, 26.7, 40, 44};
+    const std::vector<double> z = s.heightsOnGrid(xs, ys);
+    ASSERT_EQ(z.size(), xs.size() * ys.size());
+    for (std::size_t r = 0; r < ys.size(); ++r)
+        for (std::size_t c = 0; c < xs.size(); ++c)
+            EXPECT_NEAR(z[r * xs.size() + c], s.heightAt(xs[c], ys[r]), 1e-12)
+                << xs[c] << ", " << ys[r];
+}
+
 TEST(BSpline, QuasiInterpolantReproducesCubics) {
     BSplineSurface s({-10, 10, 0, 30}, 9, 11, {});
     auto f = [](double x, double y) {

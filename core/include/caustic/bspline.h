@@ -135,6 +135,10 @@ class BSplineSurface {
     // evaluated on the nearest border span (the polynomial continued), not clamped.
     HeightDerivatives evaluate(double xMm, double yMm) const;
     double heightAt(double xMm, double yMm) const { return evaluate(xMm, yMm).z; }
+    // heightAt on the tensor grid xs x ys, row-major (ys outer): the same values up to rounding,
+    // at 4 (|xs| ny + |xs| |ys|) multiplications instead of 32 |xs| |ys|.
+    std::vector<double> heightsOnGrid(const std::vector<double>& xsMm,
+                                      const std::vector<double>& ysMm) const;
 
     // Sets every control height so that the surface reproduces z(x,y) = f exactly when f is
     // a polynomial of degree <= 1 per axis, and a close quasi-interpolant otherwise: the
