@@ -36,40 +36,47 @@ void BSplineSurface::updateFrame() {
     grid_.zFrameMm = frameCoordinateMm(mean, std::max(aperture_.widthMm(), aperture_.heightMm()));
 }
 
-std::vector<double> BSplineSurface::heightsOnGrid(const std::vector<double>& xsMm,
-                                                  const std::vector<double>& ysMm) const {
-    const int nx = grid_.nx, ny = grid_.ny;
-    const std::size_t mx = xsMm.size(), my = ysMm.size();
-    // The span and basis weights of one coordinate, as in evaluate.
-    auto weights = [](double s, int count, int& first, double w[4]) {
-        first = std::clamp(static_cast<int>(std::floor(s)), 0, count - 4);
-        double dw[4];
-        cubicBasis(s - first, w, dw);
-    };
-    // Pass 1: every control row combined along x at each xs: rows[j][c] = sum_a B_a c_{j, i+a}.
-    std::vector<double> rows(std::size_t(ny) * mx);
-    for (std::size_t c = 0; c < mx; ++c) {
+namespace {
+
+// The span and basis weights of one coordinate (in spans from the grid's origin), as evaluate.
+void spanWeights(double s, int count, int& first, double w[4]) {
+    first = std::clamp(static_cast<int>(std::floor(s)), 0, count - 4);
+    double dw[4];
+    cubicBasis(s - first, w, dw);
+}
+
+}  // namespace
+
+GridRows::GridRows(const BSplineSurface& s, std::vector<double> xsMm)
+    : grid_(s.grid()), mx_(xsMm.size()), combined_(std::size_t(grid_.ny) * mx_) {
+    const int nx = grid_.nx;
+    for (std::size_t c = 0; c < mx_; ++c) {
         int i;
         double bu[4];
-        weights((xsMm[c] - grid_.x0Mm) / grid_.hxMm, nx, i, bu);
-        for (int j = 0; j < ny; ++j) {
-            const double* h = heightsMm_.data() + std::size_t(j) * nx + i;
-            rows[std::size_t(j) * mx + c] =
+        spanWeights((xsMm[c] - grid_.x0Mm) / grid_.hxMm, nx, i, bu);
+        for (int j = 0; j < grid_.ny; ++j) {
+            const double* h = s.heightsMm().data() + std::size_t(j) * nx + i;
+            combined_[std::size_t(j) * mx_ + c] =
                 bu[0] * h[0] + bu[1] * h[1] + bu[2] * h[2] + bu[3] * h[3];
         }
     }
-    // Pass 2: four combined rows along y at each ys.
-    std::vector<double> z(my * mx);
-    for (std::size_t r = 0; r < my; ++r) {
-        int j;
-        double bv[4];
-        weights((ysMm[r] - grid_.y0Mm) / grid_.hyMm, ny, j, bv);
-        const double* r0 = rows.data() + std::size_t(j) * mx;
-        double* out = z.data() + r * mx;
-        for (std::size_t c = 0; c < mx; ++c)
-            out[c] = bv[0] * r0[c] + bv[1] * r0[c + mx] + bv[2] * r0[c + 2 * mx] +
-                     bv[3] * r0[c + 3 * mx];
-    }
+}
+
+void GridRows::row(double yMm, double* out) const {
+    int j;
+    double bv[4];
+    spanWeights((yMm - grid_.y0Mm) / grid_.hyMm, grid_.ny, j, bv);
+    const double* r = combined_.data() + std::size_t(j) * mx_;
+    for (std::size_t c = 0; c < mx_; ++c)
+        out[c] =
+            bv[0] * r[c] + bv[1] * r[c + mx_] + bv[2] * r[c + 2 * mx_] + bv[3] * r[c + 3 * mx_];
+}
+
+std::vector<double> BSplineSurface::heightsOnGrid(const std::vector<double>& xsMm,
+                                                  const std::vector<double>& ysMm) const {
+    const GridRows rows(*this, xsMm);
+    std::vector<double> z(ysMm.size() * xsMm.size());
+    for (std::size_t r = 0; r < ysMm.size(); ++r) rows.row(ysMm[r], z.data() + r * xsMm.size());
     return z;
 }
 

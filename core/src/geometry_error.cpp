@@ -14,13 +14,18 @@ GeometryError geometryError(const BSplineSurface& a, const BSplineSurface& b, in
         xs[i] = ap.x0Mm + (i + 0.5) * ap.widthMm() / n;
         ys[i] = ap.y0Mm + (i + 0.5) * ap.heightMm() / n;
     }
-    const std::vector<double> za = a.heightsOnGrid(xs, ys), zb = b.heightsOnGrid(xs, ys);
+    const GridRows ra(a, xs), rb(b, xs);
+    std::vector<double> za(n), zb(n);
     double sum = 0, sum2 = 0, maxAbs = 0;
-    for (std::size_t k = 0; k < za.size(); ++k) {
-        const double d = za[k] - zb[k];
-        sum += d;
-        sum2 += d * d;
-        maxAbs = std::max(maxAbs, std::fabs(d));
+    for (int r = 0; r < n; ++r) {
+        ra.row(ys[r], za.data());
+        rb.row(ys[r], zb.data());
+        for (int c = 0; c < n; ++c) {
+            const double d = za[c] - zb[c];
+            sum += d;
+            sum2 += d * d;
+            maxAbs = std::max(maxAbs, std::fabs(d));
+        }
     }
     const double m = double(n) * n;
     GeometryError e;

@@ -14,12 +14,13 @@ DenseParametrization::DenseParametrization(int rows, int cols, std::vector<doubl
 }
 
 void DenseParametrization::apply(const double* theta0, const double* u, double* theta) const {
-    for (int r = 0; r < rows_; ++r) {
-        const double* row = m_.data() + std::size_t(r) * cols_;
-        double acc = 0;
-        for (int c = 0; c < cols_; ++c) acc += row[c] * u[c];
-        theta[r] = theta0[r] + acc;
-    }
+    // Eigen's vectorised product: the plain loop's serial sum took 9 us for 144 x 144 on the
+    // 2-core build machine, more than a CUDA evaluation.
+    using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+    const Eigen::Map<const RowMajor> m(m_.data(), rows_, cols_);
+    Eigen::Map<Eigen::VectorXd>(theta, rows_).noalias() =
+        Eigen::Map<const Eigen::VectorXd>(theta0, rows_) +
+        m * Eigen::Map<const Eigen::VectorXd>(u, cols_);
 }
 
 DenseParametrization gaussNewtonPreconditioner(Renderer& renderer, const std::vector<double>& theta,

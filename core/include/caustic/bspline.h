@@ -136,7 +136,7 @@ class BSplineSurface {
     HeightDerivatives evaluate(double xMm, double yMm) const;
     double heightAt(double xMm, double yMm) const { return evaluate(xMm, yMm).z; }
     // heightAt on the tensor grid xs x ys, row-major (ys outer): the same values up to rounding,
-    // at 4 (|xs| ny + |xs| |ys|) multiplications instead of 32 |xs| |ys|.
+    // at 4 (|xs| ny + |xs| |ys|) multiplications instead of 32 |xs| |ys| (GridRows below).
     std::vector<double> heightsOnGrid(const std::vector<double>& xsMm,
                                       const std::vector<double>& ysMm) const;
 
@@ -153,6 +153,21 @@ class BSplineSurface {
     Aperture aperture_{};
     BSplineGrid grid_{};
     std::vector<double> heightsMm_;
+};
+
+// Heights along rows y = const at fixed xs: every control row combined along x once (ny |xs|
+// values), then each row y from four of them. Row by row, so that a fine grid needs no
+// |xs| |ys| buffer.
+class GridRows {
+  public:
+    GridRows(const BSplineSurface& s, std::vector<double> xsMm);
+    // z(xs[c], yMm) into out[c], c < xs.size().
+    void row(double yMm, double* out) const;
+
+  private:
+    const BSplineGrid grid_;
+    std::size_t mx_;
+    std::vector<double> combined_;  // ny x |xs|
 };
 
 template <typename F>
