@@ -286,7 +286,9 @@ DesignOutcome runDesign(const Scene& scene, const BSplineSurface& initial,
             preconditionerLog.push_back({{"lambda_min", info.lambdaMin},
                                          {"lambda_max", info.lambdaMax},
                                          {"condition_number", info.conditionNumber},
-                                         {"renders", info.renders}});
+                                         {"renders", info.renders},
+                                         {"render_seconds", info.renderSeconds},
+                                         {"algebra_seconds", info.algebraSeconds}});
         } else if (!config.multires.empty() || config.diagonalMaxScale > 0) {
             std::vector<double> scales;
             if (config.diagonalMaxScale > 0)

@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include "caustic/error.h"
@@ -32,6 +33,9 @@ DenseParametrization gaussNewtonPreconditioner(Renderer& renderer, const std::ve
     // Central differences, a few control points per batch (memory: 2 * chunk images).
     const int chunk = std::max(
         1, std::min(p, static_cast<int>(std::max<std::int64_t>(1, (64 << 20) / (16 * pixels)))));
+    using Clock = std::chrono::steady_clock;
+    const auto t0 = Clock::now();
+    double renderSeconds = 0;
     Eigen::MatrixXd j(pixels, p);
     std::vector<double> heights, images;
     for (int i0 = 0; i0 < p; i0 += chunk) {
@@ -44,7 +48,9 @@ DenseParametrization gaussNewtonPreconditioner(Renderer& renderer, const std::ve
             heights[std::size_t(2 * k) * p + i0 + k] += hMm;
             heights[std::size_t(2 * k + 1) * p + i0 + k] -= hMm;
         }
+        const auto r0 = Clock::now();
         renderer.render(heights.data(), 2 * n, images.data());
+        renderSeconds += std::chrono::duration<double>(Clock::now() - r0).count();
         for (int k = 0; k < n; ++k)
             for (std::int64_t px = 0; px < pixels; ++px)
                 j(px, i0 + k) = (images[std::size_t(2 * k) * pixels + px] -
@@ -70,6 +76,9 @@ DenseParametrization gaussNewtonPreconditioner(Renderer& renderer, const std::ve
         info->lambdaMax = lmax;
         info->conditionNumber = (lmax + mu) / (lambda.minCoeff() + mu);
         info->renders = 2 * p;
+        info->renderSeconds = renderSeconds;
+        info->algebraSeconds =
+            std::chrono::duration<double>(Clock::now() - t0).count() - renderSeconds;
     }
     return DenseParametrization(p, p, std::move(rowMajor));
 }
