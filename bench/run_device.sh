@@ -5,7 +5,8 @@
 # the summary is printed last.
 #
 #   COMMIT=<hash> [PEER=torch_peer.py] bench/run_device.sh [stage...]
-#       stages: build test sanitize bench peer fma spsa reconstruct tolerance accuracy (default: all)
+#       stages: build test sanitize bench peer fma spsa e2e reconstruct tolerance accuracy
+#       (default: all)
 # The machine needs CMake, a C++20 compiler, nvcc, Eigen, nlohmann-json, CLI11, GoogleTest
 # and Google Benchmark; OpenImageIO, OpenCASCADE and OpenMesh are not used.
 set -u -o pipefail
@@ -13,7 +14,7 @@ OUT=${OUT:-/tmp/caustic-device-out}
 LOG=/tmp/caustic-logs
 mkdir -p "$OUT" "$LOG"
 export NCCL_NVLS_ENABLE=0 TORCH_SYMM_MEM_DISABLE_MULTICAST=1 NVSHMEM_DISABLE_NVLS=1
-STAGES=${*:-build test bench peer spsa reconstruct tolerance accuracy sanitize fma}
+STAGES=${*:-build test bench peer spsa e2e reconstruct tolerance accuracy sanitize fma}
 has() { [[ " $STAGES " == *" $1 "* ]]; }
 JOBS=$(nproc)
 SUMMARY=$LOG/summary.txt
@@ -99,6 +100,29 @@ if has spsa && [ -x build/bin/caustic_spsa_bench ]; then
   TRUTH=()
   [ -f samples/reconstruction/smooth_truth.json ] && TRUTH=(--truth samples/reconstruction/smooth_truth.json)
   ./build/bin/caustic_spsa_bench "${TRUTH[@]}" --json "$LOG/spsa.json" 2>&1 | tee "$LOG/spsa.txt" | tail -30 >>"$SUMMARY"
+fi
+
+# The smooth water reconstruction end to end (issue of the CUDA backend's goals): one run of
+# samples/reconstruction/smooth.json, its seconds, where they go, and the time to 0.005 mm.
+if has e2e && [ -x build/bin/caustic_reconstruct ]; then
+  for rep in 1 2; do
+    timeout 60 ./build/bin/caustic_reconstruct samples/reconstruction/smooth.json \
+      --truth samples/reconstruction/smooth_truth.json -o "$LOG/e2e$rep" --backend cuda \
+      >"$LOG/e2e$rep.txt" 2>&1
+    note "e2e $rep: $(tail -1 "$LOG/e2e$rep.txt")"
+    python3 - "$LOG/e2e$rep" <<'PY' >>"$SUMMARY" 2>&1
+import csv, json, sys
+d = sys.argv[1]
+j = json.load(open(d + "/summary.json"))
+log = j["calibration"].get("preconditioner", [])
+r = sum(x.get("render_seconds", 0) for x in log); a = sum(x.get("algebra_seconds", 0) for x in log)
+first = next((row for row in csv.DictReader(open(d + "/convergence.csv"))
+              if float(row["geometry_rms_mm"]) < 0.005), None)
+print(f"  seconds {j['seconds']:.3f}; {len(log)} preconditioner refreshes: render {r:.3f} s, "
+      f"algebra {a:.3f} s; first below 0.005 mm: "
+      + (f"{first['seconds']} s, {first['evaluations']} evaluations" if first else "never"))
+PY
+  done
 fi
 
 # The paper's reconstruction experiment (docs/reconstruction.md): the three cases at the water
