@@ -4,7 +4,7 @@
 # cost of exact arithmetic (a second build with FMA contraction). Logs go to $OUT/logs.tgz;
 # the summary is printed last.
 #
-#   COMMIT=<hash> [PEER=torch_peer.py] bench/run_device.sh [stage...]
+#   COMMIT=<hash> [PEER=torch_peer.py] [NCU=0] bench/run_device.sh [stage...]
 #       stages: build test sanitize bench peer fma spsa e2e reconstruct tolerance accuracy
 #       (default: all)
 # The machine needs CMake, a C++20 compiler, nvcc, Eigen, nlohmann-json, CLI11, GoogleTest
@@ -75,7 +75,7 @@ if has bench; then
     cuobjdump -sass build/core/cuda/libcaustic_cuda.a >"$LOG/sass.txt" 2>&1
     note "sass lines: $(wc -l <"$LOG/sass.txt")"
   fi
-  if command -v ncu >/dev/null; then
+  if [ "${NCU:-1}" = 1 ] && command -v ncu >/dev/null; then
     timeout 180 ncu --kernel-name regex:traceTiles --launch-skip 5 --launch-count 2 \
       --section SpeedOfLight --section Occupancy --section LaunchStats --section WarpStateStats \
       ./build/bin/caustic bench --backend cuda --config water --batch 512 --min-time 0.1 \
