@@ -115,11 +115,11 @@ import csv, json, sys
 d = sys.argv[1]
 j = json.load(open(d + "/summary.json"))
 log = j["calibration"].get("preconditioner", [])
-r = sum(x.get("render_seconds", 0) for x in log); a = sum(x.get("algebra_seconds", 0) for x in log)
+r = sum(x.get("gram_seconds", 0) for x in log); a = sum(x.get("solve_seconds", 0) for x in log)
 first = next((row for row in csv.DictReader(open(d + "/convergence.csv"))
               if float(row["geometry_rms_mm"]) < 0.005), None)
-print(f"  seconds {j['seconds']:.3f}; {len(log)} preconditioner refreshes: render {r:.3f} s, "
-      f"algebra {a:.3f} s; first below 0.005 mm: "
+print(f"  seconds {j['seconds']:.3f}; {len(log)} preconditioner refreshes: J^T J {r:.3f} s, "
+      f"solve {a:.3f} s; first below 0.005 mm: "
       + (f"{first['seconds']} s, {first['evaluations']} evaluations" if first else "never"))
 PY
   done

@@ -17,6 +17,7 @@ add_library(caustic_core
   src/design.cpp
   src/multires.cpp
   src/preconditioner.cpp
+  src/renderer.cpp
 )
 add_library(caustic::core ALIAS caustic_core)
 target_include_directories(caustic_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -45,7 +46,8 @@ if(CAUSTIC_HAVE_CUDA AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cuda/CMakeLists.txt)
 endif()
 # Eigen's AVX-512 paths trip GCC 12's -Wmaybe-uninitialized inside the compiler's own
 # intrinsics headers.
-set_source_files_properties(src/preconditioner.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+set_source_files_properties(src/preconditioner.cpp src/renderer.cpp PROPERTIES COMPILE_OPTIONS
+  -Wno-maybe-uninitialized)
 
 # caustic_backends: the renderer factory (backend.h). Apart from caustic_core so that the core
 # itself never depends on CUDA; links the CUDA backend when it is built.

@@ -287,8 +287,8 @@ DesignOutcome runDesign(const Scene& scene, const BSplineSurface& initial,
                                          {"lambda_max", info.lambdaMax},
                                          {"condition_number", info.conditionNumber},
                                          {"renders", info.renders},
-                                         {"render_seconds", info.renderSeconds},
-                                         {"algebra_seconds", info.algebraSeconds}});
+                                         {"gram_seconds", info.gramSeconds},
+                                         {"solve_seconds", info.solveSeconds}});
         } else if (!config.multires.empty() || config.diagonalMaxScale > 0) {
             std::vector<double> scales;
             if (config.diagonalMaxScale > 0)

@@ -28,36 +28,12 @@ DenseParametrization gaussNewtonPreconditioner(Renderer& renderer, const std::ve
                                                double hMm, double regularization,
                                                GaussNewtonInfo* info) {
     const int p = static_cast<int>(theta.size());
-    const std::int64_t pixels = renderer.scene().receiver.pixelCount();
     CAUSTIC_CHECK_EQ(p, renderer.grid().nx * renderer.grid().ny);
-    // Central differences, a few control points per batch (memory: 2 * chunk images).
-    const int chunk = std::max(
-        1, std::min(p, static_cast<int>(std::max<std::int64_t>(1, (64 << 20) / (16 * pixels)))));
     using Clock = std::chrono::steady_clock;
     const auto t0 = Clock::now();
-    double renderSeconds = 0;
-    Eigen::MatrixXd j(pixels, p);
-    std::vector<double> heights, images;
-    for (int i0 = 0; i0 < p; i0 += chunk) {
-        const int n = std::min(chunk, p - i0);
-        heights.assign(std::size_t(2 * n) * p, 0.0);
-        images.resize(std::size_t(2 * n) * pixels);
-        for (int k = 0; k < n; ++k) {
-            std::copy(theta.begin(), theta.end(), heights.begin() + std::size_t(2 * k) * p);
-            std::copy(theta.begin(), theta.end(), heights.begin() + std::size_t(2 * k + 1) * p);
-            heights[std::size_t(2 * k) * p + i0 + k] += hMm;
-            heights[std::size_t(2 * k + 1) * p + i0 + k] -= hMm;
-        }
-        const auto r0 = Clock::now();
-        renderer.render(heights.data(), 2 * n, images.data());
-        renderSeconds += std::chrono::duration<double>(Clock::now() - r0).count();
-        for (int k = 0; k < n; ++k)
-            for (std::int64_t px = 0; px < pixels; ++px)
-                j(px, i0 + k) = (images[std::size_t(2 * k) * pixels + px] -
-                                 images[std::size_t(2 * k + 1) * pixels + px]) /
-                                (2 * hMm);
-    }
-    const Eigen::MatrixXd h = (j.transpose() * j) / static_cast<double>(pixels);
+    Eigen::MatrixXd h(p, p);
+    renderer.jacobianGram(theta.data(), hMm, h.data());
+    const double gramSeconds = std::chrono::duration<double>(Clock::now() - t0).count();
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(h);
     const Eigen::VectorXd lambda = es.eigenvalues().cwiseMax(0.0);
     const double lmax = lambda.maxCoeff();
@@ -76,9 +52,8 @@ DenseParametrization gaussNewtonPreconditioner(Renderer& renderer, const std::ve
         info->lambdaMax = lmax;
         info->conditionNumber = (lmax + mu) / (lambda.minCoeff() + mu);
         info->renders = 2 * p;
-        info->renderSeconds = renderSeconds;
-        info->algebraSeconds =
-            std::chrono::duration<double>(Clock::now() - t0).count() - renderSeconds;
+        info->gramSeconds = gramSeconds;
+        info->solveSeconds = std::chrono::duration<double>(Clock::now() - t0).count() - gramSeconds;
     }
     return DenseParametrization(p, p, std::move(rowMajor));
 }

@@ -107,5 +107,39 @@ TEST(Renderer, NonFlatSurfaceConservesFluxOnALargeReceiver) {
     EXPECT_NEAR(received / r.incidentFluxW(s.heightsMm().data()), 1.0, 1e-6);
 }
 
+TEST(Renderer, JacobianGramIsTheProductOfRenderedCentralDifferences) {
+    // Entries of J^T J / N against images rendered one by one, for a grid whose control count
+    // (7 x 7 = 49) is no multiple of any block size.
+    Scene scene =
+        test::flatScene(MaterialType::Refractive, LightType::Point, 10, 7, 40, -20, 15, 32);
+    scene.render.samplesPerPatch = 256;
+    const BSplineSurface s = wavy(scene, 0.3, 5);
+    CpuRenderer r(scene, s.grid(), RenderSettings::fromScene(scene.render), 1);
+    const int p = s.controlCount();
+    const double h = 1e-3;
+    std::vector<double> g(std::size_t(p) * p);
+    r.jacobianGram(s.heightsMm().data(), h, g.data());
+    const std::int64_t px = scene.receiver.pixelCount();
+    auto column = [&](int i) {
+        std::vector<double> plus = s.heightsMm(), minus = s.heightsMm(), a(px), b(px);
+        plus[i] += h;
+        minus[i] -= h;
+        r.render(plus.data(), 1, a.data());
+        r.render(minus.data(), 1, b.data());
+        for (std::int64_t q = 0; q < px; ++q) a[q] = (a[q] - b[q]) / (2 * h);
+        return a;
+    };
+    for (auto [i, k] : {std::pair{0, 0}, {3, 17}, {24, 24}, {48, 5}, {30, 31}}) {
+        const std::vector<double> ci = column(i), ck = column(k);
+        double dot = 0;
+        for (std::int64_t q = 0; q < px; ++q) dot += ci[q] * ck[q];
+        dot /= static_cast<double>(px);
+        EXPECT_NEAR(g[std::size_t(i) * p + k], dot, 1e-12 * std::fabs(dot) + 1e-300)
+            << i << "," << k;
+        EXPECT_EQ(g[std::size_t(i) * p + k], g[std::size_t(k) * p + i]);
+    }
+    EXPECT_GT(g[24 * p + 24], 0.0);  // an inner control point moves the caustic
+}
+
 }  // namespace
 }  // namespace caustic

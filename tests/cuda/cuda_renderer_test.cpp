@@ -301,5 +301,33 @@ TEST(CudaRenderer, DeviceSideMseEqualsHostMse) {
     EXPECT_EQ(device[0], host);
 }
 
+TEST(CudaRenderer, JacobianGramEqualsTheHostProductOfItsImages) {
+    // The device-side J^T J against the base class's, which multiplies the same CUDA images in
+    // host memory: only the summation order differs. 1024^2 pixels make three launches of the
+    // 36 control points' renders; 6 x 6 is no multiple of the 16-wide tiles.
+    SKIP_WITHOUT_GPU();
+    Scene scene =
+        test::flatScene(MaterialType::Refractive, LightType::Point, 10, 6, 40, -20, 15, 1024);
+    scene.render.samplesPerPatch = 4096;
+    const BSplineSurface s = wavy(scene, 0.3, 6);
+    CudaRenderer r(scene, s.grid(), RenderSettings::fromScene(scene.render));
+    const int p = s.controlCount();
+    std::vector<double> device(std::size_t(p) * p), host(device.size());
+    r.jacobianGram(s.heightsMm().data(), 1e-3, device.data());
+    r.Renderer::jacobianGram(s.heightsMm().data(), 1e-3, host.data());
+    double maxDiag = 0;
+    for (int i = 0; i < p; ++i) maxDiag = std::max(maxDiag, host[std::size_t(i) * p + i]);
+    ASSERT_GT(maxDiag, 0.0);
+    for (int i = 0; i < p; ++i)
+        for (int k = 0; k < p; ++k) {
+            const std::size_t ik = std::size_t(i) * p + k;
+            EXPECT_NEAR(device[ik], host[ik], 1e-12 * maxDiag) << i << "," << k;
+            EXPECT_EQ(device[ik], device[std::size_t(k) * p + i]);
+        }
+    std::vector<double> again(device.size());
+    r.jacobianGram(s.heightsMm().data(), 1e-3, again.data());
+    EXPECT_TRUE(sameBits(device, again));
+}
+
 }  // namespace
 }  // namespace caustic

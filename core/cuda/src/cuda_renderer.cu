@@ -1,4 +1,5 @@
 #include "caustic/flux.h"
+#include "gram_kernels.cuh"
 #include "graph_timing.h"
 #include "renderer_impl.cuh"
 
@@ -108,6 +109,56 @@ void CudaRenderer::mse(const double* heights, int batch, const double* target, d
         m.checkStatus(nb);
         std::memcpy(mse + b0, m.hMse, std::size_t(nb) * sizeof(double));
     }
+}
+
+void CudaRenderer::jacobianGram(const double* theta, double hMm, double* jtj) {
+    Impl& m = *impl_;
+    CUDA_CHECK(cudaSetDevice(m.options.device));
+    const int p = m.controls;
+    const long long pixels = m.pixels;
+    // Control points per launch: 2 renders each, their images at most 256 MiB.
+    const int chunk = static_cast<int>(
+        std::clamp<long long>((256LL << 20) / (16 * pixels), 1, std::min(p, kMaxLaunchBatch / 2)));
+    double* dJ = nullptr;
+    double* dG = nullptr;
+    struct Free {
+        double*& j;
+        double*& g;
+        ~Free() {
+            cuda::deviceFree(j);
+            cuda::deviceFree(g);
+        }
+    } release{dJ, dG};
+    cuda::deviceAlloc(&dJ, std::size_t(pixels) * p);
+    cuda::deviceAlloc(&dG, std::size_t(p) * p);
+    std::vector<double> heights;
+    for (int i0 = 0; i0 < p; i0 += chunk) {
+        const int n = std::min(chunk, p - i0);
+        heights.resize(std::size_t(2 * n) * p);
+        for (int k = 0; k < n; ++k) {
+            std::copy(theta, theta + p, heights.begin() + std::size_t(2 * k) * p);
+            std::copy(theta, theta + p, heights.begin() + std::size_t(2 * k + 1) * p);
+            heights[std::size_t(2 * k) * p + i0 + k] += hMm;
+            heights[std::size_t(2 * k + 1) * p + i0 + k] -= hMm;
+        }
+        m.reserve(2 * n);
+        m.reserveIrradiance(2 * n);
+        m.uploadHeights(heights.data(), 2 * n);
+        m.enqueue(m.dHeights, 2 * n, nullptr, m.dIrradiance, nullptr);
+        const long long cells = n * pixels;
+        const int blocks = static_cast<int>(std::min<long long>((cells + 255) / 256, 65536));
+        cuda::centralDifferences<<<blocks, 256, 0, m.stream>>>(m.dIrradiance, n, pixels, 2 * hMm,
+                                                               dJ + std::size_t(i0) * pixels);
+        CUDA_CHECK_LAUNCH();
+        m.checkStatus(2 * n);  // synchronises: the pinned heights are reused next round
+    }
+    const unsigned tiles = static_cast<unsigned>((p + cuda::kGramTile - 1) / cuda::kGramTile);
+    cuda::gram<<<dim3(tiles, tiles), dim3(cuda::kGramTile, cuda::kGramTile), 0, m.stream>>>(
+        dJ, pixels, p, 1.0 / static_cast<double>(pixels), dG);
+    CUDA_CHECK_LAUNCH();
+    CUDA_CHECK(cudaMemcpyAsync(jtj, dG, std::size_t(p) * p * sizeof(double), cudaMemcpyDeviceToHost,
+                               m.stream));
+    CUDA_CHECK(cudaStreamSynchronize(m.stream));
 }
 
 void CudaRenderer::setSampleSeed(std::uint32_t sampleSeed) {

@@ -43,8 +43,8 @@ struct GaussNewtonInfo {
     double lambdaMin = 0, lambdaMax = 0;  // of J^T J / N (before regularization)
     double conditionNumber = 0;           // of the regularized curvature
     int renders = 0;
-    double renderSeconds = 0;   // wall time of the renders, images back in host memory
-    double algebraSeconds = 0;  // J, J^T J, its eigen-decomposition and M
+    double gramSeconds = 0;   // wall time of J^T J: the renders and the product
+    double solveSeconds = 0;  // its eigen-decomposition and M
 };
 
 // M (p x p, row-major) at heights theta (mm) with finite-difference probe hMm; regularization

@@ -51,6 +51,12 @@ class Renderer {
     // sampling error out instead of fitting it (common random numbers within a batch).
     virtual void setSampleSeed(std::uint32_t sampleSeed) = 0;
 
+    // J^T J / N of the images' central-difference Jacobian at heights theta (p = nx*ny values):
+    // column i of J is (image(theta + h e_i) - image(theta - h e_i)) / (2h), N the pixel count.
+    // jtj: p x p, symmetric. 2p renders. This version renders in batches and multiplies in host
+    // memory; the CUDA renderer keeps J on the device and sends back only J^T J.
+    virtual void jacobianGram(const double* theta, double hMm, double* jtj);
+
     virtual std::string name() const = 0;
     virtual const Scene& scene() const = 0;
     virtual const BSplineGrid& grid() const = 0;

@@ -49,6 +49,9 @@ class CudaRenderer final : public Renderer {
     void render(const double* heights, int batch, double* irradiance) override;
     void mse(const double* heights, int batch, const double* target, double* mse) override;
     void setSampleSeed(std::uint32_t sampleSeed) override;
+    // The Jacobian's columns are differenced and multiplied on the device (gram_kernels.cuh);
+    // only the p x p result comes back.
+    void jacobianGram(const double* theta, double hMm, double* jtj) override;
     std::string name() const override { return "cuda"; }
     const Scene& scene() const override;
     const BSplineGrid& grid() const override;
