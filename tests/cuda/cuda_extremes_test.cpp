@@ -61,8 +61,10 @@ TEST(CudaExtremes, SurfaceFarAboveTheOriginMatchesTheCpu) {
 
 TEST(CudaExtremes, GrazingLightAndTouchingReceiverMatchTheCpu) {
     SKIP_WITHOUT_GPU();
+    // The mirror sends the beam off 0.1 degrees above the plane: 11.5 m sideways at 20 mm, so
+    // the receiver spans 40 m (as in tests/core/extremes_test.cpp).
     Scene grazing =
-        test::flatScene(MaterialType::Reflective, LightType::Directional, 10, 8, 0, 20, 200, 64);
+        test::flatScene(MaterialType::Reflective, LightType::Directional, 10, 8, 0, 20, 2e4, 64);
     const double theta = (90.0 - 0.1) * kPi / 180.0;
     grazing.light.direction = {std::sin(theta), 0, -std::cos(theta)};
     grazing.render.samplesPerPatch = 1024;
