@@ -54,5 +54,29 @@ TEST(Optics, ReflectionKeepsTheAngleAndTheLength) {
     }
 }
 
+TEST(Optics, ScaledInteractionsMatchTheUnitOnesTimesTheIncomingLength) {
+    // The tracer passes unnormalised vectors with the scalars of their normalisation; the
+    // result must be the unit-vector result times |d|, whatever the lengths of d and n.
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<double> scale(0.01, 100.0);
+    for (int k = 0; k < 1000; ++k) {
+        const Vec3d d = randomUnit(rng), n = randomUnit(rng);
+        const double a = scale(rng), b = scale(rng);
+        const Vec3d D = a * d, N = b * n;
+        const double dn = dot(N, D), invNormDir = 1.0 / (a * b), dirPerNormal = a / b;
+        const Vec3d r = reflectScaled(D, N, dn, invNormDir, dirPerNormal);
+        const Vec3d r1 = a * reflect(d, n);
+        EXPECT_NEAR(length(r - r1), 0.0, 1e-12 * a);
+        const double eta = 0.6 + 0.1 * (k % 10);  // into denser and rarer media: some TIR
+        bool ok, ok1;
+        const Vec3d t = refractScaled(D, N, dn, invNormDir, dirPerNormal, eta, ok);
+        const Vec3d t1 = a * refract(d, n, eta, ok1);
+        EXPECT_EQ(ok, ok1);
+        if (ok) {
+            EXPECT_NEAR(length(t - t1), 0.0, 1e-12 * a);
+        }
+    }
+}
+
 }  // namespace
 }  // namespace caustic

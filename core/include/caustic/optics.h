@@ -8,26 +8,46 @@
 
 namespace caustic {
 
-// Mirror reflection of the unit direction d about the unit normal n (either orientation).
+// The interactions take directions of any length, as the tracer carries them (normalising
+// costs a square root and a division per vector; the receiver intersection needs only the
+// direction of the outgoing ray). With d the incoming direction and n the surface normal:
+//   dn = n . d,  invNormDir = 1 / (|n| |d|),  dirPerNormal = |d| / |n|,
+// so that cos(incidence) = |dn| * invNormDir. Both return a vector along the outgoing ray
+// whose length is |d|.
+
+// Mirror reflection: d - 2 (d^ . n^) n^ |d| = d - (2 dn / |n|^2) n.
 template <typename T>
-CAUSTIC_CPU_GPU inline Vec3<T> reflect(Vec3<T> d, Vec3<T> n) {
-    return d - (T(2) * dot(d, n)) * n;
+CAUSTIC_CPU_GPU inline Vec3<T> reflectScaled(Vec3<T> d, Vec3<T> n, T dn, T invNormDir,
+                                             T dirPerNormal) {
+    const T g = T(-2) * dn * (invNormDir * dirPerNormal);  // 1/|n|^2 = invNormDir * dirPerNormal
+    return {mulAdd(g, n.x, d.x), mulAdd(g, n.y, d.y), mulAdd(g, n.z, d.z)};
 }
 
-// Snell refraction of the unit direction d at a surface with unit normal n (either
-// orientation), going from index n1 into index n2, eta = n1 / n2. `ok` turns false on total
-// internal reflection (the caller drops the sample: single bounce); the returned direction
-// is then meaningless but finite.
+// Snell refraction from index n1 into n2, eta = n1 / n2, either orientation of n. `ok` turns
+// false on total internal reflection (the caller drops the sample: single bounce); the
+// returned vector is then meaningless but finite. Branch-free, so that the sample loop
+// vectorises: n is oriented against d with a sign.
 template <typename T>
-CAUSTIC_CPU_GPU inline Vec3<T> refract(Vec3<T> d, Vec3<T> n, T eta, bool& ok) {
-    // Branch-free so that the sample loop vectorises: orient n against d with a sign.
-    const T dn = dot(n, d);
+CAUSTIC_CPU_GPU inline Vec3<T> refractScaled(Vec3<T> d, Vec3<T> n, T dn, T invNormDir,
+                                             T dirPerNormal, T eta, bool& ok) {
     const T side = dn < T(0) ? T(1) : T(-1);
-    const T cosi = -dn * side;  // |n.d|
-    const T k = T(1) - eta * eta * (T(1) - cosi * cosi);
+    const T cosi = std::fabs(dn) * invNormDir;  // |n^.d^|
+    const T k = mulAdd(-eta * eta, mulAdd(-cosi, cosi, T(1)), T(1));
     ok = k >= T(0);
     const T sk = std::sqrt(k > T(0) ? k : T(0));
-    return eta * d + ((eta * cosi - sk) * side) * n;
+    // eta d^ + (eta cosi - sk) side n^, times |d|.
+    const T g = (mulAdd(eta, cosi, -sk) * side) * dirPerNormal;
+    return {mulAdd(g, n.x, eta * d.x), mulAdd(g, n.y, eta * d.y), mulAdd(g, n.z, eta * d.z)};
+}
+
+// The same for unit d and n.
+template <typename T>
+CAUSTIC_CPU_GPU inline Vec3<T> reflect(Vec3<T> d, Vec3<T> n) {
+    return reflectScaled(d, n, dotFused(n, d), T(1), T(1));
+}
+template <typename T>
+CAUSTIC_CPU_GPU inline Vec3<T> refract(Vec3<T> d, Vec3<T> n, T eta, bool& ok) {
+    return refractScaled(d, n, dotFused(n, d), T(1), T(1), eta, ok);
 }
 
 // Critical angle (radians, from the normal) for light going from n1 into n2 < n1.

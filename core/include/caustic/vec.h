@@ -8,6 +8,25 @@
 
 namespace caustic {
 
+// a * b + c rounded once (IEEE fused multiply-add): the same bits on CPU and GPU, unlike a
+// contraction the compiler may or may not make (the build forbids those: -ffp-contract=off,
+// --fmad=false). On x86 it needs FMA hardware to be fast (-march=native); elsewhere libm
+// computes the same value in software.
+CAUSTIC_CPU_GPU inline float mulAdd(float a, float b, float c) {
+#if CAUSTIC_IS_GPU_CODE
+    return __fmaf_rn(a, b, c);
+#else
+    return std::fma(a, b, c);
+#endif
+}
+CAUSTIC_CPU_GPU inline double mulAdd(double a, double b, double c) {
+#if CAUSTIC_IS_GPU_CODE
+    return __fma_rn(a, b, c);
+#else
+    return std::fma(a, b, c);
+#endif
+}
+
 template <typename T>
 struct Vec3 {
     T x, y, z;
@@ -35,6 +54,11 @@ CAUSTIC_CPU_GPU inline Vec3<T> operator*(T s, Vec3<T> a) {
 template <typename T>
 CAUSTIC_CPU_GPU inline T dot(Vec3<T> a, Vec3<T> b) {
     return a.x * b.x + a.y * b.y + a.z * b.z;
+}
+// The dot product with fused multiply-adds: x*x' + (y*y' + z*z'), two roundings fewer.
+template <typename T>
+CAUSTIC_CPU_GPU inline T dotFused(Vec3<T> a, Vec3<T> b) {
+    return mulAdd(a.x, b.x, mulAdd(a.y, b.y, a.z * b.z));
 }
 template <typename T>
 CAUSTIC_CPU_GPU inline Vec3<T> cross(Vec3<T> a, Vec3<T> b) {
