@@ -107,6 +107,57 @@ TEST(BSpline, GridEvaluationMatchesPointEvaluation) {
                 << xs[c] << ", " << ys[r];
 }
 
+TEST(BSpline, PowerFormMatchesBasisForm) {
+    // The renderers' power form of a span is the same polynomial as the basis-weighted sum,
+    // derivatives included, at heights far from zero as well as near it, and in a frame
+    // (heights relative to zFrameMm) as well as without one.
+    for (const double offsetMm : {0.0, 250.0})
+        for (const double frameMm : {0.0, 256.0}) {
+            BSplineSurface s = randomSurface(7, 9, 4);
+            for (double& h : s.heightsMm()) h += offsetMm;
+            const BSplineGrid& g = s.grid();
+            for (int pj = 0; pj < g.spansY(); ++pj)
+                for (int pi = 0; pi < g.spansX(); ++pi) {
+                    const double* c = s.heightsMm().data() + pj * g.nx + pi;
+                    SpanPoly<double> poly;
+                    makeSpanPoly(c, g.nx, frameMm, poly);
+                    for (double u : {0.0, 0.13, 0.5, 0.88, 1.0})
+                        for (double v : {0.0, 0.31, 0.69, 1.0}) {
+                            const SpanSample<double> ref = evalSpan<double>(c, g.nx, u, v);
+                            const SpanSample<double> pf = evalSpanPoly(poly, u, v);
+                            EXPECT_NEAR(pf.z, ref.z - frameMm, 1e-12 * (1.0 + offsetMm));
+                            EXPECT_NEAR(pf.zu, ref.zu, 1e-12);
+                            EXPECT_NEAR(pf.zv, ref.zv, 1e-12);
+                        }
+                }
+        }
+}
+
+TEST(BSpline, FloatPowerFormInTheFrameKeepsItsResolutionFarFromZero) {
+    // 100 m above the origin a float height resolves 8e-3 mm. Taken into the frame in double
+    // before the coefficients are rounded, the float power form resolves the surface as it
+    // would near z = 0 (~1e-6 mm for heights of tens of mm).
+    BSplineSurface s = randomSurface(7, 9, 5);
+    for (double& h : s.heightsMm()) h += 1e5;
+    const BSplineGrid& g = s.grid();
+    const double frameMm = frameCoordinateMm(1e5, 80.0);
+    ASSERT_LT(std::fabs(1e5 - frameMm), 100.0);
+    for (int pj = 0; pj < g.spansY(); ++pj)
+        for (int pi = 0; pi < g.spansX(); ++pi) {
+            const double* c = s.heightsMm().data() + pj * g.nx + pi;
+            SpanPoly<float> poly;
+            makeSpanPoly(c, g.nx, frameMm, poly);
+            for (float u : {0.0f, 0.13f, 0.5f, 0.88f, 1.0f})
+                for (float v : {0.0f, 0.31f, 0.69f, 1.0f}) {
+                    const SpanSample<double> ref = evalSpan<double>(c, g.nx, u, v);
+                    const SpanSample<float> pf = evalSpanPoly(poly, u, v);
+                    EXPECT_NEAR(pf.z, ref.z - frameMm, 5e-5);
+                    EXPECT_NEAR(pf.zu, ref.zu, 1e-5);
+                    EXPECT_NEAR(pf.zv, ref.zv, 1e-5);
+                }
+        }
+}
+
 TEST(BSpline, QuasiInterpolantReproducesCubics) {
     BSplineSurface s({-10, 10, 0, 30}, 9, 11, {});
     auto f = [](double x, double y) {

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "caustic/config.h"
+#include "caustic/vec.h"
 
 namespace caustic {
 
@@ -52,7 +53,8 @@ struct SpanSample {
     T zv;  // mm per unit v (= dz/dy * hy)
 };
 
-// Evaluates the span whose first control height is c[0]; `stride` is the row length nx.
+// Evaluates the span whose first control height is c[0]; `stride` is the row length nx. The
+// reference form: the renderers evaluate the same span through its power form (SpanPoly).
 // Heights may be stored in a wider type than the arithmetic (H = double, T = float).
 template <typename T, typename H>
 CAUSTIC_CPU_GPU inline SpanSample<T> evalSpan(const H* c, int stride, T u, T v) {
@@ -72,6 +74,82 @@ CAUSTIC_CPU_GPU inline SpanSample<T> evalSpan(const H* c, int stride, T u, T v) 
         zu += bv[b] * ru;
         zv += dbv[b] * r;
     }
+    return {z, zu, zv};
+}
+
+// A span in power form, the form the renderers evaluate (one per patch and candidate):
+//   z(u, v) = sum_{j, i = 0..3} a[4 j + i] u^i v^j,   dz/du = sum_{j, i = 0..2} du[3 j + i] u^i
+//   v^j,
+// i.e. du[3 j + i] = (i + 1) a[4 j + i + 1]. Horner's rule then gives z, dz/du and dz/dv in
+// about a quarter of the operations of the 4x4 basis-weighted sum of evalSpan.
+template <typename T>
+struct SpanPoly {
+    T a[16];
+    T du[12];
+};
+inline constexpr int kSpanPolyCoefficients = 28;
+
+// The power-basis coefficients of one row of a uniform cubic B-spline span: the 4 control
+// values c0..c3 as the cubic k0 + k1 t + k2 t^2 + k3 t^3, t in [0, 1]; k_i for i = 0..3.
+CAUSTIC_CPU_GPU inline double bsplineRowToPower(int i, double c0, double c1, double c2, double c3) {
+    switch (i) {
+        case 0:
+            return (c0 + 4.0 * c1 + c2) / 6.0;
+        case 1:
+            return (c2 - c0) * 0.5;
+        case 2:
+            return (c0 + c2) * 0.5 - c1;
+        default:
+            return (c3 - c0 + 3.0 * (c1 - c2)) / 6.0;
+    }
+}
+
+// Coefficient k (0 <= k < kSpanPolyCoefficients: a[0..15], then du[0..11]) of the power form
+// of the span whose first control height is c[0] (`stride`: the row length nx), with every
+// height taken relative to zFrameMm (the renderers' local frame, trace.h), all in double and
+// rounded once to T. The subtraction comes first so that a surface far from z = 0 keeps the
+// resolution of its frame. The CPU renderer and the CUDA kernel (one thread per coefficient)
+// both call this, so their coefficients are the same bits.
+template <typename T, typename H>
+CAUSTIC_CPU_GPU inline T spanPolyCoefficient(const H* c, int stride, double zFrameMm, int k) {
+    const bool deriv = k >= 16;
+    const int kk = deriv ? k - 16 : k;
+    const int j = deriv ? kk / 3 : kk >> 2;
+    const int i = deriv ? kk % 3 + 1 : kk & 3;
+    double r[4];
+    for (int b = 0; b < 4; ++b) {
+        const H* row = c + b * stride;
+        r[b] = bsplineRowToPower(
+            i, static_cast<double>(row[0]) - zFrameMm, static_cast<double>(row[1]) - zFrameMm,
+            static_cast<double>(row[2]) - zFrameMm, static_cast<double>(row[3]) - zFrameMm);
+    }
+    const double a = bsplineRowToPower(j, r[0], r[1], r[2], r[3]);
+    return static_cast<T>(deriv ? static_cast<double>(i) * a : a);
+}
+
+template <typename T, typename H>
+CAUSTIC_CPU_GPU inline void makeSpanPoly(const H* c, int stride, double zFrameMm,
+                                         SpanPoly<T>& out) {
+    for (int k = 0; k < 16; ++k) out.a[k] = spanPolyCoefficient<T>(c, stride, zFrameMm, k);
+    for (int k = 0; k < 12; ++k) out.du[k] = spanPolyCoefficient<T>(c, stride, zFrameMm, 16 + k);
+}
+
+// z, dz/du and dz/dv of a span in power form at (u, v) in [0,1]^2 (Horner, fused multiply-adds).
+template <typename T>
+CAUSTIC_CPU_GPU inline SpanSample<T> evalSpanPoly(const SpanPoly<T>& s, T u, T v) {
+    // Written out (no loop): a loop here keeps GCC from vectorising the sample loop around it.
+    const T* a = s.a;
+    const T* d = s.du;
+    const T r[4] = {mulAdd(mulAdd(mulAdd(a[3], u, a[2]), u, a[1]), u, a[0]),
+                    mulAdd(mulAdd(mulAdd(a[7], u, a[6]), u, a[5]), u, a[4]),
+                    mulAdd(mulAdd(mulAdd(a[11], u, a[10]), u, a[9]), u, a[8]),
+                    mulAdd(mulAdd(mulAdd(a[15], u, a[14]), u, a[13]), u, a[12])};
+    const T ru[4] = {mulAdd(mulAdd(d[2], u, d[1]), u, d[0]), mulAdd(mulAdd(d[5], u, d[4]), u, d[3]),
+                     mulAdd(mulAdd(d[8], u, d[7]), u, d[6]),
+                     mulAdd(mulAdd(d[11], u, d[10]), u, d[9])};
+    const T z = mulAdd(mulAdd(mulAdd(r[3], v, r[2]), v, r[1]), v, r[0]);
+    const T zu = mulAdd(mulAdd(mulAdd(ru[3], v, ru[2]), v, ru[1]), v, ru[0]);
+    const T zv = mulAdd(mulAdd(T(3) * r[3], v, T(2) * r[2]), v, r[1]);
     return {z, zu, zv};
 }
 
