@@ -58,7 +58,6 @@ CpuRenderer::CpuRenderer(const Scene& scene, const BSplineGrid& grid,
             chunks_[c].fluxW.assign(scene_.receiver.pixelCount(), 0.0);
     }
     prepareSamples();
-    heightsF_.resize(std::size_t(grid_.nx) * grid_.ny);
 }
 
 void CpuRenderer::prepareSamples() {
@@ -86,15 +85,16 @@ namespace {
 // specialisations and not in others (bilinear ran 5 times slower than it should).
 template <LightType L, MaterialType M>
 [[gnu::noinline, gnu::flatten]] void traceBlock(const TraceParams& params,
-                                                const float* __restrict heights, int pi, int pj,
+                                                const SpanPoly<float>& spanPoly, int pi, int pj,
                                                 const float* __restrict u,
                                                 const float* __restrict v, int m,
                                                 float* __restrict fx, float* __restrict fy,
                                                 float* __restrict fl) {
     const TraceParams p = params;
+    const SpanPoly<float> span = spanPoly;
 #pragma omp simd
     for (int k = 0; k < m; ++k) {
-        const Hit h = traceSample<L, M>(p, heights, pi, pj, u[k], v[k]);
+        const Hit h = tracePolySample<L, M>(p, span, pi, pj, u[k], v[k]);
         fx[k] = h.fx;
         fy[k] = h.fy;
         fl[k] = h.fluxW;
@@ -104,7 +104,7 @@ template <LightType L, MaterialType M>
 }  // namespace
 
 template <LightType L, MaterialType M, SplatKind S, typename A, bool X>
-void CpuRenderer::renderChunk(Chunk& c, const float* heights) const {
+void CpuRenderer::renderChunk(Chunk& c, const double* heights) const {
     const int n = settings_.samplesPerPatch;
     const int spansX = grid_.spansX();
     const int width = params_.width, height = params_.height;
@@ -124,6 +124,9 @@ void CpuRenderer::renderChunk(Chunk& c, const float* heights) const {
     };
     for (int patch = c.patchBegin; patch < c.patchEnd; ++patch) {
         const int pi = patch % spansX, pj = patch / spansX;
+        // The span in power form, once per patch (the CUDA kernel builds the same per block).
+        SpanPoly<float> span;
+        makeSpanPoly(heights + std::int64_t(pj) * grid_.nx + pi, grid_.nx, p.zFrameMm, span);
         for (int s0 = 0; s0 < n; s0 += kBlock) {
             const int m = std::min(kBlock, n - s0);
             const float* u = us;
@@ -145,13 +148,13 @@ void CpuRenderer::renderChunk(Chunk& c, const float* heights) const {
                 const PhysicsParams x = physics_;
                 for (int k = 0; k < m; ++k) {
                     const PhysicsRandom r = physicsRandom(sampler_.seed, patch, s0 + k);
-                    const Hit h = traceSamplePhysics<L, M>(p, x, heights, pi, pj, u[k], v[k], r);
+                    const Hit h = traceSamplePhysics<L, M>(p, x, span, pi, pj, u[k], v[k], r);
                     fx[k] = h.fx;
                     fy[k] = h.fy;
                     fl[k] = h.fluxW;
                 }
             } else {
-                traceBlock<L, M>(p, heights, pi, pj, u, v, m, fx, fy, fl);
+                traceBlock<L, M>(p, span, pi, pj, u, v, m, fx, fy, fl);
             }
             for (int k = 0; k < m; ++k) {
                 const Footprint f = footprint<S>(Hit{fx[k], fy[k], fl[k]}, width, height);
@@ -174,7 +177,7 @@ void CpuRenderer::renderChunk(Chunk& c, const float* heights) const {
 }
 
 template <typename A, bool X>
-void CpuRenderer::renderChunkFor(Chunk& c, const float* heights) const {
+void CpuRenderer::renderChunkFor(Chunk& c, const double* heights) const {
     withSceneFeatures(
         scene_.light.type, scene_.material.type, settings_.splat, [&](auto l, auto m, auto s) {
             renderChunk<decltype(l)::value, decltype(m)::value, decltype(s)::value, A, X>(c,
@@ -183,9 +186,7 @@ void CpuRenderer::renderChunkFor(Chunk& c, const float* heights) const {
 }
 
 void CpuRenderer::renderFlux(const double* heights, double* fluxW) {
-    const std::size_t nc = heightsF_.size();
-    for (std::size_t i = 0; i < nc; ++i) heightsF_[i] = heightInFrame(params_, heights[i]);
-    const float* h = heightsF_.data();
+    const double* h = heights;
     const int nChunks = static_cast<int>(chunks_.size());
 
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads_)
@@ -261,21 +262,21 @@ void CpuRenderer::mse(const double* heights, int batch, const double* target, do
 }
 
 double CpuRenderer::incidentFluxW(const double* heights) const {
-    std::vector<float> h(std::size_t(grid_.nx) * grid_.ny);
-    for (std::size_t i = 0; i < h.size(); ++i) h[i] = heightInFrame(params_, heights[i]);
     const int patches = grid_.patchCount(), spansX = grid_.spansX();
     const int n = settings_.samplesPerPatch;
     std::vector<double> perPatch(patches);  // summed in order below: deterministic
 #pragma omp parallel for schedule(static) num_threads(threads_)
     for (int patch = 0; patch < patches; ++patch) {
         const int pi = patch % spansX, pj = patch / spansX;
+        SpanPoly<float> span;
+        makeSpanPoly(heights + std::int64_t(pj) * grid_.nx + pi, grid_.nx, params_.zFrameMm, span);
         double acc = 0;
         for (int k = 0; k < n; ++k) {
             const SamplePoint sp = samplePoint(sampler_, patch, k);
             const Incidence in =
                 scene_.light.type == LightType::Point
-                    ? illuminate<LightType::Point>(params_, h.data(), pi, pj, sp.u, sp.v)
-                    : illuminate<LightType::Directional>(params_, h.data(), pi, pj, sp.u, sp.v);
+                    ? illuminatePoly<LightType::Point>(params_, span, pi, pj, sp.u, sp.v)
+                    : illuminatePoly<LightType::Directional>(params_, span, pi, pj, sp.u, sp.v);
             acc += in.fluxW;
         }
         perPatch[patch] = acc;

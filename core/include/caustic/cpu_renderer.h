@@ -50,10 +50,11 @@ class CpuRenderer final : public Renderer {
         std::int64_t lo = 0, hi = -1;  // pixel index range touched by the last render
     };
     // X: the scene asks for optional physics (physics.h); false runs the paper's model only.
+    // `heights`: the nx*ny control heights in scene coordinates (mm).
     template <LightType L, MaterialType M, SplatKind S, typename A, bool X>
-    void renderChunk(Chunk& c, const float* heights) const;
+    void renderChunk(Chunk& c, const double* heights) const;
     template <typename A, bool X>
-    void renderChunkFor(Chunk& c, const float* heights) const;
+    void renderChunkFor(Chunk& c, const double* heights) const;
     void prepareSamples();
 
     Scene scene_;
@@ -65,7 +66,6 @@ class CpuRenderer final : public Renderer {
     int threads_;
     std::vector<Chunk> chunks_;
     std::vector<float> tableU_, tableV_;  // Hammersley points, shared by every patch
-    std::vector<float> heightsF_;
 };
 
 }  // namespace caustic

@@ -63,12 +63,13 @@ CAUSTIC_CPU_GPU inline PhysicsRandom physicsRandom(std::uint32_t seed, int patch
             hashToUnit(hash32(k + 3u))};
 }
 
-// traceSample with the optional physics of `x`; the same landing point and flux as
-// traceSample<L, M> when x.any() is false. `r` picks the wavelength and the source point.
-template <LightType L, MaterialType M, typename H>
+// tracePolySample with the optional physics of `x`; the same landing point and flux as
+// tracePolySample<L, M> when x.any() is false. `span` as for illuminatePoly; `r` picks the
+// wavelength and the source point.
+template <LightType L, MaterialType M>
 CAUSTIC_CPU_GPU inline Hit traceSamplePhysics(const TraceParams& p0, const PhysicsParams& x,
-                                              const H* heights, int pi, int pj, float u, float v,
-                                              PhysicsRandom r) {
+                                              const SpanPoly<float>& span, int pi, int pj, float u,
+                                              float v, PhysicsRandom r) {
     TraceParams p = p0;
     if constexpr (L == LightType::Point) {
         // A uniform point of the ball: radius R cbrt(a), direction from (b, c).
@@ -84,25 +85,26 @@ CAUSTIC_CPU_GPU inline Hit traceSamplePhysics(const TraceParams& p0, const Physi
         k = k < x.wavelengths ? k : x.wavelengths - 1;
         p.eta = x.etas[k];
     }
-    const Incidence in = illuminate<L>(p, heights, pi, pj, u, v);
+    const Incidence in = illuminatePoly<L>(p, span, pi, pj, u, v);
     float flux = in.fluxW;
-    Vec3f out;
-    const float cosi = std::fabs(dot(in.dir, in.normal));
+    Vec3f out;  // along the outgoing ray, |out| = |in.dir| (optics.h)
+    const float cosi = std::fabs(in.nDotDir) * in.invNormDir;
     if constexpr (M == MaterialType::Reflective) {
-        out = reflect(in.dir, in.normal);
+        out = reflectScaled(in.dir, in.normal, in.nDotDir, in.invNormDir, in.dirPerNormal);
         flux *= x.fresnel ? fresnelReflectance(cosi, x.fresnelEta) : p.reflectance;
     } else {
         bool ok;
-        out = refract(in.dir, in.normal, p.eta, ok);
+        out =
+            refractScaled(in.dir, in.normal, in.nDotDir, in.invNormDir, in.dirPerNormal, p.eta, ok);
         flux = ok ? flux : 0.0f;
         if (x.fresnel) flux *= 1.0f - fresnelReflectance(cosi, p.eta);
     }
-    const float t = (p.receiverZMm - in.pointMm.z) / out.z;  // = path length: |out| = 1
-    if (!(t > 0.0f)) flux = 0.0f;
-    if (x.absorptionPerMm > 0) flux *= std::exp(-x.absorptionPerMm * (t > 0.0f ? t : 0.0f));
-    const float hx = in.pointMm.x + t * out.x;
-    const float hy = in.pointMm.y + t * out.y;
-    return {(hx - p.rx0Mm) * p.pixelsPerMmX, (p.ry1Mm - hy) * p.pixelsPerMmY, flux};
+    const float t = receiverRayParameter(p, in.pointMm, out);
+    if (x.absorptionPerMm > 0) {
+        const float pathMm = (t > 0.0f ? t : 0.0f) * std::sqrt(dotFused(out, out));
+        flux *= std::exp(-x.absorptionPerMm * pathMm);
+    }
+    return receiverHit(p, in.pointMm, out, t, flux);
 }
 
 }  // namespace caustic

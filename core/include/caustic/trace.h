@@ -28,10 +28,11 @@ enum class SplatKind : int { Nearest = 0, Bilinear = 1 };
 //
 // Positions are in the scene's local frame: relative to (frameCoordinateMm of the aperture's
 // centre in x and y, the grid's zFrameMm in z), subtracted in double on the host. Heights reach
-// the float arithmetic through heightInFrame, also subtracted in double. Float then resolves a
-// scene anywhere: a 100 mm surface 100 m above the origin keeps the 1e-8 mm resolution it has
-// at z = 0, where plain float positions would resolve 8e-3 mm. Scenes near the origin have the
-// frame at the origin and are computed exactly as without it.
+// the float arithmetic through the span's power form (makeSpanPoly with zFrameMm) or through
+// heightInFrame, also subtracted in double. Float then resolves a scene anywhere: a 100 mm
+// surface 100 m above the origin keeps the 1e-8 mm resolution it has at z = 0, where plain
+// float positions would resolve 8e-3 mm. Scenes near the origin have the frame at the origin
+// and are computed exactly as without it.
 struct TraceParams {
     // light
     Vec3f lightPosMm{0, 0, 0};    // point light
@@ -64,72 +65,113 @@ struct Hit {
     float fx, fy, fluxW;
 };
 
-// A sample point on the surface as the light sees it.
+// A sample point on the surface as the light sees it. The vectors are not normalised (see
+// optics.h); the scalars carry what the normalisation would have given.
 struct Incidence {
-    Vec3f pointMm;  // P
-    Vec3f normal;   // unit normal (+z side)
-    Vec3f dir;      // unit propagation direction of the incoming light
-    float fluxW;    // flux the sample carries onto the surface (Eq. 4 over N)
+    Vec3f pointMm;       // P
+    Vec3f normal;        // n = dP/du x dP/dv (+z side); |n| is the area element
+    Vec3f dir;           // propagation direction of the incoming light: P - L, or D (unit)
+    float nDotDir;       // n . dir
+    float invNormDir;    // 1 / (|n| |dir|): cos(incidence) = |nDotDir| * invNormDir
+    float dirPerNormal;  // |dir| / |n|
+    float fluxW;         // flux the sample carries onto the surface (Eq. 4 over N)
 };
 
-// Sample (u, v) of patch (pi, pj). `span` points at the patch's first control height and
-// `stride` is the distance between its rows: the whole grid (heights + pj*nx + pi, stride nx)
-// or a 4x4 copy of the span (stride 4, as the CUDA kernels keep it in registers).
+// Sample (u, v) of patch (pi, pj), whose span is `span` in power form in the frame
+// (makeSpanPoly with p.zFrameMm).
+// Three correctly rounded square roots or divisions for a point light (|n|, r, 1/(|n| r)),
+// two for a directional one.
+template <LightType L>
+CAUSTIC_CPU_GPU inline Incidence illuminatePoly(const TraceParams& p, const SpanPoly<float>& span,
+                                                int pi, int pj, float u, float v) {
+    const SpanSample<float> s = evalSpanPoly(span, u, v);
+    const Vec3f P{mulAdd(static_cast<float>(pi) + u, p.hxMm, p.x0Mm),
+                  mulAdd(static_cast<float>(pj) + v, p.hyMm, p.y0Mm), s.z};
+    // dP/du = (hx, 0, zu), dP/dv = (0, hy, zv): n = (-hy zu, -hx zv, hx hy).
+    const Vec3f n{-p.hyMm * s.zu, -p.hxMm * s.zv, p.hxMm * p.hyMm};
+    const float nLen = std::sqrt(dotFused(n, n));
+    if constexpr (L == LightType::Point) {
+        const Vec3f toP = P - p.lightPosMm;
+        const float r2 = dotFused(toP, toP);
+        const float r = std::sqrt(r2);
+        const float invNR = 1.0f / (nLen * r);  // never overflows where r2 does not
+        const float invR = invNR * nLen;
+        const float dn = dotFused(n, toP);
+        // I |n| |n^.d^| / r^2 / N
+        const float flux =
+            (p.intensityWPerSr * p.invSamples) * ((std::fabs(dn) * invNR) * (nLen * (invR * invR)));
+        return {P, n, toP, dn, invNR, r2 * invNR, flux};
+    } else {
+        const float invN = 1.0f / nLen;
+        const float dn = dotFused(n, p.lightDir);
+        // E |n| |n^.D| / N = E |n . D| / N
+        const float flux = (p.irradianceWPerMm2 * p.invSamples) * std::fabs(dn);
+        return {P, n, p.lightDir, dn, invN, invN, flux};
+    }
+}
+
+// The ray P + t out (out of any length) meets the receiver plane z = receiverZMm at this t;
+// the path length from P is t |out|.
+CAUSTIC_CPU_GPU inline float receiverRayParameter(const TraceParams& p, Vec3f pointMm, Vec3f out) {
+    return (p.receiverZMm - pointMm.z) / out.z;
+}
+
+// Where that ray lands, carrying fluxW; only forward hits (t > 0) count.
+CAUSTIC_CPU_GPU inline Hit receiverHit(const TraceParams& p, Vec3f pointMm, Vec3f out, float t,
+                                       float fluxW) {
+    const float hx = mulAdd(t, out.x, pointMm.x);
+    const float hy = mulAdd(t, out.y, pointMm.y);
+    return {(hx - p.rx0Mm) * p.pixelsPerMmX, (p.ry1Mm - hy) * p.pixelsPerMmY,
+            t > 0.0f ? fluxW : 0.0f};
+}
+
+// Traces sample (u, v) of patch (pi, pj) to the receiver; `span` as for illuminatePoly.
+template <LightType L, MaterialType M>
+CAUSTIC_CPU_GPU inline Hit tracePolySample(const TraceParams& p, const SpanPoly<float>& span,
+                                           int pi, int pj, float u, float v) {
+    const Incidence in = illuminatePoly<L>(p, span, pi, pj, u, v);
+    float flux = in.fluxW;
+    Vec3f out;  // along the outgoing ray, any length
+    if constexpr (M == MaterialType::Reflective) {
+        out = reflectScaled(in.dir, in.normal, in.nDotDir, in.invNormDir, in.dirPerNormal);
+        flux *= p.reflectance;
+    } else {
+        bool ok;
+        out =
+            refractScaled(in.dir, in.normal, in.nDotDir, in.invNormDir, in.dirPerNormal, p.eta, ok);
+        flux = ok ? flux : 0.0f;
+    }
+    return receiverHit(p, in.pointMm, out, receiverRayParameter(p, in.pointMm, out), flux);
+}
+
+// The same from control heights in the frame (heightInFrame, as sampleFluxBoundW takes them):
+// `span` points at the patch's first control height and `stride` is the distance between its
+// rows (the whole grid: heights + pj*nx + pi, stride nx). Builds the power form on every call:
+// for tests and one-off samples, not for loops (the renderers build it once per patch, from
+// the scene's heights and p.zFrameMm).
 template <LightType L, typename H>
 CAUSTIC_CPU_GPU inline Incidence illuminateSpan(const TraceParams& p, const H* span, int stride,
                                                 int pi, int pj, float u, float v) {
-    const SpanSample<float> s = evalSpan<float>(span, stride, u, v);
-    const Vec3f P{p.x0Mm + (static_cast<float>(pi) + u) * p.hxMm,
-                  p.y0Mm + (static_cast<float>(pj) + v) * p.hyMm, s.z};
-    // dP/du = (hx, 0, zu), dP/dv = (0, hy, zv): n = (-hy zu, -hx zv, hx hy).
-    const Vec3f n{-p.hyMm * s.zu, -p.hxMm * s.zv, p.hxMm * p.hyMm};
-    const Vec3f nHat = (1.0f / length(n)) * n;
-    Vec3f d;
-    float flux;
-    if constexpr (L == LightType::Point) {
-        const Vec3f toP = P - p.lightPosMm;
-        const float r2 = dot(toP, toP);
-        d = (1.0f / std::sqrt(r2)) * toP;
-        flux = p.intensityWPerSr * std::fabs(dot(n, d)) / r2 * p.invSamples;
-    } else {
-        d = p.lightDir;
-        flux = p.irradianceWPerMm2 * std::fabs(dot(n, d)) * p.invSamples;
-    }
-    return {P, nHat, d, flux};
+    SpanPoly<float> poly;
+    makeSpanPoly(span, stride, 0.0, poly);
+    return illuminatePoly<L>(p, poly, pi, pj, u, v);
 }
 
-// Sample (u, v) of patch (pi, pj). `heights` is the nx*ny control grid, x fastest.
+template <LightType L, MaterialType M, typename H>
+CAUSTIC_CPU_GPU inline Hit traceSpanSample(const TraceParams& p, const H* span, int stride, int pi,
+                                           int pj, float u, float v) {
+    SpanPoly<float> poly;
+    makeSpanPoly(span, stride, 0.0, poly);
+    return tracePolySample<L, M>(p, poly, pi, pj, u, v);
+}
+
+// Sample (u, v) of patch (pi, pj). `heights` is the nx*ny control grid in the frame, x fastest.
 template <LightType L, typename H>
 CAUSTIC_CPU_GPU inline Incidence illuminate(const TraceParams& p, const H* heights, int pi, int pj,
                                             float u, float v) {
     return illuminateSpan<L>(p, heights + pj * p.nx + pi, p.nx, pi, pj, u, v);
 }
 
-// Traces sample (u, v) of patch (pi, pj) to the receiver; `span` and `stride` as for
-// illuminateSpan.
-template <LightType L, MaterialType M, typename H>
-CAUSTIC_CPU_GPU inline Hit traceSpanSample(const TraceParams& p, const H* span, int stride, int pi,
-                                           int pj, float u, float v) {
-    const Incidence in = illuminateSpan<L>(p, span, stride, pi, pj, u, v);
-    float flux = in.fluxW;
-    Vec3f out;
-    if constexpr (M == MaterialType::Reflective) {
-        out = reflect(in.dir, in.normal);
-        flux *= p.reflectance;
-    } else {
-        bool ok;
-        out = refract(in.dir, in.normal, p.eta, ok);
-        flux = ok ? flux : 0.0f;
-    }
-    // Intersect the receiver plane z = receiverZ; only forward hits count.
-    const float t = (p.receiverZMm - in.pointMm.z) / out.z;
-    if (!(t > 0.0f)) flux = 0.0f;
-    const float hx = in.pointMm.x + t * out.x;
-    const float hy = in.pointMm.y + t * out.y;
-    return {(hx - p.rx0Mm) * p.pixelsPerMmX, (p.ry1Mm - hy) * p.pixelsPerMmY, flux};
-}
-
-// Traces sample (u, v) of patch (pi, pj) to the receiver.
 template <LightType L, MaterialType M, typename H>
 CAUSTIC_CPU_GPU inline Hit traceSample(const TraceParams& p, const H* heights, int pi, int pj,
                                        float u, float v) {
