@@ -173,8 +173,8 @@ struct CudaRenderer::Impl {
         const LightType L = scene.light.type;
         const MaterialType M = scene.material.type;
         const SplatKind S = settings.splat;
-        const dim3 gridDim(static_cast<unsigned>(grid.patchCount() * a.tilesPerPatch),
-                           static_cast<unsigned>(batch));
+        const dim3 gridDim(static_cast<unsigned>(grid.spansX() * a.tilesPerPatch),
+                           static_cast<unsigned>(grid.spansY()), static_cast<unsigned>(batch));
         const std::size_t shared = std::size_t(a.windowPixels) * sizeof(unsigned int);
         // Eight specialisations: a feature the scene lacks costs nothing (habit 2).
         auto go = [&](auto kernel) {
@@ -198,8 +198,9 @@ struct CudaRenderer::Impl {
     void enqueue(const double* dHeightsIn, int batch, const double* target, double* irradianceOut,
                  double* mseOut, const Step& step = {}) {
         CAUSTIC_CHECK_LE(batch, capacity);
-        constexpr int kMaxGridY = 65535;
-        CAUSTIC_CHECK_LE(batch, kMaxGridY);
+        constexpr int kMaxGridYZ = 65535;  // trace grid: span rows in y, candidates in z
+        CAUSTIC_CHECK_LE(batch, kMaxGridYZ);
+        CAUSTIC_CHECK_LE(grid.spansY(), kMaxGridYZ);
         const int tileSamples = tileSamplesFor(batch);
         const bool large = tileSamples == cuda::kLargeBlock * cuda::kLargeK;
         cuda::TraceLaunch a{};

@@ -61,43 +61,77 @@ __device__ inline void blockMinMax(int& lo, int& hi, int* sLo, int* sHi) {
     }
 }
 
-// One block: tile blockIdx.x % tilesPerPatch of patch blockIdx.x / tilesPerPatch of candidate
-// blockIdx.y; BLOCK threads, K samples each (sample i = tile*BLOCK*K + k*BLOCK + thread).
-// Phase 1 traces the K samples into registers and finds the pixel-index range they splat
-// into (meanwhile warp 0 works out the patch's unit); phase 2 adds their counts to a shared
-// window over that range (or straight into the image when it does not fit) and adds the
-// window's non-zero counts to the image.
+// What phase 1 of traceTiles keeps of a sample for phase 2. Nearest: its footprint as a pixel
+// index (row 0, column idx: splatFootprint adds to iy * width + ix) and flux, 2 registers.
+// Bilinear: the hit, 3 registers (its footprint has 5), placed again in phase 2.
+template <SplatKind S>
+struct KeptSample {
+    Hit hit;
+    __device__ void keep(const Hit& h, int, int) { hit = h; }
+    __device__ Footprint footprint(int width, int height) const {
+        return caustic::footprint<S>(hit, width, height);
+    }
+};
+template <>
+struct KeptSample<SplatKind::Nearest> {
+    int idx;
+    float fluxW;
+    __device__ void keep(const Hit& h, int width, int height) {
+        const Footprint f = caustic::footprint<SplatKind::Nearest>(h, width, height);
+        idx = f.iy * width + f.ix;
+        fluxW = f.fluxW;
+    }
+    __device__ Footprint footprint(int, int) const { return {idx, 0, 0.0f, 0.0f, fluxW}; }
+};
+
+// One block: tile blockIdx.x % tilesPerPatch of span column blockIdx.x / tilesPerPatch, span
+// row blockIdx.y, candidate blockIdx.z; BLOCK threads, K samples each (sample i =
+// tile*BLOCK*K + k*BLOCK + thread). The first 28 threads put the span's power form in shared
+// memory (makeSpanPoly's coefficients, one each), then every thread keeps it in registers.
+// Phase 1 traces the K samples and finds the pixel-index range they splat into (meanwhile
+// warp 0 works out the patch's unit); phase 2 adds their counts to a shared window over that
+// range (or straight into the image when it does not fit) and adds the window's non-zero
+// counts to the image.
 template <LightType L, MaterialType M, SplatKind S, int BLOCK, int K>
 __global__ void __launch_bounds__(BLOCK) traceTiles(const TraceLaunch a) {
     extern __shared__ unsigned int window[];
     __shared__ int sLo[BLOCK / 32], sHi[BLOCK / 32];
     __shared__ float sSpan[16];
+    __shared__ float sPoly[kSpanPolyCoefficients];
     __shared__ float sBound;
     __shared__ FluxQuantum sQuantum;
 
-    const int b = blockIdx.y;
-    const int patch = static_cast<int>(blockIdx.x) / a.tilesPerPatch;
-    const int tile = static_cast<int>(blockIdx.x) - patch * a.tilesPerPatch;
-    const int pi = patch % a.spansX, pj = patch / a.spansX;
-    // The patch's 16 control heights, one thread each, then in every thread's registers.
-    if (threadIdx.x < 16) {
-        const int r = threadIdx.x >> 2, q = threadIdx.x & 3;
-        sSpan[threadIdx.x] = heightInFrame(
-            a.p, a.heights[static_cast<long long>(b) * a.controls + (pj + r) * a.p.nx + pi + q]);
+    const int b = blockIdx.z;
+    const int pj = blockIdx.y;
+    // Uniform: no integer division in the common case of one tile per patch.
+    const int pi = a.tilesPerPatch == 1 ? static_cast<int>(blockIdx.x)
+                                        : static_cast<int>(blockIdx.x) / a.tilesPerPatch;
+    const int tile = static_cast<int>(blockIdx.x) - pi * a.tilesPerPatch;
+    const int patch = pj * a.spansX + pi;
+    // The power form and the flux bound's 16 control heights, both in the frame (trace.h).
+    if (threadIdx.x < kSpanPolyCoefficients) {
+        const double* c = a.heights + static_cast<long long>(b) * a.controls + pj * a.p.nx + pi;
+        sPoly[threadIdx.x] = spanPolyCoefficient<float>(c, a.p.nx, a.p.zFrameMm, threadIdx.x);
+        if (threadIdx.x < 16)
+            sSpan[threadIdx.x] =
+                heightInFrame(a.p, c[(threadIdx.x >> 2) * a.p.nx + (threadIdx.x & 3)]);
     }
     __syncthreads();
-    float span[16];
+    SpanPoly<float> span;
 #pragma unroll
-    for (int t = 0; t < 16; ++t) span[t] = sSpan[t];
+    for (int t = 0; t < 16; ++t) span.a[t] = sPoly[t];
+#pragma unroll
+    for (int t = 0; t < 12; ++t) span.du[t] = sPoly[16 + t];
 
     const int width = a.p.width, height = a.p.height;
-    Hit hits[K];
+    KeptSample<S> kept[K];
     int lo = INT_MAX, hi = -1;
+    float maxFlux = 0.0f;
     const int i0 = tile * BLOCK * K + static_cast<int>(threadIdx.x);
 #pragma unroll
     for (int k = 0; k < K; ++k) {
         const int i = i0 + k * BLOCK;
-        hits[k] = Hit{0.0f, 0.0f, 0.0f};
+        Hit h{0.0f, 0.0f, 0.0f};
         if (i < a.samplesPerPatch) {
             float u, v;
             if (a.uv) {
@@ -109,26 +143,25 @@ __global__ void __launch_bounds__(BLOCK) traceTiles(const TraceLaunch a) {
                 u = sp.u;
                 v = sp.v;
             }
-            hits[k] = traceSpanSample<L, M>(a.p, span, 4, pi, pj, u, v);
+            h = tracePolySample<L, M>(a.p, span, pi, pj, u, v);
         }
-        splat<S>(hits[k], width, height, [&](int idx, float) {
+        maxFlux = fmaxf(maxFlux, h.fluxW);
+        kept[k].keep(h, width, height);
+        splatFootprint<S>(kept[k].footprint(width, height), width, height, [&](int idx, float) {
             lo = min(lo, idx);
             hi = max(hi, idx);
         });
     }
     // The patch's unit, once per block (published by the barrier in blockMinMax).
     if (threadIdx.x == 0) {
-        sBound = sampleFluxBoundW<L, M>(a.p, span, 4, pi, pj);
+        sBound = sampleFluxBoundW<L, M>(a.p, sSpan, 4, pi, pj);
         sQuantum = patchQuantum(sBound, a.samplesPerPatch, a.globalExp, a.maxShift);
     }
     blockMinMax<BLOCK>(lo, hi, sLo, sHi);
     const float bound = sBound;
     const FluxQuantum qn = sQuantum;
     unsigned int* status = a.status + b;
-    bool violated = false;
-#pragma unroll
-    for (int k = 0; k < K; ++k) violated |= hits[k].fluxW > bound;
-    if (violated) atomicOr(status, kStatusBoundViolated);
+    if (maxFlux > bound) atomicOr(status, kStatusBoundViolated);
     if (qn.outOfRange) {  // uniform over the block, as everything below that returns early
         if (threadIdx.x == 0) atomicOr(status, kStatusOutOfRange);
         return;
@@ -141,13 +174,14 @@ __global__ void __launch_bounds__(BLOCK) traceTiles(const TraceLaunch a) {
         bool overflow = false;
 #pragma unroll
         for (int k = 0; k < K; ++k)
-            splat<S>(hits[k], width, height, [&](int idx, float f) {
-                const unsigned long long n = fluxCount64(f, unitsPerW);
-                if (n > a.unboundedLimit)
-                    overflow = true;
-                else if (n != 0ull)
-                    atomicAdd(image + idx, n);
-            });
+            splatFootprint<S>(kept[k].footprint(width, height), width, height,
+                              [&](int idx, float f) {
+                                  const unsigned long long n = fluxCount64(f, unitsPerW);
+                                  if (n > a.unboundedLimit)
+                                      overflow = true;
+                                  else if (n != 0ull)
+                                      atomicAdd(image + idx, n);
+                              });
         if (overflow) atomicOr(status, kStatusOutOfRange);
         return;
     }
@@ -163,17 +197,19 @@ __global__ void __launch_bounds__(BLOCK) traceTiles(const TraceLaunch a) {
     if (extent > a.windowPixels) {  // too wide for the window: the same counts, unbuffered
 #pragma unroll
         for (int k = 0; k < K; ++k)
-            splat<S>(hits[k], width, height, [&](int idx, float f) {
-                const unsigned int n = count(f);
-                if (n != 0u) atomicAdd(image + idx, static_cast<unsigned long long>(n) << shift);
-            });
+            splatFootprint<S>(
+                kept[k].footprint(width, height), width, height, [&](int idx, float f) {
+                    const unsigned int n = count(f);
+                    if (n != 0u)
+                        atomicAdd(image + idx, static_cast<unsigned long long>(n) << shift);
+                });
         return;
     }
     for (int j = threadIdx.x; j < extent; j += BLOCK) window[j] = 0u;
     __syncthreads();
 #pragma unroll
     for (int k = 0; k < K; ++k)
-        splat<S>(hits[k], width, height, [&](int idx, float f) {
+        splatFootprint<S>(kept[k].footprint(width, height), width, height, [&](int idx, float f) {
             const unsigned int n = count(f);
             if (n != 0u) atomicAdd(window + (idx - lo), n);
         });
