@@ -3,8 +3,9 @@
 //
 // One launch sequence per call renders every candidate of the batch and, for mse(), reduces
 // each image against the target on the device: a trace kernel (one block per tile of samples
-// of one patch of one candidate, calling traceSpanSample and splat from trace.h) and a finish
-// kernel (per candidate: irradiance, squared error, deterministic reduction, clearing).
+// of one patch of one candidate, calling tracePolySample and splatFootprint from trace.h) and
+// a finish kernel (per candidate: irradiance, squared error, deterministic reduction,
+// clearing).
 //
 // Determinism: flux is accumulated as integers (flux_quantum.h), so an image is bit-identical
 // from run to run, for any batch size, tile size or window size, and a candidate's image does
