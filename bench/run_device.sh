@@ -4,7 +4,8 @@
 # cost of exact arithmetic (a second build with FMA contraction). Logs go to $OUT/logs.tgz;
 # the summary is printed last.
 #
-#   COMMIT=<hash> [PEER=torch_peer.py] [NCU=0] bench/run_device.sh [stage...]
+#   COMMIT=<hash> [PEER=torch_peer.py] [NCU=0] [BENCH_BACKEND=cuda] [BENCH_MIN_TIME=s] [BUDGET=s] \
+#     bench/run_device.sh [stage...]
 #       stages: build test sanitize bench peer fma spsa e2e reconstruct tolerance accuracy
 #       (default: all)
 # The machine needs CMake, a C++20 compiler, nvcc, Eigen, nlohmann-json, CLI11, GoogleTest
@@ -63,7 +64,7 @@ if has test; then
 fi
 
 if has bench; then
-  ./build/bin/caustic bench --backend all --min-time 1 --max-call 10 \
+  ./build/bin/caustic bench --backend "${BENCH_BACKEND:-all}" --min-time "${BENCH_MIN_TIME:-1}" --max-call 10 \
     --json "$LOG/bench_caustic.json" 2>&1 | tee "$LOG/bench_caustic.txt" | tail -20 >>"$SUMMARY"
   ./build/bin/caustic_bench --benchmark_filter='Cuda' --benchmark_min_time=0.5s \
     --benchmark_format=console --benchmark_out="$LOG/gbench.json" \
@@ -96,7 +97,24 @@ if has peer && ! late 60 peer; then
   fi
 fi
 
-if has spsa && [ -x build/bin/caustic_spsa_bench ]; then
+# The sanitizers come before the longer stages, so that a short call still runs them.
+if has sanitize && ! late 150 sanitize; then
+  CS=$(command -v compute-sanitizer || echo /usr/local/cuda/bin/compute-sanitizer)
+  T=./build/tests/cuda/caustic_cuda_tests
+  timeout 120 "$CS" --tool memcheck --leak-check full --error-exitcode 9 $T \
+    --gtest_filter='CudaRenderer.*:*point_refractive_nearest_hammersley:*directional_reflective_bilinear_random:CudaSpsa.SmallLoop*' \
+    >"$LOG/memcheck.txt" 2>&1
+  note "memcheck: exit $? ($(grep -E 'ERROR SUMMARY' "$LOG/memcheck.txt" | tail -1))"
+  timeout 90 "$CS" --tool racecheck --racecheck-report all --error-exitcode 9 $T \
+    --gtest_filter='CudaRenderer.SmallScene*:CudaSpsa.Small*' \
+    >"$LOG/racecheck.txt" 2>&1
+  note "racecheck: exit $? ($(grep -E 'RACECHECK SUMMARY|ERROR SUMMARY' "$LOG/racecheck.txt" | tail -1))"
+  timeout 45 "$CS" --tool synccheck --error-exitcode 9 $T \
+    --gtest_filter='CudaRenderer.SmallScene*' >"$LOG/synccheck.txt" 2>&1
+  note "synccheck: exit $? ($(grep -E 'ERROR SUMMARY' "$LOG/synccheck.txt" | tail -1))"
+fi
+
+if has spsa && ! late 30 spsa && [ -x build/bin/caustic_spsa_bench ]; then
   TRUTH=()
   [ -f samples/reconstruction/smooth_truth.json ] && TRUTH=(--truth samples/reconstruction/smooth_truth.json)
   ./build/bin/caustic_spsa_bench "${TRUTH[@]}" --json "$LOG/spsa.json" 2>&1 | tee "$LOG/spsa.txt" | tail -30 >>"$SUMMARY"
@@ -104,7 +122,7 @@ fi
 
 # The smooth water reconstruction end to end (issue of the CUDA backend's goals): one run of
 # samples/reconstruction/smooth.json, its seconds, where they go, and the time to 0.005 mm.
-if has e2e && [ -x build/bin/caustic_reconstruct ]; then
+if has e2e && ! late 30 e2e && [ -x build/bin/caustic_reconstruct ]; then
   for rep in 1 2; do
     timeout 60 ./build/bin/caustic_reconstruct samples/reconstruction/smooth.json \
       --truth samples/reconstruction/smooth_truth.json -o "$LOG/e2e$rep" --backend cuda \
@@ -156,21 +174,6 @@ if has accuracy && ! late 120 accuracy; then
   tail -70 "$LOG/speed_accuracy.txt" >>"$SUMMARY"
 fi
 
-if has sanitize && ! late 200 sanitize; then
-  CS=$(command -v compute-sanitizer || echo /usr/local/cuda/bin/compute-sanitizer)
-  T=./build/tests/cuda/caustic_cuda_tests
-  timeout 150 "$CS" --tool memcheck --leak-check full --error-exitcode 9 $T \
-    --gtest_filter='CudaRenderer.*:*point_refractive_nearest_hammersley:*directional_reflective_bilinear_random:CudaSpsa.SmallLoop*' \
-    >"$LOG/memcheck.txt" 2>&1
-  note "memcheck: exit $? ($(grep -E 'ERROR SUMMARY' "$LOG/memcheck.txt" | tail -1))"
-  timeout 120 "$CS" --tool racecheck --racecheck-report all --error-exitcode 9 $T \
-    --gtest_filter='CudaRenderer.SmallScene*:CudaSpsa.Small*' \
-    >"$LOG/racecheck.txt" 2>&1
-  note "racecheck: exit $? ($(grep -E 'RACECHECK SUMMARY|ERROR SUMMARY' "$LOG/racecheck.txt" | tail -1))"
-  timeout 60 "$CS" --tool synccheck --error-exitcode 9 $T \
-    --gtest_filter='CudaRenderer.SmallScene*' >"$LOG/synccheck.txt" 2>&1
-  note "synccheck: exit $? ($(grep -E 'ERROR SUMMARY' "$LOG/synccheck.txt" | tail -1))"
-fi
 
 if has fma && ! late 150 fma; then
   t0=$SECONDS
