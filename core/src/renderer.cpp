@@ -6,6 +6,17 @@
 
 namespace caustic {
 
+void centralDifferenceProbes(const double* theta, int p, int i0, int n, double hMm,
+                             std::vector<double>& heights) {
+    heights.resize(std::size_t(2 * n) * p);
+    for (int k = 0; k < n; ++k) {
+        std::copy(theta, theta + p, heights.begin() + std::size_t(2 * k) * p);
+        std::copy(theta, theta + p, heights.begin() + std::size_t(2 * k + 1) * p);
+        heights[std::size_t(2 * k) * p + i0 + k] += hMm;
+        heights[std::size_t(2 * k + 1) * p + i0 + k] -= hMm;
+    }
+}
+
 void Renderer::jacobianGram(const double* theta, double hMm, double* jtj) {
     const int p = grid().nx * grid().ny;
     const std::int64_t pixels = scene().receiver.pixelCount();
@@ -16,14 +27,8 @@ void Renderer::jacobianGram(const double* theta, double hMm, double* jtj) {
     std::vector<double> heights, images;
     for (int i0 = 0; i0 < p; i0 += chunk) {
         const int n = std::min(chunk, p - i0);
-        heights.resize(std::size_t(2 * n) * p);
+        centralDifferenceProbes(theta, p, i0, n, hMm, heights);
         images.resize(std::size_t(2 * n) * pixels);
-        for (int k = 0; k < n; ++k) {
-            std::copy(theta, theta + p, heights.begin() + std::size_t(2 * k) * p);
-            std::copy(theta, theta + p, heights.begin() + std::size_t(2 * k + 1) * p);
-            heights[std::size_t(2 * k) * p + i0 + k] += hMm;
-            heights[std::size_t(2 * k + 1) * p + i0 + k] -= hMm;
-        }
         render(heights.data(), 2 * n, images.data());
         for (int k = 0; k < n; ++k)
             for (std::int64_t px = 0; px < pixels; ++px)

@@ -134,13 +134,7 @@ void CudaRenderer::jacobianGram(const double* theta, double hMm, double* jtj) {
     std::vector<double> heights;
     for (int i0 = 0; i0 < p; i0 += chunk) {
         const int n = std::min(chunk, p - i0);
-        heights.resize(std::size_t(2 * n) * p);
-        for (int k = 0; k < n; ++k) {
-            std::copy(theta, theta + p, heights.begin() + std::size_t(2 * k) * p);
-            std::copy(theta, theta + p, heights.begin() + std::size_t(2 * k + 1) * p);
-            heights[std::size_t(2 * k) * p + i0 + k] += hMm;
-            heights[std::size_t(2 * k + 1) * p + i0 + k] -= hMm;
-        }
+        centralDifferenceProbes(theta, p, i0, n, hMm, heights);
         m.reserve(2 * n);
         m.reserveIrradiance(2 * n);
         m.uploadHeights(heights.data(), 2 * n);

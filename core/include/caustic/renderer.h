@@ -5,6 +5,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "caustic/bspline.h"
 #include "caustic/sampling.h"
@@ -33,6 +34,11 @@ struct RenderSettings {
         return s;
     }
 };
+
+// The 2n height vectors whose images difference columns i0 .. i0+n-1 of a central-difference
+// Jacobian at theta (p values): theta + h e_i, then theta - h e_i, for each i in turn.
+void centralDifferenceProbes(const double* theta, int p, int i0, int n, double hMm,
+                             std::vector<double>& heights);
 
 class Renderer {
   public:
