@@ -101,6 +101,29 @@ template <LightType L, MaterialType M>
     }
 }
 
+// The same with the optional physics: its own function for the same reason; the feature
+// tests are the same for every sample, so GCC can take them out of the loop.
+template <LightType L, MaterialType M>
+[[gnu::noinline, gnu::flatten]] void traceBlockPhysics(
+    const TraceParams& params, const PhysicsParams& physics, const SpanPoly<float>& spanPoly,
+    int pi, int pj, std::uint32_t seed, int patch, int s0, const float* __restrict u,
+    const float* __restrict v, int m, float* __restrict fx, float* __restrict fy,
+    float* __restrict fl) {
+    const TraceParams p = params;
+    const PhysicsParams x = physics;
+    const SpanPoly<float> span = spanPoly;
+    const bool random = x.random();
+#pragma omp simd
+    for (int k = 0; k < m; ++k) {
+        const PhysicsRandom r =
+            random ? physicsRandom(seed, patch, s0 + k) : PhysicsRandom{0.0f, 0.0f, 0.0f, 0.0f};
+        const Hit h = traceSamplePhysics<L, M>(p, x, span, pi, pj, u[k], v[k], r);
+        fx[k] = h.fx;
+        fy[k] = h.fy;
+        fl[k] = h.fluxW;
+    }
+}
+
 }  // namespace
 
 template <LightType L, MaterialType M, SplatKind S, typename A, bool X>
@@ -145,14 +168,8 @@ void CpuRenderer::renderChunk(Chunk& c, const double* heights) const {
             // footprint stays out of the simd loop: its tests are control flow to GCC 12, which
             // then leaves the whole trace scalar (5 times slower).
             if constexpr (X) {
-                const PhysicsParams x = physics_;
-                for (int k = 0; k < m; ++k) {
-                    const PhysicsRandom r = physicsRandom(sampler_.seed, patch, s0 + k);
-                    const Hit h = traceSamplePhysics<L, M>(p, x, span, pi, pj, u[k], v[k], r);
-                    fx[k] = h.fx;
-                    fy[k] = h.fy;
-                    fl[k] = h.fluxW;
-                }
+                traceBlockPhysics<L, M>(p, physics_, span, pi, pj, sampler_.seed, patch, s0, u, v,
+                                        m, fx, fy, fl);
             } else {
                 traceBlock<L, M>(p, span, pi, pj, u, v, m, fx, fy, fl);
             }

@@ -35,6 +35,8 @@ struct PhysicsParams {
     CAUSTIC_CPU_GPU bool any() const {
         return fresnel || absorptionPerMm > 0 || wavelengths > 0 || lightRadiusMm > 0;
     }
+    // Whether a sample needs its PhysicsRandom (a wavelength or a source point to draw).
+    CAUSTIC_CPU_GPU bool random() const { return wavelengths > 0 || lightRadiusMm > 0; }
 };
 
 // Unpolarised Fresnel reflectance of a dielectric interface for light arriving at cos(theta_i)
@@ -72,12 +74,14 @@ CAUSTIC_CPU_GPU inline Hit traceSamplePhysics(const TraceParams& p0, const Physi
                                               float v, PhysicsRandom r) {
     TraceParams p = p0;
     if constexpr (L == LightType::Point) {
-        // A uniform point of the ball: radius R cbrt(a), direction from (b, c).
-        const float rad = x.lightRadiusMm * std::cbrt(r.a);
-        const float cz = 1.0f - 2.0f * r.b, sz = std::sqrt(std::fmax(0.0f, 1.0f - cz * cz));
-        const float phi = 6.2831853f * r.c;
-        p.lightPosMm =
-            p.lightPosMm + Vec3f{rad * sz * std::cos(phi), rad * sz * std::sin(phi), rad * cz};
+        if (x.lightRadiusMm > 0) {
+            // A uniform point of the ball: radius R cbrt(a), direction from (b, c).
+            const float rad = x.lightRadiusMm * std::cbrt(r.a);
+            const float cz = 1.0f - 2.0f * r.b, sz = std::sqrt(std::fmax(0.0f, 1.0f - cz * cz));
+            const float phi = 6.2831853f * r.c;
+            p.lightPosMm =
+                p.lightPosMm + Vec3f{rad * sz * std::cos(phi), rad * sz * std::sin(phi), rad * cz};
+        }
     }
     int k = 0;
     if (x.wavelengths > 0) {
