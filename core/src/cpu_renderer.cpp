@@ -101,8 +101,8 @@ template <LightType L, MaterialType M>
     }
 }
 
-// The same with the optional physics: its own function for the same reason; the feature
-// tests are the same for every sample, so GCC can take them out of the loop.
+// The same with the optional physics, in a function of its own for the same reason. GCC 12
+// does not vectorise this loop (control flow in loop): the physics path stays scalar.
 template <LightType L, MaterialType M>
 [[gnu::noinline, gnu::flatten]] void traceBlockPhysics(
     const TraceParams& params, const PhysicsParams& physics, const SpanPoly<float>& spanPoly,
