@@ -101,8 +101,35 @@ template <LightType L, MaterialType M>
     }
 }
 
-// The same with the optional physics, in a function of its own for the same reason. GCC 12
-// does not vectorise this loop (control flow in loop): the physics path stays scalar.
+// The same with the optional physics, in a function of its own for the same reason. Fresnel
+// and dispersion trace without library calls, and that loop vectorises; absorption (exp) and
+// an extended source (cbrt, sin, cos) keep it scalar.
+template <LightType L, MaterialType M, bool Calls>
+inline void tracePhysicsLoop(const TraceParams& p, const PhysicsParams& x,
+                             const SpanPoly<float>& span, int pi, int pj, std::uint32_t seed,
+                             int patch, int s0, const float* __restrict u,
+                             const float* __restrict v, int m, float* __restrict fx,
+                             float* __restrict fy, float* __restrict fl) {
+    const std::uint32_t key = physicsKey(seed, patch);
+    const bool source = Calls && x.lightRadiusMm > 0;
+    const bool wavelength = !Calls || x.wavelengths > 0;
+#pragma omp simd
+    for (int k = 0; k < m; ++k) {
+        // physicsRandom's numbers, each only where a feature uses it: the source point's for an
+        // extended source, the wavelength's for dispersion (drawn in the vectorised loop anyway).
+        const std::uint32_t i = key + 4u * static_cast<std::uint32_t>(s0 + k);
+        const float a = source ? hashToUnit(hash32(i)) : 0.0f;
+        const float b = source ? hashToUnit(hash32(i + 1u)) : 0.0f;
+        const float c = source ? hashToUnit(hash32(i + 2u)) : 0.0f;
+        const float w = wavelength ? hashToUnit(hash32(i + 3u)) : 0.0f;
+        const Hit h = traceSamplePhysics<L, M, Calls>(p, x, span, pi, pj, u[k], v[k],
+                                                      PhysicsRandom{a, b, c, w});
+        fx[k] = h.fx;
+        fy[k] = h.fy;
+        fl[k] = h.fluxW;
+    }
+}
+
 template <LightType L, MaterialType M>
 [[gnu::noinline, gnu::flatten]] void traceBlockPhysics(
     const TraceParams& params, const PhysicsParams& physics, const SpanPoly<float>& spanPoly,
@@ -112,16 +139,10 @@ template <LightType L, MaterialType M>
     const TraceParams p = params;
     const PhysicsParams x = physics;
     const SpanPoly<float> span = spanPoly;
-    const bool random = x.random();
-#pragma omp simd
-    for (int k = 0; k < m; ++k) {
-        const PhysicsRandom r =
-            random ? physicsRandom(seed, patch, s0 + k) : PhysicsRandom{0.0f, 0.0f, 0.0f, 0.0f};
-        const Hit h = traceSamplePhysics<L, M>(p, x, span, pi, pj, u[k], v[k], r);
-        fx[k] = h.fx;
-        fy[k] = h.fy;
-        fl[k] = h.fluxW;
-    }
+    if (x.absorptionPerMm > 0 || x.lightRadiusMm > 0)
+        tracePhysicsLoop<L, M, true>(p, x, span, pi, pj, seed, patch, s0, u, v, m, fx, fy, fl);
+    else
+        tracePhysicsLoop<L, M, false>(p, x, span, pi, pj, seed, patch, s0, u, v, m, fx, fy, fl);
 }
 
 }  // namespace

@@ -57,10 +57,11 @@ CAUSTIC_CPU_GPU inline T fresnelReflectance(T cosi, T eta) {
 struct PhysicsRandom {
     float a, b, c, w;  // a, b, c: the source point; w: the wavelength
 };
+CAUSTIC_CPU_GPU inline std::uint32_t physicsKey(std::uint32_t seed, int patch) {
+    return hash32(seed ^ hash32(static_cast<std::uint32_t>(patch) * 0x27D4EB2Fu + 0x165667B1u));
+}
 CAUSTIC_CPU_GPU inline PhysicsRandom physicsRandom(std::uint32_t seed, int patch, int i) {
-    const std::uint32_t key =
-        hash32(seed ^ hash32(static_cast<std::uint32_t>(patch) * 0x27D4EB2Fu + 0x165667B1u));
-    const std::uint32_t k = key + 4u * static_cast<std::uint32_t>(i);
+    const std::uint32_t k = physicsKey(seed, patch) + 4u * static_cast<std::uint32_t>(i);
     return {hashToUnit(hash32(k)), hashToUnit(hash32(k + 1u)), hashToUnit(hash32(k + 2u)),
             hashToUnit(hash32(k + 3u))};
 }
@@ -68,47 +69,78 @@ CAUSTIC_CPU_GPU inline PhysicsRandom physicsRandom(std::uint32_t seed, int patch
 // tracePolySample with the optional physics of `x`; the same landing point and flux as
 // tracePolySample<L, M> when x.any() is false. `span` as for illuminatePoly; `r` picks the
 // wavelength and the source point.
-template <LightType L, MaterialType M>
-CAUSTIC_CPU_GPU inline Hit traceSamplePhysics(const TraceParams& p0, const PhysicsParams& x,
+// The part after the surface: the outgoing ray, Fresnel, absorption, the receiver. `eta` the
+// sample's index ratio (its wavelength's). Calls = false leaves out absorption (exp).
+template <MaterialType M, bool Calls>
+CAUSTIC_CPU_GPU inline Hit shadeSamplePhysics(const TraceParams& p, const PhysicsParams& x,
+                                              const Incidence& in, float eta) {
+    float flux = in.fluxW;
+    Vec3f out;  // along the outgoing ray, |out| = |in.dir| (optics.h)
+    const float cosi = std::fabs(in.nDotDir) * in.invNormDir;
+    // Calls = false: Fresnel is computed either way and selected, so that the loop has no branch.
+    if constexpr (M == MaterialType::Reflective) {
+        out = reflectScaled(in.dir, in.normal, in.nDotDir, in.invNormDir, in.dirPerNormal);
+        if constexpr (Calls) {
+            flux *= x.fresnel ? fresnelReflectance(cosi, x.fresnelEta) : p.reflectance;
+        } else {
+            const float fr = fresnelReflectance(cosi, x.fresnelEta);
+            flux *= x.fresnel ? fr : p.reflectance;
+        }
+    } else {
+        bool ok;
+        out = refractScaled(in.dir, in.normal, in.nDotDir, in.invNormDir, in.dirPerNormal, eta, ok);
+        flux = ok ? flux : 0.0f;
+        if constexpr (Calls) {
+            if (x.fresnel) flux *= 1.0f - fresnelReflectance(cosi, eta);
+        } else {
+            const float fr = fresnelReflectance(cosi, eta);
+            flux *= x.fresnel ? 1.0f - fr : 1.0f;
+        }
+    }
+    const float t = receiverRayParameter(p, in.pointMm, out);
+    if constexpr (Calls) {
+        if (x.absorptionPerMm > 0) {
+            const float pathMm = (t > 0.0f ? t : 0.0f) * std::sqrt(dotFused(out, out));
+            flux *= std::exp(-x.absorptionPerMm * pathMm);
+        }
+    }
+    return receiverHit(p, in.pointMm, out, t, flux);
+}
+
+// Calls = false: for x without absorption and without an extended source; no call to the
+// maths library and no branch, so that a loop of samples around it can be vectorised.
+template <LightType L, MaterialType M, bool Calls = true>
+CAUSTIC_CPU_GPU inline Hit traceSamplePhysics(const TraceParams& p, const PhysicsParams& x,
                                               const SpanPoly<float>& span, int pi, int pj, float u,
                                               float v, PhysicsRandom r) {
-    TraceParams p = p0;
-    if constexpr (L == LightType::Point) {
+    float eta = p.eta;
+    if constexpr (Calls) {
+        if (x.wavelengths > 0) {
+            int k = static_cast<int>(r.w * static_cast<float>(x.wavelengths));
+            k = k < x.wavelengths ? k : x.wavelengths - 1;
+            eta = x.etas[k];
+        }
+    } else {
+        // A select per wavelength rather than an indexed load: the same value, vectorisable.
+        int k = static_cast<int>(r.w * static_cast<float>(x.wavelengths));
+        k = k < x.wavelengths - 1 ? k : x.wavelengths - 1;
+        for (int j = 0; j < kMaxWavelengths; ++j)
+            eta = j == k && j < x.wavelengths ? x.etas[j] : eta;
+    }
+    if constexpr (L == LightType::Point && Calls) {
         if (x.lightRadiusMm > 0) {
             // A uniform point of the ball: radius R cbrt(a), direction from (b, c).
             const float rad = x.lightRadiusMm * std::cbrt(r.a);
             const float cz = 1.0f - 2.0f * r.b, sz = std::sqrt(std::fmax(0.0f, 1.0f - cz * cz));
             const float phi = 6.2831853f * r.c;
-            p.lightPosMm =
-                p.lightPosMm + Vec3f{rad * sz * std::cos(phi), rad * sz * std::sin(phi), rad * cz};
+            TraceParams q = p;
+            q.lightPosMm =
+                q.lightPosMm + Vec3f{rad * sz * std::cos(phi), rad * sz * std::sin(phi), rad * cz};
+            return shadeSamplePhysics<M, Calls>(q, x, illuminatePoly<L>(q, span, pi, pj, u, v),
+                                                eta);
         }
     }
-    int k = 0;
-    if (x.wavelengths > 0) {
-        k = static_cast<int>(r.w * static_cast<float>(x.wavelengths));
-        k = k < x.wavelengths ? k : x.wavelengths - 1;
-        p.eta = x.etas[k];
-    }
-    const Incidence in = illuminatePoly<L>(p, span, pi, pj, u, v);
-    float flux = in.fluxW;
-    Vec3f out;  // along the outgoing ray, |out| = |in.dir| (optics.h)
-    const float cosi = std::fabs(in.nDotDir) * in.invNormDir;
-    if constexpr (M == MaterialType::Reflective) {
-        out = reflectScaled(in.dir, in.normal, in.nDotDir, in.invNormDir, in.dirPerNormal);
-        flux *= x.fresnel ? fresnelReflectance(cosi, x.fresnelEta) : p.reflectance;
-    } else {
-        bool ok;
-        out =
-            refractScaled(in.dir, in.normal, in.nDotDir, in.invNormDir, in.dirPerNormal, p.eta, ok);
-        flux = ok ? flux : 0.0f;
-        if (x.fresnel) flux *= 1.0f - fresnelReflectance(cosi, p.eta);
-    }
-    const float t = receiverRayParameter(p, in.pointMm, out);
-    if (x.absorptionPerMm > 0) {
-        const float pathMm = (t > 0.0f ? t : 0.0f) * std::sqrt(dotFused(out, out));
-        flux *= std::exp(-x.absorptionPerMm * pathMm);
-    }
-    return receiverHit(p, in.pointMm, out, t, flux);
+    return shadeSamplePhysics<M, Calls>(p, x, illuminatePoly<L>(p, span, pi, pj, u, v), eta);
 }
 
 }  // namespace caustic
