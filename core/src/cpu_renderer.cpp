@@ -101,15 +101,16 @@ template <LightType L, MaterialType M>
     }
 }
 
-// The same with the optional physics, in a function of its own for the same reason. Fresnel
-// and dispersion trace without library calls, and that loop vectorises; absorption (exp) and
-// an extended source (cbrt, sin, cos) keep it scalar.
+// The same with the optional physics, in a function of its own for the same reason. Without an
+// extended source the samples trace without library calls, and that loop vectorises; the
+// absorption's exp follows in a loop of its own. An extended source (cbrt, sin, cos) keeps the
+// trace scalar.
 template <LightType L, MaterialType M, bool Calls>
 inline void tracePhysicsLoop(const TraceParams& p, const PhysicsParams& x,
                              const SpanPoly<float>& span, int pi, int pj, std::uint32_t seed,
                              int patch, int s0, const float* __restrict u,
                              const float* __restrict v, int m, float* __restrict fx,
-                             float* __restrict fy, float* __restrict fl) {
+                             float* __restrict fy, float* __restrict fl, float* __restrict path) {
     const std::uint32_t key = physicsKey(seed, patch);
     const bool source = Calls && x.lightRadiusMm > 0;
     const bool wavelength = !Calls || x.wavelengths > 0;
@@ -122,8 +123,10 @@ inline void tracePhysicsLoop(const TraceParams& p, const PhysicsParams& x,
         const float b = source ? hashToUnit(hash32(i + 1u)) : 0.0f;
         const float c = source ? hashToUnit(hash32(i + 2u)) : 0.0f;
         const float w = wavelength ? hashToUnit(hash32(i + 3u)) : 0.0f;
+        float pathMm;
         const Hit h = traceSamplePhysics<L, M, Calls>(p, x, span, pi, pj, u[k], v[k],
-                                                      PhysicsRandom{a, b, c, w});
+                                                      PhysicsRandom{a, b, c, w}, pathMm);
+        path[k] = pathMm;
         fx[k] = h.fx;
         fy[k] = h.fy;
         fl[k] = h.fluxW;
@@ -139,10 +142,16 @@ template <LightType L, MaterialType M>
     const TraceParams p = params;
     const PhysicsParams x = physics;
     const SpanPoly<float> span = spanPoly;
-    if (x.absorptionPerMm > 0 || x.lightRadiusMm > 0)
-        tracePhysicsLoop<L, M, true>(p, x, span, pi, pj, seed, patch, s0, u, v, m, fx, fy, fl);
-    else
-        tracePhysicsLoop<L, M, false>(p, x, span, pi, pj, seed, patch, s0, u, v, m, fx, fy, fl);
+    alignas(64) float path[kBlock];
+    if (x.lightRadiusMm > 0) {
+        tracePhysicsLoop<L, M, true>(p, x, span, pi, pj, seed, patch, s0, u, v, m, fx, fy, fl,
+                                     path);
+    } else {
+        tracePhysicsLoop<L, M, false>(p, x, span, pi, pj, seed, patch, s0, u, v, m, fx, fy, fl,
+                                      path);
+        if (x.absorptionPerMm > 0)
+            for (int k = 0; k < m; ++k) fl[k] *= std::exp(-x.absorptionPerMm * path[k]);
+    }
 }
 
 }  // namespace

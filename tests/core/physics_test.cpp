@@ -151,28 +151,33 @@ TEST(Physics, WavelengthsShareTheFluxEqually) {
 }
 
 TEST(Physics, VectorisedAndScalarPhysicsLoopsGiveTheSameImage) {
-    // Fresnel and three wavelengths trace in the renderer's vectorised physics loop; a
-    // vanishing absorption (exp(-1e-30 * path) is 1 in float) sends the same samples through
-    // the scalar loop. The two images are the same numbers, for a refractor and a mirror.
-    for (const MaterialType m : {MaterialType::Refractive, MaterialType::Reflective}) {
-        Scene scene = test::flatScene(m, LightType::Point, 50, 12, 200,
-                                      m == MaterialType::Refractive ? -100 : 300, 150, 64);
-        scene.material.fresnel = true;
-        if (m == MaterialType::Refractive) {
-            scene.material.cauchyBUm2 = 0.0042;
-            scene.material.wavelengthsNm = {450, 550, 650};
+    // Fresnel, three wavelengths and absorption trace in the renderer's vectorised physics loop
+    // (the absorption's exp in a pass of its own); a vanishing source radius (1e-30 mm, nothing
+    // in float next to the light's 200 mm) sends the same samples through the scalar loop. The
+    // two images are the same numbers, for a refractor and a mirror, with and without
+    // absorption.
+    for (const MaterialType m : {MaterialType::Refractive, MaterialType::Reflective})
+        for (const double absorptionPerMm : {0.0, 0.004}) {
+            Scene scene = test::flatScene(m, LightType::Point, 50, 12, 200,
+                                          m == MaterialType::Refractive ? -100 : 300, 150, 64);
+            scene.material.fresnel = true;
+            scene.material.absorptionPerMm = absorptionPerMm;
+            if (m == MaterialType::Refractive) {
+                scene.material.cauchyBUm2 = 0.0042;
+                scene.material.wavelengthsNm = {450, 550, 650};
+            }
+            const BSplineSurface s = wavy(scene, 0.5, 5);
+            Scene scalar = scene;
+            scalar.light.radiusMm = 1e-30;
+            const std::vector<double> a = renderFlux(scene, s), b = renderFlux(scalar, s);
+            ASSERT_GT(total(a), 0.0);
+            EXPECT_EQ(a, b);
+            // ... and Fresnel (and the absorption) are on in both: less light than without.
+            Scene plain = scene;
+            plain.material.fresnel = false;
+            plain.material.absorptionPerMm = 0;
+            EXPECT_LT(total(b), 0.999 * total(renderFlux(plain, s)));
         }
-        const BSplineSurface s = wavy(scene, 0.5, 5);
-        Scene scalar = scene;
-        scalar.material.absorptionPerMm = 1e-30;
-        const std::vector<double> a = renderFlux(scene, s), b = renderFlux(scalar, s);
-        ASSERT_GT(total(a), 0.0);
-        EXPECT_EQ(a, b);
-        // ... and Fresnel is on in both (the test can tell it from the paper's model).
-        Scene plain = scene;
-        plain.material.fresnel = false;
-        EXPECT_LT(total(b), 0.999 * total(renderFlux(plain, s)));
-    }
 }
 
 TEST(Physics, ExtendedSourceKeepsTheFluxAndBlursTheShadow) {

@@ -70,10 +70,11 @@ CAUSTIC_CPU_GPU inline PhysicsRandom physicsRandom(std::uint32_t seed, int patch
 // tracePolySample<L, M> when x.any() is false. `span` as for illuminatePoly; `r` picks the
 // wavelength and the source point.
 // The part after the surface: the outgoing ray, Fresnel, absorption, the receiver. `eta` the
-// sample's index ratio (its wavelength's). Calls = false leaves out absorption (exp).
+// sample's index ratio (its wavelength's). Calls = false leaves absorption (exp) to the caller:
+// the hit's flux times exp(-absorptionPerMm * pathMm) is the absorbed flux, the same number.
 template <MaterialType M, bool Calls>
 CAUSTIC_CPU_GPU inline Hit shadeSamplePhysics(const TraceParams& p, const PhysicsParams& x,
-                                              const Incidence& in, float eta) {
+                                              const Incidence& in, float eta, float& pathMm) {
     float flux = in.fluxW;
     Vec3f out;  // along the outgoing ray, |out| = |in.dir| (optics.h)
     const float cosi = std::fabs(in.nDotDir) * in.invNormDir;
@@ -98,21 +99,20 @@ CAUSTIC_CPU_GPU inline Hit shadeSamplePhysics(const TraceParams& p, const Physic
         }
     }
     const float t = receiverRayParameter(p, in.pointMm, out);
+    pathMm = (t > 0.0f ? t : 0.0f) * std::sqrt(dotFused(out, out));
     if constexpr (Calls) {
-        if (x.absorptionPerMm > 0) {
-            const float pathMm = (t > 0.0f ? t : 0.0f) * std::sqrt(dotFused(out, out));
-            flux *= std::exp(-x.absorptionPerMm * pathMm);
-        }
+        if (x.absorptionPerMm > 0) flux *= std::exp(-x.absorptionPerMm * pathMm);
     }
     return receiverHit(p, in.pointMm, out, t, flux);
 }
 
-// Calls = false: for x without absorption and without an extended source; no call to the
-// maths library and no branch, so that a loop of samples around it can be vectorised.
+// Calls = false: for x without an extended source, absorption left to the caller (pathMm, as
+// for shadeSamplePhysics); no call to the maths library and no branch, so that a loop of
+// samples around it can be vectorised. pathMm: the sample's path from surface to receiver.
 template <LightType L, MaterialType M, bool Calls = true>
 CAUSTIC_CPU_GPU inline Hit traceSamplePhysics(const TraceParams& p, const PhysicsParams& x,
                                               const SpanPoly<float>& span, int pi, int pj, float u,
-                                              float v, PhysicsRandom r) {
+                                              float v, PhysicsRandom r, float& pathMm) {
     float eta = p.eta;
     if constexpr (Calls) {
         if (x.wavelengths > 0) {
@@ -136,11 +136,12 @@ CAUSTIC_CPU_GPU inline Hit traceSamplePhysics(const TraceParams& p, const Physic
             TraceParams q = p;
             q.lightPosMm =
                 q.lightPosMm + Vec3f{rad * sz * std::cos(phi), rad * sz * std::sin(phi), rad * cz};
-            return shadeSamplePhysics<M, Calls>(q, x, illuminatePoly<L>(q, span, pi, pj, u, v),
-                                                eta);
+            return shadeSamplePhysics<M, Calls>(q, x, illuminatePoly<L>(q, span, pi, pj, u, v), eta,
+                                                pathMm);
         }
     }
-    return shadeSamplePhysics<M, Calls>(p, x, illuminatePoly<L>(p, span, pi, pj, u, v), eta);
+    return shadeSamplePhysics<M, Calls>(p, x, illuminatePoly<L>(p, span, pi, pj, u, v), eta,
+                                        pathMm);
 }
 
 }  // namespace caustic
