@@ -43,7 +43,7 @@ def main():
         print("| feature | pass | ms/eval |")
         print("|---|---:|---:|")
         for r in physics:
-            print(f"| {r['feature']} | {r['pass']} | {1e3 * r['seconds_per_evaluation']:.1f} |")
+            print(f"| {r['feature']} | {r['pass']} | {1e3 * r['seconds_per_evaluation']:.2f} |")
 
     os.makedirs(a.images, exist_ok=True)
     fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
