@@ -102,30 +102,22 @@ template <LightType L, MaterialType M>
 }
 
 // The same with the optional physics, in a function of its own for the same reason. Without an
-// extended source the samples trace without library calls, and that loop vectorises; the
-// absorption's exp follows in a loop of its own. An extended source (cbrt, sin, cos) keeps the
-// trace scalar.
-template <LightType L, MaterialType M, bool Calls>
+// extended source the samples trace without library calls and the loop vectorises; with one
+// (cbrt, sin, cos per sample) it stays scalar. The absorption's exp follows in a loop of its own.
+template <LightType L, MaterialType M, bool Source>
 inline void tracePhysicsLoop(const TraceParams& p, const PhysicsParams& x,
-                             const SpanPoly<float>& span, int pi, int pj, std::uint32_t seed,
-                             int patch, int s0, const float* __restrict u,
-                             const float* __restrict v, int m, float* __restrict fx,
-                             float* __restrict fy, float* __restrict fl, float* __restrict path) {
-    const std::uint32_t key = physicsKey(seed, patch);
-    const bool source = Calls && x.lightRadiusMm > 0;
-    const bool wavelength = !Calls || x.wavelengths > 0;
+                             const SpanPoly<float>& span, int pi, int pj, std::uint32_t key, int s0,
+                             const float* __restrict u, const float* __restrict v, int m,
+                             float* __restrict fx, float* __restrict fy, float* __restrict fl,
+                             float* __restrict path) {
+    // Source: called only for an extended source. Without one the wavelength's number is drawn
+    // either way (no branch).
+    const bool wavelength = !Source || x.wavelengths > 0;
 #pragma omp simd
     for (int k = 0; k < m; ++k) {
-        // physicsRandom's numbers, each only where a feature uses it: the source point's for an
-        // extended source, the wavelength's for dispersion (drawn in the vectorised loop anyway).
-        const std::uint32_t i = key + 4u * static_cast<std::uint32_t>(s0 + k);
-        const float a = source ? hashToUnit(hash32(i)) : 0.0f;
-        const float b = source ? hashToUnit(hash32(i + 1u)) : 0.0f;
-        const float c = source ? hashToUnit(hash32(i + 2u)) : 0.0f;
-        const float w = wavelength ? hashToUnit(hash32(i + 3u)) : 0.0f;
         float pathMm;
-        const Hit h = traceSamplePhysics<L, M, Calls>(p, x, span, pi, pj, u[k], v[k],
-                                                      PhysicsRandom{a, b, c, w}, pathMm);
+        const Hit h = traceSamplePhysics<L, M, Source>(
+            p, x, span, pi, pj, u[k], v[k], physicsRandom(key, s0 + k, Source, wavelength), pathMm);
         path[k] = pathMm;
         fx[k] = h.fx;
         fy[k] = h.fy;
@@ -142,16 +134,14 @@ template <LightType L, MaterialType M>
     const TraceParams p = params;
     const PhysicsParams x = physics;
     const SpanPoly<float> span = spanPoly;
+    const std::uint32_t key = physicsKey(seed, patch);
     alignas(64) float path[kBlock];
-    if (x.lightRadiusMm > 0) {
-        tracePhysicsLoop<L, M, true>(p, x, span, pi, pj, seed, patch, s0, u, v, m, fx, fy, fl,
-                                     path);
-    } else {
-        tracePhysicsLoop<L, M, false>(p, x, span, pi, pj, seed, patch, s0, u, v, m, fx, fy, fl,
-                                      path);
-        if (x.absorptionPerMm > 0)
-            for (int k = 0; k < m; ++k) fl[k] *= std::exp(-x.absorptionPerMm * path[k]);
-    }
+    if (x.lightRadiusMm > 0)
+        tracePhysicsLoop<L, M, true>(p, x, span, pi, pj, key, s0, u, v, m, fx, fy, fl, path);
+    else
+        tracePhysicsLoop<L, M, false>(p, x, span, pi, pj, key, s0, u, v, m, fx, fy, fl, path);
+    if (x.absorptionPerMm > 0)
+        for (int k = 0; k < m; ++k) fl[k] = absorbed(x, fl[k], path[k]);
 }
 
 }  // namespace

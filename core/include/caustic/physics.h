@@ -35,8 +35,6 @@ struct PhysicsParams {
     CAUSTIC_CPU_GPU bool any() const {
         return fresnel || absorptionPerMm > 0 || wavelengths > 0 || lightRadiusMm > 0;
     }
-    // Whether a sample needs its PhysicsRandom (a wavelength or a source point to draw).
-    CAUSTIC_CPU_GPU bool random() const { return wavelengths > 0 || lightRadiusMm > 0; }
 };
 
 // Unpolarised Fresnel reflectance of a dielectric interface for light arriving at cos(theta_i)
@@ -57,77 +55,68 @@ CAUSTIC_CPU_GPU inline T fresnelReflectance(T cosi, T eta) {
 struct PhysicsRandom {
     float a, b, c, w;  // a, b, c: the source point; w: the wavelength
 };
+// The key of a patch's numbers (once per patch), then sample i's: the source point's only for
+// an extended source, the wavelength's only for dispersion (0 otherwise, no hash spent).
 CAUSTIC_CPU_GPU inline std::uint32_t physicsKey(std::uint32_t seed, int patch) {
     return hash32(seed ^ hash32(static_cast<std::uint32_t>(patch) * 0x27D4EB2Fu + 0x165667B1u));
 }
-CAUSTIC_CPU_GPU inline PhysicsRandom physicsRandom(std::uint32_t seed, int patch, int i) {
-    const std::uint32_t k = physicsKey(seed, patch) + 4u * static_cast<std::uint32_t>(i);
-    return {hashToUnit(hash32(k)), hashToUnit(hash32(k + 1u)), hashToUnit(hash32(k + 2u)),
-            hashToUnit(hash32(k + 3u))};
+CAUSTIC_CPU_GPU inline PhysicsRandom physicsRandom(std::uint32_t key, int i, bool source,
+                                                   bool wavelength) {
+    const std::uint32_t k = key + 4u * static_cast<std::uint32_t>(i);
+    const float a = source ? hashToUnit(hash32(k)) : 0.0f;
+    const float b = source ? hashToUnit(hash32(k + 1u)) : 0.0f;
+    const float c = source ? hashToUnit(hash32(k + 2u)) : 0.0f;
+    const float w = wavelength ? hashToUnit(hash32(k + 3u)) : 0.0f;
+    return {a, b, c, w};
 }
 
-// tracePolySample with the optional physics of `x`; the same landing point and flux as
-// tracePolySample<L, M> when x.any() is false. `span` as for illuminatePoly; `r` picks the
-// wavelength and the source point.
-// The part after the surface: the outgoing ray, Fresnel, absorption, the receiver. `eta` the
-// sample's index ratio (its wavelength's). Calls = false leaves absorption (exp) to the caller:
-// the hit's flux times exp(-absorptionPerMm * pathMm) is the absorbed flux, the same number.
-template <MaterialType M, bool Calls>
-CAUSTIC_CPU_GPU inline Hit shadeSamplePhysics(const TraceParams& p, const PhysicsParams& x,
+// The flux of a hit after absorption over its path from the surface (traceSamplePhysics).
+CAUSTIC_CPU_GPU inline float absorbed(const PhysicsParams& x, float fluxW, float pathMm) {
+    return x.absorptionPerMm > 0 ? fluxW * std::exp(-x.absorptionPerMm * pathMm) : fluxW;
+}
+
+// The part of a physics sample after its incidence `in` (illuminatePoly with `p`): the outgoing
+// ray, Fresnel, the receiver; `eta` the sample's index ratio (its wavelength's). Fresnel is
+// computed either way and selected, so that a loop around it has no branch.
+template <MaterialType M>
+CAUSTIC_CPU_GPU inline Hit leavePhysicsSample(const TraceParams& p, const PhysicsParams& x,
                                               const Incidence& in, float eta, float& pathMm) {
     float flux = in.fluxW;
     Vec3f out;  // along the outgoing ray, |out| = |in.dir| (optics.h)
     const float cosi = std::fabs(in.nDotDir) * in.invNormDir;
-    // Calls = false: Fresnel is computed either way and selected, so that the loop has no branch.
     if constexpr (M == MaterialType::Reflective) {
         out = reflectScaled(in.dir, in.normal, in.nDotDir, in.invNormDir, in.dirPerNormal);
-        if constexpr (Calls) {
-            flux *= x.fresnel ? fresnelReflectance(cosi, x.fresnelEta) : p.reflectance;
-        } else {
-            const float fr = fresnelReflectance(cosi, x.fresnelEta);
-            flux *= x.fresnel ? fr : p.reflectance;
-        }
+        const float fr = fresnelReflectance(cosi, x.fresnelEta);
+        flux *= x.fresnel ? fr : p.reflectance;
     } else {
         bool ok;
         out = refractScaled(in.dir, in.normal, in.nDotDir, in.invNormDir, in.dirPerNormal, eta, ok);
         flux = ok ? flux : 0.0f;
-        if constexpr (Calls) {
-            if (x.fresnel) flux *= 1.0f - fresnelReflectance(cosi, eta);
-        } else {
-            const float fr = fresnelReflectance(cosi, eta);
-            flux *= x.fresnel ? 1.0f - fr : 1.0f;
-        }
+        const float fr = fresnelReflectance(cosi, eta);
+        flux *= x.fresnel ? 1.0f - fr : 1.0f;
     }
     const float t = receiverRayParameter(p, in.pointMm, out);
     pathMm = (t > 0.0f ? t : 0.0f) * std::sqrt(dotFused(out, out));
-    if constexpr (Calls) {
-        if (x.absorptionPerMm > 0) flux *= std::exp(-x.absorptionPerMm * pathMm);
-    }
     return receiverHit(p, in.pointMm, out, t, flux);
 }
 
-// Calls = false: for x without an extended source, absorption left to the caller (pathMm, as
-// for shadeSamplePhysics); no call to the maths library and no branch, so that a loop of
-// samples around it can be vectorised. pathMm: the sample's path from surface to receiver.
-template <LightType L, MaterialType M, bool Calls = true>
+// tracePolySample with the optional physics of `x`; the same landing point and flux as
+// tracePolySample<L, M> when x.any() is false. `span` as for illuminatePoly; `r` picks the
+// wavelength and the source point. Absorption is left to the caller: pathMm is the sample's
+// path from the surface to the receiver and absorbed(x, hit.fluxW, pathMm) its flux (the exp,
+// a library call, stays out of the loop that traces). Source = false ignores an extended
+// source; then there is no library call and no branch, and a loop of samples around it
+// vectorises.
+template <LightType L, MaterialType M, bool Source = true>
 CAUSTIC_CPU_GPU inline Hit traceSamplePhysics(const TraceParams& p, const PhysicsParams& x,
                                               const SpanPoly<float>& span, int pi, int pj, float u,
                                               float v, PhysicsRandom r, float& pathMm) {
+    // The wavelength's index by a select per wavelength rather than an indexed load.
+    int k = static_cast<int>(r.w * static_cast<float>(x.wavelengths));
+    k = k < x.wavelengths - 1 ? k : x.wavelengths - 1;
     float eta = p.eta;
-    if constexpr (Calls) {
-        if (x.wavelengths > 0) {
-            int k = static_cast<int>(r.w * static_cast<float>(x.wavelengths));
-            k = k < x.wavelengths ? k : x.wavelengths - 1;
-            eta = x.etas[k];
-        }
-    } else {
-        // A select per wavelength rather than an indexed load: the same value, vectorisable.
-        int k = static_cast<int>(r.w * static_cast<float>(x.wavelengths));
-        k = k < x.wavelengths - 1 ? k : x.wavelengths - 1;
-        for (int j = 0; j < kMaxWavelengths; ++j)
-            eta = j == k && j < x.wavelengths ? x.etas[j] : eta;
-    }
-    if constexpr (L == LightType::Point && Calls) {
+    for (int j = 0; j < kMaxWavelengths; ++j) eta = j == k && j < x.wavelengths ? x.etas[j] : eta;
+    if constexpr (L == LightType::Point && Source) {
         if (x.lightRadiusMm > 0) {
             // A uniform point of the ball: radius R cbrt(a), direction from (b, c).
             const float rad = x.lightRadiusMm * std::cbrt(r.a);
@@ -136,12 +125,11 @@ CAUSTIC_CPU_GPU inline Hit traceSamplePhysics(const TraceParams& p, const Physic
             TraceParams q = p;
             q.lightPosMm =
                 q.lightPosMm + Vec3f{rad * sz * std::cos(phi), rad * sz * std::sin(phi), rad * cz};
-            return shadeSamplePhysics<M, Calls>(q, x, illuminatePoly<L>(q, span, pi, pj, u, v), eta,
-                                                pathMm);
+            return leavePhysicsSample<M>(q, x, illuminatePoly<L>(q, span, pi, pj, u, v), eta,
+                                         pathMm);
         }
     }
-    return shadeSamplePhysics<M, Calls>(p, x, illuminatePoly<L>(p, span, pi, pj, u, v), eta,
-                                        pathMm);
+    return leavePhysicsSample<M>(p, x, illuminatePoly<L>(p, span, pi, pj, u, v), eta, pathMm);
 }
 
 }  // namespace caustic
