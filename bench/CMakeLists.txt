@@ -28,6 +28,12 @@ if(TARGET caustic_cuda)
   set_target_properties(caustic_spsa_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 endif()
 
+# The CUDA kernel's window sizes, worked out on the CPU (docs/benchmarks.md).
+add_executable(caustic_window_stats window_stats.cpp)
+target_link_libraries(caustic_window_stats PRIVATE caustic_core caustic_bench_scenes caustic_warnings
+  caustic_opt)
+set_target_properties(caustic_window_stats PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
 # The tolerance study (docs/benchmarks.md, docs/tolerance.md).
 if(TARGET caustic_tolerance)
   add_executable(caustic_bench_tolerance bench_tolerance.cpp)

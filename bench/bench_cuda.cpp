@@ -1,7 +1,8 @@
 // Google Benchmark cases for the CUDA renderer (docs/benchmarks.md): batched mse of the water
 // and reflector configurations at batch sizes 1, 2, 64 and 512, through the host interface
 // (BM_CudaMse: heights up, mse down, every call) and device-side (BM_CudaMseDevice: the launch
-// sequence as a CUDA graph, timed with events). Counters: evals_per_s, samples_per_s.
+// sequence as a CUDA graph, timed with events; BM_CudaMseTiles: the same for each tile size
+// and window capacity). Counters: evals_per_s, samples_per_s.
 #include <benchmark/benchmark.h>
 
 #include <vector>
@@ -70,6 +71,28 @@ void BM_CudaMseDevice(benchmark::State& st, Scene (*makeScene)(), double amplitu
     counters(st, double(st.iterations()) * batch, double(r.samplesPerEvaluation()));
 }
 
+// The kernel's two tuning knobs (CudaRendererOptions): samples per tile and the shared
+// window's capacity in pixels, device-side as BM_CudaMseDevice.
+void BM_CudaMseTiles(benchmark::State& st, Scene (*makeScene)(), double amplitude) {
+    if (!cudaDeviceAvailable()) {
+        st.SkipWithError("no CUDA device");
+        return;
+    }
+    const int batch = static_cast<int>(st.range(0));
+    Setup s = makeSetup(makeScene, amplitude, batch);
+    const BSplineSurface ref = wavySurface(s.scene, amplitude, 7);
+    CudaRendererOptions o;
+    o.tileSamples = static_cast<int>(st.range(1));
+    o.windowPixels = static_cast<int>(st.range(2));
+    CudaRenderer r(s.scene, ref.grid(), RenderSettings::fromScene(s.scene.render), o);
+    s.target.resize(s.scene.receiver.pixelCount());
+    r.render(ref.heightsMm().data(), 1, s.target.data());
+    for (auto _ : st) {
+        st.SetIterationTime(r.timeDeviceMse(s.heights.data(), batch, s.target.data(), 0.05));
+    }
+    counters(st, double(st.iterations()) * batch, double(r.samplesPerEvaluation()));
+}
+
 BENCHMARK_CAPTURE(BM_CudaMse, water, &waterScene, 0.5)
     ->ArgsProduct({{1, 2, 64, 512}})
     ->ArgNames({"batch"})
@@ -89,6 +112,19 @@ BENCHMARK_CAPTURE(BM_CudaMseDevice, water, &waterScene, 0.5)
 BENCHMARK_CAPTURE(BM_CudaMseDevice, reflector, &reflectorScene, 0.05)
     ->ArgsProduct({{1, 2, 64, 512}})
     ->ArgNames({"batch"})
+    ->Unit(benchmark::kMicrosecond)
+    ->UseManualTime()
+    ->Iterations(3);
+
+BENCHMARK_CAPTURE(BM_CudaMseTiles, water, &waterScene, 0.5)
+    ->ArgsProduct({{2, 512}, {256, 2048}, {1024, 4096, 8192}})
+    ->ArgNames({"batch", "tile", "window"})
+    ->Unit(benchmark::kMicrosecond)
+    ->UseManualTime()
+    ->Iterations(3);
+BENCHMARK_CAPTURE(BM_CudaMseTiles, reflector, &reflectorScene, 0.05)
+    ->ArgsProduct({{2, 512}, {256, 2048}, {1024, 4096, 8192}})
+    ->ArgNames({"batch", "tile", "window"})
     ->Unit(benchmark::kMicrosecond)
     ->UseManualTime()
     ->Iterations(3);

@@ -5,9 +5,12 @@
 # the summary is printed last.
 #
 #   COMMIT=<hash> [PEER=torch_peer.py] [NCU=0] [BENCH_BACKEND=cuda] [BENCH_MIN_TIME=s] [BUDGET=s] \
-#     bench/run_device.sh [stage...]
-#       stages: build test sanitize bench peer fma spsa e2e reconstruct tolerance accuracy
-#       (default: all)
+#     [BASE=<source tree>] [AB_ROUNDS=2] bench/run_device.sh [stage...]
+#       stages: build test ab sanitize bench peer fma spsa e2e reconstruct tolerance accuracy
+#       (default: all but ab)
+# ab: BASE (another checkout, e.g. `git archive <commit> | tar -x -C .devwork/base`) is built
+# beside build/ and the two are timed alternately (caustic bench, the device SPSA loop), so
+# that a change is judged against its base on the same card in the same call.
 # The machine needs CMake, a C++20 compiler, nvcc, Eigen, nlohmann-json, CLI11, GoogleTest
 # and Google Benchmark; OpenImageIO, OpenCASCADE and OpenMesh are not used.
 set -u -o pipefail
@@ -41,6 +44,13 @@ CONFIG=(-DCAUSTIC_WITH_OPENIMAGEIO=OFF -DCAUSTIC_WITH_CAD=OFF -DCAUSTIC_WITH_PYT
         -DCAUSTIC_WITH_CUDA=ON -DCMAKE_BUILD_TYPE=Release)
 GEN=()
 command -v ninja >/dev/null && GEN=(-G Ninja)
+BASE=${BASE:-}
+if has ab && [ -n "$BASE" ]; then  # the base builds while build/ does
+  (cd "$BASE" && cmake -S . -B build "${GEN[@]}" "${CONFIG[@]}" >"$LOG/build_base.txt" 2>&1 &&
+   cmake --build build -j"$((JOBS / 2))" --target caustic caustic_spsa_bench \
+     >>"$LOG/build_base.txt" 2>&1) &
+  BASE_PID=$!
+fi
 if has build; then
   t0=$SECONDS
   if cmake -S . -B build "${GEN[@]}" "${CONFIG[@]}" >"$LOG/build.txt" 2>&1 &&
@@ -63,6 +73,26 @@ if has test; then
     grep -E "relative_l2|OK|FAILED" | head -60 >"$LOG/parity.txt"
 fi
 
+if has ab && [ -n "$BASE" ]; then
+  if wait "$BASE_PID"; then
+    note "ab: base $BASE built; alternated, us/eval device (call)"
+    for round in $(seq "${AB_ROUNDS:-2}"); do
+      for t in base new; do
+        d=build; [ $t = base ] && d=$BASE/build
+        ./$d/bin/caustic bench --backend cuda --config water --min-time 0.3 --max-call 3 2>&1 |
+          grep -E "^cuda" | sed "s|^|$t $round |" | tee -a "$LOG/ab.txt" >>"$SUMMARY"
+        [ $round = 2 ] && continue
+        ./$d/bin/caustic bench --backend cuda --config reflector --min-time 0.3 --max-call 3 2>&1 |
+          grep -E "^cuda" | sed "s|^|$t $round |" | tee -a "$LOG/ab.txt" >>"$SUMMARY"
+        timeout 60 ./$d/bin/caustic_spsa_bench --truth samples/reconstruction/smooth_truth.json \
+          2>&1 | grep -E "loop" | sed "s|^|$t $round |" | tee -a "$LOG/ab.txt" >>"$SUMMARY"
+      done
+    done
+  else
+    note "ab: base build FAILED"; tail -20 "$LOG/build_base.txt" >>"$SUMMARY"
+  fi
+fi
+
 if has bench; then
   ./build/bin/caustic bench --backend "${BENCH_BACKEND:-all}" --min-time "${BENCH_MIN_TIME:-1}" --max-call 10 \
     --json "$LOG/bench_caustic.json" 2>&1 | tee "$LOG/bench_caustic.txt" | tail -20 >>"$SUMMARY"
@@ -83,6 +113,13 @@ if has bench; then
       >"$LOG/ncu_water512.txt" 2>&1
     grep -E "Compute \(SM\) Throughput|Memory Throughput|Achieved Occupancy|Duration|Registers Per" \
       "$LOG/ncu_water512.txt" | head -12 >>"$SUMMARY"
+    # Small batches are latency-bound: the duration of each kernel of one evaluation.
+    timeout 120 ncu --kernel-name regex:'traceTiles|finishImages' --launch-skip 10 --launch-count 4 \
+      --section SpeedOfLight --section LaunchStats --section Occupancy \
+      ./build/bin/caustic bench --backend cuda --config water --batch 2 --min-time 0.1 \
+      >"$LOG/ncu_water2.txt" 2>&1
+    grep -E "traceTiles|finishImages|Duration|Achieved Occupancy" "$LOG/ncu_water2.txt" |
+      sed -E 's/ +/ /g' | cut -c1-120 | head -16 >>"$SUMMARY"
   fi
 fi
 

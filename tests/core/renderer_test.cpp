@@ -1,8 +1,11 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <random>
+#include <type_traits>
+#include <vector>
 
 #include "caustic/cpu_renderer.h"
 #include "test_scenes.h"
@@ -139,6 +142,60 @@ TEST(Renderer, JacobianGramIsTheProductOfRenderedCentralDifferences) {
         EXPECT_EQ(g[std::size_t(i) * p + k], g[std::size_t(k) * p + i]);
     }
     EXPECT_GT(g[24 * p + 24], 0.0);  // an inner control point moves the caustic
+}
+
+// The CUDA kernel splats a tile into a shared buffer over the tile's pixel box and adds the
+// buffer to the image afterwards (trace.h, PixelBox). Against splats straight into the image,
+// for both kernels and hits on, off and over the border of a 13 x 7 receiver: the same sums
+// in every pixel, every buffer index inside the box, and the box no larger than the pixels
+// the splats reach.
+TEST(Splat, APixelBoxBufferAddsWhatTheImageGets) {
+    constexpr int w = 13, h = 7;
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<float> fx(-2.0f, w + 2.0f), fy(-2.0f, h + 2.0f);
+    std::uniform_real_distribution<float> flux(0.0f, 1.0f);
+    auto run = [&](auto kind, int hits) {
+        constexpr SplatKind S = decltype(kind)::value;
+        std::vector<Footprint> fs;
+        PixelBox box;
+        for (int i = 0; i < hits; ++i) {
+            const float f = flux(rng);
+            const Footprint fp = footprint<S>(Hit{fx(rng), fy(rng), f < 0.2f ? 0.0f : f}, w, h);
+            growPixelBox<S>(box, fp, w, h);
+            fs.push_back(fp);
+        }
+        std::vector<double> direct(w * h, 0.0), viaBox(w * h, 0.0);
+        PixelBox reached;
+        for (const Footprint& fp : fs)
+            splatFootprint<S>(fp, w, h, [&](int idx, float f) {
+                direct[idx] += f;
+                reached.x0 = std::min(reached.x0, idx % w);
+                reached.x1 = std::max(reached.x1, idx % w);
+                reached.y0 = std::min(reached.y0, idx / w);
+                reached.y1 = std::max(reached.y1, idx / w);
+            });
+        EXPECT_EQ(box.empty(), reached.empty());
+        if (box.empty()) return;
+        EXPECT_EQ(box.x0, reached.x0);
+        EXPECT_EQ(box.x1, reached.x1);
+        EXPECT_EQ(box.y0, reached.y0);
+        EXPECT_EQ(box.y1, reached.y1);
+        std::vector<double> buffer(box.pixels(), 0.0);
+        for (const Footprint& fp : fs)
+            splatFootprint<S>(inBox(fp, box), box.columns(), box.rows(), [&](int j, float f) {
+                ASSERT_GE(j, 0);
+                ASSERT_LT(j, box.pixels());
+                buffer[j] += f;
+            });
+        for (int j = 0; j < box.pixels(); ++j)
+            viaBox[(box.y0 + j / box.columns()) * w + box.x0 + j % box.columns()] = buffer[j];
+        EXPECT_EQ(direct, viaBox);
+    };
+    for (int trial = 0; trial < 200; ++trial) {
+        const int hits = 1 + trial % 9;
+        run(std::integral_constant<SplatKind, SplatKind::Nearest>{}, hits);
+        run(std::integral_constant<SplatKind, SplatKind::Bilinear>{}, hits);
+    }
 }
 
 }  // namespace

@@ -38,32 +38,29 @@ struct TraceLaunch {
     unsigned long long unboundedLimit;  // largest count of one splat of an unbounded patch
 };
 
-// Minimum and maximum over the block; every thread gets both. Uses one barrier.
-template <int BLOCK>
-__device__ inline void blockMinMax(int& lo, int& hi, int* sLo, int* sHi) {
+// The maximum of each of N values over the block; every thread gets all N. One barrier.
+template <int BLOCK, int N>
+__device__ inline void blockMax(int (&v)[N], int (*sMax)[BLOCK / 32]) {
 #pragma unroll
-    for (int off = 16; off > 0; off >>= 1) {
-        lo = min(lo, __shfl_xor_sync(0xffffffffu, lo, off));
-        hi = max(hi, __shfl_xor_sync(0xffffffffu, hi, off));
-    }
+    for (int off = 16; off > 0; off >>= 1)
+#pragma unroll
+        for (int n = 0; n < N; ++n) v[n] = max(v[n], __shfl_xor_sync(0xffffffffu, v[n], off));
     const int warp = threadIdx.x >> 5;
-    if ((threadIdx.x & 31) == 0) {
-        sLo[warp] = lo;
-        sHi[warp] = hi;
-    }
-    __syncthreads();
-    lo = sLo[0];
-    hi = sHi[0];
+    if ((threadIdx.x & 31) == 0)
 #pragma unroll
-    for (int w = 1; w < BLOCK / 32; ++w) {
-        lo = min(lo, sLo[w]);
-        hi = max(hi, sHi[w]);
+        for (int n = 0; n < N; ++n) sMax[n][warp] = v[n];
+    __syncthreads();
+#pragma unroll
+    for (int n = 0; n < N; ++n) {
+        v[n] = sMax[n][0];
+#pragma unroll
+        for (int w = 1; w < BLOCK / 32; ++w) v[n] = max(v[n], sMax[n][w]);
     }
 }
 
-// What phase 1 of traceTiles keeps of a sample for phase 2. Nearest: its footprint as a pixel
-// index (row 0, column idx: splatFootprint adds to iy * width + ix) and flux, 2 registers.
-// Bilinear: the hit, 3 registers (its footprint has 5), placed again in phase 2.
+// What phase 1 of traceTiles keeps of a sample for phase 2. Nearest: its pixel, packed as
+// iy << 16 | ix (receivers are at most 16384 pixels wide), and flux, 2 registers. Bilinear:
+// the hit, 3 registers (its footprint has 5), placed again in phase 2.
 template <SplatKind S>
 struct KeptSample {
     Hit hit;
@@ -74,28 +71,30 @@ struct KeptSample {
 };
 template <>
 struct KeptSample<SplatKind::Nearest> {
-    int idx;
+    int packed;
     float fluxW;
     __device__ void keep(const Hit& h, int width, int height) {
         const Footprint f = caustic::footprint<SplatKind::Nearest>(h, width, height);
-        idx = f.iy * width + f.ix;
+        packed = f.iy << 16 | f.ix;
         fluxW = f.fluxW;
     }
-    __device__ Footprint footprint(int, int) const { return {idx, 0, 0.0f, 0.0f, fluxW}; }
+    __device__ Footprint footprint(int, int) const {
+        return {packed & 0xffff, packed >> 16, 0.0f, 0.0f, fluxW};
+    }
 };
 
 // One block: tile blockIdx.x % tilesPerPatch of span column blockIdx.x / tilesPerPatch, span
 // row blockIdx.y, candidate blockIdx.z; BLOCK threads, K samples each (sample i =
 // tile*BLOCK*K + k*BLOCK + thread). The first 28 threads put the span's power form in shared
 // memory (makeSpanPoly's coefficients, one each), then every thread keeps it in registers.
-// Phase 1 traces the K samples and finds the pixel-index range they splat into (meanwhile
-// warp 0 works out the patch's unit); phase 2 adds their counts to a shared window over that
-// range (or straight into the image when it does not fit) and adds the window's non-zero
-// counts to the image.
+// Phase 1 traces the K samples and finds the pixel box they splat into (meanwhile thread 0
+// works out the patch's unit); phase 2 adds their counts to a shared window over that box
+// (trace.h, PixelBox; straight into the image when it does not fit) and adds the window's
+// non-zero counts to the image.
 template <LightType L, MaterialType M, SplatKind S, int BLOCK, int K>
 __global__ void __launch_bounds__(BLOCK) traceTiles(const TraceLaunch a) {
     extern __shared__ unsigned int window[];
-    __shared__ int sLo[BLOCK / 32], sHi[BLOCK / 32];
+    __shared__ int sBox[4][BLOCK / 32];
     __shared__ float sSpan[16];
     __shared__ float sPoly[kSpanPolyCoefficients];
     __shared__ float sBound;
@@ -108,6 +107,23 @@ __global__ void __launch_bounds__(BLOCK) traceTiles(const TraceLaunch a) {
                                         : static_cast<int>(blockIdx.x) / a.tilesPerPatch;
     const int tile = static_cast<int>(blockIdx.x) - pi * a.tilesPerPatch;
     const int patch = pj * a.spansX + pi;
+    const int i0 = tile * BLOCK * K + static_cast<int>(threadIdx.x);
+    auto samplePointOf = [&](int k) {
+        const int i = i0 + k * BLOCK;
+        if (i >= a.samplesPerPatch) return make_float2(0.0f, 0.0f);
+        if (a.uv) return a.uv[i];
+        const SamplePoint sp = samplePoint(a.sampler, patch, i);
+        return make_float2(sp.u, sp.v);
+    };
+    // Small tiles load their sample points before the barrier, so that the latency overlaps
+    // the power form's (at small batches a block is little more than its chain of memory round
+    // trips); large ones load each in the loop (held across the barrier, 2K more registers).
+    constexpr bool kEarly = K <= 2;
+    float2 uv[kEarly ? K : 1];
+    if constexpr (kEarly) {
+#pragma unroll
+        for (int k = 0; k < K; ++k) uv[k] = samplePointOf(k);
+    }
     // The power form and the flux bound's 16 control heights, both in the frame (trace.h).
     if (threadIdx.x < kSpanPolyCoefficients) {
         const double* c = a.heights + static_cast<long long>(b) * a.controls + pj * a.p.nx + pi;
@@ -125,39 +141,27 @@ __global__ void __launch_bounds__(BLOCK) traceTiles(const TraceLaunch a) {
 
     const int width = a.p.width, height = a.p.height;
     KeptSample<S> kept[K];
-    int lo = INT_MAX, hi = -1;
+    PixelBox box;
     float maxFlux = 0.0f;
-    const int i0 = tile * BLOCK * K + static_cast<int>(threadIdx.x);
 #pragma unroll
     for (int k = 0; k < K; ++k) {
-        const int i = i0 + k * BLOCK;
         Hit h{0.0f, 0.0f, 0.0f};
-        if (i < a.samplesPerPatch) {
-            float u, v;
-            if (a.uv) {
-                const float2 t = a.uv[i];
-                u = t.x;
-                v = t.y;
-            } else {
-                const SamplePoint sp = samplePoint(a.sampler, patch, i);
-                u = sp.u;
-                v = sp.v;
-            }
-            h = tracePolySample<L, M>(a.p, span, pi, pj, u, v);
+        if (i0 + k * BLOCK < a.samplesPerPatch) {
+            const float2 t = kEarly ? uv[kEarly ? k : 0] : samplePointOf(k);
+            h = tracePolySample<L, M>(a.p, span, pi, pj, t.x, t.y);
         }
         maxFlux = fmaxf(maxFlux, h.fluxW);
         kept[k].keep(h, width, height);
-        splatFootprint<S>(kept[k].footprint(width, height), width, height, [&](int idx, float) {
-            lo = min(lo, idx);
-            hi = max(hi, idx);
-        });
+        growPixelBox<S>(box, kept[k].footprint(width, height), width, height);
     }
-    // The patch's unit, once per block (published by the barrier in blockMinMax).
+    // The patch's unit, once per block (published by the barrier in blockMax).
     if (threadIdx.x == 0) {
         sBound = sampleFluxBoundW<L, M>(a.p, sSpan, 4, pi, pj);
         sQuantum = patchQuantum(sBound, a.samplesPerPatch, a.globalExp, a.maxShift);
     }
-    blockMinMax<BLOCK>(lo, hi, sLo, sHi);
+    int corners[4] = {-box.x0, box.x1, -box.y0, box.y1};  // all maxima
+    blockMax<BLOCK>(corners, sBox);
+    const PixelBox px{-corners[0], corners[1], -corners[2], corners[3]};
     const float bound = sBound;
     const FluxQuantum qn = sQuantum;
     unsigned int* status = a.status + b;
@@ -166,7 +170,7 @@ __global__ void __launch_bounds__(BLOCK) traceTiles(const TraceLaunch a) {
         if (threadIdx.x == 0) atomicOr(status, kStatusOutOfRange);
         return;
     }
-    if (hi < lo) return;  // nothing of this tile reaches the receiver
+    if (px.empty()) return;  // nothing of this tile reaches the receiver
 
     unsigned long long* image = a.image + static_cast<long long>(b) * a.pixels;
     if (!qn.bounded) {  // global units per splat, 64-bit
@@ -193,7 +197,7 @@ __global__ void __launch_bounds__(BLOCK) traceTiles(const TraceLaunch a) {
         return floatScale ? fluxCount32(f, unitsPerWf) : fluxCount32(f, unitsPerW);
     };
     const int shift = a.globalExp - qn.exponent;
-    const int extent = hi - lo + 1;
+    const int extent = px.pixels();
     if (extent > a.windowPixels) {  // too wide for the window: the same counts, unbuffered
 #pragma unroll
         for (int k = 0; k < K; ++k)
@@ -207,16 +211,22 @@ __global__ void __launch_bounds__(BLOCK) traceTiles(const TraceLaunch a) {
     }
     for (int j = threadIdx.x; j < extent; j += BLOCK) window[j] = 0u;
     __syncthreads();
+    const int columns = px.columns(), rows = px.rows();
 #pragma unroll
     for (int k = 0; k < K; ++k)
-        splatFootprint<S>(kept[k].footprint(width, height), width, height, [&](int idx, float f) {
-            const unsigned int n = count(f);
-            if (n != 0u) atomicAdd(window + (idx - lo), n);
-        });
+        splatFootprint<S>(inBox(kept[k].footprint(width, height), px), columns, rows,
+                          [&](int j, float f) {
+                              const unsigned int n = count(f);
+                              if (n != 0u) atomicAdd(window + j, n);
+                          });
     __syncthreads();
+    unsigned long long* corner = image + static_cast<long long>(px.y0) * width + px.x0;
     for (int j = threadIdx.x; j < extent; j += BLOCK) {
         const unsigned int n = window[j];
-        if (n != 0u) atomicAdd(image + lo + j, static_cast<unsigned long long>(n) << shift);
+        if (n == 0u) continue;
+        const int r = j / columns;
+        atomicAdd(corner + r * width + (j - r * columns), static_cast<unsigned long long>(n)
+                                                              << shift);
     }
 }
 

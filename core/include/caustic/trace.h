@@ -259,6 +259,40 @@ CAUSTIC_CPU_GPU inline void splatFootprint(const Footprint& f, int width, int he
     }
 }
 
+// The pixel box a set of footprints adds to: columns x0..x1 and rows y0..y1 of the receiver
+// (empty while x1 < x0). A buffer over the box, row-major, is a sub-image: a footprint moved
+// into it (inBox) and splatted against the box's size adds the same fluxes to the same pixels,
+// border tests included, as the footprint against the receiver. The CUDA kernel's shared
+// window is such a buffer (a box of a patch's caustic is far smaller than the rows it spans).
+struct PixelBox {
+    int x0 = 2147483647, x1 = -1, y0 = 2147483647, y1 = -1;
+    CAUSTIC_CPU_GPU bool empty() const { return x1 < x0 || y1 < y0; }
+    CAUSTIC_CPU_GPU int columns() const { return x1 - x0 + 1; }
+    CAUSTIC_CPU_GPU int rows() const { return y1 - y0 + 1; }
+    CAUSTIC_CPU_GPU int pixels() const { return columns() * rows(); }
+};
+
+// Grows `box` to hold every pixel splatFootprint may add f to.
+template <SplatKind S>
+CAUSTIC_CPU_GPU inline void growPixelBox(PixelBox& box, const Footprint& f, int width, int height) {
+    if (!(f.fluxW > 0.0f)) return;
+    constexpr int far = S == SplatKind::Bilinear ? 1 : 0;  // the 2x2 block's second column, row
+    const int xa = f.ix > 0 ? f.ix : 0, ya = f.iy > 0 ? f.iy : 0;
+    const int xb = f.ix + far < width ? f.ix + far : width - 1;
+    const int yb = f.iy + far < height ? f.iy + far : height - 1;
+    box.x0 = xa < box.x0 ? xa : box.x0;
+    box.x1 = xb > box.x1 ? xb : box.x1;
+    box.y0 = ya < box.y0 ? ya : box.y0;
+    box.y1 = yb > box.y1 ? yb : box.y1;
+}
+
+// The footprint in the box's coordinates; splat it with width box.columns(), height box.rows().
+CAUSTIC_CPU_GPU inline Footprint inBox(Footprint f, const PixelBox& box) {
+    f.ix -= box.x0;
+    f.iy -= box.y0;
+    return f;
+}
+
 // Deposits a hit's flux into an accumulation buffer of width*height pixels.
 template <SplatKind S, typename Add>
 CAUSTIC_CPU_GPU inline void splat(const Hit& h, int width, int height, Add&& add) {

@@ -29,8 +29,8 @@ namespace caustic {
 struct CudaRendererOptions {
     int device = 0;
     // Pixels of the shared-memory window of one tile (4 bytes each; capped at the receiver's
-    // pixel count). A tile whose splats span more pixel indices (rows * width) adds straight
-    // into the image; 0 sends every tile there; -1: 8192 for 2048-sample tiles, 4096 for
+    // pixel count). A tile whose splats cover a pixel box (columns x rows) of more pixels adds
+    // straight into the image; 0 sends every tile there; -1: 8192 for 2048-sample tiles, 4096 for
     // 256-sample ones. The image bits do not depend on it.
     int windowPixels = -1;
     // Samples per tile: 256 or 2048; 0 picks per launch (2048 once the batch has at least
