@@ -54,7 +54,9 @@ void BM_CudaMse(benchmark::State& st, Scene (*makeScene)(), double amplitude) {
     counters(st, double(st.iterations()) * batch, double(r.samplesPerEvaluation()));
 }
 
-void BM_CudaMseDevice(benchmark::State& st, Scene (*makeScene)(), double amplitude) {
+// The launch sequence as a CUDA graph, timed with events; `st.range(0)` is the batch.
+void timeOnDevice(benchmark::State& st, Scene (*makeScene)(), double amplitude,
+                  const CudaRendererOptions& options) {
     if (!cudaDeviceAvailable()) {
         st.SkipWithError("no CUDA device");
         return;
@@ -62,7 +64,7 @@ void BM_CudaMseDevice(benchmark::State& st, Scene (*makeScene)(), double amplitu
     const int batch = static_cast<int>(st.range(0));
     Setup s = makeSetup(makeScene, amplitude, batch);
     const BSplineSurface ref = wavySurface(s.scene, amplitude, 7);
-    CudaRenderer r(s.scene, ref.grid(), RenderSettings::fromScene(s.scene.render));
+    CudaRenderer r(s.scene, ref.grid(), RenderSettings::fromScene(s.scene.render), options);
     s.target.resize(s.scene.receiver.pixelCount());
     r.render(ref.heightsMm().data(), 1, s.target.data());
     for (auto _ : st) {
@@ -71,26 +73,17 @@ void BM_CudaMseDevice(benchmark::State& st, Scene (*makeScene)(), double amplitu
     counters(st, double(st.iterations()) * batch, double(r.samplesPerEvaluation()));
 }
 
+void BM_CudaMseDevice(benchmark::State& st, Scene (*makeScene)(), double amplitude) {
+    timeOnDevice(st, makeScene, amplitude, {});
+}
+
 // The kernel's two tuning knobs (CudaRendererOptions): samples per tile and the shared
-// window's capacity in pixels, device-side as BM_CudaMseDevice.
+// window's capacity in pixels.
 void BM_CudaMseTiles(benchmark::State& st, Scene (*makeScene)(), double amplitude) {
-    if (!cudaDeviceAvailable()) {
-        st.SkipWithError("no CUDA device");
-        return;
-    }
-    const int batch = static_cast<int>(st.range(0));
-    Setup s = makeSetup(makeScene, amplitude, batch);
-    const BSplineSurface ref = wavySurface(s.scene, amplitude, 7);
     CudaRendererOptions o;
     o.tileSamples = static_cast<int>(st.range(1));
     o.windowPixels = static_cast<int>(st.range(2));
-    CudaRenderer r(s.scene, ref.grid(), RenderSettings::fromScene(s.scene.render), o);
-    s.target.resize(s.scene.receiver.pixelCount());
-    r.render(ref.heightsMm().data(), 1, s.target.data());
-    for (auto _ : st) {
-        st.SetIterationTime(r.timeDeviceMse(s.heights.data(), batch, s.target.data(), 0.05));
-    }
-    counters(st, double(st.iterations()) * batch, double(r.samplesPerEvaluation()));
+    timeOnDevice(st, makeScene, amplitude, o);
 }
 
 BENCHMARK_CAPTURE(BM_CudaMse, water, &waterScene, 0.5)
