@@ -161,7 +161,7 @@ void expectAllPathsAgree(Scene scene, int samplesPerPatch) {
         double sum = 0;
         for (double v : ref) sum += v;
         ASSERT_GT(sum, 0.0);
-        for (int tile : {256, 2048}) {
+        for (int tile : {256, 512, 2048}) {
             for (int window : {0, 64, 8192, 65536}) {
                 CudaRendererOptions o;
                 o.tileSamples = tile;
@@ -180,7 +180,7 @@ void expectAllPathsAgree(Scene scene, int samplesPerPatch) {
 
 TEST(CudaRenderer, TileSizeAndWindowDoNotChangeABit) {
     SKIP_WITHOUT_GPU();
-    // 3000 samples per patch: a multiple of neither tile size.
+    // 3000 samples per patch: a multiple of no tile size.
     expectAllPathsAgree(sceneFor(LightType::Point, MaterialType::Reflective), 3000);
 }
 

@@ -17,6 +17,7 @@ CudaRenderer::CudaRenderer(const Scene& scene, const BSplineGrid& grid,
     CAUSTIC_CHECK_EQ(settings.samplesPerPatch, settings.sampler.samplesPerPatch);
     CAUSTIC_CHECK(options.tileSamples == 0 ||
                   options.tileSamples == cuda::kLargeBlock * cuda::kLargeK ||
+                  options.tileSamples == cuda::kMediumBlock * cuda::kMediumK ||
                   options.tileSamples == cuda::kSmallBlock * cuda::kSmallK);
     CAUSTIC_CHECK_GE(options.windowPixels, -1);
     CAUSTIC_CHECK(optionalPhysics(scene).empty());  // the paper's model only (backend.cpp)

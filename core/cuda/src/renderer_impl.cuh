@@ -22,7 +22,11 @@ constexpr int kFinishBlock = 256;
 constexpr int kChunkPixels = 1024;  // fixed per renderer: the MSE sum order never changes
 
 // Large tiles: 2048 samples (256 threads x 8); small tiles: 256 samples (128 threads x 2).
+// Medium tiles, 512 samples (128 threads x 4), only on request (CudaRendererOptions): half the
+// blocks of small ones, for small batches whose small tiles need a second wave (batch 2 of the
+// water configuration: 1,296 blocks, 9 resident per SM at 56 registers, 132 SMs).
 constexpr int kLargeBlock = 256, kLargeK = 8;
+constexpr int kMediumBlock = 128, kMediumK = 4;
 constexpr int kSmallBlock = 128, kSmallK = 2;
 // Default shared windows (pixels): 32 KB for large tiles, 16 KB for small ones.
 constexpr int kLargeWindow = 8192, kSmallWindow = 4096;
@@ -217,7 +221,8 @@ struct CudaRenderer::Impl {
         a.spansX = grid.spansX();
         a.samplesPerPatch = settings.samplesPerPatch;
         a.tilesPerPatch = (settings.samplesPerPatch + tileSamples - 1) / tileSamples;
-        // Small tiles cover fewer pixels; a smaller window keeps more of their blocks resident.
+        // Small and medium tiles cover fewer pixels; a smaller window keeps more of their blocks
+        // resident.
         const long long window = options.windowPixels >= 0 ? options.windowPixels
                                  : large                   ? cuda::kLargeWindow
                                                            : cuda::kSmallWindow;
@@ -229,6 +234,8 @@ struct CudaRenderer::Impl {
             std::ldexp(1.0, 62) / (4.0 * settings.samplesPerPatch * grid.patchCount()));
         if (large)
             launchTraceSized<cuda::kLargeBlock, cuda::kLargeK>(a, batch);
+        else if (tileSamples == cuda::kMediumBlock * cuda::kMediumK)
+            launchTraceSized<cuda::kMediumBlock, cuda::kMediumK>(a, batch);
         else
             launchTraceSized<cuda::kSmallBlock, cuda::kSmallK>(a, batch);
 

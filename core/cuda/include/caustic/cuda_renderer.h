@@ -33,8 +33,8 @@ struct CudaRendererOptions {
     // straight into the image; 0 sends every tile there; -1: 8192 for 2048-sample tiles, 4096 for
     // 256-sample ones. The image bits do not depend on it.
     int windowPixels = -1;
-    // Samples per tile: 256 or 2048; 0 picks per launch (2048 once the batch has at least
-    // four tiles of 2048 per multiprocessor). The image bits do not depend on it.
+    // Samples per tile: 256, 512 or 2048; 0 picks per launch (2048 once the batch has at least
+    // four tiles of 2048 per multiprocessor, else 256). The image bits do not depend on it.
     int tileSamples = 0;
 };
 
