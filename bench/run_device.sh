@@ -81,7 +81,7 @@ if has ab && [ -n "$BASE" ]; then
         d=build; [ $t = base ] && d=$BASE/build
         ./$d/bin/caustic bench --backend cuda --config water --min-time 0.3 --max-call 3 2>&1 |
           grep -E "^cuda" | sed "s|^|$t $round |" | tee -a "$LOG/ab.txt" >>"$SUMMARY"
-        [ $round = 2 ] && continue
+        [ "$round" -gt 1 ] && continue  # the reflector and the SPSA loop once
         ./$d/bin/caustic bench --backend cuda --config reflector --min-time 0.3 --max-call 3 2>&1 |
           grep -E "^cuda" | sed "s|^|$t $round |" | tee -a "$LOG/ab.txt" >>"$SUMMARY"
         timeout 60 ./$d/bin/caustic_spsa_bench --truth samples/reconstruction/smooth_truth.json \

@@ -24,7 +24,7 @@ constexpr int kChunkPixels = 1024;  // fixed per renderer: the MSE sum order nev
 // Large tiles: 2048 samples (256 threads x 8); small tiles: 256 samples (128 threads x 2).
 // Medium tiles, 512 samples (128 threads x 4), only on request (CudaRendererOptions): half the
 // blocks of small ones, for small batches whose small tiles need a second wave (batch 2 of the
-// water configuration: 1,296 blocks, 9 resident per SM at 56 registers, 132 SMs).
+// water configuration: 1,296 blocks, 9 resident per SM at 55 registers, 132 SMs).
 constexpr int kLargeBlock = 256, kLargeK = 8;
 constexpr int kMediumBlock = 128, kMediumK = 4;
 constexpr int kSmallBlock = 128, kSmallK = 2;

@@ -147,7 +147,11 @@ __global__ void __launch_bounds__(BLOCK) traceTiles(const TraceLaunch a) {
     for (int k = 0; k < K; ++k) {
         Hit h{0.0f, 0.0f, 0.0f};
         if (i0 + k * BLOCK < a.samplesPerPatch) {
-            const float2 t = kEarly ? uv[kEarly ? k : 0] : samplePointOf(k);
+            float2 t;
+            if constexpr (kEarly)
+                t = uv[k];
+            else
+                t = samplePointOf(k);
             h = tracePolySample<L, M>(a.p, span, pi, pj, t.x, t.y);
         }
         maxFlux = fmaxf(maxFlux, h.fluxW);
