@@ -5,7 +5,7 @@
 # the summary is printed last.
 #
 #   COMMIT=<hash> [PEER=torch_peer.py] [NCU=0] [BENCH_BACKEND=cuda] [BENCH_MIN_TIME=s] [BUDGET=s] \
-#     [BASE=<source tree>] [AB_ROUNDS=2] bench/run_device.sh [stage...]
+#     [BASE=<source tree>] [AB_ROUNDS=2] [TARGETS="<cmake targets>"] bench/run_device.sh [stage...]
 #       stages: build test ab sanitize bench peer fma spsa e2e reconstruct tolerance accuracy
 #       (default: all but ab)
 # ab: BASE (another checkout, e.g. `git archive <commit> | tar -x -C .devwork/base`) is built
@@ -54,9 +54,9 @@ fi
 if has build; then
   t0=$SECONDS
   if cmake -S . -B build "${GEN[@]}" "${CONFIG[@]}" >"$LOG/build.txt" 2>&1 &&
-     cmake --build build -j"$JOBS" --target caustic caustic_cuda_tests caustic_backend_tests \
-       caustic_bench caustic_spsa_bench caustic_reconstruct \
-       caustic_bench_tolerance caustic_speed_accuracy >>"$LOG/build.txt" 2>&1; then
+     cmake --build build -j"$JOBS" --target ${TARGETS:-caustic caustic_cuda_tests \
+       caustic_backend_tests caustic_bench caustic_spsa_bench caustic_reconstruct \
+       caustic_bench_tolerance caustic_speed_accuracy} >>"$LOG/build.txt" 2>&1; then
     note "build: ok ($((SECONDS - t0)) s)"
   else
     note "build: FAILED"; tail -40 "$LOG/build.txt"; exit 1
