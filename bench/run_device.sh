@@ -80,10 +80,10 @@ if has ab && [ -n "$BASE" ]; then
       for t in base new; do
         d=build; [ $t = base ] && d=$BASE/build
         ./$d/bin/caustic bench --backend cuda --config water --min-time 0.3 --max-call 3 2>&1 |
-          grep -E "^cuda" | sed "s|^|$t $round |" | tee -a "$LOG/ab.txt" >>"$SUMMARY"
+          grep -E "^cuda|launch:" | sed "s|^|$t $round |" | tee -a "$LOG/ab.txt" >>"$SUMMARY"
         [ "$round" -gt 1 ] && continue  # the reflector and the SPSA loop once
         ./$d/bin/caustic bench --backend cuda --config reflector --min-time 0.3 --max-call 3 2>&1 |
-          grep -E "^cuda" | sed "s|^|$t $round |" | tee -a "$LOG/ab.txt" >>"$SUMMARY"
+          grep -E "^cuda|launch:" | sed "s|^|$t $round |" | tee -a "$LOG/ab.txt" >>"$SUMMARY"
         timeout 60 ./$d/bin/caustic_spsa_bench --truth samples/reconstruction/smooth_truth.json \
           2>&1 | grep -E "loop" | sed "s|^|$t $round |" | tee -a "$LOG/ab.txt" >>"$SUMMARY"
       done

@@ -1,6 +1,7 @@
 #include "caustic/backend.h"
 
 #include <chrono>
+#include <cstdio>
 
 #include "caustic/cpu_renderer.h"
 #include "caustic/error.h"
@@ -112,6 +113,25 @@ double deviceMseSeconds(Renderer& r, const double* heights, int batch, const dou
     (void)target;
     (void)minSeconds;
     return -1.0;
+}
+
+std::string traceLaunchSummary(const Renderer& r, int batch) {
+#if defined(CAUSTIC_BACKENDS_HAVE_CUDA)
+    if (const auto* cuda = dynamic_cast<const CudaRenderer*>(&r)) {
+        const CudaTraceLaunchShape sh = cuda->traceLaunchShape(batch);
+        char line[256];
+        std::snprintf(line, sizeof line,
+                      "tile %d x %lld blocks of %d threads, %d registers (%d B local), %d-px "
+                      "window, %d blocks/SM x %d SMs: %.2f waves",
+                      sh.tileSamples, sh.blocks, sh.threadsPerBlock, sh.registersPerThread,
+                      sh.localBytesPerThread, sh.windowPixels, sh.residentBlocksPerMultiprocessor,
+                      sh.multiprocessors, sh.waves);
+        return line;
+    }
+#endif
+    (void)r;
+    (void)batch;
+    return {};
 }
 
 double spsaIterationSeconds(Renderer& r, const std::vector<double>& theta0,

@@ -143,10 +143,13 @@ void runBench(const BenchArgs& a) {
                         double(batch) * double(renderer->samplesPerEvaluation()) / dev;
                     std::snprintf(devText, sizeof devText, "%.3f", 1e6 * dev / batch);
                 }
+                const std::string launch = traceLaunchSummary(*renderer, batch);
+                if (!launch.empty()) r["launch"] = launch;
                 out["results"].push_back(r);
                 std::printf("%-8s %-10s %6d %14.3f %12.4g %14.4g %14s\n", renderer->name().c_str(),
                             cname.c_str(), batch, 1e6 * perCall / batch, evalsPerS, samplesPerS,
                             devText);
+                if (!launch.empty()) std::printf("         launch: %s\n", launch.c_str());
                 std::fflush(stdout);
             }
             // One SPSA iteration (q = 1: two evaluations and the update) from the reference.

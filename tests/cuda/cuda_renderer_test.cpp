@@ -192,6 +192,46 @@ TEST(CudaRenderer, SmallSceneAllPathsAgree) {
     expectAllPathsAgree(scene, 300);
 }
 
+// The launch shape the benchmark prints: one block per tile of each patch of each candidate,
+// the tile the options ask for (or the automatic choice: 2048 once there are four such tiles
+// per multiprocessor), and waves consistent with the occupancy it reports.
+TEST(CudaRenderer, TraceLaunchShapeCountsTheBlocksItLaunches) {
+    SKIP_WITHOUT_GPU();
+    Scene scene = sceneFor(LightType::Point, MaterialType::Refractive);
+    scene.render.samplesPerPatch = 3000;
+    const RenderSettings rs = RenderSettings::fromScene(scene.render);
+    const BSplineSurface s = wavy(scene, 1.0, 9);
+    const long long patches = s.grid().patchCount();
+    for (int tile : {256, 512, 2048}) {
+        CudaRendererOptions o;
+        o.tileSamples = tile;
+        o.windowPixels = 1000;
+        const CudaRenderer r(scene, s.grid(), rs, o);
+        const CudaTraceLaunchShape sh = r.traceLaunchShape(3);
+        EXPECT_EQ(sh.tileSamples, tile);
+        EXPECT_EQ(sh.blocks, 3 * patches * ((3000 + tile - 1) / tile)) << "tile " << tile;
+        EXPECT_EQ(sh.threadsPerBlock, tile == 2048 ? 256 : 128);
+        EXPECT_EQ(sh.windowPixels, 1000);
+        EXPECT_EQ(sh.sharedBytesPerBlock, 4000);
+        EXPECT_GT(sh.registersPerThread, 16);
+        EXPECT_LE(sh.registersPerThread, 255);
+        EXPECT_GE(sh.residentBlocksPerMultiprocessor, 1);
+        EXPECT_EQ(sh.multiprocessors, r.multiprocessors());
+        EXPECT_NEAR(sh.waves * sh.residentBlocksPerMultiprocessor * sh.multiprocessors,
+                    double(sh.blocks), 1e-6 * double(sh.blocks));
+    }
+    const CudaRenderer autoTile(scene, s.grid(), rs);
+    const long long largeTilesPerCandidate = patches * 2;  // 3000 samples: two of 2048
+    const int smallBatch = 1;
+    const int largeBatch = static_cast<int>(
+        (4LL * autoTile.multiprocessors() + largeTilesPerCandidate - 1) / largeTilesPerCandidate);
+    if (largeTilesPerCandidate * smallBatch < 4LL * autoTile.multiprocessors()) {
+        EXPECT_EQ(autoTile.traceLaunchShape(smallBatch).tileSamples, 256);
+    }
+    EXPECT_EQ(autoTile.traceLaunchShape(largeBatch).tileSamples, 2048);
+    EXPECT_EQ(autoTile.traceLaunchShape(largeBatch).windowPixels, 8192);
+}
+
 TEST(CudaRenderer, SameInputSameBitsAcrossCallsAndRenderers) {
     SKIP_WITHOUT_GPU();
     Scene scene = sceneFor(LightType::Directional, MaterialType::Refractive);

@@ -70,6 +70,11 @@ int CudaRenderer::multiprocessors() const {
 int CudaRenderer::globalFluxExponent() const {
     return impl_->globalExp;
 }
+CudaTraceLaunchShape CudaRenderer::traceLaunchShape(int batch) const {
+    CAUSTIC_CHECK_GE(batch, 1);
+    CUDA_CHECK(cudaSetDevice(impl_->options.device));
+    return impl_->traceShape(batch);
+}
 void* CudaRenderer::stream() const {
     return impl_->stream;
 }

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "caustic/cuda_renderer.h"
@@ -172,26 +173,79 @@ struct CudaRenderer::Impl {
                                                    : cuda::kSmallBlock * cuda::kSmallK;
     }
 
-    template <int BLOCK, int K>
-    void launchTraceSized(const cuda::TraceLaunch& a, int batch) {
+    // Window pixels of one tile of `tileSamples` samples (capped at the image).
+    int windowPixelsFor(int tileSamples) const {
+        // Small and medium tiles cover fewer pixels; a smaller window keeps more of their blocks
+        // resident.
+        const long long window = options.windowPixels >= 0 ? options.windowPixels
+                                 : tileSamples == cuda::kLargeBlock * cuda::kLargeK
+                                     ? cuda::kLargeWindow
+                                     : cuda::kSmallWindow;
+        return static_cast<int>(std::min<long long>(window, pixels));
+    }
+
+    // Calls f(kernel, std::integral_constant<int, BLOCK>{}) with the trace kernel of this
+    // scene's features and the given tile size; the kernel may use more than 48 KB of shared
+    // memory when the window asks for it.
+    template <class F>
+    void withTraceKernel(int tileSamples, std::size_t sharedBytes, F&& f) const {
         const LightType L = scene.light.type;
         const MaterialType M = scene.material.type;
         const SplatKind S = settings.splat;
-        const dim3 gridDim(static_cast<unsigned>(grid.spansX() * a.tilesPerPatch),
-                           static_cast<unsigned>(grid.spansY()), static_cast<unsigned>(batch));
-        const std::size_t shared = std::size_t(a.windowPixels) * sizeof(unsigned int);
-        // Eight specialisations: a feature the scene lacks costs nothing (habit 2).
-        auto go = [&](auto kernel) {
-            if (shared > 48 * 1024)
-                CUDA_CHECK(cudaFuncSetAttribute(kernel, cudaFuncAttributeMaxDynamicSharedMemorySize,
-                                                static_cast<int>(shared)));
-            kernel<<<gridDim, BLOCK, shared, stream>>>(a);
-            CUDA_CHECK_LAUNCH();
+        auto sized = [&](auto block, auto k) {
+            // Eight specialisations: a feature the scene lacks costs nothing (habit 2).
+            withSceneFeatures(L, M, S, [&](auto l, auto m, auto s) {
+                auto kernel =
+                    cuda::traceTiles<decltype(l)::value, decltype(m)::value, decltype(s)::value,
+                                     decltype(block)::value, decltype(k)::value>;
+                if (sharedBytes > 48 * 1024)
+                    CUDA_CHECK(cudaFuncSetAttribute(kernel,
+                                                    cudaFuncAttributeMaxDynamicSharedMemorySize,
+                                                    static_cast<int>(sharedBytes)));
+                f(kernel, block);
+            });
         };
-        withSceneFeatures(L, M, S, [&](auto l, auto m, auto s) {
-            go(cuda::traceTiles<decltype(l)::value, decltype(m)::value, decltype(s)::value, BLOCK,
-                                K>);
-        });
+        using std::integral_constant;
+        if (tileSamples == cuda::kLargeBlock * cuda::kLargeK)
+            sized(integral_constant<int, cuda::kLargeBlock>{},
+                  integral_constant<int, cuda::kLargeK>{});
+        else if (tileSamples == cuda::kMediumBlock * cuda::kMediumK)
+            sized(integral_constant<int, cuda::kMediumBlock>{},
+                  integral_constant<int, cuda::kMediumK>{});
+        else
+            sized(integral_constant<int, cuda::kSmallBlock>{},
+                  integral_constant<int, cuda::kSmallK>{});
+    }
+
+    int tilesPerPatch(int tileSamples) const {
+        return (settings.samplesPerPatch + tileSamples - 1) / tileSamples;
+    }
+
+    // The trace launch of `batch` candidates as the occupancy calculator sees it.
+    CudaTraceLaunchShape traceShape(int batch) const {
+        CudaTraceLaunchShape sh;
+        sh.tileSamples = tileSamplesFor(batch);
+        sh.blocks =
+            static_cast<long long>(batch) * grid.patchCount() * tilesPerPatch(sh.tileSamples);
+        sh.windowPixels = windowPixelsFor(sh.tileSamples);
+        sh.sharedBytesPerBlock = sh.windowPixels * static_cast<int>(sizeof(unsigned int));
+        sh.multiprocessors = multiprocessors;
+        withTraceKernel(sh.tileSamples, std::size_t(sh.sharedBytesPerBlock),
+                        [&](auto kernel, auto block) {
+                            cudaFuncAttributes attr{};
+                            CUDA_CHECK(cudaFuncGetAttributes(&attr, kernel));
+                            sh.threadsPerBlock = decltype(block)::value;
+                            sh.registersPerThread = attr.numRegs;
+                            sh.localBytesPerThread = static_cast<int>(attr.localSizeBytes);
+                            CUDA_CHECK(cudaOccupancyMaxActiveBlocksPerMultiprocessor(
+                                &sh.residentBlocksPerMultiprocessor, kernel, decltype(block)::value,
+                                std::size_t(sh.sharedBytesPerBlock)));
+                        });
+        const long long resident =
+            static_cast<long long>(sh.residentBlocksPerMultiprocessor) * sh.multiprocessors;
+        sh.waves =
+            resident > 0 ? static_cast<double>(sh.blocks) / static_cast<double>(resident) : 0.0;
+        return sh;
     }
 
     // Renders `batch` candidates whose heights are at dHeightsIn (device, batch * controls)
@@ -206,7 +260,6 @@ struct CudaRenderer::Impl {
         CAUSTIC_CHECK_LE(batch, kMaxGridYZ);
         CAUSTIC_CHECK_LE(grid.spansY(), kMaxGridYZ);
         const int tileSamples = tileSamplesFor(batch);
-        const bool large = tileSamples == cuda::kLargeBlock * cuda::kLargeK;
         cuda::TraceLaunch a{};
         a.p = params;
         a.sampler = sampler;
@@ -220,24 +273,20 @@ struct CudaRenderer::Impl {
         a.controls = controls;
         a.spansX = grid.spansX();
         a.samplesPerPatch = settings.samplesPerPatch;
-        a.tilesPerPatch = (settings.samplesPerPatch + tileSamples - 1) / tileSamples;
-        // Small and medium tiles cover fewer pixels; a smaller window keeps more of their blocks
-        // resident.
-        const long long window = options.windowPixels >= 0 ? options.windowPixels
-                                 : large                   ? cuda::kLargeWindow
-                                                           : cuda::kSmallWindow;
-        a.windowPixels = static_cast<int>(std::min<long long>(window, pixels));
+        a.tilesPerPatch = tilesPerPatch(tileSamples);
+        a.windowPixels = windowPixelsFor(tileSamples);
         a.globalExp = globalExp;
         a.maxShift = maxShift;
         // An unbounded patch's splat may take a 1/(4 N P) share of 2^62 units.
         a.unboundedLimit = static_cast<unsigned long long>(
             std::ldexp(1.0, 62) / (4.0 * settings.samplesPerPatch * grid.patchCount()));
-        if (large)
-            launchTraceSized<cuda::kLargeBlock, cuda::kLargeK>(a, batch);
-        else if (tileSamples == cuda::kMediumBlock * cuda::kMediumK)
-            launchTraceSized<cuda::kMediumBlock, cuda::kMediumK>(a, batch);
-        else
-            launchTraceSized<cuda::kSmallBlock, cuda::kSmallK>(a, batch);
+        const dim3 gridDim(static_cast<unsigned>(grid.spansX() * a.tilesPerPatch),
+                           static_cast<unsigned>(grid.spansY()), static_cast<unsigned>(batch));
+        const std::size_t shared = std::size_t(a.windowPixels) * sizeof(unsigned int);
+        withTraceKernel(tileSamples, shared, [&](auto kernel, auto block) {
+            kernel<<<gridDim, decltype(block)::value, shared, stream>>>(a);
+            CUDA_CHECK_LAUNCH();
+        });
 
         cuda::FinishLaunch f{};
         f.image = dImage;

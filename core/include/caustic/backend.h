@@ -42,6 +42,11 @@ std::unique_ptr<Renderer> makeRenderer(const Scene& scene, const BSplineGrid& gr
 double deviceMseSeconds(Renderer& r, const double* heights, int batch, const double* target,
                         double minSeconds);
 
+// How the renderer's trace launch for `batch` candidates fills the device, in one line ("tile
+// 256 x 1296 blocks of 128 threads, 55 registers, 4096-px window, 9 blocks/SM x 132 SMs: 1.09
+// waves"); empty for the CPU renderer.
+std::string traceLaunchSummary(const Renderer& r, int batch);
+
 // Seconds per SPSA iteration (q gradient estimates: 2q evaluations and the update) from the
 // heights `theta0` against `target`: on a device the device-side loop (CudaSpsa, no host round
 // trip, timed with events), on the CPU the host loop (SpsaOptimizer) timed by the wall clock.

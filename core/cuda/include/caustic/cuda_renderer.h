@@ -38,6 +38,22 @@ struct CudaRendererOptions {
     int tileSamples = 0;
 };
 
+// The trace launch of one evaluation of `batch` candidates, as the CUDA runtime's occupancy
+// calculator sees it: blocks (one per tile of one patch of one candidate), the kernel's
+// registers, and how many waves of resident blocks the device needs to run them all.
+struct CudaTraceLaunchShape {
+    int tileSamples = 0;
+    int threadsPerBlock = 0;
+    long long blocks = 0;
+    int windowPixels = 0;
+    int sharedBytesPerBlock = 0;
+    int registersPerThread = 0;
+    int localBytesPerThread = 0;  // spilled registers and local arrays
+    int residentBlocksPerMultiprocessor = 0;
+    int multiprocessors = 0;
+    double waves = 0;  // blocks / (resident blocks per multiprocessor x multiprocessors)
+};
+
 class CudaRenderer final : public Renderer {
   public:
     // Throws CudaError (a std::runtime_error) when the device cannot be used.
@@ -62,6 +78,9 @@ class CudaRenderer final : public Renderer {
     int multiprocessors() const;
     // The exponent G of the image's unit 2^-G W (flux_quantum.h).
     int globalFluxExponent() const;
+    // The trace launch an evaluation of `batch` candidates makes (tile size, window, blocks,
+    // occupancy), for benchmarks and diagnostics.
+    CudaTraceLaunchShape traceLaunchShape(int batch) const;
 
     // Device-side evaluation, the building block of loops that stay on the GPU. Pointers are
     // device memory: heights batch*nx*ny doubles, mse batch doubles; the target is the one
