@@ -20,6 +20,7 @@
 
 #include "bench_scenes.h"
 #include "caustic/cpu_renderer.h"
+#include "caustic/cuda_device.h"
 #include "caustic/cuda_renderer.h"
 #include "caustic/cuda_spsa.h"
 #include "caustic/file_util.h"
@@ -59,6 +60,11 @@ int main(int argc, char** argv) {
         if (!std::strcmp(argv[i], "--json") && i + 1 < argc) jsonPath = argv[++i];
         if (!std::strcmp(argv[i], "--iterations") && i + 1 < argc)
             iterations = std::atoi(argv[++i]);
+    }
+    if (!cudaDeviceAvailable()) {
+        const CudaDeviceInfo d = queryCudaDevice(0);
+        std::fprintf(stderr, "caustic_spsa_bench: no CUDA device (%s)\n", d.error.c_str());
+        return 2;
     }
     nlohmann::json out;
     Scene scene = waterScene();
