@@ -95,7 +95,7 @@ fi
 
 if has bench; then
   ./build/bin/caustic bench --backend "${BENCH_BACKEND:-all}" --min-time "${BENCH_MIN_TIME:-1}" --max-call 10 \
-    --json "$LOG/bench_caustic.json" 2>&1 | tee "$LOG/bench_caustic.txt" | tail -20 >>"$SUMMARY"
+    --json "$LOG/bench_caustic.json" 2>&1 | tee "$LOG/bench_caustic.txt" | tail -40 >>"$SUMMARY"
   ./build/bin/caustic_bench --benchmark_filter='Cuda' --benchmark_min_time=0.5s \
     --benchmark_format=console --benchmark_out="$LOG/gbench.json" \
     --benchmark_out_format=json >"$LOG/gbench.txt" 2>&1 ||
