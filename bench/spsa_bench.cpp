@@ -61,8 +61,7 @@ int main(int argc, char** argv) {
         if (!std::strcmp(argv[i], "--iterations") && i + 1 < argc)
             iterations = std::atoi(argv[++i]);
     }
-    if (!cudaDeviceAvailable()) {
-        const CudaDeviceInfo d = queryCudaDevice(0);
+    if (const CudaDeviceInfo d = queryCudaDevice(0); d.count == 0) {
         std::fprintf(stderr, "caustic_spsa_bench: no CUDA device (%s)\n", d.error.c_str());
         return 2;
     }

@@ -212,7 +212,6 @@ TEST(CudaRenderer, TraceLaunchShapeCountsTheBlocksItLaunches) {
         EXPECT_EQ(sh.blocks, 3 * patches * ((3000 + tile - 1) / tile)) << "tile " << tile;
         EXPECT_EQ(sh.threadsPerBlock, tile == 2048 ? 256 : 128);
         EXPECT_EQ(sh.windowPixels, 1000);
-        EXPECT_EQ(sh.sharedBytesPerBlock, 4000);
         EXPECT_GT(sh.registersPerThread, 16);
         EXPECT_LE(sh.registersPerThread, 255);
         EXPECT_GE(sh.residentBlocksPerMultiprocessor, 1);

@@ -165,10 +165,8 @@ struct CudaRenderer::Impl {
 
     int tileSamplesFor(int batch) const {
         if (options.tileSamples != 0) return options.tileSamples;
-        const long long largeTiles =
-            static_cast<long long>(batch) * grid.patchCount() *
-            ((settings.samplesPerPatch + cuda::kLargeBlock * cuda::kLargeK - 1) /
-             (cuda::kLargeBlock * cuda::kLargeK));
+        const long long largeTiles = static_cast<long long>(batch) * grid.patchCount() *
+                                     tilesPerPatch(cuda::kLargeBlock * cuda::kLargeK);
         return largeTiles >= 4LL * multiprocessors ? cuda::kLargeBlock * cuda::kLargeK
                                                    : cuda::kSmallBlock * cuda::kSmallK;
     }
@@ -228,19 +226,17 @@ struct CudaRenderer::Impl {
         sh.blocks =
             static_cast<long long>(batch) * grid.patchCount() * tilesPerPatch(sh.tileSamples);
         sh.windowPixels = windowPixelsFor(sh.tileSamples);
-        sh.sharedBytesPerBlock = sh.windowPixels * static_cast<int>(sizeof(unsigned int));
         sh.multiprocessors = multiprocessors;
-        withTraceKernel(sh.tileSamples, std::size_t(sh.sharedBytesPerBlock),
-                        [&](auto kernel, auto block) {
-                            cudaFuncAttributes attr{};
-                            CUDA_CHECK(cudaFuncGetAttributes(&attr, kernel));
-                            sh.threadsPerBlock = decltype(block)::value;
-                            sh.registersPerThread = attr.numRegs;
-                            sh.localBytesPerThread = static_cast<int>(attr.localSizeBytes);
-                            CUDA_CHECK(cudaOccupancyMaxActiveBlocksPerMultiprocessor(
-                                &sh.residentBlocksPerMultiprocessor, kernel, decltype(block)::value,
-                                std::size_t(sh.sharedBytesPerBlock)));
-                        });
+        const std::size_t shared = std::size_t(sh.windowPixels) * sizeof(unsigned int);
+        withTraceKernel(sh.tileSamples, shared, [&](auto kernel, auto block) {
+            cudaFuncAttributes attr{};
+            CUDA_CHECK(cudaFuncGetAttributes(&attr, kernel));
+            sh.threadsPerBlock = decltype(block)::value;
+            sh.registersPerThread = attr.numRegs;
+            sh.localBytesPerThread = static_cast<int>(attr.localSizeBytes);
+            CUDA_CHECK(cudaOccupancyMaxActiveBlocksPerMultiprocessor(
+                &sh.residentBlocksPerMultiprocessor, kernel, decltype(block)::value, shared));
+        });
         const long long resident =
             static_cast<long long>(sh.residentBlocksPerMultiprocessor) * sh.multiprocessors;
         sh.waves =

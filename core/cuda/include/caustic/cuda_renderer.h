@@ -45,8 +45,7 @@ struct CudaTraceLaunchShape {
     int tileSamples = 0;
     int threadsPerBlock = 0;
     long long blocks = 0;
-    int windowPixels = 0;
-    int sharedBytesPerBlock = 0;
+    int windowPixels = 0;  // 4 bytes each of dynamic shared memory per block
     int registersPerThread = 0;
     int localBytesPerThread = 0;  // spilled registers and local arrays
     int residentBlocksPerMultiprocessor = 0;
