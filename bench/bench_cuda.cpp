@@ -110,7 +110,7 @@ BENCHMARK_CAPTURE(BM_CudaMseDevice, reflector, &reflectorScene, 0.05)
     ->Iterations(3);
 
 BENCHMARK_CAPTURE(BM_CudaMseTiles, water, &waterScene, 0.5)
-    ->ArgsProduct({{2, 512}, {256, 512, 2048}, {1024, 4096, 8192}})
+    ->ArgsProduct({{1, 2, 64, 512}, {256, 512, 2048}, {1024, 4096, 8192}})
     ->ArgNames({"batch", "tile", "window"})
     ->Unit(benchmark::kMicrosecond)
     ->UseManualTime()
