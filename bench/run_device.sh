@@ -6,8 +6,8 @@
 #
 #   COMMIT=<hash> [PEER=torch_peer.py] [NCU=0] [BENCH_BACKEND=cuda] [BENCH_MIN_TIME=s] [BUDGET=s] \
 #     [BASE=<source tree>] [AB_ROUNDS=2] [TARGETS="<cmake targets>"] bench/run_device.sh [stage...]
-#       stages: build test ab sanitize bench peer fma spsa e2e reconstruct tolerance accuracy
-#       (default: all but ab)
+#       stages: build test ab tiles sanitize bench peer fma spsa e2e reconstruct tolerance accuracy
+#       (default: all but ab and tiles; bench runs the tile sweep among the rest)
 # ab: BASE (another checkout, e.g. `git archive <commit> | tar -x -C .devwork/base`) is built
 # beside build/ and the two are timed alternately (caustic bench, the device SPSA loop), so
 # that a change is judged against its base on the same card in the same call.
@@ -21,9 +21,10 @@ export NCCL_NVLS_ENABLE=0 TORCH_SYMM_MEM_DISABLE_MULTICAST=1 NVSHMEM_DISABLE_NVL
 STAGES=${*:-build test bench peer spsa e2e reconstruct tolerance accuracy sanitize fma}
 has() { [[ " $STAGES " == *" $1 "* ]]; }
 JOBS=$(nproc)
-SUMMARY=$LOG/summary.txt
-: >"$SUMMARY"; : >"$OUT/summary.txt"
-note() { echo "$*" | tee -a "$SUMMARY" >>"$OUT/summary.txt"; }
+# Written as the stages run, so that a call cut off at its limit still brings it back.
+SUMMARY=$OUT/summary.txt
+: >"$SUMMARY"
+note() { echo "$*" >>"$SUMMARY"; }
 # Stages past this many seconds are skipped, so that the call ends inside its limit.
 BUDGET=${BUDGET:-540}
 late() { [ $SECONDS -gt $((BUDGET - ${1:-0})) ] && { note "skipped $2: out of time"; return 0; }; return 1; }
@@ -91,6 +92,15 @@ if has ab && [ -n "$BASE" ]; then
   else
     note "ab: base build FAILED"; tail -20 "$LOG/build_base.txt" >>"$SUMMARY"
   fi
+fi
+
+# The tile sweep of the water configuration: every tile size and window at each batch size,
+# the data behind CudaRendererOptions' automatic tile choice.
+if has tiles && ! late 60 tiles && [ -x build/bin/caustic_bench ]; then
+  timeout 90 ./build/bin/caustic_bench --benchmark_filter='CudaMseTiles/water' >"$LOG/tiles.txt" 2>&1
+  note "tiles: exit $? (us per evaluation, device time)"
+  grep -E "^BM_" "$LOG/tiles.txt" |
+    sed -E 's/ +/ /g; s|BM_CudaMseTiles/water/||; s|/iterations:3/manual_time||' | cut -c1-110 >>"$SUMMARY"
 fi
 
 if has bench; then
