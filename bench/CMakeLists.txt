@@ -21,7 +21,7 @@ if(TARGET caustic_cad)
 endif()
 if(TARGET caustic_cuda)
   target_sources(caustic_bench PRIVATE bench_cuda.cpp)
-  target_link_libraries(caustic_bench PRIVATE caustic_cuda)
+  target_link_libraries(caustic_bench PRIVATE caustic_cuda caustic_backends)
   # SPSA iterations per second and the reconstruction end to end (no Google Benchmark: whole runs).
   add_executable(caustic_spsa_bench spsa_bench.cpp)
   target_link_libraries(caustic_spsa_bench PRIVATE caustic_cuda caustic_bench_scenes caustic_warnings caustic_opt)

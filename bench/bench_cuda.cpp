@@ -2,12 +2,14 @@
 // and reflector configurations at batch sizes 1, 2, 64 and 512, through the host interface
 // (BM_CudaMse: heights up, mse down, every call) and device-side (BM_CudaMseDevice: the launch
 // sequence as a CUDA graph, timed with events; BM_CudaMseTiles: the same for each tile size
-// and window capacity). Counters: evals_per_s, samples_per_s.
+// and window capacity; BM_CudaMseOverlap: with and without overlapped launches), and the device
+// SPSA loop's iteration (BM_CudaSpsaIteration). Counters: evals_per_s, samples_per_s.
 #include <benchmark/benchmark.h>
 
 #include <vector>
 
 #include "bench_scenes.h"
+#include "caustic/backend.h"
 #include "caustic/cuda_device.h"
 #include "caustic/cuda_renderer.h"
 
@@ -86,6 +88,33 @@ void BM_CudaMseTiles(benchmark::State& st, Scene (*makeScene)(), double amplitud
     timeOnDevice(st, makeScene, amplitude, o);
 }
 
+// Programmatic dependent launch on and off (CudaRendererOptions::overlapLaunches), with the
+// automatic tile: one evaluation per graph replay, where only the finish kernel overlaps.
+void BM_CudaMseOverlap(benchmark::State& st, Scene (*makeScene)(), double amplitude) {
+    CudaRendererOptions o;
+    o.overlapLaunches = st.range(1) != 0;
+    timeOnDevice(st, makeScene, amplitude, o);
+}
+
+// Microseconds per iteration of the device SPSA loop (q = 1: 2 evaluations and the update; 100
+// iterations per graph), for a tile size (0: automatic) with and without overlapped launches,
+// where each iteration's trace kernel also overlaps the update before it.
+void BM_CudaSpsaIteration(benchmark::State& st, Scene (*makeScene)(), double amplitude) {
+    if (!cudaDeviceAvailable()) {
+        st.SkipWithError("no CUDA device");
+        return;
+    }
+    CudaRendererOptions o;
+    o.tileSamples = static_cast<int>(st.range(0));
+    o.overlapLaunches = st.range(1) != 0;
+    Setup s = makeSetup(makeScene, amplitude, 1);
+    const BSplineSurface ref = wavySurface(s.scene, amplitude, 7);
+    CudaRenderer r(s.scene, ref.grid(), RenderSettings::fromScene(s.scene.render), o);
+    s.target.resize(s.scene.receiver.pixelCount());
+    r.render(ref.heightsMm().data(), 1, s.target.data());
+    for (auto _ : st) st.SetIterationTime(spsaIterationSeconds(r, s.heights, s.target, 1, 100));
+}
+
 BENCHMARK_CAPTURE(BM_CudaMse, water, &waterScene, 0.5)
     ->ArgsProduct({{1, 2, 64, 512}})
     ->ArgNames({"batch"})
@@ -112,6 +141,18 @@ BENCHMARK_CAPTURE(BM_CudaMseDevice, reflector, &reflectorScene, 0.05)
 BENCHMARK_CAPTURE(BM_CudaMseTiles, water, &waterScene, 0.5)
     ->ArgsProduct({{1, 2, 64, 512}, {256, 512, 2048}, {1024, 4096, 8192}})
     ->ArgNames({"batch", "tile", "window"})
+    ->Unit(benchmark::kMicrosecond)
+    ->UseManualTime()
+    ->Iterations(3);
+BENCHMARK_CAPTURE(BM_CudaMseOverlap, water, &waterScene, 0.5)
+    ->ArgsProduct({{1, 2, 64, 512}, {0, 1}})
+    ->ArgNames({"batch", "overlap"})
+    ->Unit(benchmark::kMicrosecond)
+    ->UseManualTime()
+    ->Iterations(3);
+BENCHMARK_CAPTURE(BM_CudaSpsaIteration, water, &waterScene, 0.5)
+    ->ArgsProduct({{0, 256, 512}, {0, 1}})
+    ->ArgNames({"tile", "overlap"})
     ->Unit(benchmark::kMicrosecond)
     ->UseManualTime()
     ->Iterations(3);

@@ -95,12 +95,14 @@ if has ab && [ -n "$BASE" ]; then
 fi
 
 # The tile sweep of the water configuration: every tile size and window at each batch size,
-# the data behind CudaRendererOptions' automatic tile choice.
+# the data behind CudaRendererOptions' automatic tile choice; then overlapped launches on and
+# off, per evaluation and per device SPSA iteration (with the tile sizes of small batches).
 if has tiles && ! late 60 tiles && [ -x build/bin/caustic_bench ]; then
-  timeout 90 ./build/bin/caustic_bench --benchmark_filter='CudaMseTiles/water' >"$LOG/tiles.txt" 2>&1
-  note "tiles: exit $? (us per evaluation, device time)"
+  timeout 150 ./build/bin/caustic_bench \
+    --benchmark_filter='CudaMseTiles/water|CudaMseOverlap/water|CudaSpsaIteration/water' >"$LOG/tiles.txt" 2>&1
+  note "tiles: exit $? (us per evaluation or SPSA iteration, device time)"
   grep -E "^BM_" "$LOG/tiles.txt" |
-    sed -E 's/ +/ /g; s|BM_CudaMseTiles/water/||; s|/iterations:3/manual_time||' | cut -c1-110 >>"$SUMMARY"
+    sed -E 's/ +/ /g; s|BM_Cuda||; s|/water/| |; s|/iterations:3/manual_time||' | cut -c1-110 >>"$SUMMARY"
 fi
 
 if has bench; then

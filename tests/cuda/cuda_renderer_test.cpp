@@ -157,22 +157,28 @@ void expectAllPathsAgree(Scene scene, int samplesPerPatch) {
         const BSplineSurface s = wavy(scene, 1.0, 9);
         const std::int64_t px = scene.receiver.pixelCount();
         std::vector<double> ref(px);
-        CudaRenderer(scene, s.grid(), rs).render(s.heightsMm().data(), 1, ref.data());
+        CudaRendererOptions plain;
+        plain.overlapLaunches = false;
+        CudaRenderer(scene, s.grid(), rs, plain).render(s.heightsMm().data(), 1, ref.data());
         double sum = 0;
         for (double v : ref) sum += v;
         ASSERT_GT(sum, 0.0);
-        for (int tile : {256, 512, 2048}) {
-            for (int window : {0, 64, 8192, 65536}) {
-                CudaRendererOptions o;
-                o.tileSamples = tile;
-                o.windowPixels = window;
-                std::vector<double> img(px);
-                CudaRenderer r(scene, s.grid(), rs, o);
-                r.render(s.heightsMm().data(), 1, img.data());
-                EXPECT_TRUE(sameBits(img, ref)) << "tile " << tile << " window " << window;
-                double mse = -1;
-                r.mse(s.heightsMm().data(), 1, ref.data(), &mse);
-                EXPECT_EQ(mse, 0.0);
+        for (bool overlap : {false, true}) {
+            for (int tile : {256, 512, 2048}) {
+                for (int window : {0, 64, 8192, 65536}) {
+                    CudaRendererOptions o;
+                    o.tileSamples = tile;
+                    o.windowPixels = window;
+                    o.overlapLaunches = overlap;
+                    std::vector<double> img(px);
+                    CudaRenderer r(scene, s.grid(), rs, o);
+                    r.render(s.heightsMm().data(), 1, img.data());
+                    EXPECT_TRUE(sameBits(img, ref))
+                        << "tile " << tile << " window " << window << " overlap " << overlap;
+                    double mse = -1;
+                    r.mse(s.heightsMm().data(), 1, ref.data(), &mse);
+                    EXPECT_EQ(mse, 0.0);
+                }
             }
         }
     }

@@ -83,7 +83,7 @@ bool sameBits(const std::vector<double>& a, const std::vector<double>& b) {
 }
 
 void expectDeviceLoopEqualsHostLoop(SplatKind splat, int q, int every, double lo, double hi,
-                                    int firstIteration = 0) {
+                                    int firstIteration = 0, bool overlapLaunches = true) {
     const Problem p = problem(splat, 256, 64);
     SpsaSettings s = settingsFor(53, q, every);  // 53: the last period is shorter
     s.heightLoMm = lo;
@@ -91,7 +91,9 @@ void expectDeviceLoopEqualsHostLoop(SplatKind splat, int q, int every, double lo
     s.restartMse = 1e-30;  // never reached: one restart, whose run uses seed + 1
     s.maxRestarts = 1;
     const SpsaGains g = gainsFor(p, s);
-    CudaRenderer gpu(p.scene, p.start.grid(), p.settings);
+    CudaRendererOptions o;
+    o.overlapLaunches = overlapLaunches;
+    CudaRenderer gpu(p.scene, p.start.grid(), p.settings, o);
     Recorded host, device;
     {
         Objective f(gpu, p.target);
@@ -132,6 +134,8 @@ TEST(CudaSpsa, DeviceLoopEqualsHostLoopBitForBit) {
     expectDeviceLoopEqualsHostLoop(SplatKind::Bilinear, 2, 1, -0.05, 0.05);  // the box binds
     // A run continued from iteration 13: the first graph runs up to the report at 20.
     expectDeviceLoopEqualsHostLoop(SplatKind::Bilinear, 1, 10, 0, 0, 13);
+    // Kernels one after the other (the runs above overlap each with the one before it).
+    expectDeviceLoopEqualsHostLoop(SplatKind::Nearest, 1, 10, 0, 0, 0, false);
 }
 
 TEST(CudaSpsa, TrajectoryAgreesWithTheCpuLoopOver100Iterations) {

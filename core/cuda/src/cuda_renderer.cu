@@ -34,6 +34,7 @@ CudaRenderer::CudaRenderer(const Scene& scene, const BSplineGrid& grid,
     CUDA_CHECK(cudaGetDeviceProperties(&prop, options.device));
     m.deviceName = prop.name;
     m.multiprocessors = prop.multiProcessorCount;
+    m.overlap = options.overlapLaunches && prop.major >= 9;
     CUDA_CHECK(cudaStreamCreateWithFlags(&m.stream, cudaStreamNonBlocking));
     m.reserve(1);
     // Hammersley points do not depend on the patch: one table, from the shared samplePoint.

@@ -48,7 +48,6 @@ struct CudaSpsa::State {
     double* dCk = nullptr;
     int gainsCapacity = 0;
     int* dIteration = nullptr;
-    unsigned int* dFinished = nullptr;
     // Two slots of pinned memory for progress read one graph behind.
     double* hSnapshot[2] = {nullptr, nullptr};
     double* hY[2] = {nullptr, nullptr};
@@ -74,8 +73,6 @@ struct CudaSpsa::State {
         cuda::deviceAlloc(&dY, 2 * q + 1);
         cuda::deviceAlloc(&dBatch, std::size_t(2 * q + 1) * p);
         cuda::deviceAlloc(&dIteration, 1);
-        cuda::deviceAlloc(&dFinished, 1);
-        CUDA_CHECK(cudaMemsetAsync(dFinished, 0, sizeof(unsigned int), m.stream));
         CUDA_CHECK(cudaStreamSynchronize(m.stream));
         for (int i = 0; i < 2; ++i) {
             CUDA_CHECK(cudaMallocHost(reinterpret_cast<void**>(&hSnapshot[i]), p * sizeof(double)));
@@ -95,7 +92,6 @@ struct CudaSpsa::State {
         cuda::deviceFree(dAk);
         cuda::deviceFree(dCk);
         cuda::deviceFree(dIteration);
-        cuda::deviceFree(dFinished);
         for (int i = 0; i < 2; ++i) {
             if (hSnapshot[i]) cudaFreeHost(hSnapshot[i]);
             if (hY[i]) cudaFreeHost(hY[i]);
@@ -149,7 +145,6 @@ struct CudaSpsa::State {
         st.akByIteration = dAk;
         st.ckByIteration = dCk;
         st.iteration = dIteration;
-        st.finished = dFinished;
         st.seed = seed;
         st.q = q;
         st.controls = p;

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "caustic/cuda_renderer.h"
@@ -32,6 +33,25 @@ constexpr int kSmallBlock = 128, kSmallK = 2;
 // Default shared windows (pixels): 32 KB for large tiles, 16 KB for small ones.
 constexpr int kLargeWindow = 8192, kSmallWindow = 4096;
 
+// Launches kernel<<<grid, block, shared, stream>>>(args...); with `overlap`, as a programmatic
+// dependent launch (trace_kernels.cuh, waitForPrecedingKernel): it may start while the kernel
+// before it in the stream finishes.
+template <typename... Params, typename... Args>
+void launch(void (*kernel)(Params...), dim3 grid, int block, std::size_t shared,
+            cudaStream_t stream, bool overlap, Args&&... args) {
+    cudaLaunchConfig_t config{};
+    config.gridDim = grid;
+    config.blockDim = dim3(static_cast<unsigned>(block));
+    config.dynamicSmemBytes = shared;
+    config.stream = stream;
+    cudaLaunchAttribute attribute{};
+    attribute.id = cudaLaunchAttributeProgrammaticStreamSerialization;
+    attribute.val.programmaticStreamSerializationAllowed = 1;
+    config.attrs = &attribute;
+    config.numAttrs = overlap ? 1 : 0;
+    CUDA_CHECK(cudaLaunchKernelEx(&config, kernel, std::forward<Args>(args)...));
+}
+
 template <typename T>
 void deviceAlloc(T** p, std::size_t count) {
     CUDA_CHECK(
@@ -54,6 +74,7 @@ struct CudaRenderer::Impl {
     cudaStream_t stream = nullptr;
     std::string deviceName;
     int multiprocessors = 1;
+    bool overlap = false;  // options.overlapLaunches on a device that has them
     int globalExp = 0;
     int maxShift = 0;
     long long pixels = 0;
@@ -120,7 +141,7 @@ struct CudaRenderer::Impl {
         cuda::deviceAlloc(&dImage, std::size_t(n) * pixels);
         cuda::deviceAlloc(&dStatus, n);
         cuda::deviceAlloc(&dStatusOut, n);
-        cuda::deviceAlloc(&dCounter, n);
+        cuda::deviceAlloc(&dCounter, 1);
         cuda::deviceAlloc(&dPartial, std::size_t(n) * chunks);
         cuda::deviceAlloc(&dMse, n);
         CUDA_CHECK(cudaMallocHost(reinterpret_cast<void**>(&hHeights),
@@ -133,7 +154,7 @@ struct CudaRenderer::Impl {
         CUDA_CHECK(cudaMemsetAsync(dImage, 0, std::size_t(n) * pixels * sizeof(unsigned long long),
                                    stream));
         CUDA_CHECK(cudaMemsetAsync(dStatus, 0, std::size_t(n) * sizeof(unsigned), stream));
-        CUDA_CHECK(cudaMemsetAsync(dCounter, 0, std::size_t(n) * sizeof(unsigned), stream));
+        CUDA_CHECK(cudaMemsetAsync(dCounter, 0, sizeof(unsigned), stream));
         CUDA_CHECK(cudaStreamSynchronize(stream));
         capacity = n;
         ++generation;
@@ -280,8 +301,7 @@ struct CudaRenderer::Impl {
                            static_cast<unsigned>(grid.spansY()), static_cast<unsigned>(batch));
         const std::size_t shared = std::size_t(a.windowPixels) * sizeof(unsigned int);
         withTraceKernel(tileSamples, shared, [&](auto kernel, auto block) {
-            kernel<<<gridDim, decltype(block)::value, shared, stream>>>(a);
-            CUDA_CHECK_LAUNCH();
+            cuda::launch(kernel, gridDim, decltype(block)::value, shared, stream, overlap, a);
         });
 
         cuda::FinishLaunch f{};
@@ -298,10 +318,9 @@ struct CudaRenderer::Impl {
         f.chunks = chunks;
         f.wattsPerCount = std::ldexp(1.0, -globalExp);
         f.invPixelAreaMm2 = 1.0 / scene.receiver.pixelAreaMm2();
-        cuda::finishImages<cuda::kFinishBlock, Step>
-            <<<dim3(static_cast<unsigned>(chunks), static_cast<unsigned>(batch)),
-               cuda::kFinishBlock, 0, stream>>>(f, step);
-        CUDA_CHECK_LAUNCH();
+        cuda::launch(cuda::finishImages<cuda::kFinishBlock, Step>,
+                     dim3(static_cast<unsigned>(chunks), static_cast<unsigned>(batch)),
+                     cuda::kFinishBlock, 0, stream, overlap, f, step);
     }
 
     void uploadHeights(const double* heights, int batch) {

@@ -38,6 +38,19 @@ struct TraceLaunch {
     unsigned long long unboundedLimit;  // largest count of one splat of an unbounded patch
 };
 
+// Programmatic dependent launch (compute capability 9.0; CudaRendererOptions::overlapLaunches):
+// a kernel launched with cudaLaunchAttributeProgrammaticStreamSerialization may start while the
+// kernel before it in the stream still runs. Its threads call waitForPrecedingKernel before they
+// read or write anything that kernel touches: it returns once that kernel has completed and its
+// memory is visible. allowNextKernel lets the next kernel start once every block of this one
+// has called it. Both do nothing in a kernel launched without the attribute.
+__device__ inline void waitForPrecedingKernel() {
+    cudaGridDependencySynchronize();
+}
+__device__ inline void allowNextKernel() {
+    cudaTriggerProgrammaticLaunchCompletion();
+}
+
 // The maximum of each of N values over the block; every thread gets all N. One barrier.
 template <int BLOCK, int N>
 __device__ inline void blockMax(int (&v)[N], int (*sMax)[BLOCK / 32]) {
@@ -124,6 +137,10 @@ __global__ void __launch_bounds__(BLOCK) traceTiles(const TraceLaunch a) {
 #pragma unroll
         for (int k = 0; k < K; ++k) uv[k] = samplePointOf(k);
     }
+    // The sample points are the renderer's own; the heights, the image and the status may still
+    // be written by the kernel before this one (an SPSA update, the finish kernel's clearing).
+    waitForPrecedingKernel();
+    allowNextKernel();
     // The power form and the flux bound's 16 control heights, both in the frame (trace.h).
     if (threadIdx.x < kSpanPolyCoefficients) {
         const double* c = a.heights + static_cast<long long>(b) * a.controls + pj * a.p.nx + pi;
@@ -235,8 +252,8 @@ __global__ void __launch_bounds__(BLOCK) traceTiles(const TraceLaunch a) {
 }
 
 // The SPSA update of the iteration whose 2q probes were just scored (spsa.h, Eq. 1 and 2), run
-// by the last block to finish, exactly as the CPU loop: th_i = spsaUpdate(...), the box, and
-// the next iteration's candidates written for the next trace kernel (spsaProbe: row 2j is
+// by the finish kernel's last block, exactly as the CPU loop: th_i = spsaUpdate(...), the box,
+// and the next iteration's candidates written for the next trace kernel (spsaProbe: row 2j is
 // th + c_k D_kj, row 2j+1 is th - c_k D_kj, row 2q is th itself).
 struct SpsaStepLaunch {
     double* theta;
@@ -244,7 +261,6 @@ struct SpsaStepLaunch {
     const double* akByIteration;
     const double* ckByIteration;  // up to the last iteration + 1
     int* iteration;               // k; advanced here
-    unsigned int* finished;       // candidates finished in this launch; reset here
     std::uint32_t seed;
     int q;
     int controls;
@@ -270,7 +286,7 @@ struct FinishLaunch {
     const double* target;       // pixels, or null
     double* irradiance;         // batch * pixels W/mm^2, or null
     double* partial;            // batch * chunks
-    unsigned int* counter;      // batch, zero between launches
+    unsigned int* counter;      // one: blocks finished in this launch; zero between launches
     unsigned int* status;       // batch, cleared here
     unsigned int* statusOut;    // batch: the status of this evaluation
     double* mse;                // batch, or null
@@ -282,22 +298,26 @@ struct FinishLaunch {
 };
 
 // One block per (chunk of chunkPixels pixels, candidate): irradiance and squared error of its
-// pixels, summed in a fixed order (thread strides, then a shuffle tree, then warps in order);
-// the last block of a candidate adds the chunk sums in chunk order. The sum therefore does not
-// depend on the batch size or on which block finishes first. With an SPSA step, the last
-// block of the whole batch then updates theta.
+// pixels, summed in a fixed order (thread strides, then a shuffle tree, then warps in order).
+// The last block of the launch (one ticket for all) adds each candidate's chunk sums in chunk
+// order, one thread per candidate, so the sum does not depend on the batch size or on which
+// block finishes first; with an SPSA step it then updates theta from those values. One
+// ticket rather than one per candidate: the step waits for two round trips to memory after
+// the last chunk instead of four.
 template <int BLOCK, class Step>
 __global__ void __launch_bounds__(BLOCK) finishImages(const FinishLaunch f, const Step step) {
+    constexpr bool kStep = !std::is_same_v<Step, NoStep>;
     __shared__ double sWarp[BLOCK / 32];
-    __shared__ bool sLast, sStep;
+    __shared__ bool sLast;
     __shared__ double sPlus[kMaxSpsaQ], sMinus[kMaxSpsaQ];
+    waitForPrecedingKernel();  // the trace kernel's counts and status
+    allowNextKernel();
     const int b = blockIdx.y;
     const int chunk = blockIdx.x;
     const long long begin = static_cast<long long>(chunk) * f.chunkPixels;
     const long long end = min(f.pixels, begin + f.chunkPixels);
     unsigned long long* img = f.image + b * f.pixels;
-    const unsigned int status = f.status[b];
-    const bool bad = (status & kStatusOutOfRange) != 0u;
+    const bool bad = (f.status[b] & kStatusOutOfRange) != 0u;
     // Loads first, then stores: the pixels of one thread are independent round trips to L2,
     // which matters at small batches where few blocks run.
     constexpr int kPer = 4;
@@ -336,52 +356,51 @@ __global__ void __launch_bounds__(BLOCK) finishImages(const FinishLaunch f, cons
         for (int w = 0; w < BLOCK / 32; ++w) s += sWarp[w];
         f.partial[static_cast<long long>(b) * f.chunks + chunk] = s;
         __threadfence();
-        const unsigned int ticket = atomicAdd(f.counter + b, 1u);
-        sLast = ticket == static_cast<unsigned int>(f.chunks - 1);
+        const unsigned int ticket = atomicAdd(f.counter, 1u);
+        sLast = ticket == gridDim.x * gridDim.y - 1u;
     }
     __syncthreads();
-    if (sLast && threadIdx.x == 0) {
-        __threadfence();
-        const volatile double* part = f.partial + static_cast<long long>(b) * f.chunks;
+    if (!sLast) return;
+    __threadfence();
+    // The step's inputs are loaded before the sums, so that their round trips overlap.
+    int k = 0;
+    double ak = 0.0, ck = 0.0, ckNext = 0.0, theta0 = 0.0;
+    if constexpr (kStep) {
+        k = *step.iteration;
+        ak = step.akByIteration[k];
+        ck = step.ckByIteration[k];
+        ckNext = step.ckByIteration[k + 1];
+        if (static_cast<int>(threadIdx.x) < step.controls) theta0 = step.theta[threadIdx.x];
+    }
+    const int batch = static_cast<int>(gridDim.y);
+    for (int c = threadIdx.x; c < batch; c += BLOCK) {
+        const volatile double* part = f.partial + static_cast<long long>(c) * f.chunks;
         double s = 0.0;
-        for (int k = 0; k < f.chunks; ++k) s += part[k];
-        if (f.mse)
-            f.mse[b] = bad ? __longlong_as_double(0x7ff0000000000000ll)
-                           : s / static_cast<double>(f.pixels);
-        f.statusOut[b] = status;
-        f.status[b] = 0u;
-        f.counter[b] = 0u;
-        sStep = false;
-        if constexpr (!std::is_same_v<Step, NoStep>) {
-            __threadfence();
-            sStep = atomicAdd(step.finished, 1u) == gridDim.y - 1;  // every candidate is done
+        for (int j = 0; j < f.chunks; ++j) s += part[j];
+        const unsigned int status = f.status[c];
+        const double mse = (status & kStatusOutOfRange) != 0u
+                               ? __longlong_as_double(0x7ff0000000000000ll)
+                               : s / static_cast<double>(f.pixels);
+        if (f.mse) f.mse[c] = mse;
+        f.statusOut[c] = status;
+        f.status[c] = 0u;
+        if constexpr (kStep) {
+            if (c < 2 * step.q) (c % 2 == 0 ? sPlus : sMinus)[c / 2] = mse;
         }
     }
-    if constexpr (!std::is_same_v<Step, NoStep>) {
+    if (threadIdx.x == 0) *f.counter = 0u;
+    if constexpr (kStep) {
         __syncthreads();
-        if (!(sLast && sStep)) return;
-        __threadfence();
-        const volatile double* y = f.mse;
-        for (int j = threadIdx.x; j < step.q; j += BLOCK) {
-            sPlus[j] = y[2 * j];
-            sMinus[j] = y[2 * j + 1];
-        }
-        __syncthreads();
-        const int k = *step.iteration;
-        const double ak = step.akByIteration[k], ck = step.ckByIteration[k];
-        const double ckNext = step.ckByIteration[k + 1];
         const bool box = step.loMm < step.hiMm;
         for (int i = threadIdx.x; i < step.controls; i += BLOCK) {
-            double t = spsaUpdate(step.theta[i], sPlus, sMinus, step.q, step.seed, k, i, ak, ck);
+            const double th = i < BLOCK ? theta0 : step.theta[i];
+            double t = spsaUpdate(th, sPlus, sMinus, step.q, step.seed, k, i, ak, ck);
             if (box) t = t < step.loMm ? step.loMm : (step.hiMm < t ? step.hiMm : t);
             step.theta[i] = t;
             writeSpsaCandidates(step, k + 1, ckNext, i, t);
         }
         __syncthreads();
-        if (threadIdx.x == 0) {
-            *step.iteration = k + 1;
-            *step.finished = 0u;
-        }
+        if (threadIdx.x == 0) *step.iteration = k + 1;
     }
 }
 

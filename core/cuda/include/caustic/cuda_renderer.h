@@ -36,6 +36,12 @@ struct CudaRendererOptions {
     // Samples per tile: 256, 512 or 2048; 0 picks per launch (2048 once the batch has at least
     // four tiles of 2048 per multiprocessor, else 256). The image bits do not depend on it.
     int tileSamples = 0;
+    // Programmatic dependent launch (compute capability 9.0 and newer): each kernel of an
+    // evaluation, and the first of the next evaluation in the same stream or graph (the device
+    // SPSA loop), is launched while the kernel before it runs and waits on the device for its
+    // results, which hides the launch latency between them. false: one after the other. The
+    // image bits do not depend on it.
+    bool overlapLaunches = true;
 };
 
 // The trace launch of one evaluation of `batch` candidates, as the CUDA runtime's occupancy
