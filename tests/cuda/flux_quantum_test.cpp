@@ -131,6 +131,58 @@ TEST(FluxQuantum, PatchUnitsKeepCountsIn32BitsAndShiftExactly) {
     }
 }
 
+// The CUDA kernel reduces a span's extent across a warp (trace_kernels.cuh): lane l holds
+// height (l & 3, (l >> 2) & 3), takes its right and lower neighbours by shuffling down 1 and 4
+// (a lane past the end gets its own value) and combines with a butterfly. The same steps here,
+// on spans with repeated heights and signed zeros, give the serial loop's four floats.
+TEST(FluxQuantum, SpanExtentOfAWarpReductionEqualsTheSerialOne) {
+    std::mt19937 rng(11);
+    std::uniform_int_distribution<int> pick(0, 5);
+    const float values[] = {-0.0f, 0.0f, 1.5f, -2.25f, 1e-30f, 7.0f};
+    for (int t = 0; t < 2000; ++t) {
+        float span[16];
+        for (float& h : span) h = values[pick(rng)] * (t % 3 == 0 ? 1.0f : 0.37f * float(t % 7));
+        const SpanHeightExtent serial = spanHeightExtent(span, 4);
+        SpanHeightExtent lane[32];
+        float h[32];
+        for (int l = 0; l < 32; ++l) h[l] = span[((l >> 2) & 3) * 4 + (l & 3)];
+        for (int l = 0; l < 32; ++l) {
+            const int col = l & 3, row = (l >> 2) & 3;
+            const float right = l + 1 < 32 ? h[l + 1] : h[l];
+            const float below = l + 4 < 32 ? h[l + 4] : h[l];
+            lane[l] = {h[l], h[l], col < 3 ? std::fabs(right - h[l]) : 0.0f,
+                       row < 3 ? std::fabs(below - h[l]) : 0.0f};
+        }
+        for (int off = 16; off > 0; off >>= 1) {
+            SpanHeightExtent next[32];
+            for (int l = 0; l < 32; ++l) {
+                const SpanHeightExtent& o = lane[l ^ off];
+                SpanHeightExtent e = lane[l];
+                e.zMin = o.zMin < e.zMin ? o.zMin : e.zMin;
+                e.zMax = o.zMax > e.zMax ? o.zMax : e.zMax;
+                e.du = o.du > e.du ? o.du : e.du;
+                e.dv = o.dv > e.dv ? o.dv : e.dv;
+                next[l] = e;
+            }
+            std::copy(next, next + 32, lane);
+        }
+        // Zeros may differ in sign, which the bound cannot see (gap() of +-0 is the same).
+        EXPECT_EQ(lane[0].zMin, serial.zMin) << t;
+        EXPECT_EQ(lane[0].zMax, serial.zMax) << t;
+        EXPECT_EQ(lane[0].du, serial.du) << t;
+        EXPECT_EQ(lane[0].dv, serial.dv) << t;
+        TraceParams p{};
+        p.hxMm = 2.0f;
+        p.hyMm = 3.0f;
+        p.lightPosMm = {1.0f, 1.0f, 50.0f};
+        p.intensityWPerSr = 1.0f;
+        p.invSamples = 1.0f / 256.0f;
+        EXPECT_EQ((sampleFluxBoundW<LightType::Point, MaterialType::Refractive>(p, lane[0], 3, 1)),
+                  (sampleFluxBoundW<LightType::Point, MaterialType::Refractive>(p, span, 4, 3, 1)))
+            << t;
+    }
+}
+
 TEST(FluxQuantum, CountsRoundToTheNearestUnit) {
     const double unitsPerW = std::ldexp(1.0, 20);
     for (float f : {0.0f, 1e-9f, 0.25f, 1.0f, 3.14159f, 1000.0f}) {

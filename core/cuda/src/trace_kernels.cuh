@@ -99,16 +99,16 @@ struct KeptSample<SplatKind::Nearest> {
 // One block: tile blockIdx.x % tilesPerPatch of span column blockIdx.x / tilesPerPatch, span
 // row blockIdx.y, candidate blockIdx.z; BLOCK threads, K samples each (sample i =
 // tile*BLOCK*K + k*BLOCK + thread). The first 28 threads put the span's power form in shared
-// memory (makeSpanPoly's coefficients, one each), then every thread keeps it in registers.
-// Phase 1 traces the K samples and finds the pixel box they splat into (meanwhile thread 0
-// works out the patch's unit); phase 2 adds their counts to a shared window over that box
+// memory (makeSpanPoly's coefficients, one each), then every thread keeps it in registers;
+// meanwhile the second warp works out the patch's unit. Phase 1 traces the K samples and finds
+// the pixel box they splat into; phase 2 adds their counts to a shared window over that box
 // (trace.h, PixelBox; straight into the image when it does not fit) and adds the window's
 // non-zero counts to the image.
 template <LightType L, MaterialType M, SplatKind S, int BLOCK, int K>
 __global__ void __launch_bounds__(BLOCK) traceTiles(const TraceLaunch a) {
+    static_assert(BLOCK >= 64, "the second warp works out the patch's unit");
     extern __shared__ unsigned int window[];
     __shared__ int sBox[4][BLOCK / 32];
-    __shared__ float sSpan[16];
     __shared__ float sPoly[kSpanPolyCoefficients];
     __shared__ float sBound;
     __shared__ FluxQuantum sQuantum;
@@ -141,13 +141,34 @@ __global__ void __launch_bounds__(BLOCK) traceTiles(const TraceLaunch a) {
     // be written by the kernel before this one (an SPSA update, the finish kernel's clearing).
     waitForPrecedingKernel();
     allowNextKernel();
-    // The power form and the flux bound's 16 control heights, both in the frame (trace.h).
+    // Warp 0: the power form, from the heights in the frame (trace.h). Warp 1 meanwhile: the
+    // patch's unit, from the extent of the same 16 heights reduced across the warp (lanes 16-31
+    // repeat lanes 0-15), so that no thread works it out alone after its samples.
+    const double* c = a.heights + static_cast<long long>(b) * a.controls + pj * a.p.nx + pi;
     if (threadIdx.x < kSpanPolyCoefficients) {
-        const double* c = a.heights + static_cast<long long>(b) * a.controls + pj * a.p.nx + pi;
         sPoly[threadIdx.x] = spanPolyCoefficient<float>(c, a.p.nx, a.p.zFrameMm, threadIdx.x);
-        if (threadIdx.x < 16)
-            sSpan[threadIdx.x] =
-                heightInFrame(a.p, c[(threadIdx.x >> 2) * a.p.nx + (threadIdx.x & 3)]);
+    } else if (threadIdx.x >= 32 && threadIdx.x < 64) {
+        const int col = threadIdx.x & 3, row = (threadIdx.x >> 2) & 3;
+        const float h = heightInFrame(a.p, c[row * a.p.nx + col]);
+        const float right = __shfl_down_sync(0xffffffffu, h, 1);
+        const float below = __shfl_down_sync(0xffffffffu, h, 4);
+        SpanHeightExtent e{h, h, col < 3 ? fabsf(right - h) : 0.0f,
+                           row < 3 ? fabsf(below - h) : 0.0f};
+#pragma unroll
+        for (int off = 16; off > 0; off >>= 1) {
+            const float lo = __shfl_xor_sync(0xffffffffu, e.zMin, off);
+            const float hi = __shfl_xor_sync(0xffffffffu, e.zMax, off);
+            const float du = __shfl_xor_sync(0xffffffffu, e.du, off);
+            const float dv = __shfl_xor_sync(0xffffffffu, e.dv, off);
+            e.zMin = lo < e.zMin ? lo : e.zMin;
+            e.zMax = hi > e.zMax ? hi : e.zMax;
+            e.du = du > e.du ? du : e.du;
+            e.dv = dv > e.dv ? dv : e.dv;
+        }
+        if (threadIdx.x == 32) {
+            sBound = sampleFluxBoundW<L, M>(a.p, e, pi, pj);
+            sQuantum = patchQuantum(sBound, a.samplesPerPatch, a.globalExp, a.maxShift);
+        }
     }
     __syncthreads();
     SpanPoly<float> span;
@@ -174,11 +195,6 @@ __global__ void __launch_bounds__(BLOCK) traceTiles(const TraceLaunch a) {
         maxFlux = fmaxf(maxFlux, h.fluxW);
         kept[k].keep(h, width, height);
         growPixelBox<S>(box, kept[k].footprint(width, height), width, height);
-    }
-    // The patch's unit, once per block (published by the barrier in blockMax).
-    if (threadIdx.x == 0) {
-        sBound = sampleFluxBoundW<L, M>(a.p, sSpan, 4, pi, pj);
-        sQuantum = patchQuantum(sBound, a.samplesPerPatch, a.globalExp, a.maxShift);
     }
     int corners[4] = {-box.x0, box.x1, -box.y0, box.y1};  // all maxima
     blockMax<BLOCK>(corners, sBox);

@@ -29,20 +29,16 @@
 
 namespace caustic {
 
-// Upper bound in W on the flux any sample of patch (pi, pj) carries to the receiver (after the
-// reflectance, before the splat weights), from the span's 16 control heights (`span`, `stride`
-// as for illuminateSpan). Infinite when no finite bound follows (the light is inside, or
-// within 1e-3 of a pitch of, the patch's bounding box).
-//
-// Why it holds: the derivative of a uniform cubic B-spline is a convex combination of control
-// differences (Abel summation of the basis derivatives: weights s^2/2, (1+2t-2t^2)/2, t^2/2),
-// so |zu| <= max |c[b][a+1] - c[b][a]| and |zv| <= max |c[b+1][a] - c[b][a]|; the surface lies
-// in the convex hull of its control heights, so a point light is at least the distance to the
-// box [x range] x [y range] x [min c, max c] away; and |n . d| <= |n|. The factor 1.01 covers
-// float rounding in both computations (a few ulps each).
-template <LightType L, MaterialType M, typename H>
-CAUSTIC_CPU_GPU inline float sampleFluxBoundW(const TraceParams& p, const H* span, int stride,
-                                              int pi, int pj) {
+// What the flux bound needs of a span's 16 control heights (in the frame): their range and
+// the largest difference between neighbours along u (du) and along v (dv). Minima, maxima and
+// absolute differences are exact, so any order of evaluation gives the same four floats (the
+// CUDA kernel reduces them across a warp).
+struct SpanHeightExtent {
+    float zMin, zMax, du, dv;
+};
+
+template <typename H>
+CAUSTIC_CPU_GPU inline SpanHeightExtent spanHeightExtent(const H* span, int stride) {
     float zMin = static_cast<float>(span[0]), zMax = zMin, du = 0.0f, dv = 0.0f;
     for (int b = 0; b < 4; ++b) {
         for (int a = 0; a < 4; ++a) {
@@ -59,7 +55,24 @@ CAUSTIC_CPU_GPU inline float sampleFluxBoundW(const TraceParams& p, const H* spa
             }
         }
     }
-    const float nx = p.hyMm * du, ny = p.hxMm * dv, nz = p.hxMm * p.hyMm;
+    return {zMin, zMax, du, dv};
+}
+
+// Upper bound in W on the flux any sample of patch (pi, pj) carries to the receiver (after the
+// reflectance, before the splat weights), from the extent of the span's 16 control heights.
+// Infinite when no finite bound follows (the light is inside, or within 1e-3 of a pitch of,
+// the patch's bounding box).
+//
+// Why it holds: the derivative of a uniform cubic B-spline is a convex combination of control
+// differences (Abel summation of the basis derivatives: weights s^2/2, (1+2t-2t^2)/2, t^2/2),
+// so |zu| <= max |c[b][a+1] - c[b][a]| and |zv| <= max |c[b+1][a] - c[b][a]|; the surface lies
+// in the convex hull of its control heights, so a point light is at least the distance to the
+// box [x range] x [y range] x [min c, max c] away; and |n . d| <= |n|. The factor 1.01 covers
+// float rounding in both computations (a few ulps each).
+template <LightType L, MaterialType M>
+CAUSTIC_CPU_GPU inline float sampleFluxBoundW(const TraceParams& p, const SpanHeightExtent& e,
+                                              int pi, int pj) {
+    const float nx = p.hyMm * e.du, ny = p.hxMm * e.dv, nz = p.hxMm * p.hyMm;
     const float nLen = std::sqrt(nx * nx + ny * ny + nz * nz);
     float bound;
     if constexpr (L == LightType::Point) {
@@ -69,7 +82,7 @@ CAUSTIC_CPU_GPU inline float sampleFluxBoundW(const TraceParams& p, const H* spa
             return c < lo ? lo - c : (c > hi ? c - hi : 0.0f);
         };
         const float gx = gap(x0, x1, p.lightPosMm.x), gy = gap(y0, y1, p.lightPosMm.y);
-        const float gz = gap(zMin, zMax, p.lightPosMm.z);
+        const float gz = gap(e.zMin, e.zMax, p.lightPosMm.z);
         const float r2 = gx * gx + gy * gy + gz * gz;
         const float tooClose = 1e-3f * (p.hxMm + p.hyMm);
         if (!(r2 > tooClose * tooClose)) return INFINITY;
@@ -79,6 +92,13 @@ CAUSTIC_CPU_GPU inline float sampleFluxBoundW(const TraceParams& p, const H* spa
     }
     if constexpr (M == MaterialType::Reflective) bound *= p.reflectance;
     return 1.01f * bound;
+}
+
+// The same from the span's 16 control heights (`span`, `stride` as for illuminateSpan).
+template <LightType L, MaterialType M, typename H>
+CAUSTIC_CPU_GPU inline float sampleFluxBoundW(const TraceParams& p, const H* span, int stride,
+                                              int pi, int pj) {
+    return sampleFluxBoundW<L, M>(p, spanHeightExtent(span, stride), pi, pj);
 }
 
 // The global exponent G for a reference flux F_ref in W (see the top of this file).
