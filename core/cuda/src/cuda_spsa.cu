@@ -145,6 +145,7 @@ struct CudaSpsa::State {
         st.akByIteration = dAk;
         st.ckByIteration = dCk;
         st.iteration = dIteration;
+        st.snapshot = dSnapshot;
         st.seed = seed;
         st.q = q;
         st.controls = p;
@@ -160,11 +161,9 @@ struct CudaSpsa::State {
     }
 
     // One SPSA iteration: its 2q probes (2q + 1 with theta itself on a report iteration),
-    // already in dBatch, are scored; the update then writes theta and the next candidates.
+    // already in dBatch, are scored; the update then writes theta and the next candidates (and
+    // on a report iteration theta as it was into dSnapshot: no copy between the kernels).
     void enqueueIteration(std::uint32_t seed, bool report) {
-        if (report)
-            CUDA_CHECK(cudaMemcpyAsync(dSnapshot, dTheta, p * sizeof(double),
-                                       cudaMemcpyDeviceToDevice, m.stream));
         m.enqueue(dBatch, 2 * q + (report ? 1 : 0), m.dTarget, nullptr, dY, step(seed));
     }
 

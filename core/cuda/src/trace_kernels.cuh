@@ -277,6 +277,7 @@ struct SpsaStepLaunch {
     const double* akByIteration;
     const double* ckByIteration;  // up to the last iteration + 1
     int* iteration;               // k; advanced here
+    double* snapshot;             // theta before the update, when the batch scores it (2q + 1)
     std::uint32_t seed;
     int q;
     int controls;
@@ -410,6 +411,7 @@ __global__ void __launch_bounds__(BLOCK) finishImages(const FinishLaunch f, cons
         const bool box = step.loMm < step.hiMm;
         for (int i = threadIdx.x; i < step.controls; i += BLOCK) {
             const double th = i < BLOCK ? theta0 : step.theta[i];
+            if (batch > 2 * step.q) step.snapshot[i] = th;  // a report iteration
             double t = spsaUpdate(th, sPlus, sMinus, step.q, step.seed, k, i, ak, ck);
             if (box) t = t < step.loMm ? step.loMm : (step.hiMm < t ? step.hiMm : t);
             step.theta[i] = t;
