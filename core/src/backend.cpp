@@ -122,10 +122,11 @@ std::string traceLaunchSummary(const Renderer& r, int batch) {
         char line[256];
         std::snprintf(line, sizeof line,
                       "tile %d x %lld blocks of %d threads, %d registers (%d B local), %d-px "
-                      "window, %d blocks/SM x %d SMs: %.2f waves",
+                      "window, %d blocks/SM x %d SMs: %.2f waves; %s",
                       sh.tileSamples, sh.blocks, sh.threadsPerBlock, sh.registersPerThread,
                       sh.localBytesPerThread, sh.windowPixels, sh.residentBlocksPerMultiprocessor,
-                      sh.multiprocessors, sh.waves);
+                      sh.multiprocessors, sh.waves,
+                      sh.overlapLaunches ? "overlapped launches" : "launches one after another");
         return line;
     }
 #endif

@@ -224,7 +224,12 @@ TEST(CudaRenderer, TraceLaunchShapeCountsTheBlocksItLaunches) {
         EXPECT_EQ(sh.multiprocessors, r.multiprocessors());
         EXPECT_NEAR(sh.waves * sh.residentBlocksPerMultiprocessor * sh.multiprocessors,
                     double(sh.blocks), 1e-6 * double(sh.blocks));
+        // The kernels are built for compute capability 9.0, which has programmatic launches.
+        EXPECT_TRUE(sh.overlapLaunches);
     }
+    CudaRendererOptions plain;
+    plain.overlapLaunches = false;
+    EXPECT_FALSE(CudaRenderer(scene, s.grid(), rs, plain).traceLaunchShape(1).overlapLaunches);
     const CudaRenderer autoTile(scene, s.grid(), rs);
     const long long largeTilesPerCandidate = patches * 2;  // 3000 samples: two of 2048
     const int smallBatch = 1;

@@ -248,6 +248,7 @@ struct CudaRenderer::Impl {
             static_cast<long long>(batch) * grid.patchCount() * tilesPerPatch(sh.tileSamples);
         sh.windowPixels = windowPixelsFor(sh.tileSamples);
         sh.multiprocessors = multiprocessors;
+        sh.overlapLaunches = overlap;
         const std::size_t shared = std::size_t(sh.windowPixels) * sizeof(unsigned int);
         withTraceKernel(sh.tileSamples, shared, [&](auto kernel, auto block) {
             cudaFuncAttributes attr{};

@@ -44,7 +44,7 @@ double deviceMseSeconds(Renderer& r, const double* heights, int batch, const dou
 
 // How the renderer's trace launch for `batch` candidates fills the device, in one line ("tile
 // 256 x 1296 blocks of 128 threads, 55 registers (0 B local), 4096-px window, 9 blocks/SM x 132
-// SMs: 1.09 waves"); empty for the CPU renderer.
+// SMs: 1.09 waves; overlapped launches"); empty for the CPU renderer.
 std::string traceLaunchSummary(const Renderer& r, int batch);
 
 // Seconds per SPSA iteration (q gradient estimates: 2q evaluations and the update) from the
