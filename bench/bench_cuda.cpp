@@ -56,23 +56,33 @@ void BM_CudaMse(benchmark::State& st, Scene (*makeScene)(), double amplitude) {
     counters(st, double(st.iterations()) * batch, double(r.samplesPerEvaluation()));
 }
 
-// The launch sequence as a CUDA graph, timed with events; `st.range(0)` is the batch.
-void timeOnDevice(benchmark::State& st, Scene (*makeScene)(), double amplitude,
-                  const CudaRendererOptions& options) {
+// `batch` wavy candidates, a renderer with `options` and its target (the caustic of another
+// wavy surface); each benchmark iteration's time is seconds(renderer, setup), which covers
+// `evaluations` evaluations.
+template <class Seconds>
+void timeWithRenderer(benchmark::State& st, Scene (*makeScene)(), double amplitude, int batch,
+                      const CudaRendererOptions& options, int evaluations, Seconds seconds) {
     if (!cudaDeviceAvailable()) {
         st.SkipWithError("no CUDA device");
         return;
     }
-    const int batch = static_cast<int>(st.range(0));
     Setup s = makeSetup(makeScene, amplitude, batch);
     const BSplineSurface ref = wavySurface(s.scene, amplitude, 7);
     CudaRenderer r(s.scene, ref.grid(), RenderSettings::fromScene(s.scene.render), options);
     s.target.resize(s.scene.receiver.pixelCount());
     r.render(ref.heightsMm().data(), 1, s.target.data());
-    for (auto _ : st) {
-        st.SetIterationTime(r.timeDeviceMse(s.heights.data(), batch, s.target.data(), 0.05));
-    }
-    counters(st, double(st.iterations()) * batch, double(r.samplesPerEvaluation()));
+    for (auto _ : st) st.SetIterationTime(seconds(r, s));
+    counters(st, double(st.iterations()) * evaluations, double(r.samplesPerEvaluation()));
+}
+
+// The launch sequence as a CUDA graph, timed with events; `st.range(0)` is the batch.
+void timeOnDevice(benchmark::State& st, Scene (*makeScene)(), double amplitude,
+                  const CudaRendererOptions& options) {
+    const int batch = static_cast<int>(st.range(0));
+    timeWithRenderer(st, makeScene, amplitude, batch, options, batch,
+                     [batch](CudaRenderer& r, const Setup& s) {
+                         return r.timeDeviceMse(s.heights.data(), batch, s.target.data(), 0.05);
+                     });
 }
 
 void BM_CudaMseDevice(benchmark::State& st, Scene (*makeScene)(), double amplitude) {
@@ -100,19 +110,12 @@ void BM_CudaMseOverlap(benchmark::State& st, Scene (*makeScene)(), double amplit
 // iterations per graph), for a tile size (0: automatic) with and without overlapped launches,
 // where each iteration's trace kernel also overlaps the update before it.
 void BM_CudaSpsaIteration(benchmark::State& st, Scene (*makeScene)(), double amplitude) {
-    if (!cudaDeviceAvailable()) {
-        st.SkipWithError("no CUDA device");
-        return;
-    }
     CudaRendererOptions o;
     o.tileSamples = static_cast<int>(st.range(0));
     o.overlapLaunches = st.range(1) != 0;
-    Setup s = makeSetup(makeScene, amplitude, 1);
-    const BSplineSurface ref = wavySurface(s.scene, amplitude, 7);
-    CudaRenderer r(s.scene, ref.grid(), RenderSettings::fromScene(s.scene.render), o);
-    s.target.resize(s.scene.receiver.pixelCount());
-    r.render(ref.heightsMm().data(), 1, s.target.data());
-    for (auto _ : st) st.SetIterationTime(spsaIterationSeconds(r, s.heights, s.target, 1, 100));
+    timeWithRenderer(st, makeScene, amplitude, 1, o, 2, [](CudaRenderer& r, const Setup& s) {
+        return spsaIterationSeconds(r, s.heights, s.target, 1, 100);
+    });
 }
 
 BENCHMARK_CAPTURE(BM_CudaMse, water, &waterScene, 0.5)
