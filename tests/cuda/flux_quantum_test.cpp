@@ -133,8 +133,9 @@ TEST(FluxQuantum, PatchUnitsKeepCountsIn32BitsAndShiftExactly) {
 
 // The CUDA kernel reduces a span's extent across a warp (trace_kernels.cuh): lane l holds
 // height (l & 3, (l >> 2) & 3), takes its right and lower neighbours by shuffling down 1 and 4
-// (a lane past the end gets its own value) and combines with a butterfly. The same steps here,
-// on spans with repeated heights and signed zeros, give the serial loop's four floats.
+// (a lane past the end gets its own value) and combines with a butterfly, through the same
+// heightExtent and mergeExtents as here; on spans with repeated heights and signed zeros, the
+// result is the serial loop's four floats.
 TEST(FluxQuantum, SpanExtentOfAWarpReductionEqualsTheSerialOne) {
     std::mt19937 rng(11);
     std::uniform_int_distribution<int> pick(0, 5);
@@ -150,20 +151,11 @@ TEST(FluxQuantum, SpanExtentOfAWarpReductionEqualsTheSerialOne) {
             const int col = l & 3, row = (l >> 2) & 3;
             const float right = l + 1 < 32 ? h[l + 1] : h[l];
             const float below = l + 4 < 32 ? h[l + 4] : h[l];
-            lane[l] = {h[l], h[l], col < 3 ? std::fabs(right - h[l]) : 0.0f,
-                       row < 3 ? std::fabs(below - h[l]) : 0.0f};
+            lane[l] = heightExtent(h[l], right, col < 3, below, row < 3);
         }
         for (int off = 16; off > 0; off >>= 1) {
             SpanHeightExtent next[32];
-            for (int l = 0; l < 32; ++l) {
-                const SpanHeightExtent& o = lane[l ^ off];
-                SpanHeightExtent e = lane[l];
-                e.zMin = o.zMin < e.zMin ? o.zMin : e.zMin;
-                e.zMax = o.zMax > e.zMax ? o.zMax : e.zMax;
-                e.du = o.du > e.du ? o.du : e.du;
-                e.dv = o.dv > e.dv ? o.dv : e.dv;
-                next[l] = e;
-            }
+            for (int l = 0; l < 32; ++l) next[l] = mergeExtents(lane[l], lane[l ^ off]);
             std::copy(next, next + 32, lane);
         }
         // Zeros may differ in sign, which the bound cannot see (gap() of +-0 is the same).

@@ -152,18 +152,14 @@ __global__ void __launch_bounds__(BLOCK) traceTiles(const TraceLaunch a) {
         const float h = heightInFrame(a.p, c[row * a.p.nx + col]);
         const float right = __shfl_down_sync(0xffffffffu, h, 1);
         const float below = __shfl_down_sync(0xffffffffu, h, 4);
-        SpanHeightExtent e{h, h, col < 3 ? fabsf(right - h) : 0.0f,
-                           row < 3 ? fabsf(below - h) : 0.0f};
+        SpanHeightExtent e = heightExtent(h, right, col < 3, below, row < 3);
 #pragma unroll
         for (int off = 16; off > 0; off >>= 1) {
-            const float lo = __shfl_xor_sync(0xffffffffu, e.zMin, off);
-            const float hi = __shfl_xor_sync(0xffffffffu, e.zMax, off);
-            const float du = __shfl_xor_sync(0xffffffffu, e.du, off);
-            const float dv = __shfl_xor_sync(0xffffffffu, e.dv, off);
-            e.zMin = lo < e.zMin ? lo : e.zMin;
-            e.zMax = hi > e.zMax ? hi : e.zMax;
-            e.du = du > e.du ? du : e.du;
-            e.dv = dv > e.dv ? dv : e.dv;
+            const SpanHeightExtent o{__shfl_xor_sync(0xffffffffu, e.zMin, off),
+                                     __shfl_xor_sync(0xffffffffu, e.zMax, off),
+                                     __shfl_xor_sync(0xffffffffu, e.du, off),
+                                     __shfl_xor_sync(0xffffffffu, e.dv, off)};
+            e = mergeExtents(e, o);
         }
         if (threadIdx.x == 32) {
             sBound = sampleFluxBoundW<L, M>(a.p, e, pi, pj);

@@ -58,6 +58,18 @@ CAUSTIC_CPU_GPU inline SpanHeightExtent spanHeightExtent(const H* span, int stri
     return {zMin, zMax, du, dv};
 }
 
+// The two steps of that reduction across a warp: the extent of one height h with its right and
+// lower neighbours (each counted only where the span has it), and the extent of two parts.
+CAUSTIC_CPU_GPU inline SpanHeightExtent heightExtent(float h, float right, bool hasRight,
+                                                     float below, bool hasBelow) {
+    return {h, h, hasRight ? std::fabs(right - h) : 0.0f, hasBelow ? std::fabs(below - h) : 0.0f};
+}
+CAUSTIC_CPU_GPU inline SpanHeightExtent mergeExtents(const SpanHeightExtent& a,
+                                                     const SpanHeightExtent& b) {
+    return {b.zMin < a.zMin ? b.zMin : a.zMin, b.zMax > a.zMax ? b.zMax : a.zMax,
+            b.du > a.du ? b.du : a.du, b.dv > a.dv ? b.dv : a.dv};
+}
+
 // Upper bound in W on the flux any sample of patch (pi, pj) carries to the receiver (after the
 // reflectance, before the splat weights), from the extent of the span's 16 control heights.
 // Infinite when no finite bound follows (the light is inside, or within 1e-3 of a pitch of,

@@ -57,8 +57,8 @@ struct CudaTraceLaunchShape {
     int residentBlocksPerMultiprocessor = 0;
     int multiprocessors = 0;
     double waves = 0;  // blocks / (resident blocks per multiprocessor x multiprocessors)
-    bool overlapLaunches =
-        false;  // CudaRendererOptions::overlapLaunches, where the device has them
+    // CudaRendererOptions::overlapLaunches, where the device has them.
+    bool overlapLaunches = false;
 };
 
 class CudaRenderer final : public Renderer {
