@@ -66,7 +66,7 @@ if has build; then
 fi
 
 if has test; then
-  (cd build && ctest -j"$JOBS" --output-on-failure -R "CudaParity|CudaRenderer|CudaSpsa|CudaExtremes|Backend|FluxQuantum" \
+  (cd build && ctest -j"$JOBS" --output-on-failure -R "CudaParity|CudaRenderer|CudaSpsa|CudaExtremes|CudaDerivative|Backend|FluxQuantum" \
      >"$LOG/ctest_cuda.txt" 2>&1)
   note "cuda tests: $(grep -E 'tests passed|tests failed' "$LOG/ctest_cuda.txt")"
   grep -E "Failed|\*\*\*" "$LOG/ctest_cuda.txt" | head -20 | tee -a "$SUMMARY"

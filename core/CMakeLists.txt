@@ -6,11 +6,13 @@ add_library(caustic_core
   src/scene_io.cpp
   src/file_util.cpp
   src/cpu_renderer.cpp
+  src/cpu_derivatives.cpp
   src/flux.cpp
   src/scene_check.cpp
   src/image_ops.cpp
   src/python_runner.cpp
   src/objective.cpp
+  src/image_fit.cpp
   src/spsa.cpp
   src/annealing.cpp
   src/geometry_error.cpp

@@ -9,6 +9,7 @@ add_library(caustic_cuda
   src/cuda_device.cu
   src/cuda_renderer.cu
   src/cuda_spsa.cu
+  src/cuda_derivatives.cu
 )
 add_library(caustic::cuda ALIAS caustic_cuda)
 target_include_directories(caustic_cuda PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -1,5 +1,6 @@
 #include "caustic/image_ops.h"
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -35,6 +36,51 @@ Image gaussianBlur(const Image& img, double sigmaPx) {
             out.at(x, y) = acc / wsum;
         }
     return out;
+}
+
+GaussianFilter::GaussianFilter(int width, int height, double sigmaPx)
+    : width_(width), height_(height), sigma_(sigmaPx > 0 ? sigmaPx : 0) {
+    if (!(sigmaPx > 0)) {
+        kernel_ = {1.0};
+        return;
+    }
+    const int r = std::max(1, static_cast<int>(std::ceil(4.0 * sigmaPx)));
+    kernel_.resize(2 * r + 1);
+    double sum = 0;
+    for (int i = -r; i <= r; ++i)
+        sum += kernel_[i + r] = std::exp(-0.5 * i * i / (sigmaPx * sigmaPx));
+    for (double& k : kernel_) k /= sum;
+}
+
+void GaussianFilter::apply(const double* in, double* out) const {
+    const std::size_t n = std::size_t(width_) * height_;
+    if (identity()) {
+        if (out != in) std::copy(in, in + n, out);
+        return;
+    }
+    const int r = static_cast<int>(kernel_.size() / 2);
+    const int w = width_, h = height_;
+    scratch_.resize(n);
+    double* tmp = scratch_.data();
+    for (int y = 0; y < h; ++y) {
+        const double* row = in + std::size_t(y) * w;
+        for (int x = 0; x < w; ++x) {
+            const int i0 = std::max(-r, -x), i1 = std::min(r, w - 1 - x);
+            double acc = 0;
+            for (int i = i0; i <= i1; ++i) acc += kernel_[i + r] * row[x + i];
+            tmp[std::size_t(y) * w + x] = acc;
+        }
+    }
+    for (int y = 0; y < h; ++y) {
+        const int i0 = std::max(-r, -y), i1 = std::min(r, h - 1 - y);
+        double* o = out + std::size_t(y) * w;
+        for (int x = 0; x < w; ++x) o[x] = 0;
+        for (int i = i0; i <= i1; ++i) {
+            const double k = kernel_[i + r];
+            const double* t = tmp + std::size_t(y + i) * w;
+            for (int x = 0; x < w; ++x) o[x] += k * t[x];
+        }
+    }
 }
 
 }  // namespace caustic

@@ -8,7 +8,8 @@ target_compile_definitions(caustic_backend_tests PRIVATE
 gtest_discover_tests(caustic_backend_tests DISCOVERY_TIMEOUT 60)
 
 if(TARGET caustic_cuda)
-  add_executable(caustic_cuda_tests cuda_renderer_test.cpp cuda_spsa_test.cpp cuda_extremes_test.cpp)
+  add_executable(caustic_cuda_tests cuda_renderer_test.cpp cuda_spsa_test.cpp cuda_extremes_test.cpp
+    cuda_derivative_test.cpp)
   target_link_libraries(caustic_cuda_tests PRIVATE caustic_cuda CUDA::cudart_static caustic_test_support
     GTest::gtest_main caustic_warnings)
   gtest_discover_tests(caustic_cuda_tests DISCOVERY_TIMEOUT 60)

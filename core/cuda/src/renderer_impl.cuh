@@ -100,6 +100,13 @@ struct CudaRenderer::Impl {
     unsigned int* hStatus = nullptr;
     std::vector<double> targetShadow;  // the target last uploaded
     bool targetValid = false;
+    // The derivative passes (cuda_derivatives.cu), allocated on first use.
+    double* dDerivHeights = nullptr;             // controls
+    double* dDerivControls = nullptr;            // controls: J v's direction, J^T w's result
+    double* dDerivPixels = nullptr;              // pixels: J^T w's weights, J v's image
+    double* dDerivPartial = nullptr;             // patches * tiles * 16
+    unsigned long long* dDerivCounts = nullptr;  // pixels, kept zero between calls
+    unsigned int* dDerivMax = nullptr;
 
     ~Impl() {
         if (stream) cudaStreamSynchronize(stream);
@@ -113,6 +120,12 @@ struct CudaRenderer::Impl {
         cuda::deviceFree(dIrradiance);
         cuda::deviceFree(dTarget);
         cuda::deviceFree(dUv);
+        cuda::deviceFree(dDerivHeights);
+        cuda::deviceFree(dDerivControls);
+        cuda::deviceFree(dDerivPixels);
+        cuda::deviceFree(dDerivPartial);
+        cuda::deviceFree(dDerivCounts);
+        cuda::deviceFree(dDerivMax);
         if (hHeights) cudaFreeHost(hHeights);
         if (hMse) cudaFreeHost(hMse);
         if (hStatus) cudaFreeHost(hStatus);

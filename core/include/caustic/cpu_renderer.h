@@ -24,6 +24,8 @@ class CpuRenderer final : public Renderer {
     void render(const double* heights, int batch, double* irradiance) override;
     void mse(const double* heights, int batch, const double* target, double* mse) override;
     void setSampleSeed(std::uint32_t sampleSeed) override;
+    void jacobianVector(const double* heights, const double* v, double* jv) override;
+    void jacobianTransposeVector(const double* heights, const double* w, double* jtw) override;
     std::string name() const override { return "cpu"; }
     const Scene& scene() const override { return scene_; }
     const BSplineGrid& grid() const override { return grid_; }
@@ -55,6 +57,16 @@ class CpuRenderer final : public Renderer {
     void renderChunk(Chunk& c, const double* heights) const;
     template <typename A, bool X>
     void renderChunkFor(Chunk& c, const double* heights) const;
+    // The derivative passes (cpu_derivatives.cpp): J v into the chunk's buffer, and J^T w of the
+    // patches [patchBegin, patchEnd) into perPatch (16 values a patch, in the span's order).
+    template <LightType L, MaterialType M, bool X>
+    void tangentChunk(Chunk& c, const double* heights, const double* v) const;
+    template <LightType L, MaterialType M, bool X>
+    void adjointPatch(int patch, const double* heights, const double* w, double* out16) const;
+    // The sample points of patch `patch`, samples s0 .. s0+m-1, into u, v (or pointers to the
+    // shared Hammersley table).
+    void samplePoints(int patch, int s0, int m, float* us, float* vs, const float** u,
+                      const float** v) const;
     void prepareSamples();
 
     Scene scene_;

@@ -1,9 +1,11 @@
-// Specular optics at one interface: mirror reflection and Snell refraction.
+// Specular optics at one interface: mirror reflection and Snell refraction. T is float or
+// double, or a dual number (dual.h) that carries derivatives along.
 #pragma once
 
 #include <cmath>
 
 #include "caustic/config.h"
+#include "caustic/dual.h"
 #include "caustic/vec.h"
 
 namespace caustic {
@@ -30,11 +32,11 @@ CAUSTIC_CPU_GPU inline Vec3<T> reflectScaled(Vec3<T> d, Vec3<T> n, T dn, T invNo
 template <typename T>
 CAUSTIC_CPU_GPU inline Vec3<T> refractScaled(Vec3<T> d, Vec3<T> n, T dn, T invNormDir,
                                              T dirPerNormal, T eta, bool& ok) {
-    const T side = dn < T(0) ? T(1) : T(-1);
-    const T cosi = std::fabs(dn) * invNormDir;  // |n^.d^|
+    const T side = gselect(dn < T(0), T(1), T(-1));
+    const T cosi = gabs(dn) * invNormDir;  // |n^.d^|
     const T k = mulAdd(-eta * eta, mulAdd(-cosi, cosi, T(1)), T(1));
     ok = k >= T(0);
-    const T sk = std::sqrt(k > T(0) ? k : T(0));
+    const T sk = gsqrt(gselect(k > T(0), k, T(0)));
     // eta d^ + (eta cosi - sk) side n^, times |d|.
     const T g = (mulAdd(eta, cosi, -sk) * side) * dirPerNormal;
     return {mulAdd(g, n.x, eta * d.x), mulAdd(g, n.y, eta * d.y), mulAdd(g, n.z, eta * d.z)};

@@ -44,10 +44,10 @@ template <typename T>
 CAUSTIC_CPU_GPU inline T fresnelReflectance(T cosi, T eta) {
     const T sin2t = eta * eta * (T(1) - cosi * cosi);
     const bool tir = sin2t >= T(1);
-    const T cost = std::sqrt(tir ? T(0) : T(1) - sin2t);
+    const T cost = gsqrt(gselect(tir, T(0), T(1) - sin2t));
     const T rs = (eta * cosi - cost) / (eta * cosi + cost);
     const T rp = (cosi - eta * cost) / (cosi + eta * cost);
-    return tir ? T(1) : T(0.5) * (rs * rs + rp * rp);
+    return gselect(tir, T(1), T(0.5) * (rs * rs + rp * rp));
 }
 
 // Four uniform numbers in [0, 1) for sample i of a patch, independent of the sample's (u, v)
@@ -71,32 +71,34 @@ CAUSTIC_CPU_GPU inline PhysicsRandom physicsRandom(std::uint32_t key, int i, boo
 }
 
 // The flux of a hit after absorption over its path from the surface (traceSamplePhysics).
-CAUSTIC_CPU_GPU inline float absorbed(const PhysicsParams& x, float fluxW, float pathMm) {
-    return x.absorptionPerMm > 0 ? fluxW * std::exp(-x.absorptionPerMm * pathMm) : fluxW;
+template <typename T>
+CAUSTIC_CPU_GPU inline T absorbed(const PhysicsParams& x, T fluxW, T pathMm) {
+    return x.absorptionPerMm > 0 ? fluxW * gexp(-x.absorptionPerMm * pathMm) : fluxW;
 }
 
 // The part of a physics sample after its incidence `in` (illuminatePoly with `p`): the outgoing
 // ray, Fresnel, the receiver; `eta` the sample's index ratio (its wavelength's). Fresnel is
 // computed either way and selected, so that a loop around it has no branch.
-template <MaterialType M>
-CAUSTIC_CPU_GPU inline Hit leavePhysicsSample(const TraceParams& p, const PhysicsParams& x,
-                                              const Incidence& in, float eta, float& pathMm) {
-    float flux = in.fluxW;
-    Vec3f out;  // along the outgoing ray, |out| = |in.dir| (optics.h)
-    const float cosi = std::fabs(in.nDotDir) * in.invNormDir;
+template <MaterialType M, typename T>
+CAUSTIC_CPU_GPU inline HitT<T> leavePhysicsSample(const TraceParams& p, const PhysicsParams& x,
+                                                  const IncidenceT<T>& in, float eta, T& pathMm) {
+    T flux = in.fluxW;
+    Vec3<T> out;  // along the outgoing ray, |out| = |in.dir| (optics.h)
+    const T cosi = gabs(in.nDotDir) * in.invNormDir;
     if constexpr (M == MaterialType::Reflective) {
         out = reflectScaled(in.dir, in.normal, in.nDotDir, in.invNormDir, in.dirPerNormal);
-        const float fr = fresnelReflectance(cosi, x.fresnelEta);
-        flux *= x.fresnel ? fr : p.reflectance;
+        const T fr = fresnelReflectance(cosi, T(x.fresnelEta));
+        flux = flux * gselect(x.fresnel, fr, T(p.reflectance));
     } else {
         bool ok;
-        out = refractScaled(in.dir, in.normal, in.nDotDir, in.invNormDir, in.dirPerNormal, eta, ok);
-        flux = ok ? flux : 0.0f;
-        const float fr = fresnelReflectance(cosi, eta);
-        flux *= x.fresnel ? 1.0f - fr : 1.0f;
+        out = refractScaled(in.dir, in.normal, in.nDotDir, in.invNormDir, in.dirPerNormal, T(eta),
+                            ok);
+        flux = gselect(ok, flux, T(0.0f));
+        const T fr = fresnelReflectance(cosi, T(eta));
+        flux = flux * gselect(x.fresnel, 1.0f - fr, T(1.0f));
     }
-    const float t = receiverRayParameter(p, in.pointMm, out);
-    pathMm = (t > 0.0f ? t : 0.0f) * std::sqrt(dotFused(out, out));
+    const T t = receiverRayParameter(p, in.pointMm, out);
+    pathMm = gselect(t > 0.0f, t, T(0.0f)) * gsqrt(dotFused(out, out));
     return receiverHit(p, in.pointMm, out, t, flux);
 }
 
@@ -107,10 +109,10 @@ CAUSTIC_CPU_GPU inline Hit leavePhysicsSample(const TraceParams& p, const Physic
 // a library call, stays out of the loop that traces). Source = false ignores an extended
 // source; then there is no library call and no branch, and a loop of samples around it
 // vectorises.
-template <LightType L, MaterialType M, bool Source = true>
-CAUSTIC_CPU_GPU inline Hit traceSamplePhysics(const TraceParams& p, const PhysicsParams& x,
-                                              const SpanPoly<float>& span, int pi, int pj, float u,
-                                              float v, PhysicsRandom r, float& pathMm) {
+template <LightType L, MaterialType M, bool Source = true, typename T = float, typename S = float>
+CAUSTIC_CPU_GPU inline HitT<T> traceSamplePhysics(const TraceParams& p, const PhysicsParams& x,
+                                                  const SpanPoly<S>& span, int pi, int pj, S u, S v,
+                                                  PhysicsRandom r, T& pathMm) {
     // The wavelength's index by a select per wavelength rather than an indexed load.
     int k = static_cast<int>(r.w * static_cast<float>(x.wavelengths));
     k = k < x.wavelengths - 1 ? k : x.wavelengths - 1;
@@ -125,11 +127,12 @@ CAUSTIC_CPU_GPU inline Hit traceSamplePhysics(const TraceParams& p, const Physic
             TraceParams q = p;
             q.lightPosMm =
                 q.lightPosMm + Vec3f{rad * sz * std::cos(phi), rad * sz * std::sin(phi), rad * cz};
-            return leavePhysicsSample<M>(q, x, illuminatePoly<L>(q, span, pi, pj, u, v), eta,
-                                         pathMm);
+            return leavePhysicsSample<M, T>(q, x, illuminatePoly<L, T, S>(q, span, pi, pj, u, v),
+                                            eta, pathMm);
         }
     }
-    return leavePhysicsSample<M>(p, x, illuminatePoly<L>(p, span, pi, pj, u, v), eta, pathMm);
+    return leavePhysicsSample<M, T>(p, x, illuminatePoly<L, T, S>(p, span, pi, pj, u, v), eta,
+                                    pathMm);
 }
 
 }  // namespace caustic

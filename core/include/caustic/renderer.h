@@ -63,6 +63,16 @@ class Renderer {
     // memory; the CUDA renderer keeps J on the device and sends back only J^T J.
     virtual void jacobianGram(const double* theta, double hMm, double* jtj);
 
+    // Exact derivatives of the image with respect to the control heights (sample_derivative.h).
+    // They exist for the bilinear splat only (differentiable()); the nearest splat's image is
+    // piecewise constant in the hit positions. Both take the heights of one surface (nx*ny, mm).
+    //   jacobianVector:          jv = J v, pixel values in W/mm^2 per mm of v (v: nx*ny values)
+    //   jacobianTransposeVector: jtw = J^T w, jtw_i = sum_k w_k dI_k/dh_i (w: pixel values)
+    // with I the irradiance image of render(). Each costs about one render with dual numbers.
+    virtual void jacobianVector(const double* heights, const double* v, double* jv) = 0;
+    virtual void jacobianTransposeVector(const double* heights, const double* w, double* jtw) = 0;
+    bool differentiable() const { return settings().splat == SplatKind::Bilinear; }
+
     virtual std::string name() const = 0;
     virtual const Scene& scene() const = 0;
     virtual const BSplineGrid& grid() const = 0;

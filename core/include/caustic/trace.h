@@ -15,6 +15,7 @@
 
 #include "caustic/bspline.h"
 #include "caustic/config.h"
+#include "caustic/dual.h"
 #include "caustic/optics.h"
 #include "caustic/vec.h"
 
@@ -60,86 +61,108 @@ CAUSTIC_CPU_GPU inline float heightInFrame(const TraceParams& p, double heightMm
 }
 
 // Where a sample lands, in continuous pixel coordinates (fx: columns from the -x edge,
-// fy: rows from the +y edge), with its flux in W. flux == 0 means the sample is dropped.
-struct Hit {
-    float fx, fy, fluxW;
+// fy: rows from the +y edge), with its flux in W. fluxW == 0 means the sample is dropped.
+// T is float, or a dual number (dual.h) that also carries the derivatives.
+template <typename T>
+struct HitT {
+    T fx, fy, fluxW;
 };
+using Hit = HitT<float>;
 
 // A sample point on the surface as the light sees it. The vectors are not normalised (see
 // optics.h); the scalars carry what the normalisation would have given.
-struct Incidence {
-    Vec3f pointMm;       // P
-    Vec3f normal;        // n = dP/du x dP/dv (+z side); |n| is the area element
-    Vec3f dir;           // propagation direction of the incoming light: P - L, or D (unit)
-    float nDotDir;       // n . dir
-    float invNormDir;    // 1 / (|n| |dir|): cos(incidence) = |nDotDir| * invNormDir
-    float dirPerNormal;  // |dir| / |n|
-    float fluxW;         // flux the sample carries onto the surface (Eq. 4 over N)
+template <typename T>
+struct IncidenceT {
+    Vec3<T> pointMm;  // P
+    Vec3<T> normal;   // n = dP/du x dP/dv (+z side); |n| is the area element
+    Vec3<T> dir;      // propagation direction of the incoming light: P - L, or D (unit)
+    T nDotDir;        // n . dir
+    T invNormDir;     // 1 / (|n| |dir|): cos(incidence) = |nDotDir| * invNormDir
+    T dirPerNormal;   // |dir| / |n|
+    T fluxW;          // flux the sample carries onto the surface (Eq. 4 over N)
 };
+using Incidence = IncidenceT<float>;
 
-// Sample (u, v) of patch (pi, pj), whose span is `span` in power form in the frame
-// (makeSpanPoly with p.zFrameMm).
-// Three correctly rounded square roots or divisions for a point light (|n|, r, 1/(|n| r)),
-// two for a directional one.
-template <LightType L>
-CAUSTIC_CPU_GPU inline Incidence illuminatePoly(const TraceParams& p, const SpanPoly<float>& span,
-                                                int pi, int pj, float u, float v) {
-    const SpanSample<float> s = evalSpanPoly(span, u, v);
-    const Vec3f P{mulAdd(static_cast<float>(pi) + u, p.hxMm, p.x0Mm),
-                  mulAdd(static_cast<float>(pj) + v, p.hyMm, p.y0Mm), s.z};
+// The incidence at the surface point P whose span derivatives are zu = dz/du and zv = dz/dv
+// (mm per unit of the span parameter). Three correctly rounded square roots or divisions for a
+// point light (|n|, r, 1/(|n| r)), two for a directional one. The one definition of Eq. 4: T is
+// float for the renderers, Dual3f for the derivatives with respect to (z, zu, zv).
+template <LightType L, typename T>
+CAUSTIC_CPU_GPU inline IncidenceT<T> illuminateAt(const TraceParams& p, Vec3<T> P, T zu, T zv) {
     // dP/du = (hx, 0, zu), dP/dv = (0, hy, zv): n = (-hy zu, -hx zv, hx hy).
-    const Vec3f n{-p.hyMm * s.zu, -p.hxMm * s.zv, p.hxMm * p.hyMm};
-    const float nLen = std::sqrt(dotFused(n, n));
+    const Vec3<T> n{-p.hyMm * zu, -p.hxMm * zv, T(p.hxMm * p.hyMm)};
+    const T nLen = gsqrt(dotFused(n, n));
     if constexpr (L == LightType::Point) {
-        const Vec3f toP = P - p.lightPosMm;
-        const float r2 = dotFused(toP, toP);
-        const float r = std::sqrt(r2);
-        const float invNR = 1.0f / (nLen * r);  // never overflows where r2 does not
-        const float invR = invNR * nLen;
-        const float dn = dotFused(n, toP);
+        const Vec3<T> toP = P - p.lightPosMm;
+        const T r2 = dotFused(toP, toP);
+        const T r = gsqrt(r2);
+        const T invNR = 1.0f / (nLen * r);  // never overflows where r2 does not
+        const T invR = invNR * nLen;
+        const T dn = dotFused(n, toP);
         // I |n| |n^.d^| / r^2 / N
-        const float flux =
-            (p.intensityWPerSr * p.invSamples) * ((std::fabs(dn) * invNR) * (nLen * (invR * invR)));
+        const T flux =
+            (p.intensityWPerSr * p.invSamples) * ((gabs(dn) * invNR) * (nLen * (invR * invR)));
         return {P, n, toP, dn, invNR, r2 * invNR, flux};
     } else {
-        const float invN = 1.0f / nLen;
-        const float dn = dotFused(n, p.lightDir);
+        const T invN = 1.0f / nLen;
+        const T dn = dotFused(n, p.lightDir);
         // E |n| |n^.D| / N = E |n . D| / N
-        const float flux = (p.irradianceWPerMm2 * p.invSamples) * std::fabs(dn);
-        return {P, n, p.lightDir, dn, invN, invN, flux};
+        const T flux = (p.irradianceWPerMm2 * p.invSamples) * gabs(dn);
+        return {P, n, liftVec<T>(p.lightDir), dn, invN, invN, flux};
+    }
+}
+
+// Sample (u, v) of patch (pi, pj), whose span is `span` in power form in the frame
+// (makeSpanPoly with p.zFrameMm). T = Dual3f: the derivatives with respect to the sample's
+// height z, zu and zv (variables 0, 1, 2), which depend linearly on the span's 16 control
+// heights (sample_derivative.h). S: the span's and the sample point's precision (float in the
+// renderers; double for reference computations, T = double).
+template <LightType L, typename T = float, typename S = float>
+CAUSTIC_CPU_GPU inline IncidenceT<T> illuminatePoly(const TraceParams& p, const SpanPoly<S>& span,
+                                                    int pi, int pj, S u, S v) {
+    const SpanSample<S> s = evalSpanPoly(span, u, v);
+    const S x = mulAdd(static_cast<S>(pi) + u, static_cast<S>(p.hxMm), static_cast<S>(p.x0Mm));
+    const S y = mulAdd(static_cast<S>(pj) + v, static_cast<S>(p.hyMm), static_cast<S>(p.y0Mm));
+    if constexpr (IsDual<T>::value) {
+        return illuminateAt<L, T>(p, Vec3<T>{T(x), T(y), T::variable(s.z, 0)}, T::variable(s.zu, 1),
+                                  T::variable(s.zv, 2));
+    } else {
+        return illuminateAt<L, T>(p, Vec3<T>{x, y, s.z}, s.zu, s.zv);
     }
 }
 
 // The ray P + t out (out of any length) meets the receiver plane z = receiverZMm at this t;
 // the path length from P is t |out|.
-CAUSTIC_CPU_GPU inline float receiverRayParameter(const TraceParams& p, Vec3f pointMm, Vec3f out) {
+template <typename T>
+CAUSTIC_CPU_GPU inline T receiverRayParameter(const TraceParams& p, Vec3<T> pointMm, Vec3<T> out) {
     return (p.receiverZMm - pointMm.z) / out.z;
 }
 
 // Where that ray lands, carrying fluxW; only forward hits (t > 0) count.
-CAUSTIC_CPU_GPU inline Hit receiverHit(const TraceParams& p, Vec3f pointMm, Vec3f out, float t,
-                                       float fluxW) {
-    const float hx = mulAdd(t, out.x, pointMm.x);
-    const float hy = mulAdd(t, out.y, pointMm.y);
+template <typename T>
+CAUSTIC_CPU_GPU inline HitT<T> receiverHit(const TraceParams& p, Vec3<T> pointMm, Vec3<T> out, T t,
+                                           T fluxW) {
+    const T hx = mulAdd(t, out.x, pointMm.x);
+    const T hy = mulAdd(t, out.y, pointMm.y);
     return {(hx - p.rx0Mm) * p.pixelsPerMmX, (p.ry1Mm - hy) * p.pixelsPerMmY,
-            t > 0.0f ? fluxW : 0.0f};
+            gselect(t > 0.0f, fluxW, T(0.0f))};
 }
 
-// Traces sample (u, v) of patch (pi, pj) to the receiver; `span` as for illuminatePoly.
-template <LightType L, MaterialType M>
-CAUSTIC_CPU_GPU inline Hit tracePolySample(const TraceParams& p, const SpanPoly<float>& span,
-                                           int pi, int pj, float u, float v) {
-    const Incidence in = illuminatePoly<L>(p, span, pi, pj, u, v);
-    float flux = in.fluxW;
-    Vec3f out;  // along the outgoing ray, any length
+// Traces sample (u, v) of patch (pi, pj) to the receiver; `span` and T as for illuminatePoly.
+template <LightType L, MaterialType M, typename T = float, typename S = float>
+CAUSTIC_CPU_GPU inline HitT<T> tracePolySample(const TraceParams& p, const SpanPoly<S>& span,
+                                               int pi, int pj, S u, S v) {
+    const IncidenceT<T> in = illuminatePoly<L, T, S>(p, span, pi, pj, u, v);
+    T flux = in.fluxW;
+    Vec3<T> out;  // along the outgoing ray, any length
     if constexpr (M == MaterialType::Reflective) {
         out = reflectScaled(in.dir, in.normal, in.nDotDir, in.invNormDir, in.dirPerNormal);
-        flux *= p.reflectance;
+        flux = flux * p.reflectance;
     } else {
         bool ok;
-        out =
-            refractScaled(in.dir, in.normal, in.nDotDir, in.invNormDir, in.dirPerNormal, p.eta, ok);
-        flux = ok ? flux : 0.0f;
+        out = refractScaled(in.dir, in.normal, in.nDotDir, in.invNormDir, in.dirPerNormal, T(p.eta),
+                            ok);
+        flux = gselect(ok, flux, T(0.0f));
     }
     return receiverHit(p, in.pointMm, out, receiverRayParameter(p, in.pointMm, out), flux);
 }

@@ -43,6 +43,12 @@ template <typename T>
 CAUSTIC_CPU_GPU inline Vec3<T> operator-(Vec3<T> a, Vec3<T> b) {
     return {a.x - b.x, a.y - b.y, a.z - b.z};
 }
+// A vector of T less a vector of another number type U (a dual or double point less a float
+// light position): the result keeps T.
+template <typename T, typename U>
+CAUSTIC_CPU_GPU inline Vec3<T> operator-(Vec3<T> a, Vec3<U> b) {
+    return {a.x - b.x, a.y - b.y, a.z - b.z};
+}
 template <typename T>
 CAUSTIC_CPU_GPU inline Vec3<T> operator-(Vec3<T> a) {
     return {-a.x, -a.y, -a.z};
@@ -59,6 +65,11 @@ CAUSTIC_CPU_GPU inline T dot(Vec3<T> a, Vec3<T> b) {
 template <typename T>
 CAUSTIC_CPU_GPU inline T dotFused(Vec3<T> a, Vec3<T> b) {
     return mulAdd(a.x, b.x, mulAdd(a.y, b.y, a.z * b.z));
+}
+// The same against a vector of another number type (a float direction).
+template <typename T, typename U>
+CAUSTIC_CPU_GPU inline T dotFused(Vec3<T> a, Vec3<U> b) {
+    return mulAdd(a.x, T(b.x), mulAdd(a.y, T(b.y), a.z * T(b.z)));
 }
 template <typename T>
 CAUSTIC_CPU_GPU inline Vec3<T> cross(Vec3<T> a, Vec3<T> b) {

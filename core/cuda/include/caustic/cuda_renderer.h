@@ -76,6 +76,9 @@ class CudaRenderer final : public Renderer {
     // The Jacobian's columns are differenced and multiplied on the device (gram_kernels.cuh);
     // only the p x p result comes back.
     void jacobianGram(const double* theta, double hMm, double* jtj) override;
+    // J v and J^T w (renderer.h) by derivative_kernels.cuh: the same bits on every run.
+    void jacobianVector(const double* heights, const double* v, double* jv) override;
+    void jacobianTransposeVector(const double* heights, const double* w, double* jtw) override;
     std::string name() const override { return "cuda"; }
     const Scene& scene() const override;
     const BSplineGrid& grid() const override;

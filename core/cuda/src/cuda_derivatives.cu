@@ -1,0 +1,140 @@
+// CudaRenderer::jacobianVector and jacobianTransposeVector (renderer.h) on the device:
+// derivative_kernels.cuh, with the scene's features as template arguments.
+#include <cmath>
+#include <cstring>
+
+#include "derivative_kernels.cuh"
+#include "renderer_impl.cuh"
+
+namespace caustic {
+
+namespace {
+
+// The derivative passes' buffers (`tangent`: J v's as well), allocated on first use. Templates,
+// so that they take the renderer's private state without naming it.
+template <class Impl>
+int derivativeTiles(const Impl& m) {
+    return (m.settings.samplesPerPatch + cuda::kDerivBlock - 1) / cuda::kDerivBlock;
+}
+
+template <class Impl>
+void reserveDerivatives(Impl& m, bool tangent) {
+    if (!m.dDerivHeights) {
+        cuda::deviceAlloc(&m.dDerivHeights, m.controls);
+        cuda::deviceAlloc(&m.dDerivControls, m.controls);
+        cuda::deviceAlloc(&m.dDerivPixels, m.pixels);
+    }
+    if (tangent && !m.dDerivCounts) {
+        cuda::deviceAlloc(&m.dDerivCounts, m.pixels);
+        cuda::deviceAlloc(&m.dDerivMax, 1);
+        CUDA_CHECK(cudaMemsetAsync(m.dDerivCounts, 0,
+                                   std::size_t(m.pixels) * sizeof(unsigned long long), m.stream));
+    }
+    if (!tangent && !m.dDerivPartial)
+        cuda::deviceAlloc(&m.dDerivPartial,
+                          std::size_t(m.grid.patchCount()) * derivativeTiles(m) * 16);
+}
+
+template <class Impl>
+cuda::DerivativeLaunch derivativeLaunch(const Impl& m) {
+    cuda::DerivativeLaunch a{};
+    a.p = m.params;
+    a.sampler = m.sampler;
+    // The table holds the base pattern only; a reseeded one is computed per sample.
+    const bool basePattern = m.sampler.shiftU == 0.0f && m.sampler.shiftV == 0.0f;
+    a.uv = basePattern ? m.dUv : nullptr;
+    a.heights = m.dDerivHeights;
+    a.spansX = m.grid.spansX();
+    a.samplesPerPatch = m.settings.samplesPerPatch;
+    a.tilesPerPatch = derivativeTiles(m);
+    return a;
+}
+
+template <class F>
+void withLightAndMaterial(const Scene& s, F&& f) {
+    withSceneFeatures(s.light.type, s.material.type, SplatKind::Bilinear,
+                      [&](auto l, auto m, auto) { f(l, m); });
+}
+
+}  // namespace
+
+void CudaRenderer::jacobianVector(const double* heights, const double* v, double* jv) {
+    Impl& m = *impl_;
+    CAUSTIC_CHECK(differentiable());
+    CUDA_CHECK(cudaSetDevice(m.options.device));
+    reserveDerivatives(m, true);
+    const std::size_t controlBytes = std::size_t(m.controls) * sizeof(double);
+    CUDA_CHECK(
+        cudaMemcpyAsync(m.dDerivHeights, heights, controlBytes, cudaMemcpyHostToDevice, m.stream));
+    CUDA_CHECK(
+        cudaMemcpyAsync(m.dDerivControls, v, controlBytes, cudaMemcpyHostToDevice, m.stream));
+    CUDA_CHECK(cudaMemsetAsync(m.dDerivMax, 0, sizeof(unsigned int), m.stream));
+    cuda::DerivativeLaunch a = derivativeLaunch(m);
+    a.dir = m.dDerivControls;
+    a.maxBits = m.dDerivMax;
+    a.counts = m.dDerivCounts;
+    const dim3 grid(static_cast<unsigned>(m.grid.spansX() * a.tilesPerPatch),
+                    static_cast<unsigned>(m.grid.spansY()));
+    withLightAndMaterial(m.scene, [&](auto l, auto mat) {
+        cuda::tangentSamples<decltype(l)::value, decltype(mat)::value, false>
+            <<<grid, cuda::kDerivBlock, 0, m.stream>>>(a);
+    });
+    CUDA_CHECK_LAUNCH();
+    unsigned int bits = 0;
+    CUDA_CHECK(cudaMemcpyAsync(&bits, m.dDerivMax, sizeof bits, cudaMemcpyDeviceToHost, m.stream));
+    CUDA_CHECK(cudaStreamSynchronize(m.stream));
+    float largest;
+    std::memcpy(&largest, &bits, sizeof largest);
+    const std::size_t bytes = std::size_t(m.pixels) * sizeof(double);
+    if (!(largest > 0.0f) || !std::isfinite(largest)) {
+        // Nothing moves (or a non-finite derivative, which the sum would carry anyway).
+        const double fill = std::isfinite(largest) ? 0.0 : NAN;
+        for (long long k = 0; k < m.pixels; ++k) jv[k] = fill;
+        return;
+    }
+    // Every pixel sums at most one contribution per sample, each at most `largest`.
+    const double samples = static_cast<double>(m.grid.patchCount()) * m.settings.samplesPerPatch;
+    const double unit = static_cast<double>(largest) * samples * std::ldexp(1.0, -62);
+    a.invUnit = 1.0 / unit;
+    withLightAndMaterial(m.scene, [&](auto l, auto mat) {
+        cuda::tangentSamples<decltype(l)::value, decltype(mat)::value, true>
+            <<<grid, cuda::kDerivBlock, 0, m.stream>>>(a);
+    });
+    CUDA_CHECK_LAUNCH();
+    const int blocks = static_cast<int>(std::min<long long>((m.pixels + 255) / 256, 65536));
+    cuda::tangentImage<<<blocks, 256, 0, m.stream>>>(
+        m.dDerivCounts, m.pixels, unit / m.scene.receiver.pixelAreaMm2(), m.dDerivPixels);
+    CUDA_CHECK_LAUNCH();
+    CUDA_CHECK(cudaMemcpyAsync(jv, m.dDerivPixels, bytes, cudaMemcpyDeviceToHost, m.stream));
+    CUDA_CHECK(cudaStreamSynchronize(m.stream));
+}
+
+void CudaRenderer::jacobianTransposeVector(const double* heights, const double* w, double* jtw) {
+    Impl& m = *impl_;
+    CAUSTIC_CHECK(differentiable());
+    CUDA_CHECK(cudaSetDevice(m.options.device));
+    reserveDerivatives(m, false);
+    CUDA_CHECK(cudaMemcpyAsync(m.dDerivHeights, heights, std::size_t(m.controls) * sizeof(double),
+                               cudaMemcpyHostToDevice, m.stream));
+    CUDA_CHECK(cudaMemcpyAsync(m.dDerivPixels, w, std::size_t(m.pixels) * sizeof(double),
+                               cudaMemcpyHostToDevice, m.stream));
+    cuda::DerivativeLaunch a = derivativeLaunch(m);
+    a.weights = m.dDerivPixels;
+    a.partial = m.dDerivPartial;
+    const dim3 grid(static_cast<unsigned>(m.grid.spansX() * a.tilesPerPatch),
+                    static_cast<unsigned>(m.grid.spansY()));
+    withLightAndMaterial(m.scene, [&](auto l, auto mat) {
+        cuda::adjointSamples<decltype(l)::value, decltype(mat)::value>
+            <<<grid, cuda::kDerivBlock, 0, m.stream>>>(a);
+    });
+    CUDA_CHECK_LAUNCH();
+    cuda::adjointToHeights<<<(m.controls + 127) / 128, 128, 0, m.stream>>>(
+        m.dDerivPartial, m.grid.nx, m.grid.ny, a.tilesPerPatch,
+        1.0 / m.scene.receiver.pixelAreaMm2(), m.dDerivControls);
+    CUDA_CHECK_LAUNCH();
+    CUDA_CHECK(cudaMemcpyAsync(jtw, m.dDerivControls, std::size_t(m.controls) * sizeof(double),
+                               cudaMemcpyDeviceToHost, m.stream));
+    CUDA_CHECK(cudaStreamSynchronize(m.stream));
+}
+
+}  // namespace caustic

@@ -1,0 +1,252 @@
+// The CPU renderer's derivative passes: J v and J^T w (renderer.h), from the derivative of one
+// sample (sample_derivative.h). Deterministic as the render is: J v goes through the same
+// chunks, summed in chunk order; J^T w is summed per patch and the patches are added onto the
+// heights in patch order, whatever the thread count.
+#include <omp.h>
+
+#include <algorithm>
+#include <limits>
+
+#include "caustic/cpu_renderer.h"
+#include "caustic/error.h"
+#include "caustic/sample_derivative.h"
+
+namespace caustic {
+
+namespace {
+
+constexpr int kBlock = 256;
+constexpr std::int64_t kReduceBlock = 8192;
+
+// The derivative of sample k of a block: the paper's model, or with the optional physics
+// (X) as traceBlockPhysics draws its random numbers.
+template <LightType L, MaterialType M, bool X>
+inline HitDerivative sampleDerivative(const TraceParams& p, const PhysicsParams& x,
+                                      const SpanPoly<float>& span, int pi, int pj, float u, float v,
+                                      std::uint32_t key, int s) {
+    if constexpr (X) {
+        // The random numbers of traceBlockPhysics (cpu_renderer.cpp), drawn the same way.
+        if (x.lightRadiusMm > 0)
+            return traceSamplePhysicsDerivative<L, M, true>(
+                p, x, span, pi, pj, u, v, physicsRandom(key, s, true, x.wavelengths > 0));
+        return traceSamplePhysicsDerivative<L, M, false>(p, x, span, pi, pj, u, v,
+                                                         physicsRandom(key, s, false, true));
+    } else {
+        (void)x;
+        (void)key;
+        (void)s;
+        return traceSampleDerivative<L, M>(p, span, pi, pj, u, v);
+    }
+}
+
+// A block of traced samples with their derivatives, structure of arrays: hit k is
+// (fx[k], fy[k], fl[k]) and d(fx, fy, fl)/d(z, zu, zv) is dfx[3k..3k+2], dfy[..], dfl[..].
+struct DerivativeBlock {
+    alignas(64) float fx[kBlock], fy[kBlock], fl[kBlock];
+    alignas(64) float dfx[3 * kBlock], dfy[3 * kBlock], dfl[3 * kBlock];
+
+    HitDerivative hit(int k) const {
+        HitDerivative h;
+        h.fx.v = fx[k];
+        h.fy.v = fy[k];
+        h.fluxW.v = fl[k];
+        for (int m = 0; m < 3; ++m) {
+            h.fx.d[m] = dfx[3 * k + m];
+            h.fy.d[m] = dfy[3 * k + m];
+            h.fluxW.d[m] = dfl[3 * k + m];
+        }
+        return h;
+    }
+};
+
+// The derivatives of a block of samples, in a loop of their own that GCC vectorises (as
+// cpu_renderer.cpp's traceBlock) without the physics: the splat's scattered loads and stores
+// stay out of it.
+template <LightType L, MaterialType M, bool X>
+[[gnu::noinline, gnu::flatten]] void traceDerivativeBlock(
+    const TraceParams& params, const PhysicsParams& physics, const SpanPoly<float>& spanPoly,
+    int pi, int pj, std::uint32_t key, int s0, const float* __restrict u, const float* __restrict v,
+    int m, DerivativeBlock& out) {
+    const TraceParams p = params;
+    const PhysicsParams x = physics;
+    const SpanPoly<float> span = spanPoly;
+    float* __restrict fx = out.fx;
+    float* __restrict fy = out.fy;
+    float* __restrict fl = out.fl;
+    float* __restrict dfx = out.dfx;
+    float* __restrict dfy = out.dfy;
+    float* __restrict dfl = out.dfl;
+#pragma omp simd
+    for (int k = 0; k < m; ++k) {
+        const HitDerivative h =
+            sampleDerivative<L, M, X>(p, x, span, pi, pj, u[k], v[k], key, s0 + k);
+        fx[k] = h.fx.v;
+        fy[k] = h.fy.v;
+        fl[k] = h.fluxW.v;
+        for (int c = 0; c < 3; ++c) {
+            dfx[3 * k + c] = h.fx.d[c];
+            dfy[3 * k + c] = h.fy.d[c];
+            dfl[3 * k + c] = h.fluxW.d[c];
+        }
+    }
+}
+
+}  // namespace
+
+void CpuRenderer::samplePoints(int patch, int s0, int m, float* us, float* vs, const float** u,
+                               const float** v) const {
+    if (sampler_.kind == Sampler::Hammersley) {
+        *u = tableU_.data() + s0;
+        *v = tableV_.data() + s0;
+        return;
+    }
+    for (int k = 0; k < m; ++k) {
+        const SamplePoint sp = samplePoint(sampler_, patch, s0 + k);
+        us[k] = sp.u;
+        vs[k] = sp.v;
+    }
+    *u = us;
+    *v = vs;
+}
+
+template <LightType L, MaterialType M, bool X>
+void CpuRenderer::tangentChunk(Chunk& c, const double* heights, const double* dir) const {
+    const int n = settings_.samplesPerPatch;
+    const int spansX = grid_.spansX();
+    const int width = params_.width, height = params_.height;
+    const TraceParams p = params_;
+    alignas(64) float us[kBlock], vs[kBlock];
+    DerivativeBlock block;
+    double* buf = c.fluxW.data();
+    std::int64_t lo = std::numeric_limits<std::int64_t>::max(), hi = -1;
+    auto add = [&](std::int64_t idx, float f) {
+        buf[idx] += f;
+        lo = std::min(lo, idx);
+        hi = std::max(hi, idx);
+    };
+    for (int patch = c.patchBegin; patch < c.patchEnd; ++patch) {
+        const int pi = patch % spansX, pj = patch / spansX;
+        const std::int64_t first = std::int64_t(pj) * grid_.nx + pi;
+        SpanPoly<float> span, tangent;
+        makeSpanPoly(heights + first, grid_.nx, p.zFrameMm, span);
+        // (dz, dzu, dzv) along dir is linear in dir's 16 heights: its own power form, frame 0.
+        makeSpanPoly(dir + first, grid_.nx, 0.0, tangent);
+        const std::uint32_t key = physicsKey(sampler_.seed, patch);
+        for (int s0 = 0; s0 < n; s0 += kBlock) {
+            const int m = std::min(kBlock, n - s0);
+            const float *u, *v;
+            samplePoints(patch, s0, m, us, vs, &u, &v);
+            traceDerivativeBlock<L, M, X>(p, physics_, span, pi, pj, key, s0, u, v, m, block);
+            for (int k = 0; k < m; ++k) {
+                const HitDerivative h = block.hit(k);
+                const SpanSample<float> d = evalSpanPoly(tangent, u[k], v[k]);
+                const float dloc[3] = {d.z, d.zu, d.zv};
+                const Footprint f = footprint<SplatKind::Bilinear>(hitValue(h), width, height);
+                splatFootprintTangent(f, hitTangent(h, dloc), width, height, add);
+            }
+        }
+    }
+    c.lo = lo;
+    c.hi = hi;
+}
+
+template <LightType L, MaterialType M, bool X>
+void CpuRenderer::adjointPatch(int patch, const double* heights, const double* w,
+                               double* out16) const {
+    const int n = settings_.samplesPerPatch;
+    const int spansX = grid_.spansX();
+    const int width = params_.width, height = params_.height;
+    const int pi = patch % spansX, pj = patch / spansX;
+    alignas(64) float us[kBlock], vs[kBlock];
+    DerivativeBlock block;
+    SpanPoly<float> span;
+    makeSpanPoly(heights + std::int64_t(pj) * grid_.nx + pi, grid_.nx, params_.zFrameMm, span);
+    const std::uint32_t key = physicsKey(sampler_.seed, patch);
+    // Per block in float (256 samples), across blocks in double.
+    for (int k = 0; k < 16; ++k) out16[k] = 0.0;
+    for (int s0 = 0; s0 < n; s0 += kBlock) {
+        const int m = std::min(kBlock, n - s0);
+        const float *u, *v;
+        samplePoints(patch, s0, m, us, vs, &u, &v);
+        double acc[16] = {};
+        traceDerivativeBlock<L, M, X>(params_, physics_, span, pi, pj, key, s0, u, v, m, block);
+        for (int k = 0; k < m; ++k) {
+            const HitDerivative h = block.hit(k);
+            const Footprint f = footprint<SplatKind::Bilinear>(hitValue(h), width, height);
+            // A dropped sample (total internal reflection, behind the receiver) pulls nothing
+            // back; its derivatives may not be finite.
+            if (!(f.fluxW > 0.0f)) continue;
+            const HitAdjoint a =
+                gatherFootprintAdjoint(f, width, height, [&](int idx) { return w[idx]; });
+            float aLoc[3];
+            localAdjoint(h, a, aLoc);
+            scatterToSpan(spanBasis(u[k], v[k]), aLoc, acc);
+        }
+        for (int k = 0; k < 16; ++k) out16[k] += static_cast<double>(acc[k]);
+    }
+}
+
+void CpuRenderer::jacobianVector(const double* heights, const double* dir, double* jv) {
+    CAUSTIC_CHECK(differentiable());
+    const int nChunks = static_cast<int>(chunks_.size());
+    const bool x = physics_.any();
+    // The tangent image sums in double, whatever the render's accumulation.
+    for (Chunk& ch : chunks_)
+        if (ch.fluxW.empty()) ch.fluxW.assign(scene_.receiver.pixelCount(), 0.0);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_)
+    for (int c = 0; c < nChunks; ++c) {
+        withSceneFeatures(scene_.light.type, scene_.material.type, SplatKind::Bilinear,
+                          [&](auto l, auto m, auto) {
+                              constexpr LightType L = decltype(l)::value;
+                              constexpr MaterialType M = decltype(m)::value;
+                              x ? tangentChunk<L, M, true>(chunks_[c], heights, dir)
+                                : tangentChunk<L, M, false>(chunks_[c], heights, dir);
+                          });
+    }
+    const std::int64_t pixels = scene_.receiver.pixelCount();
+    const double invArea = 1.0 / scene_.receiver.pixelAreaMm2();
+    const std::int64_t blocks = (pixels + kReduceBlock - 1) / kReduceBlock;
+#pragma omp parallel for schedule(static) num_threads(threads_)
+    for (std::int64_t b = 0; b < blocks; ++b) {
+        const std::int64_t b0 = b * kReduceBlock, b1 = std::min(pixels, b0 + kReduceBlock);
+        std::fill(jv + b0, jv + b1, 0.0);
+        for (Chunk& ch : chunks_) {
+            const std::int64_t lo = std::max(b0, ch.lo), hi = std::min(b1 - 1, ch.hi);
+            double* src = ch.fluxW.data();
+            for (std::int64_t i = lo; i <= hi; ++i) {
+                jv[i] += src[i];
+                src[i] = 0.0;
+            }
+        }
+        for (std::int64_t i = b0; i < b1; ++i) jv[i] *= invArea;
+    }
+}
+
+void CpuRenderer::jacobianTransposeVector(const double* heights, const double* w, double* jtw) {
+    CAUSTIC_CHECK(differentiable());
+    const int patches = grid_.patchCount(), spansX = grid_.spansX();
+    const bool x = physics_.any();
+    std::vector<double> perPatch(std::size_t(patches) * 16);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_)
+    for (int patch = 0; patch < patches; ++patch) {
+        double* out = perPatch.data() + std::size_t(patch) * 16;
+        withSceneFeatures(scene_.light.type, scene_.material.type, SplatKind::Bilinear,
+                          [&](auto l, auto m, auto) {
+                              constexpr LightType L = decltype(l)::value;
+                              constexpr MaterialType M = decltype(m)::value;
+                              x ? adjointPatch<L, M, true>(patch, heights, w, out)
+                                : adjointPatch<L, M, false>(patch, heights, w, out);
+                          });
+    }
+    const double invArea = 1.0 / scene_.receiver.pixelAreaMm2();
+    const int nx = grid_.nx;
+    std::fill(jtw, jtw + std::size_t(nx) * grid_.ny, 0.0);
+    for (int patch = 0; patch < patches; ++patch) {
+        const int pi = patch % spansX, pj = patch / spansX;
+        const double* g = perPatch.data() + std::size_t(patch) * 16;
+        for (int b = 0; b < 4; ++b)
+            for (int a = 0; a < 4; ++a) jtw[(pj + b) * nx + pi + a] += g[4 * b + a] * invArea;
+    }
+}
+
+}  // namespace caustic

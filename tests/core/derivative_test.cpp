@@ -1,0 +1,362 @@
+// The exact derivatives of the caustic (sample_derivative.h, Renderer::jacobianVector and
+// jacobianTransposeVector, ImageFit) against central finite differences, on the paper's model,
+// with every optional physics, and at the extremes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <string>
+
+#include "caustic/cpu_renderer.h"
+#include "caustic/image_fit.h"
+#include "caustic/sample_derivative.h"
+#include "test_scenes.h"
+
+namespace caustic {
+namespace {
+
+struct Case {
+    std::string name;
+    Scene scene;
+    double amplitudeMm = 0.5;  // random height noise on the start
+};
+
+Scene refractor(LightType l) {
+    Scene s = test::flatScene(MaterialType::Refractive, l, 30, 7, 120, -60, 45, 40);
+    s.render.samplesPerPatch = 1024;
+    s.render.splat = SplatKind::Bilinear;
+    return s;
+}
+Scene reflector(LightType l) {
+    // The mirror at z = 0 sends the light back up to a receiver at z = 60.
+    Scene s = test::flatScene(MaterialType::Reflective, l, 30, 7, 120, 60, 60, 40);
+    s.render.samplesPerPatch = 1024;
+    s.render.splat = SplatKind::Bilinear;
+    return s;
+}
+
+std::vector<Case> cases() {
+    std::vector<Case> c;
+    c.push_back({"refractor_point", refractor(LightType::Point)});
+    c.push_back({"refractor_directional", refractor(LightType::Directional)});
+    c.push_back({"reflector_point", reflector(LightType::Point)});
+    c.push_back({"reflector_directional", reflector(LightType::Directional)});
+    {
+        Case k{"flat_refractor", refractor(LightType::Point), 0.0};
+        c.push_back(k);
+    }
+    {
+        // Slopes up to ~0.4: the caustic folds over itself.
+        Case k{"steep_refractor", refractor(LightType::Point), 4.0};
+        c.push_back(k);
+    }
+    {
+        // Light at 75 degrees from the normal: grazing incidence on the mirror.
+        Case k{"grazing_reflector", reflector(LightType::Directional)};
+        k.scene.light.direction = {std::sin(75 * kPi / 180), 0, -std::cos(75 * kPi / 180)};
+        k.scene.receiver = {60, -60, 320, -60, 60, 64, 24};
+        c.push_back(k);
+    }
+    {
+        // Light leaving glass into air at 40 degrees: beyond the critical angle (41.8) on the
+        // steeper parts, total internal reflection drops those samples.
+        Case k{"total_internal_reflection", refractor(LightType::Directional), 2.0};
+        k.scene.material.ior = 1.0;
+        k.scene.material.iorOutside = 1.5;
+        k.scene.light.direction = {std::sin(40 * kPi / 180), 0, -std::cos(40 * kPi / 180)};
+        k.scene.receiver = {-60, 60, 420, -60, 60, 64, 24};
+        c.push_back(k);
+    }
+    {
+        // A receiver smaller than the caustic: samples leave it over its border.
+        Case k{"leaving_receiver", refractor(LightType::Point)};
+        k.scene.receiver = {-60, -20, 20, -20, 20, 32, 32};
+        c.push_back(k);
+    }
+    {
+        Case k{"fresnel_refractor", refractor(LightType::Point)};
+        k.scene.material.fresnel = true;
+        c.push_back(k);
+    }
+    {
+        Case k{"fresnel_reflector", reflector(LightType::Point)};
+        k.scene.material.fresnel = true;
+        k.scene.material.ior = 1.5;
+        c.push_back(k);
+    }
+    {
+        Case k{"absorption", refractor(LightType::Point)};
+        k.scene.material.absorptionPerMm = 0.01;
+        c.push_back(k);
+    }
+    {
+        Case k{"dispersion", refractor(LightType::Directional)};
+        k.scene.material.cauchyBUm2 = 0.0042;
+        k.scene.material.wavelengthsNm = {450, 550, 650};
+        c.push_back(k);
+    }
+    {
+        Case k{"extended_source", refractor(LightType::Point)};
+        k.scene.light.radiusMm = 5;
+        c.push_back(k);
+    }
+    return c;
+}
+
+std::vector<double> randomVector(int n, unsigned seed, double amp = 1.0) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(-amp, amp);
+    std::vector<double> v(n);
+    for (double& x : v) x = u(rng);
+    return v;
+}
+
+double dotProduct(const std::vector<double>& a, const std::vector<double>& b) {
+    double s = 0;
+    for (std::size_t i = 0; i < a.size(); ++i) s += a[i] * b[i];
+    return s;
+}
+
+void PrintTo(const Case& c, std::ostream* os) {
+    *os << c.name;
+}
+
+// The caustic in double precision throughout, the finite differences' reference: the
+// renderers' sample function with T = double on spans in double, the renderer's sample points
+// and physics random numbers, and the bilinear splat (trace.h's footprint) in double. W/mm^2.
+std::vector<double> referenceImage(const Scene& scene, const BSplineGrid& grid,
+                                   const std::vector<double>& h) {
+    const RenderSettings rs = RenderSettings::fromScene(scene.render);
+    const TraceParams p = makeTraceParams(scene, grid, rs.samplesPerPatch);
+    const PhysicsParams x = makePhysicsParams(scene);
+    const int w = scene.receiver.width, ht = scene.receiver.height;
+    std::vector<double> img(std::size_t(w) * ht, 0.0);
+    auto splatD = [&](const HitT<double>& hit) {
+        const double gx = hit.fx - 0.5, gy = hit.fy - 0.5;
+        if (!(hit.fluxW > 0 && gx > -1 && gx < w && gy > -1 && gy < ht)) return;
+        const int ix = static_cast<int>(std::floor(gx)), iy = static_cast<int>(std::floor(gy));
+        const double tx = gx - ix, ty = gy - iy;
+        const double wt[4] = {(1 - tx) * (1 - ty), tx * (1 - ty), (1 - tx) * ty, tx * ty};
+        for (int k = 0; k < 4; ++k) {
+            const int cx = ix + (k & 1), cy = iy + (k >> 1);
+            if (cx >= 0 && cx < w && cy >= 0 && cy < ht) img[cy * w + cx] += hit.fluxW * wt[k];
+        }
+    };
+    for (int patch = 0; patch < grid.patchCount(); ++patch) {
+        const int pi = patch % grid.spansX(), pj = patch / grid.spansX();
+        SpanPoly<double> span;
+        makeSpanPoly(h.data() + pj * grid.nx + pi, grid.nx, p.zFrameMm, span);
+        const std::uint32_t key = physicsKey(rs.sampler.seed, patch);
+        for (int i = 0; i < rs.samplesPerPatch; ++i) {
+            const SamplePoint sp = samplePoint(rs.sampler, patch, i);
+            const double u = sp.u, v = sp.v;
+            withSceneFeatures(
+                scene.light.type, scene.material.type, SplatKind::Bilinear,
+                [&](auto l, auto m, auto) {
+                    constexpr LightType L = decltype(l)::value;
+                    constexpr MaterialType M = decltype(m)::value;
+                    if (!x.any()) {
+                        splatD(tracePolySample<L, M, double, double>(p, span, pi, pj, u, v));
+                        return;
+                    }
+                    double path = 0;
+                    HitT<double> hit;
+                    if (x.lightRadiusMm > 0)
+                        hit = traceSamplePhysics<L, M, true, double, double>(
+                            p, x, span, pi, pj, u, v,
+                            physicsRandom(key, i, true, x.wavelengths > 0), path);
+                    else
+                        hit = traceSamplePhysics<L, M, false, double, double>(
+                            p, x, span, pi, pj, u, v, physicsRandom(key, i, false, true), path);
+                    hit.fluxW = absorbed(x, hit.fluxW, path);
+                    splatD(hit);
+                });
+        }
+    }
+    for (double& v : img) v /= scene.receiver.pixelAreaMm2();
+    return img;
+}
+
+// ImageFit's objective on the reference caustic.
+double referenceFit(const Scene& scene, const BSplineGrid& grid, const std::vector<double>& h,
+                    const Image& target, double blurSigmaPx = 0) {
+    std::vector<double> img = referenceImage(scene, grid, h);
+    for (std::size_t k = 0; k < img.size(); ++k) img[k] -= target.pixels[k];
+    GaussianFilter(scene.receiver.width, scene.receiver.height, blurSigmaPx)
+        .apply(img.data(), img.data());
+    double acc = 0;
+    for (double d : img) acc += d * d;
+    return acc / static_cast<double>(img.size());
+}
+
+class DerivativeCase : public ::testing::TestWithParam<Case> {};
+
+TEST_P(DerivativeCase, GradientMatchesCentralDifferences) {
+    const Case& c = GetParam();
+    const BSplineSurface s = test::wavy(c.scene, c.amplitudeMm, 3);
+    CpuRenderer r(c.scene, s.grid(), RenderSettings::fromScene(c.scene.render));
+    // A target some way from the surface's caustic: the caustic of other heights.
+    const BSplineSurface other = test::wavy(c.scene, 0.5, 11);
+    const Image target = r.render(other);
+    ImageFit fit(r, target);
+    const int p = fit.dimension();
+    std::vector<double> g(p);
+    const double f0 = fit.valueAndGradient(s.heightsMm().data(), g.data());
+    ASSERT_GT(f0, 0);
+    for (unsigned d = 0; d < 3; ++d) {
+        const std::vector<double> v = randomVector(p, 100 + d);
+        const double exact = dotProduct(g, v);
+        // Central differences of the double-precision objective. The step moves the hits by
+        // ~1e-8 pixel, so that hardly any crosses a kink of the bilinear splat (a pixel centre
+        // or the receiver's edge); larger steps see the kinks (1e-3 relative at 1e-3 mm, and at
+        // 1e-6 mm near the edge where grazing rays leave the receiver).
+        auto central = [&](double h) {
+            std::vector<double> a = s.heightsMm(), b = s.heightsMm();
+            for (int i = 0; i < p; ++i) {
+                a[i] += h * v[i];
+                b[i] -= h * v[i];
+            }
+            return (referenceFit(c.scene, s.grid(), a, target) -
+                    referenceFit(c.scene, s.grid(), b, target)) /
+                   (2 * h);
+        };
+        const double fd = central(1e-8);
+        EXPECT_NEAR(exact, fd, 1e-4 * std::fabs(fd)) << c.name << " direction " << d;
+    }
+}
+
+TEST_P(DerivativeCase, TransposeIsTheAdjointOfTheTangent) {
+    // <w, J v> = <J^T w, v> for any v, w: the two passes are the same linear map.
+    const Case& c = GetParam();
+    const BSplineSurface s = test::wavy(c.scene, c.amplitudeMm, 5);
+    CpuRenderer r(c.scene, s.grid(), RenderSettings::fromScene(c.scene.render));
+    const int p = s.controlCount();
+    const std::int64_t px = c.scene.receiver.pixelCount();
+    const std::vector<double> v = randomVector(p, 7), w = randomVector(static_cast<int>(px), 8);
+    std::vector<double> jv(px), jtw(p);
+    r.jacobianVector(s.heightsMm().data(), v.data(), jv.data());
+    r.jacobianTransposeVector(s.heightsMm().data(), w.data(), jtw.data());
+    const double a = dotProduct(w, jv), b = dotProduct(jtw, v);
+    ASSERT_GT(std::fabs(a), 0) << c.name;
+    EXPECT_NEAR(a, b, 1e-5 * std::fabs(a)) << c.name;
+}
+
+TEST_P(DerivativeCase, TangentImageMatchesCentralDifferences) {
+    const Case& c = GetParam();
+    const BSplineSurface s = test::wavy(c.scene, c.amplitudeMm, 9);
+    CpuRenderer r(c.scene, s.grid(), RenderSettings::fromScene(c.scene.render));
+    const int p = s.controlCount();
+    const std::int64_t px = c.scene.receiver.pixelCount();
+    const std::vector<double> v = randomVector(p, 13);
+    std::vector<double> jv(px), a(px), b(px), fd(px);
+    r.jacobianVector(s.heightsMm().data(), v.data(), jv.data());
+    const double h = 1e-8;  // as in GradientMatchesCentralDifferences, and in double
+    std::vector<double> hp = s.heightsMm(), hm = s.heightsMm();
+    for (int i = 0; i < p; ++i) {
+        hp[i] += h * v[i];
+        hm[i] -= h * v[i];
+    }
+    a = referenceImage(c.scene, s.grid(), hp);
+    b = referenceImage(c.scene, s.grid(), hm);
+    for (std::int64_t k = 0; k < px; ++k) fd[k] = (a[k] - b[k]) / (2 * h);
+    EXPECT_LT(test::relativeL2(jv, fd), 1e-4) << c.name;
+}
+
+INSTANTIATE_TEST_SUITE_P(Scenes, DerivativeCase, ::testing::ValuesIn(cases()),
+                         [](const auto& param) { return param.param.name; });
+
+TEST(Derivative, DualValuesAreTheTracesBits) {
+    // The derivative pass computes its hits with the renderers' own function: the values of
+    // the dual numbers are tracePolySample's, bit for bit.
+    std::mt19937 rng(21);
+    std::uniform_real_distribution<double> h(-2.0, 2.0);
+    std::uniform_real_distribution<float> uv(0.0f, 1.0f);
+    for (const Case& c : cases()) {
+        if (!optionalPhysics(c.scene).empty()) continue;
+        const BSplineSurface s = test::wavy(c.scene, 1.0, 4);
+        const TraceParams p = makeTraceParams(c.scene, s.grid(), 64);
+        for (int t = 0; t < 200; ++t) {
+            const int pi = t % s.grid().spansX(), pj = (t / 7) % s.grid().spansY();
+            SpanPoly<float> span;
+            makeSpanPoly(s.heightsMm().data() + pj * s.nx() + pi, s.nx(), p.zFrameMm, span);
+            const float u = uv(rng), v = uv(rng);
+            withSceneFeatures(c.scene.light.type, c.scene.material.type, SplatKind::Bilinear,
+                              [&](auto l, auto m, auto) {
+                                  constexpr LightType L = decltype(l)::value;
+                                  constexpr MaterialType M = decltype(m)::value;
+                                  const Hit plain = tracePolySample<L, M>(p, span, pi, pj, u, v);
+                                  const Hit dual =
+                                      hitValue(traceSampleDerivative<L, M>(p, span, pi, pj, u, v));
+                                  EXPECT_EQ(std::memcmp(&plain, &dual, sizeof plain), 0) << c.name;
+                              });
+        }
+    }
+}
+
+TEST(Derivative, SameBitsForAnyThreadCount) {
+    const Scene scene = refractor(LightType::Point);
+    const BSplineSurface s = test::wavy(scene, 0.5, 2);
+    const int p = s.controlCount();
+    const std::int64_t px = scene.receiver.pixelCount();
+    const std::vector<double> v = randomVector(p, 3), w = randomVector(static_cast<int>(px), 4);
+    std::vector<double> jv1(px), jv2(px), jtw1(p), jtw2(p);
+    CpuRenderer one(scene, s.grid(), RenderSettings::fromScene(scene.render), 1);
+    CpuRenderer two(scene, s.grid(), RenderSettings::fromScene(scene.render), 2);
+    one.jacobianVector(s.heightsMm().data(), v.data(), jv1.data());
+    two.jacobianVector(s.heightsMm().data(), v.data(), jv2.data());
+    one.jacobianTransposeVector(s.heightsMm().data(), w.data(), jtw1.data());
+    two.jacobianTransposeVector(s.heightsMm().data(), w.data(), jtw2.data());
+    EXPECT_EQ(jv1, jv2);
+    EXPECT_EQ(jtw1, jtw2);
+}
+
+TEST(Derivative, BlurredFitGradientMatchesCentralDifferences) {
+    // f = |B (I - T)|^2 / N: the adjoint runs the residual through the same (symmetric) blur.
+    const Scene scene = refractor(LightType::Point);
+    const BSplineSurface s = test::wavy(scene, 0.5, 6);
+    CpuRenderer r(scene, s.grid(), RenderSettings::fromScene(scene.render));
+    // A target unlike the caustic (a uniform glow at half its mean), so that the residual is
+    // of the caustic's own size and the float and double caustics' 1e-7 difference stays
+    // negligible in it.
+    const Image caustic = r.render(s);
+    const Image target(caustic.width, caustic.height,
+                       0.5 * caustic.sum() / static_cast<double>(caustic.size()));
+    ImageFit fit(r, target, 3.0);
+    const int p = fit.dimension();
+    std::vector<double> g(p);
+    fit.valueAndGradient(s.heightsMm().data(), g.data());
+    const std::vector<double> v = randomVector(p, 17);
+    std::vector<double> a = s.heightsMm(), b = s.heightsMm();
+    const double h = 1e-8;
+    for (int i = 0; i < p; ++i) {
+        a[i] += h * v[i];
+        b[i] -= h * v[i];
+    }
+    const double fd = (referenceFit(scene, s.grid(), a, target, 3.0) -
+                       referenceFit(scene, s.grid(), b, target, 3.0)) /
+                      (2 * h);
+    EXPECT_NEAR(dotProduct(g, v), fd, 1e-4 * std::fabs(fd));
+}
+
+TEST(Derivative, GaussianFilterIsSymmetric) {
+    // <B x, y> = <x, B y>: what lets the adjoint reuse the blur.
+    const int w = 23, h = 17;
+    GaussianFilter b(w, h, 2.5);
+    const std::vector<double> x = randomVector(w * h, 1), y = randomVector(w * h, 2);
+    std::vector<double> bx(w * h), by(w * h);
+    b.apply(x.data(), bx.data());
+    b.apply(y.data(), by.data());
+    EXPECT_NEAR(dotProduct(bx, y), dotProduct(x, by), 1e-12 * std::fabs(dotProduct(bx, y)));
+    // And it blurs: a point spreads, its total kept away from the borders.
+    std::vector<double> point(w * h, 0.0), spread(w * h);
+    point[8 * w + 11] = 1;
+    b.apply(point.data(), spread.data());
+    double total = 0;
+    for (double v : spread) total += v;
+    EXPECT_NEAR(total, 1.0, 1e-3);
+    EXPECT_LT(spread[8 * w + 11], 0.1);
+}
+
+}  // namespace
+}  // namespace caustic

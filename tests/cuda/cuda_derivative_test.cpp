@@ -1,0 +1,99 @@
+// The CUDA derivative passes (J v, J^T w) against the CPU renderer's, for every light and
+// material, both samplers kinds and a reseeded pattern; the same bits on every run. Skips when
+// no CUDA device is present.
+#include <gtest/gtest.h>
+
+#include <random>
+#include <string>
+
+#include "caustic/cpu_renderer.h"
+#include "caustic/cuda_renderer.h"
+#include "cuda_test_util.h"
+#include "test_scenes.h"
+
+namespace caustic {
+namespace {
+
+std::vector<double> randomVector(std::size_t n, unsigned seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(-1, 1);
+    std::vector<double> v(n);
+    for (double& x : v) x = u(rng);
+    return v;
+}
+
+struct DerivativeCase {
+    std::string name;
+    Scene scene;
+};
+
+std::vector<DerivativeCase> cases() {
+    std::vector<DerivativeCase> c;
+    for (LightType l : {LightType::Point, LightType::Directional})
+        for (MaterialType m : {MaterialType::Refractive, MaterialType::Reflective}) {
+            const bool mirror = m == MaterialType::Reflective;
+            Scene s = test::flatScene(m, l, 30, 9, 120, mirror ? 60 : -60, mirror ? 60 : 45, 48);
+            s.render.samplesPerPatch = 1000;  // a partial last tile
+            s.render.splat = SplatKind::Bilinear;
+            c.push_back({std::string(l == LightType::Point ? "point_" : "directional_") +
+                             (mirror ? "reflective" : "refractive"),
+                         s});
+        }
+    DerivativeCase j = c[0];
+    j.name = "point_refractive_jittered";
+    j.scene.render.sampler = Sampler::Jittered;
+    c.push_back(j);
+    return c;
+}
+
+void PrintTo(const DerivativeCase& c, std::ostream* os) {
+    *os << c.name;
+}
+
+class CudaDerivative : public ::testing::TestWithParam<DerivativeCase> {};
+
+TEST_P(CudaDerivative, ProductsMatchTheCpu) {
+    SKIP_WITHOUT_GPU();
+    const Scene& scene = GetParam().scene;
+    const BSplineSurface s = test::wavy(scene, 0.5, 4);
+    const RenderSettings rs = RenderSettings::fromScene(scene.render);
+    CpuRenderer cpu(scene, s.grid(), rs);
+    CudaRenderer gpu(scene, s.grid(), rs);
+    const std::size_t p = s.controlCount(), px = scene.receiver.pixelCount();
+    const std::vector<double> v = randomVector(p, 1), w = randomVector(px, 2);
+    for (std::uint32_t seed : {0u, 7u}) {  // the base pattern and a reseeded one
+        cpu.setSampleSeed(seed);
+        gpu.setSampleSeed(seed);
+        std::vector<double> jvCpu(px), jvGpu(px), jtwCpu(p), jtwGpu(p);
+        cpu.jacobianVector(s.heightsMm().data(), v.data(), jvCpu.data());
+        gpu.jacobianVector(s.heightsMm().data(), v.data(), jvGpu.data());
+        cpu.jacobianTransposeVector(s.heightsMm().data(), w.data(), jtwCpu.data());
+        gpu.jacobianTransposeVector(s.heightsMm().data(), w.data(), jtwGpu.data());
+        // The same per-sample arithmetic (no FMA contraction on either side); sums in other
+        // orders and precisions.
+        EXPECT_LT(test::relativeL2(jvGpu, jvCpu), 1e-5) << GetParam().name << " seed " << seed;
+        EXPECT_LT(test::relativeL2(jtwGpu, jtwCpu), 1e-5) << GetParam().name << " seed " << seed;
+    }
+}
+
+TEST_P(CudaDerivative, SameBitsOnEveryRun) {
+    SKIP_WITHOUT_GPU();
+    const Scene& scene = GetParam().scene;
+    const BSplineSurface s = test::wavy(scene, 0.5, 5);
+    CudaRenderer gpu(scene, s.grid(), RenderSettings::fromScene(scene.render));
+    const std::size_t p = s.controlCount(), px = scene.receiver.pixelCount();
+    const std::vector<double> v = randomVector(p, 3), w = randomVector(px, 4);
+    std::vector<double> a(px), b(px), c(p), d(p);
+    gpu.jacobianVector(s.heightsMm().data(), v.data(), a.data());
+    gpu.jacobianTransposeVector(s.heightsMm().data(), w.data(), c.data());
+    gpu.jacobianVector(s.heightsMm().data(), v.data(), b.data());
+    gpu.jacobianTransposeVector(s.heightsMm().data(), w.data(), d.data());
+    EXPECT_EQ(a, b);
+    EXPECT_EQ(c, d);
+}
+
+INSTANTIATE_TEST_SUITE_P(Features, CudaDerivative, ::testing::ValuesIn(cases()),
+                         [](const auto& param) { return param.param.name; });
+
+}  // namespace
+}  // namespace caustic
