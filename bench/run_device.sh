@@ -151,11 +151,11 @@ if has sanitize && ! late 150 sanitize; then
   CS=$(command -v compute-sanitizer || echo /usr/local/cuda/bin/compute-sanitizer)
   T=./build/tests/cuda/caustic_cuda_tests
   timeout 120 "$CS" --tool memcheck --leak-check full --error-exitcode 9 $T \
-    --gtest_filter='CudaRenderer.*:*point_refractive_nearest_hammersley:*directional_reflective_bilinear_random:CudaSpsa.SmallLoop*' \
+    --gtest_filter='CudaRenderer.*:*point_refractive_nearest_hammersley:*directional_reflective_bilinear_random:CudaSpsa.SmallLoop*:*CudaDerivative.ProductsMatchTheCpu/point_refractive' \
     >"$LOG/memcheck.txt" 2>&1
   note "memcheck: exit $? ($(grep -E 'ERROR SUMMARY' "$LOG/memcheck.txt" | tail -1))"
   timeout 90 "$CS" --tool racecheck --racecheck-report all --error-exitcode 9 $T \
-    --gtest_filter='CudaRenderer.SmallScene*:CudaSpsa.Small*' \
+    --gtest_filter='CudaRenderer.SmallScene*:CudaSpsa.Small*:*CudaDerivative.SameBitsOnEveryRun/point_refractive' \
     >"$LOG/racecheck.txt" 2>&1
   note "racecheck: exit $? ($(grep -E 'RACECHECK SUMMARY|ERROR SUMMARY' "$LOG/racecheck.txt" | tail -1))"
   timeout 45 "$CS" --tool synccheck --error-exitcode 9 $T \
