@@ -98,7 +98,7 @@ int main(int argc, char** argv) {
 
     // 1. Iteration cost, device-side (no reporting), q = 1 and q = 4.
     for (int q : {1, 4}) {
-        SpsaSettings s;
+        SpsaSettings s = SpsaSettings::paperLoop();
         s.q = q;
         s.iterations = 100;
         Objective f(gpu, target);
@@ -112,7 +112,7 @@ int main(int argc, char** argv) {
 
     // 2. Wall time per iteration of whole runs: device loop (reporting every 10), host loop on
     // the CUDA renderer, host loop on the CPU renderer.
-    SpsaSettings s;
+    SpsaSettings s = SpsaSettings::paperLoop();
     s.iterations = 1000;
     s.reportEvery = 10;
     {
@@ -149,7 +149,7 @@ int main(int argc, char** argv) {
 
     // 3. The reconstruction end to end: calibration + device loop.
     {
-        SpsaSettings sr;
+        SpsaSettings sr = SpsaSettings::paperLoop();
         sr.iterations = iterations;
         sr.reportEvery = 50;
         const auto t0 = Clock::now();

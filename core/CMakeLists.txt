@@ -13,10 +13,16 @@ add_library(caustic_core
   src/python_runner.cpp
   src/objective.cpp
   src/image_fit.cpp
+  src/least_squares.cpp
+  src/gauss_newton.cpp
+  src/subspace.cpp
+  src/lbfgs.cpp
   src/spsa.cpp
   src/annealing.cpp
   src/geometry_error.cpp
   src/design.cpp
+  src/design_sampling.cpp
+  src/design_gradient.cpp
   src/multires.cpp
   src/preconditioner.cpp
   src/renderer.cpp
@@ -34,6 +40,13 @@ option(CAUSTIC_EXACT_ARITHMETIC "no FMA contraction on the CPU or in CUDA kernel
 target_compile_options(caustic_core PRIVATE -fno-math-errno)
 if(CAUSTIC_EXACT_ARITHMETIC)
   target_compile_options(caustic_core PRIVATE -ffp-contract=off)
+endif()
+# L-BFGS (lbfgs.h) from NLopt when the build has it.
+if(CAUSTIC_HAVE_NLOPT)
+  target_link_libraries(caustic_core PRIVATE NLopt::nlopt)
+  set_property(SOURCE src/lbfgs.cpp APPEND PROPERTY COMPILE_DEFINITIONS CAUSTIC_HAVE_NLOPT=1)
+else()
+  set_property(SOURCE src/lbfgs.cpp APPEND PROPERTY COMPILE_DEFINITIONS CAUSTIC_HAVE_NLOPT=0)
 endif()
 # Where the project's Python scripts (plots, reports) and their interpreter are.
 find_program(CAUSTIC_PYTHON_EXECUTABLE NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)

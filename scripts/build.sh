@@ -6,6 +6,6 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 JOBS=${JOBS:-$(nproc)}
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release \
-  -DCAUSTIC_WITH_OPENIMAGEIO=ON -DCAUSTIC_WITH_CAD=ON -DCAUSTIC_WITH_PYTHON=ON \
+  -DCAUSTIC_WITH_OPENIMAGEIO=ON -DCAUSTIC_WITH_CAD=ON -DCAUSTIC_WITH_PYTHON=ON -DCAUSTIC_WITH_NLOPT=ON \
   -DPython3_EXECUTABLE=/usr/bin/python3 "$@"
 cmake --build build -j "$JOBS"

@@ -137,7 +137,7 @@ std::string traceLaunchSummary(const Renderer& r, int batch) {
 
 double spsaIterationSeconds(Renderer& r, const std::vector<double>& theta0,
                             const std::vector<double>& target, int q, int iterations) {
-    SpsaSettings s;
+    SpsaSettings s = SpsaSettings::paperLoop();
     s.q = q;
     s.iterations = iterations;
     s.reportEvery = iterations;  // timing: no reporting beyond the first iteration's

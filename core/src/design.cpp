@@ -1,13 +1,15 @@
+// runDesign's settings, the automatic choices, and the verdict; the SPSA and annealing loop
+// (design_sampling.cpp) and the gradient methods' coarse-to-fine schedule (design_gradient.cpp)
+// do the work.
 #include "caustic/design.h"
 
-#include <chrono>
+#include <algorithm>
 #include <cmath>
-#include <memory>
+#include <limits>
 
 #include "caustic/error.h"
 #include "caustic/json_view.h"
-#include "caustic/objective.h"
-#include "caustic/preconditioner.h"
+#include "design_methods.h"
 
 namespace caustic {
 
@@ -24,101 +26,204 @@ nlohmann::json nullIfNan(double v) {
     return std::isnan(v) ? nlohmann::json(nullptr) : nlohmann::json(v);
 }
 
+// The keys of each method (docs/design.md); auto and hybrid take all of them.
+const std::vector<std::string> kCommonKeys = {"method", "iterations", "seed", "report_every",
+                                              "fix_mean_height"};
+const std::vector<std::string> kSpsaKeys = {"a",
+                                            "c",
+                                            "A",
+                                            "alpha",
+                                            "gamma",
+                                            "q",
+                                            "step_mm",
+                                            "calibration_directions",
+                                            "blocking_tolerance",
+                                            "restart_mse",
+                                            "max_restarts",
+                                            "resample",
+                                            "gain_check",
+                                            "divergence_guard",
+                                            "height_bounds_mm",
+                                            "multiresolution",
+                                            "diagonal_scaling",
+                                            "preconditioner"};
+const std::vector<std::string> kAnnealingKeys = {"t0",
+                                                 "initial_acceptance",
+                                                 "final_temperature_ratio",
+                                                 "step_mm",
+                                                 "calibration_moves",
+                                                 "height_bounds_mm",
+                                                 "multiresolution",
+                                                 "diagonal_scaling"};
+const std::vector<std::string> kGradientKeys = {
+    "stages", "cg_iterations", "cg_tolerance", "relative_tolerance", "max_seconds", "lbfgs_memory"};
+
+std::vector<std::string> keysOf(OptimizerMethod m) {
+    std::vector<std::string> k = kCommonKeys;
+    auto add = [&](const std::vector<std::string>& more) {
+        for (const std::string& s : more)
+            if (std::find(k.begin(), k.end(), s) == k.end()) k.push_back(s);
+    };
+    if (m == OptimizerMethod::Spsa || m == OptimizerMethod::Auto || m == OptimizerMethod::Hybrid)
+        add(kSpsaKeys);
+    if (m == OptimizerMethod::Annealing) add(kAnnealingKeys);
+    if (m != OptimizerMethod::Spsa && m != OptimizerMethod::Annealing) add(kGradientKeys);
+    return k;
+}
+
+OptimizerMethod methodFromName(const std::string& s) {
+    if (s == "gauss-newton") return OptimizerMethod::GaussNewton;
+    if (s == "lbfgs") return OptimizerMethod::Lbfgs;
+    if (s == "spsa") return OptimizerMethod::Spsa;
+    if (s == "annealing") return OptimizerMethod::Annealing;
+    if (s == "hybrid") return OptimizerMethod::Hybrid;
+    return OptimizerMethod::Auto;
+}
+
+void parseSpsa(const JsonView& o, SpsaSettings& s) {
+    const double inf = std::numeric_limits<double>::infinity();
+    if (o.has("a")) s.a = o.at("a").positive("a gain a > 0 (mm per unit gradient)");
+    if (o.has("c")) s.c = o.at("c").positive("a probe size c > 0 in mm");
+    s.A = optionalNumber(o, "A", s.A, 0, inf, "a stability constant A >= 0");
+    s.alpha = optionalNumber(o, "alpha", s.alpha, 0, 2, "an exponent alpha in [0, 2]");
+    s.gamma = optionalNumber(o, "gamma", s.gamma, 0, 1, "an exponent gamma in [0, 1]");
+    if (o.has("q")) s.q = static_cast<int>(o.at("q").integer(1, 4096));
+    if (o.has("step_mm")) s.stepMm = o.at("step_mm").positive("a first step in mm > 0");
+    if (o.has("calibration_directions"))
+        s.calibrationDirections = static_cast<int>(o.at("calibration_directions").integer(1, 4096));
+    s.blockingTolerance = optionalNumber(o, "blocking_tolerance", s.blockingTolerance, 0, inf,
+                                         "a relative tolerance >= 0 (0: no blocking)");
+    s.restartMse =
+        optionalNumber(o, "restart_mse", s.restartMse, 0, inf, "an MSE >= 0 (0: no restarts)");
+    if (o.has("resample")) s.resample = o.at("resample").boolean();
+    if (o.has("gain_check")) s.gainCheck = o.at("gain_check").boolean();
+    if (o.has("divergence_guard")) s.divergenceGuard = o.at("divergence_guard").boolean();
+    if (o.has("max_restarts"))
+        s.maxRestarts = static_cast<int>(o.at("max_restarts").integer(0, 100));
+    if (o.has("height_bounds_mm")) {
+        const auto r = o.at("height_bounds_mm").range();
+        s.heightLoMm = r.first;
+        s.heightHiMm = r.second;
+    }
+}
+
+void parseAnnealing(const JsonView& o, AnnealingSettings& s) {
+    if (o.has("t0")) s.t0 = o.at("t0").positive("an initial temperature > 0 (objective units)");
+    if (o.has("initial_acceptance")) {
+        const JsonView v = o.at("initial_acceptance");
+        s.initialAcceptance = v.number(0, 1, "an acceptance probability in (0, 1)");
+        if (!(s.initialAcceptance > 0 && s.initialAcceptance < 1))
+            v.fail("expected an acceptance probability in (0, 1), got " + v.describe());
+    }
+    if (o.has("final_temperature_ratio")) {
+        const JsonView v = o.at("final_temperature_ratio");
+        s.finalTemperatureRatio = v.number(0, 1, "a ratio in (0, 1]");
+        if (!(s.finalTemperatureRatio > 0)) v.fail("expected a ratio in (0, 1], got 0");
+    }
+    if (o.has("step_mm")) s.stepMm = o.at("step_mm").positive("a step in mm > 0");
+    if (o.has("calibration_moves"))
+        s.calibrationMoves = static_cast<int>(o.at("calibration_moves").integer(1, 4096));
+    if (o.has("height_bounds_mm")) {
+        const auto r = o.at("height_bounds_mm").range();
+        s.heightLoMm = r.first;
+        s.heightHiMm = r.second;
+    }
+}
+
+void parseGradient(const JsonView& o, GradientConfig& g) {
+    if (o.has("cg_iterations"))
+        g.gaussNewton.cgIterations = static_cast<int>(o.at("cg_iterations").integer(1, 10000));
+    if (o.has("cg_tolerance"))
+        g.gaussNewton.cgTolerance =
+            o.at("cg_tolerance").number(0, 1, "a relative tolerance in [0, 1]");
+    if (o.has("relative_tolerance")) {
+        const double t = o.at("relative_tolerance").number(0, 1, "a relative decrease in [0, 1]");
+        g.gaussNewton.relativeTolerance = t;
+        g.lbfgs.relativeTolerance = t;
+    }
+    if (o.has("max_seconds"))
+        g.maxSeconds = o.at("max_seconds").positive("a wall-time budget in seconds > 0");
+    if (o.has("lbfgs_memory"))
+        g.lbfgs.memory = static_cast<int>(o.at("lbfgs_memory").integer(1, 1000));
+    if (o.has("stages")) {
+        const JsonView st = o.at("stages");
+        if (!st.json().is_array() || st.json().empty())
+            st.fail("expected a non-empty array of {\"grid\": m, \"blur_px\": s} stages, got " +
+                    st.describe());
+        for (std::size_t i = 0; i < st.json().size(); ++i) {
+            const JsonView l = st.at(i);
+            l.onlyKeys({"grid", "blur_px", "iterations", "samples_per_patch"});
+            DesignStage d;
+            if (l.has("grid")) d.grid = static_cast<int>(l.at("grid").integer(4, 1024));
+            if (l.has("blur_px"))
+                d.blurPx = l.at("blur_px").number(0, 1e4, "a blur in pixels >= 0");
+            if (l.has("iterations"))
+                d.iterations = static_cast<int>(l.at("iterations").integer(1, 1000000));
+            if (l.has("samples_per_patch"))
+                d.samplesPerPatch = static_cast<int>(l.at("samples_per_patch").integer(1, 1 << 24));
+            g.stages.push_back(d);
+        }
+    }
+}
+
 }  // namespace
+
+const char* methodName(OptimizerMethod m) {
+    switch (m) {
+        case OptimizerMethod::GaussNewton:
+            return "gauss-newton";
+        case OptimizerMethod::Lbfgs:
+            return "lbfgs";
+        case OptimizerMethod::Spsa:
+            return "spsa";
+        case OptimizerMethod::Annealing:
+            return "annealing";
+        case OptimizerMethod::Hybrid:
+            return "hybrid";
+        default:
+            return "auto";
+    }
+}
+
+int DesignConfig::iterations() const {
+    return method == OptimizerMethod::Annealing ? annealing.iterations : spsa.iterations;
+}
+
+std::uint32_t DesignConfig::seed() const {
+    return method == OptimizerMethod::Annealing ? annealing.seed : spsa.seed;
+}
 
 DesignConfig parseDesignConfig(const nlohmann::json& sceneJson, const std::string& path) {
     DesignConfig c;
     if (!sceneJson.is_object() || !sceneJson.contains("optimizer")) return c;
     const JsonView o(sceneJson.at("optimizer"), path, "/optimizer");
     o.requireObject();
+    for (auto it = o.json().begin(); it != o.json().end(); ++it) c.givenKeys.push_back(it.key());
     const std::string method =
-        o.has("method") ? o.at("method").oneOf({"spsa", "annealing"}) : "spsa";
-    const double inf = std::numeric_limits<double>::infinity();
-    if (method == "spsa") {
-        c.method = OptimizerMethod::Spsa;
-        o.onlyKeys({"method",
-                    "iterations",
-                    "seed",
-                    "a",
-                    "c",
-                    "A",
-                    "alpha",
-                    "gamma",
-                    "q",
-                    "step_mm",
-                    "calibration_directions",
-                    "blocking_tolerance",
-                    "report_every",
-                    "restart_mse",
-                    "max_restarts",
-                    "height_bounds_mm",
-                    "multiresolution",
-                    "diagonal_scaling",
-                    "resample",
-                    "preconditioner",
-                    "fix_mean_height"});
-        SpsaSettings& s = c.spsa;
-        if (o.has("iterations"))
-            s.iterations = static_cast<int>(o.at("iterations").integer(1, 1000000000));
-        if (o.has("seed"))
-            s.seed = static_cast<std::uint32_t>(o.at("seed").integer(0, 0xFFFFFFFFll));
-        if (o.has("a")) s.a = o.at("a").positive("a gain a > 0 (mm per unit gradient)");
-        if (o.has("c")) s.c = o.at("c").positive("a probe size c > 0 in mm");
-        s.A = optionalNumber(o, "A", s.A, 0, inf, "a stability constant A >= 0");
-        s.alpha = optionalNumber(o, "alpha", s.alpha, 0, 2, "an exponent alpha in [0, 2]");
-        s.gamma = optionalNumber(o, "gamma", s.gamma, 0, 1, "an exponent gamma in [0, 1]");
-        if (o.has("q")) s.q = static_cast<int>(o.at("q").integer(1, 4096));
-        if (o.has("step_mm")) s.stepMm = o.at("step_mm").positive("a first step in mm > 0");
-        if (o.has("calibration_directions"))
-            s.calibrationDirections =
-                static_cast<int>(o.at("calibration_directions").integer(1, 4096));
-        s.blockingTolerance = optionalNumber(o, "blocking_tolerance", s.blockingTolerance, 0, inf,
-                                             "a relative tolerance >= 0 (0: no blocking)");
-        if (o.has("report_every"))
-            s.reportEvery = static_cast<int>(o.at("report_every").integer(1, 1000000000));
-        s.restartMse =
-            optionalNumber(o, "restart_mse", s.restartMse, 0, inf, "an MSE >= 0 (0: no restarts)");
-        if (o.has("resample")) s.resample = o.at("resample").boolean();
-        if (o.has("max_restarts"))
-            s.maxRestarts = static_cast<int>(o.at("max_restarts").integer(0, 100));
-        if (o.has("height_bounds_mm")) {
-            const auto r = o.at("height_bounds_mm").range();
-            s.heightLoMm = r.first;
-            s.heightHiMm = r.second;
-        }
-    } else {
-        c.method = OptimizerMethod::Annealing;
-        o.onlyKeys({"method", "iterations", "seed", "t0", "initial_acceptance",
-                    "final_temperature_ratio", "step_mm", "calibration_moves", "report_every",
-                    "height_bounds_mm", "multiresolution", "diagonal_scaling", "fix_mean_height"});
-        AnnealingSettings& s = c.annealing;
-        if (o.has("iterations"))
-            s.iterations = static_cast<int>(o.at("iterations").integer(1, 1000000000));
-        if (o.has("seed"))
-            s.seed = static_cast<std::uint32_t>(o.at("seed").integer(0, 0xFFFFFFFFll));
-        if (o.has("t0")) s.t0 = o.at("t0").positive("an initial temperature > 0 (objective units)");
-        if (o.has("initial_acceptance")) {
-            const JsonView v = o.at("initial_acceptance");
-            s.initialAcceptance = v.number(0, 1, "an acceptance probability in (0, 1)");
-            if (!(s.initialAcceptance > 0 && s.initialAcceptance < 1))
-                v.fail("expected an acceptance probability in (0, 1), got " + v.describe());
-        }
-        if (o.has("final_temperature_ratio")) {
-            const JsonView v = o.at("final_temperature_ratio");
-            s.finalTemperatureRatio = v.number(0, 1, "a ratio in (0, 1]");
-            if (!(s.finalTemperatureRatio > 0)) v.fail("expected a ratio in (0, 1], got 0");
-        }
-        if (o.has("step_mm")) s.stepMm = o.at("step_mm").positive("a step in mm > 0");
-        if (o.has("calibration_moves"))
-            s.calibrationMoves = static_cast<int>(o.at("calibration_moves").integer(1, 4096));
-        if (o.has("report_every"))
-            s.reportEvery = static_cast<int>(o.at("report_every").integer(1, 1000000000));
-        if (o.has("height_bounds_mm")) {
-            const auto r = o.at("height_bounds_mm").range();
-            s.heightLoMm = r.first;
-            s.heightHiMm = r.second;
-        }
+        o.has("method")
+            ? o.at("method").oneOf({"auto", "gauss-newton", "lbfgs", "spsa", "annealing", "hybrid"})
+            : "auto";
+    c.method = methodFromName(method);
+    o.onlyKeys(keysOf(c.method));
+    if (o.has("iterations")) {
+        const int n = static_cast<int>(o.at("iterations").integer(1, 1000000000));
+        c.spsa.iterations = c.annealing.iterations = n;
+        c.gradient.gaussNewton.iterations = n;
+        c.gradient.lbfgs.evaluations = n;
     }
+    if (o.has("seed"))
+        c.spsa.seed = c.annealing.seed =
+            static_cast<std::uint32_t>(o.at("seed").integer(0, 0xFFFFFFFFll));
+    if (o.has("report_every")) {
+        const int n = static_cast<int>(o.at("report_every").integer(1, 1000000000));
+        c.spsa.reportEvery = c.annealing.reportEvery = c.gradient.lbfgs.reportEvery = n;
+    }
+    if (c.method == OptimizerMethod::Annealing)
+        parseAnnealing(o, c.annealing);
+    else
+        parseSpsa(o, c.spsa);
+    if (c.method != OptimizerMethod::Spsa && c.method != OptimizerMethod::Annealing)
+        parseGradient(o, c.gradient);
     if (o.has("fix_mean_height")) c.fixMeanHeight = o.at("fix_mean_height").boolean();
     if (o.has("preconditioner")) {
         const JsonView p = o.at("preconditioner");
@@ -157,9 +262,9 @@ DesignConfig parseDesignConfig(const nlohmann::json& sceneJson, const std::strin
             level.weight = l.at("weight", "a weight > 0").positive("a weight > 0");
             c.multires.push_back(level);
         }
-        const bool box = c.method == OptimizerMethod::Spsa
-                             ? c.spsa.heightLoMm < c.spsa.heightHiMm
-                             : c.annealing.heightLoMm < c.annealing.heightHiMm;
+        const bool box = c.method == OptimizerMethod::Annealing
+                             ? c.annealing.heightLoMm < c.annealing.heightHiMm
+                             : c.spsa.heightLoMm < c.spsa.heightHiMm;
         if (c.preconditioner.enabled && !c.multires.empty())
             m.fail("expected either multiresolution levels or a preconditioner, not both");
         if (box && !c.multires.empty())
@@ -170,38 +275,59 @@ DesignConfig parseDesignConfig(const nlohmann::json& sceneJson, const std::strin
 }
 
 nlohmann::json designConfigToJson(const DesignConfig& c) {
-    nlohmann::json j;
-    if (c.method == OptimizerMethod::Spsa) {
+    nlohmann::json j = {{"method", methodName(c.method)}};
+    const bool sampling = c.method == OptimizerMethod::Spsa || c.method == OptimizerMethod::Auto ||
+                          c.method == OptimizerMethod::Hybrid;
+    if (sampling) {
         const SpsaSettings& s = c.spsa;
-        j = {{"method", "spsa"},
-             {"iterations", s.iterations},
-             {"seed", s.seed},
-             {"a", nullIfNan(s.a)},
-             {"c", nullIfNan(s.c)},
-             {"A", nullIfNan(s.A)},
-             {"alpha", s.alpha},
-             {"gamma", s.gamma},
-             {"q", s.q},
-             {"step_mm", nullIfNan(s.stepMm)},
-             {"calibration_directions", s.calibrationDirections},
-             {"blocking_tolerance", s.blockingTolerance},
-             {"report_every", s.reportEvery},
-             {"restart_mse", s.restartMse},
-             {"max_restarts", s.maxRestarts},
-             {"resample", s.resample}};
+        j["iterations"] = s.iterations;
+        j["seed"] = s.seed;
+        j["a"] = nullIfNan(s.a);
+        j["c"] = nullIfNan(s.c);
+        j["A"] = nullIfNan(s.A);
+        j["alpha"] = s.alpha;
+        j["gamma"] = s.gamma;
+        j["q"] = s.q;
+        j["step_mm"] = nullIfNan(s.stepMm);
+        j["calibration_directions"] = s.calibrationDirections;
+        j["blocking_tolerance"] = s.blockingTolerance;
+        j["report_every"] = s.reportEvery;
+        j["restart_mse"] = s.restartMse;
+        j["max_restarts"] = s.maxRestarts;
+        j["resample"] = s.resample;
+        j["gain_check"] = s.gainCheck;
+        j["divergence_guard"] = s.divergenceGuard;
         if (s.heightLoMm < s.heightHiMm) j["height_bounds_mm"] = {s.heightLoMm, s.heightHiMm};
-    } else {
+    }
+    if (c.method == OptimizerMethod::Annealing) {
         const AnnealingSettings& s = c.annealing;
-        j = {{"method", "annealing"},
-             {"iterations", s.iterations},
-             {"seed", s.seed},
-             {"t0", nullIfNan(s.t0)},
-             {"initial_acceptance", s.initialAcceptance},
-             {"final_temperature_ratio", s.finalTemperatureRatio},
-             {"step_mm", nullIfNan(s.stepMm)},
-             {"calibration_moves", s.calibrationMoves},
-             {"report_every", s.reportEvery}};
+        j["iterations"] = s.iterations;
+        j["seed"] = s.seed;
+        j["t0"] = nullIfNan(s.t0);
+        j["initial_acceptance"] = s.initialAcceptance;
+        j["final_temperature_ratio"] = s.finalTemperatureRatio;
+        j["step_mm"] = nullIfNan(s.stepMm);
+        j["calibration_moves"] = s.calibrationMoves;
+        j["report_every"] = s.reportEvery;
         if (s.heightLoMm < s.heightHiMm) j["height_bounds_mm"] = {s.heightLoMm, s.heightHiMm};
+    }
+    if (c.method != OptimizerMethod::Spsa && c.method != OptimizerMethod::Annealing) {
+        const GradientConfig& g = c.gradient;
+        if (!sampling) j["iterations"] = g.gaussNewton.iterations;
+        j["cg_iterations"] = g.gaussNewton.cgIterations;
+        j["cg_tolerance"] = g.gaussNewton.cgTolerance;
+        j["relative_tolerance"] = g.gaussNewton.relativeTolerance;
+        j["lbfgs_memory"] = g.lbfgs.memory;
+        if (g.maxSeconds > 0) j["max_seconds"] = g.maxSeconds;
+        if (!g.stages.empty()) {
+            j["stages"] = nlohmann::json::array();
+            for (const DesignStage& d : g.stages) {
+                nlohmann::json s = {{"grid", d.grid}, {"blur_px", d.blurPx}};
+                if (d.iterations > 0) s["iterations"] = d.iterations;
+                if (d.samplesPerPatch > 0) s["samples_per_patch"] = d.samplesPerPatch;
+                j["stages"].push_back(s);
+            }
+        }
     }
     if (c.diagonalMaxScale > 0) j["diagonal_scaling"] = {{"max_scale", c.diagonalMaxScale}};
     if (c.fixMeanHeight) j["fix_mean_height"] = true;
@@ -218,9 +344,90 @@ nlohmann::json designConfigToJson(const DesignConfig& c) {
     return j;
 }
 
+MethodChoice chooseMethod(const Scene& scene, const DesignConfig& config) {
+    MethodChoice c;
+    const bool nearest = scene.render.splat == SplatKind::Nearest;
+    if (config.method != OptimizerMethod::Auto) {
+        c.method = config.method;
+        c.reason = std::string("the scene's optimizer names \"") + methodName(config.method) + "\"";
+    } else {
+        std::vector<std::string> spsaKeys;
+        for (const std::string& k : config.givenKeys)
+            if (std::find(kSpsaKeys.begin(), kSpsaKeys.end(), k) != kSpsaKeys.end())
+                spsaKeys.push_back(k);
+        if (!spsaKeys.empty()) {
+            c.method = OptimizerMethod::Spsa;
+            c.reason = "the scene's optimizer sets SPSA's " + spsaKeys.front() +
+                       (spsaKeys.size() > 1 ? " and more" : "");
+        } else if (scene.light.radiusMm > 0) {
+            c.method = OptimizerMethod::Spsa;
+            c.reason =
+                "the extended source makes the caustic a Monte Carlo estimate whose sample noise "
+                "a gradient method would fit; SPSA resamples it";
+        } else {
+            c.method = OptimizerMethod::GaussNewton;
+            c.reason =
+                "the objective is differentiable: Gauss-Newton on its exact derivatives, "
+                "coarse to fine";
+        }
+    }
+    const bool gradient = c.method == OptimizerMethod::GaussNewton ||
+                          c.method == OptimizerMethod::Lbfgs || c.method == OptimizerMethod::Hybrid;
+    if (gradient && nearest) {
+        c.optimiseBilinear = true;
+        c.reason +=
+            "; the scene's nearest splat has no derivative in the hit positions, so the "
+            "surface is optimised with the bilinear one and rendered and scored with the "
+            "nearest";
+    } else if (c.method == OptimizerMethod::Spsa && config.spsa.resample) {
+        c.reason += "; resampled every iteration";
+    }
+    return c;
+}
+
+std::vector<DesignStage> automaticStages(const Scene& scene, int nx, int ny) {
+    const int n = std::min(nx, ny);
+    const double widthPx = std::max(scene.receiver.width, scene.receiver.height);
+    std::vector<int> grids;  // coarse to fine, the surface's own last
+    for (int spans = n - 3;; spans = (spans + 1) / 2) {
+        grids.insert(grids.begin(), spans + 3);
+        if (spans <= 5) break;
+    }
+    std::vector<DesignStage> stages;
+    for (std::size_t k = 0; k + 1 < grids.size(); ++k) {
+        DesignStage d;
+        d.grid = grids[k];
+        d.blurPx = 0.25 * widthPx / (grids[k] - 3);
+        stages.push_back(d);
+    }
+    stages.push_back({n, 0.25 * widthPx / (n - 3), 0, 0});
+    stages.push_back({n, 1.0, 0, 0});
+    stages.push_back({n, 0.0, 0, 0});
+    return stages;
+}
+
+int plannedIterations(const Scene& scene, const BSplineSurface& initial, const DesignConfig& c) {
+    const MethodChoice m = chooseMethod(scene, c);
+    if (m.method == OptimizerMethod::Spsa)
+        return c.spsa.iterations * (c.spsa.restartMse > 0 ? 1 + c.spsa.maxRestarts : 1);
+    if (m.method == OptimizerMethod::Annealing) return c.annealing.iterations;
+    const std::vector<DesignStage> stages = c.gradient.stages.empty()
+                                                ? automaticStages(scene, initial.nx(), initial.ny())
+                                                : c.gradient.stages;
+    const bool givenIterations =
+        std::find(c.givenKeys.begin(), c.givenKeys.end(), "iterations") != c.givenKeys.end();
+    int total = 0;
+    for (const DesignStage& d : stages)
+        total += stageIterations(d, initial.nx(), m.method, c.gradient, givenIterations);
+    if (m.method == OptimizerMethod::Hybrid)
+        total += c.spsa.iterations + stageIterations(stages.back(), initial.nx(), m.method,
+                                                     c.gradient, givenIterations);
+    return total;
+}
+
 DesignOutcome runDesign(const Scene& scene, const BSplineSurface& initial,
                         const Image& relativeTarget, Renderer& renderer, const DesignConfig& config,
-                        const OptimizerCallbacks& callbacks) {
+                        const OptimizerCallbacks& callbacks, const RendererFactory& factory) {
     DesignOutcome out;
     const std::int64_t pixels = scene.receiver.pixelCount();
     CAUSTIC_CHECK_EQ(relativeTarget.size(), pixels);
@@ -261,140 +468,47 @@ DesignOutcome runDesign(const Scene& scene, const BSplineSurface& initial,
             scaleTargetToFlux(relativeTarget, out.targetFluxW, scene.receiver.pixelAreaMm2());
     }
 
-    Objective f(renderer, out.target);
-    const std::vector<double>& theta0 = initial.heightsMm();
-    out.initialMse = f.evaluate(theta0);
-    const double pitch = std::min(initial.grid().hxMm, initial.grid().hyMm);
-
-    // The optimizer works on coordinates u (multires.h, preconditioner.h) with u = 0 at the
-    // heights `base`; without a parametrization u is the heights themselves. Settings in mm
-    // (probe c, first step) are converted with the parametrization's typical gain.
-    const auto clock0 = std::chrono::steady_clock::now();
-    std::int64_t preconditionerRenders = 0;
-    std::vector<double> base = theta0;
-    std::unique_ptr<Parametrization> param;
-    nlohmann::json preconditionerLog = nlohmann::json::array();
-    auto makeParam = [&](const std::vector<double>& at) {
-        if (config.preconditioner.enabled) {
-            GaussNewtonInfo info;
-            const double h = std::isnan(config.preconditioner.probeMm)
-                                 ? 1e-3 * pitch
-                                 : config.preconditioner.probeMm;
-            param = std::make_unique<DenseParametrization>(gaussNewtonPreconditioner(
-                renderer, at, h, config.preconditioner.regularization, &info));
-            preconditionerRenders += info.renders;
-            preconditionerLog.push_back({{"lambda_min", info.lambdaMin},
-                                         {"lambda_max", info.lambdaMax},
-                                         {"condition_number", info.conditionNumber},
-                                         {"renders", info.renders},
-                                         {"gram_seconds", info.gramSeconds},
-                                         {"solve_seconds", info.solveSeconds}});
-        } else if (!config.multires.empty() || config.diagonalMaxScale > 0) {
-            std::vector<double> scales;
-            if (config.diagonalMaxScale > 0)
-                out.scales = scales = diagonalScales(f, at, 1e-2 * pitch, config.diagonalMaxScale);
-            param = std::make_unique<MultiresParametrization>(initial.nx(), initial.ny(),
-                                                              config.multires, scales);
-        } else {
-            param.reset();
-        }
-        if (config.fixMeanHeight)
-            param = std::make_unique<MeanPreservingParametrization>(initial.nx(), initial.ny(),
-                                                                    std::move(param));
-        base = at;
-    };
-    auto toHeights = [&](const std::vector<double>& u) {
-        return param ? param->apply(base, u) : u;
-    };
-    double bestSoFar = out.initialMse;
-    OptimizerCallbacks cb = callbacks;
-    cb.progress = [&](const ProgressRecord& r0, const std::vector<double>& u) {
-        ProgressRecord r = r0;
-        r.evaluations = f.evaluations() + preconditionerRenders;
-        r.seconds =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
-        bestSoFar = std::min(bestSoFar, r.bestMse);
-        r.bestMse = bestSoFar;
-        out.records.push_back(r);
-        if (callbacks.progress) callbacks.progress(r, toHeights(u));
-    };
-
-    makeParam(theta0);
-    const double gain = param ? param->typicalGain() : 1.0;
-    if (config.method == OptimizerMethod::Spsa) {
-        SpsaSettings s = config.spsa;
-        if (!std::isnan(s.c)) s.c /= gain;
-        if (!std::isnan(s.stepMm)) s.stepMm /= gain;
-        const int total = s.iterations;
-        const int phase = config.preconditioner.enabled && config.preconditioner.refreshEvery > 0
-                              ? config.preconditioner.refreshEvery
-                              : total;
-        SpsaCalibration cal;
-        OptimizerResult all;
-        all.bestHeights = theta0;
-        all.bestMse = out.initialMse;
-        for (int done = 0; done < total && !all.cancelled;) {
-            if (done > 0) makeParam(all.finalHeights);
-            std::unique_ptr<ReparametrizedFunction> g;
-            if (param) g = std::make_unique<ReparametrizedFunction>(f, *param, base);
-            BatchFunction& fn = param ? static_cast<BatchFunction&>(*g) : f;
-            const std::vector<double> start =
-                param ? std::vector<double>(param->dimension(), 0.0) : base;
-            if (done == 0) {
-                cal = SpsaOptimizer(s).calibrate(fn, start, pitch / gain);
-                out.calibration = {{"a", cal.a},
-                                   {"c", cal.c},
-                                   {"A", cal.A},
-                                   {"a_calibrated", cal.calibratedA},
-                                   {"c_calibrated", cal.calibratedC},
-                                   {"noise_std", cal.noiseStd},
-                                   {"mean_abs_gradient", cal.meanAbsGradient},
-                                   {"step", cal.stepMm},
-                                   {"parameter_gain", gain},
-                                   {"evaluations", cal.evaluations}};
-            }
-            SpsaSettings ps = s;
-            ps.iterations = std::min(phase, total - done);
-            const OptimizerResult r = SpsaOptimizer(ps).run(
-                fn, start, SpsaGains{cal.a, cal.c, cal.A, s.alpha, s.gamma}, cb, done);
-            const std::vector<double> bestH = toHeights(r.bestHeights);
-            if (r.bestMse < all.bestMse) {
-                all.bestMse = r.bestMse;
-                all.bestHeights = bestH;
-            }
-            all.finalHeights = toHeights(r.finalHeights);
-            all.finalMse = r.finalMse;
-            all.iterations += r.iterations;
-            all.runs = std::max(all.runs, r.runs);
-            all.cancelled = r.cancelled;
-            done += ps.iterations;
-        }
-        all.stopReason = all.cancelled ? "cancelled" : "iterations";
-        all.seconds =
-            std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
-        out.result = all;
-    } else {
-        std::unique_ptr<ReparametrizedFunction> g;
-        if (param) g = std::make_unique<ReparametrizedFunction>(f, *param, base);
-        BatchFunction& fn = param ? static_cast<BatchFunction&>(*g) : f;
-        const std::vector<double> start =
-            param ? std::vector<double>(param->dimension(), 0.0) : base;
-        AnnealingSettings s = config.annealing;
-        if (!std::isnan(s.stepMm)) s.stepMm /= gain;
-        AnnealingOptimizer opt(s);
-        const AnnealingCalibration cal = opt.calibrate(fn, start, pitch / gain);
-        out.calibration = {{"t0", cal.t0},           {"t0_calibrated", cal.calibratedT0},
-                           {"step", cal.stepMm},     {"mean_uphill", cal.meanUphill},
-                           {"parameter_gain", gain}, {"evaluations", cal.evaluations}};
-        out.result = opt.run(fn, start, cal, cb);
-        out.result.bestHeights = toHeights(out.result.bestHeights);
-        out.result.finalHeights = toHeights(out.result.finalHeights);
-    }
-    if (config.preconditioner.enabled) out.calibration["preconditioner"] = preconditionerLog;
-    // Everything but the starting render that scales the target: calibration, preconditioner.
-    out.result.evaluations = f.evaluations() + preconditionerRenders;
+    const MethodChoice choice = chooseMethod(scene, config);
+    out.methodUsed = choice.method;
+    out.method = {{"chosen", methodName(choice.method)},
+                  {"asked", methodName(config.method)},
+                  {"reason", choice.reason}};
+    if (choice.method == OptimizerMethod::Spsa || choice.method == OptimizerMethod::Annealing)
+        runSamplingDesign(scene, initial, renderer, config, choice.method, callbacks, out);
+    else
+        runGradientDesign(scene, initial, renderer, config, choice, callbacks, factory, out);
     out.best =
         BSplineSurface(initial.aperture(), initial.nx(), initial.ny(), out.result.bestHeights);
+
+    // The verdict, so that a run that went nowhere says so.
+    const double gain = out.initialMse > 0 ? 1.0 - out.result.bestMse / out.initialMse : 0.0;
+    const bool gradientMethod =
+        choice.method != OptimizerMethod::Spsa && choice.method != OptimizerMethod::Annealing;
+    if (!(out.result.bestMse < out.initialMse)) {
+        out.verdict = "no improvement";
+    } else if (gain < 0.1) {
+        out.verdict = "little improvement";
+    } else {
+        out.verdict = "improved";
+    }
+    if (out.verdict != "improved" && !out.result.cancelled) {
+        char share[64];
+        std::snprintf(share, sizeof share, "%.1f%%", 100.0 * std::max(0.0, gain));
+        const std::string what = out.verdict == "no improvement"
+                                     ? "the surface never improved on its start"
+                                     : "the MSE fell by only " + std::string(share);
+        if (gradientMethod)
+            out.advice =
+                what +
+                ": the light may not reach the target's pattern from this start (a pixel far from "
+                "any light gets no gradient); try a start that lights the pattern, a receiver "
+                "that catches the light, or stages with more blur";
+        else
+            out.advice = what +
+                         ": the first step probably does not fit the scene; try --method "
+                         "gauss-newton, or --step-mm smaller if the MSE rose (larger if it stayed)";
+        out.result.stopReason = out.verdict;
+    }
     return out;
 }
 

@@ -38,6 +38,27 @@ Image gaussianBlur(const Image& img, double sigmaPx) {
     return out;
 }
 
+Image binned2x2(const Image& img) {
+    Image out(img.width / 2, img.height / 2);
+    for (int y = 0; y < out.height; ++y)
+        for (int x = 0; x < out.width; ++x)
+            out.at(x, y) = 0.25 * (img.at(2 * x, 2 * y) + img.at(2 * x + 1, 2 * y) +
+                                   img.at(2 * x, 2 * y + 1) + img.at(2 * x + 1, 2 * y + 1));
+    return out;
+}
+
+double relativeRmsDifference(const Image& a, const Image& target, double blurPx) {
+    const Image ab = binned2x2(gaussianBlur(a, blurPx));
+    const Image tb = binned2x2(gaussianBlur(target, blurPx));
+    double num = 0, den = 0;
+    for (std::size_t i = 0; i < ab.pixels.size(); ++i) {
+        const double d = ab.pixels[i] - tb.pixels[i];
+        num += d * d;
+        den += tb.pixels[i] * tb.pixels[i];
+    }
+    return den > 0 ? std::sqrt(num / den) : 0.0;
+}
+
 GaussianFilter::GaussianFilter(int width, int height, double sigmaPx)
     : width_(width), height_(height), sigma_(sigmaPx > 0 ? sigmaPx : 0) {
     if (!(sigmaPx > 0)) {

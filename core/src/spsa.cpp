@@ -20,9 +20,11 @@ double secondsSince(Clock::time_point t0) {
 // Calibration probes use their own key so they never coincide with an iteration's.
 constexpr std::uint32_t kCalibrationKey = 0xCA11B8A7u;
 
-// Mean |y(th + h D_j) - y(th - h D_j)| over n directions, one batch of 2n evaluations.
+// y(th + h D_j) - y(th - h D_j) for n directions, one batch of 2n evaluations; their mean
+// absolute value is returned.
 double meanAbsDifference(BatchFunction& f, const std::vector<double>& theta, double h, int n,
-                         std::uint32_t seed, int ladder) {
+                         std::uint32_t seed, int ladder,
+                         std::vector<double>* differences = nullptr) {
     const int p = static_cast<int>(theta.size());
     std::vector<double> batch(std::size_t(2 * n) * p), y(2 * n);
     for (int j = 0; j < n; ++j)
@@ -33,7 +35,11 @@ double meanAbsDifference(BatchFunction& f, const std::vector<double>& theta, dou
         }
     f.evaluate(batch.data(), 2 * n, y.data());
     double s = 0;
-    for (int j = 0; j < n; ++j) s += std::fabs(y[2 * j] - y[2 * j + 1]);
+    if (differences) differences->resize(n);
+    for (int j = 0; j < n; ++j) {
+        s += std::fabs(y[2 * j] - y[2 * j + 1]);
+        if (differences) (*differences)[j] = y[2 * j] - y[2 * j + 1];
+    }
     return s / n;
 }
 
@@ -80,6 +86,8 @@ SpsaCalibration SpsaOptimizer::calibrate(BatchFunction& f, const std::vector<dou
 
     double c = s.c;
     double meanDiff = 0;
+    std::vector<double> diffs;
+    int ladderUsed = 0;
     if (std::isnan(c)) {
         // The smallest probe on a ladder whose objective change stands clear of the noise
         // (10 sigma) and of rounding (0.1% of the objective).
@@ -88,11 +96,12 @@ SpsaCalibration SpsaOptimizer::calibrate(BatchFunction& f, const std::vector<dou
         int idx = 0;
         for (double frac : ladder) {
             c = frac * pitchMm;
-            meanDiff = meanAbsDifference(f, theta0, c, n, s.seed, idx++);
+            ladderUsed = idx;
+            meanDiff = meanAbsDifference(f, theta0, c, n, s.seed, idx++, &diffs);
             if (meanDiff >= 10 * cal.noiseStd && meanDiff >= 1e-3 * y0) break;
         }
     } else {
-        meanDiff = meanAbsDifference(f, theta0, c, n, s.seed, 0);
+        meanDiff = meanAbsDifference(f, theta0, c, n, s.seed, 0, &diffs);
     }
     cal.c = c;
     cal.meanAbsGradient = meanDiff / (2 * c);  // every component of g0 has this magnitude
@@ -104,6 +113,28 @@ SpsaCalibration SpsaOptimizer::calibrate(BatchFunction& f, const std::vector<dou
                     : cal.stepMm;
     } else {
         cal.a = s.a;
+    }
+    if (s.gainCheck && cal.calibratedA && meanDiff > 0) {
+        // The first step along each calibration direction j: th0 - a_0 g_j with
+        // g_j = diff_j / (2c) D_j. Halve a until it lowers the objective along at least half.
+        const int p = static_cast<int>(theta0.size());
+        const double a0Factor = 1.0 / std::pow(cal.A + 1, s.alpha);
+        std::vector<double> batch(std::size_t(n) * p), y(n);
+        for (int tries = 0;; ++tries) {
+            const double a0 = cal.a * a0Factor;
+            for (int j = 0; j < n; ++j)
+                for (int i = 0; i < p; ++i) {
+                    const double d = spsaSign(s.seed ^ kCalibrationKey, ladderUsed, j, i);
+                    batch[std::size_t(j) * p + i] = theta0[i] - a0 * diffs[j] / (2 * c) * d;
+                }
+            f.evaluate(batch.data(), n, y.data());
+            int lower = 0;
+            for (int j = 0; j < n; ++j) lower += std::isfinite(y[j]) && y[j] < y0 ? 1 : 0;
+            cal.gainLowers = 2 * lower >= n;
+            if (cal.gainLowers || tries >= 30) break;
+            cal.a *= 0.5;
+            ++cal.gainHalvings;
+        }
     }
     cal.evaluations = f.evaluations() - evals0;
     return cal;
@@ -120,6 +151,8 @@ OptimizerResult SpsaOptimizer::run(BatchFunction& f, const std::vector<double>& 
     const int q = s.q;
     const int every = std::max(1, s.reportEvery);
     const bool blocking = s.blockingTolerance > 0;
+    double gainScale = 1;  // halved by the divergence guard
+    int above = 0;         // reports in a row far above the best
 
     OptimizerResult res;
     res.bestHeights = theta0;
@@ -147,11 +180,15 @@ OptimizerResult SpsaOptimizer::run(BatchFunction& f, const std::vector<double>& 
                 res.cancelled = true;
                 break;
             }
-            const double ak = gains.ak(k), ck = gains.ck(k);
+            const double ak = gainScale * gains.ak(k), ck = gains.ck(k);
             const bool report = k % every == 0;
             const bool exactHere = report && !blocking && !s.resample;
+            // With resampling, blocking judges a step under the iteration's own pattern (the
+            // current point evaluated in the probes' batch): judged on the base pattern, it
+            // would fit that pattern's sampling error, which resampling is there to average out.
+            const bool judgeOnPattern = blocking && s.resample;
             if (s.resample) {
-                if (report && !blocking) {
+                if (report) {
                     f.setSampleSeed(0);
                     yCur = f.evaluate(theta);
                     consider(theta, yCur);
@@ -166,12 +203,29 @@ OptimizerResult SpsaOptimizer::run(BatchFunction& f, const std::vector<double>& 
                     batch[std::size_t(2 * j + 1) * p + i] =
                         spsaProbe(theta[i], -1.0, seed, k, j, i, ck);
                 }
-            if (exactHere)
+            const bool withCurrent = exactHere || judgeOnPattern;
+            if (withCurrent)
                 std::copy(theta.begin(), theta.end(), batch.begin() + std::size_t(2 * q) * p);
-            f.evaluate(batch.data(), 2 * q + (exactHere ? 1 : 0), y.data());
+            f.evaluate(batch.data(), 2 * q + (withCurrent ? 1 : 0), y.data());
             if (exactHere) {
                 yCur = y[2 * q];
                 consider(theta, yCur);
+            }
+            const double yRef = judgeOnPattern ? y[2 * q] : yCur;
+            // The guard watches the exact objective; with resampling that is one pattern's
+            // estimate, whose minimum is not the run's goal (blocking under each iteration's
+            // pattern keeps such a run from diverging instead).
+            if (report && s.divergenceGuard && !s.resample && k > firstIteration) {
+                // yCur is exact at a report (evaluated in the batch, or by blocking).
+                above = yCur > s.divergenceFactor * res.bestMse ? above + 1 : 0;
+                if (above >= s.divergenceReports) {
+                    gainScale *= 0.5;
+                    theta = res.bestHeights;
+                    yCur = res.bestMse;
+                    above = 0;
+                    ++res.divergenceResets;
+                    continue;
+                }
             }
             if (report && cb.progress) {
                 ProgressRecord r{run,
@@ -194,12 +248,14 @@ OptimizerResult SpsaOptimizer::run(BatchFunction& f, const std::vector<double>& 
                 next[i] = spsaUpdate(theta[i], yPlus.data(), yMinus.data(), q, seed, k, i, ak, ck);
             clampBox(next, s);
             if (blocking) {
-                if (s.resample) f.setSampleSeed(0);
                 const double yNext = f.evaluate(next);
-                if (std::isfinite(yNext) && yNext <= yCur * (1 + s.blockingTolerance)) {
+                if (std::isfinite(yNext) &&
+                    yNext <= yRef * (1 + s.blockingTolerance) + s.blockingAllowance) {
                     theta.swap(next);
-                    yCur = yNext;
-                    consider(theta, yCur);
+                    if (!judgeOnPattern) {  // an exact value: the record's and the best's
+                        yCur = yNext;
+                        consider(theta, yCur);
+                    }
                     ++accepted;
                 }
             } else {
@@ -220,7 +276,7 @@ OptimizerResult SpsaOptimizer::run(BatchFunction& f, const std::vector<double>& 
                              f.evaluations() - evalsBefore,
                              yEnd,
                              res.bestMse,
-                             gains.ak(k),
+                             gainScale * gains.ak(k),
                              gains.ck(k),
                              0,
                              k > firstIteration ? double(accepted) / (k - firstIteration) : 1.0,

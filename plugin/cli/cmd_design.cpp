@@ -40,24 +40,38 @@ struct DesignArgs {
     std::string method;
     int iterations = 0, q = 0, reportEvery = 0, maxRestarts = -1;
     long long seed = -1;
-    double a = 0, c = 0, stepMm = 0, blocking = -1, restartMse = -1, t0 = 0;
+    double a = 0, c = 0, stepMm = 0, blocking = -1, restartMse = -1, t0 = 0, maxSeconds = 0;
 };
 
 void applyOverrides(const DesignArgs& a, DesignConfig* c) {
-    if (a.method == "spsa") c->method = OptimizerMethod::Spsa;
-    if (a.method == "annealing") c->method = OptimizerMethod::Annealing;
+    if (!a.method.empty()) {
+        for (OptimizerMethod m :
+             {OptimizerMethod::Auto, OptimizerMethod::GaussNewton, OptimizerMethod::Lbfgs,
+              OptimizerMethod::Spsa, OptimizerMethod::Annealing, OptimizerMethod::Hybrid})
+            if (a.method == methodName(m)) c->method = m;
+    }
     SpsaSettings& s = c->spsa;
     AnnealingSettings& t = c->annealing;
-    if (a.iterations > 0) s.iterations = t.iterations = a.iterations;
+    if (a.iterations > 0) {
+        s.iterations = t.iterations = a.iterations;
+        c->gradient.gaussNewton.iterations = c->gradient.lbfgs.evaluations = a.iterations;
+        c->givenKeys.push_back("iterations");
+    }
+    if (a.maxSeconds > 0) c->gradient.maxSeconds = a.maxSeconds;
     if (a.seed >= 0) s.seed = t.seed = static_cast<std::uint32_t>(a.seed);
     if (a.reportEvery > 0) s.reportEvery = t.reportEvery = a.reportEvery;
-    if (a.stepMm > 0) s.stepMm = t.stepMm = a.stepMm;
-    if (a.a > 0) s.a = a.a;
-    if (a.c > 0) s.c = a.c;
-    if (a.q > 0) s.q = a.q;
-    if (a.blocking >= 0) s.blockingTolerance = a.blocking;
-    if (a.restartMse >= 0) s.restartMse = a.restartMse;
-    if (a.maxRestarts >= 0) s.maxRestarts = a.maxRestarts;
+    // SPSA's own settings, as given in the scene: with the method left to auto they choose SPSA.
+    auto given = [&](bool set, const char* key) {
+        if (set) c->givenKeys.push_back(key);
+        return set;
+    };
+    if (given(a.stepMm > 0, "step_mm")) s.stepMm = t.stepMm = a.stepMm;
+    if (given(a.a > 0, "a")) s.a = a.a;
+    if (given(a.c > 0, "c")) s.c = a.c;
+    if (given(a.q > 0, "q")) s.q = a.q;
+    if (given(a.blocking >= 0, "blocking_tolerance")) s.blockingTolerance = a.blocking;
+    if (given(a.restartMse >= 0, "restart_mse")) s.restartMse = a.restartMse;
+    if (given(a.maxRestarts >= 0, "max_restarts")) s.maxRestarts = a.maxRestarts;
     if (a.t0 > 0) t.t0 = a.t0;
 }
 
@@ -95,20 +109,20 @@ void runDesignCommand(const DesignArgs& a) {
         if (!f->empty()) checkWritable(*f);
 #endif
 
-    const int total = config.iterations();
-    const int runsMax = config.method == OptimizerMethod::Spsa && config.spsa.restartMse > 0
-                            ? 1 + config.spsa.maxRestarts
-                            : 1;
+    const MethodChoice choice = chooseMethod(scene, config);
+    const int planned = plannedIterations(scene, in.surface, config);
+    const bool sampling =
+        choice.method == OptimizerMethod::Spsa || choice.method == OptimizerMethod::Annealing;
     std::printf(
-        "design: %s, %d iterations, seed %u, %d x %d control points, %lld samples per "
+        "design: %s (%s), %s %d, seed %u, %d x %d control points, %lld samples per "
         "evaluation, %s renderer\n",
-        config.method == OptimizerMethod::Spsa ? "SPSA" : "simulated annealing", total,
-        config.seed(), in.surface.nx(), in.surface.ny(),
+        methodName(choice.method), choice.reason.c_str(), sampling ? "iterations" : "steps at most",
+        planned, config.seed(), in.surface.nx(), in.surface.ny(),
         static_cast<long long>(renderer->samplesPerEvaluation()), renderer->name().c_str());
     std::fflush(stdout);
 
     std::string csv = convergenceCsvHeader(reference != nullptr);
-    ProgressBar bar("design", std::int64_t(total) * runsMax, !a.quiet);
+    ProgressBar bar("design", planned, !a.quiet);
     OptimizerCallbacks cb;
     cb.progress = [&](const ProgressRecord& r, const std::vector<double>& h) {
         GeometryError g;
@@ -124,10 +138,15 @@ void runDesignCommand(const DesignArgs& a) {
                           r.bestMse, g.rmsMm);
         else
             std::snprintf(status, sizeof status, "mse %.3e best %.3e", r.mse, r.bestMse);
-        bar.update(std::int64_t(r.run) * total + r.iteration, status);
+        // SPSA's restarts count their iterations from 0 again.
+        const int done = sampling ? r.run * config.iterations() + r.iteration : r.iteration;
+        bar.update(std::min(done, planned), status);
     };
     cb.cancelled = [] { return gInterrupted != 0; };
-    DesignOutcome outcome = runDesign(scene, in.surface, relative, *renderer, config, cb);
+    const RendererFactory factory = [&](const RenderSettings& settings) {
+        return makeRenderer(scene, in.surface.grid(), settings, a.flags);
+    };
+    DesignOutcome outcome = runDesign(scene, in.surface, relative, *renderer, config, cb, factory);
     {
         char status[160];
         std::snprintf(status, sizeof status, "best mse %.4e", outcome.result.bestMse);
@@ -185,6 +204,11 @@ void runDesignCommand(const DesignArgs& a) {
         std::fflush(stdout);
         std::exit(130);  // interrupted: the best surface so far is written
     }
+    if (!outcome.advice.empty()) {
+        std::fflush(stdout);
+        std::fprintf(stderr, "caustic: warning: %s\n", outcome.advice.c_str());
+        if (outcome.verdict == "no improvement") std::exit(3);  // the folder is written
+    }
 }
 
 }  // namespace
@@ -200,9 +224,15 @@ void addDesignCommand(CLI::App& app) {
                     "start from this surface file instead of the scene's init");
     cmd->add_option("--reference", a->reference,
                     "a known surface: record the geometry error against it (reconstruction runs)");
-    cmd->add_option("--method", a->method, "spsa or annealing")
-        ->check(CLI::IsMember({"spsa", "annealing"}));
-    cmd->add_option("--iterations", a->iterations, "iterations (annealing: moves)")
+    cmd->add_option("--method", a->method,
+                    "auto (default: what converges for the scene), gauss-newton, lbfgs, spsa, "
+                    "annealing or hybrid")
+        ->check(CLI::IsMember({"auto", "gauss-newton", "lbfgs", "spsa", "annealing", "hybrid"}));
+    cmd->add_option("--max-seconds", a->maxSeconds,
+                    "gradient methods: wall-time budget of the whole schedule")
+        ->check(CLI::PositiveNumber);
+    cmd->add_option("--iterations", a->iterations,
+                    "iterations (annealing: moves; gradient methods: steps per stage)")
         ->check(CLI::PositiveNumber);
     cmd->add_option("--seed", a->seed, "random seed of the optimizer")
         ->check(CLI::Range(0ll, 4294967295ll));

@@ -2,7 +2,10 @@
 """Convergence plot of a design run: MSE against evaluations (log scale), and the geometry
 error when convergence.csv has it (runs with --reference).
 
-usage: plot_convergence.py CONVERGENCE.csv OUT.png [TITLE]
+usage: plot_convergence.py CONVERGENCE.csv OUT.png [TITLE [METHOD]]
+
+METHOD (the method the run used) names the parts of the record: the gradient methods' stages
+of the coarse-to-fine schedule, SPSA's runs (restarts).
 """
 import csv
 import os
@@ -17,6 +20,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 def main():
     src, out = sys.argv[1], sys.argv[2]
     title = sys.argv[3] if len(sys.argv) > 3 else "design run"
+    method = sys.argv[4] if len(sys.argv) > 4 else "spsa"
+    part = "run" if method in ("spsa", "annealing") else "stage"
     with open(src, newline="") as f:
         rows = list(csv.DictReader(f))
     if not rows:
@@ -30,11 +35,11 @@ def main():
     for run in runs:
         sel = [r for r in rows if int(r["run"]) == run]
         e = [int(r["evaluations"]) for r in sel]
-        label = "MSE" if len(runs) == 1 else "MSE, run %d" % run
+        label = "MSE" if len(runs) == 1 else "MSE, %s %d" % (part, run)
         ax.plot(e, [float(r["mse"]) for r in sel], lw=1.2, label=label)
     ax.plot(evals, [float(r["best_mse"]) for r in rows], lw=0.8, ls="--", color="k", label="best")
     ax.set_yscale("log")
-    ax.set_xlabel("objective evaluations")
+    ax.set_xlabel("evaluations (renders and derivative passes)")
     ax.set_ylabel("MSE ((W/mm$^2$)$^2$)")
     ax.grid(True, which="both", alpha=0.3)
     ax.legend()
@@ -45,7 +50,7 @@ def main():
         ax.plot(evals, [float(r["geometry_rms_offset_removed_mm"]) for r in rows], lw=1.2,
                 label="RMS, mean offset removed")
         ax.set_yscale("log")
-        ax.set_xlabel("objective evaluations")
+        ax.set_xlabel("evaluations (renders and derivative passes)")
         ax.set_ylabel("geometry error (mm)")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend()

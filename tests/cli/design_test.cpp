@@ -188,12 +188,13 @@ TEST_F(Design, BadSettingsAreOneLineErrors) {
 
 TEST_F(Design, AnnealingRunsAndRecordsTheTemperature) {
     const fs::path out = dir_ / "out";
-    ASSERT_EQ(run("design " + scene_.string() + " -o " + out.string() +
-                      " --method annealing --iterations 100 --quiet",
-                  dir_ / "log.txt"),
-              0)
-        << slurp(dir_ / "log.txt");
+    // 100 moves may find nothing better: the folder is written either way, and the exit code
+    // says which (3: no improvement).
+    const int code = run("design " + scene_.string() + " -o " + out.string() +
+                             " --method annealing --iterations 100 --quiet",
+                         dir_ / "log.txt");
     const json s = json::parse(slurp(out / "summary.json"));
+    EXPECT_EQ(code, s["verdict"] == "no improvement" ? 3 : 0) << slurp(dir_ / "log.txt");
     EXPECT_EQ(s["optimizer"]["method"], "annealing");
     EXPECT_GT(s["calibration"]["t0"].get<double>(), 0);
     EXPECT_LE(s["best_mse"].get<double>(), s["initial_mse"].get<double>());

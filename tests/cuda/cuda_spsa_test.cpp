@@ -45,7 +45,7 @@ Problem problem(SplatKind splat, int samples, int resolution) {
 }
 
 SpsaSettings settingsFor(int iterations, int q, int every) {
-    SpsaSettings s;
+    SpsaSettings s = SpsaSettings::paperLoop();
     s.iterations = iterations;
     s.q = q;
     s.reportEvery = every;
@@ -185,13 +185,17 @@ TEST(CudaSpsa, SmallLoopCountsAndMoves) {
 }
 
 TEST(CudaSpsa, RefusesWhatOnlyTheHostLoopDoes) {
-    SpsaSettings s;
+    SpsaSettings s = SpsaSettings::paperLoop();
     EXPECT_TRUE(CudaSpsa::supports(s));
     s.blockingTolerance = 0.01;
     EXPECT_FALSE(CudaSpsa::supports(s));
     s.blockingTolerance = 0;
+    s.divergenceGuard = true;
+    EXPECT_FALSE(CudaSpsa::supports(s));
+    s.divergenceGuard = false;
     s.q = 65;
     EXPECT_FALSE(CudaSpsa::supports(s));
+    EXPECT_FALSE(CudaSpsa::supports(SpsaSettings{}));  // the defaults block
 }
 
 }  // namespace

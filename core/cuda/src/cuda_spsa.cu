@@ -29,7 +29,8 @@ __global__ void spsaCandidates(const SpsaStepLaunch s) {
 }  // namespace cuda
 
 bool CudaSpsa::supports(const SpsaSettings& s) {
-    return !(s.blockingTolerance > 0) && !s.resample && s.q >= 1 && s.q <= cuda::kMaxSpsaQ;
+    return !(s.blockingTolerance > 0) && !s.divergenceGuard && !s.resample && s.q >= 1 &&
+           s.q <= cuda::kMaxSpsaQ;
 }
 
 struct CudaSpsa::State {

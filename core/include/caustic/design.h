@@ -1,15 +1,21 @@
 // A design run: the scene's optimizer settings, the objective built from the scene's target,
-// calibration, the optimizer loop. Front ends (the CLI, the Python module, the FreeCAD
-// workbench) call runDesign and write the results themselves.
+// the method (chosen automatically unless the scene names one), the optimizer loop, and an
+// honest account of how it ended. Front ends (the CLI, the Python module, the FreeCAD
+// workbench) call runDesign and write the results themselves. docs/design.md documents the
+// settings and the automatic choices.
 #pragma once
 
+#include <functional>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "caustic/annealing.h"
 #include "caustic/bspline.h"
+#include "caustic/gauss_newton.h"
 #include "caustic/image.h"
+#include "caustic/lbfgs.h"
 #include "caustic/multires.h"
 #include "caustic/optimizer.h"
 #include "caustic/renderer.h"
@@ -18,7 +24,12 @@
 
 namespace caustic {
 
-enum class OptimizerMethod { Spsa, Annealing };
+// auto: the gradient method where the scene is differentiable, robust SPSA where it is not
+// (chooseMethod). gauss-newton, lbfgs: coarse to fine on exact derivatives. spsa: the paper's
+// method. annealing: its baseline. hybrid: Gauss-Newton, then SPSA probes with blocking from its
+// result (to leave a local minimum), then Gauss-Newton again.
+enum class OptimizerMethod { Auto, GaussNewton, Lbfgs, Spsa, Annealing, Hybrid };
+const char* methodName(OptimizerMethod m);
 
 // SPSA in Gauss-Newton coordinates (preconditioner.h), refreshed every refreshEvery
 // iterations at the current point (0: computed once at the start).
@@ -29,24 +40,42 @@ struct PreconditionerConfig {
     double probeMm = NAN;  // NaN: 0.1% of the control pitch
 };
 
+// One stage of the gradient methods' coarse-to-fine schedule: the heights move in the
+// coordinates of a coarser B-spline (subspace.h) and the caustic and target are compared
+// through a Gaussian blur (image_fit.h).
+struct DesignStage {
+    int grid = 0;             // control points per axis of the coarse spline; 0: the surface's own
+    double blurPx = 0;        // comparison blur, receiver pixels
+    int iterations = 0;       // steps at most (Gauss-Newton) or evaluations (L-BFGS); 0: default
+    int samplesPerPatch = 0;  // while optimising this stage; 0: the scene's
+};
+
+struct GradientConfig {
+    GaussNewtonSettings gaussNewton;  // per stage (its iterations: a stage's default)
+    LbfgsSettings lbfgs;              // per stage (its evaluations: a stage's default)
+    std::vector<DesignStage> stages;  // empty: automaticStages
+    double maxSeconds = 0;            // the whole schedule's wall-time budget; 0: none
+};
+
 struct DesignConfig {
-    OptimizerMethod method = OptimizerMethod::Spsa;
+    OptimizerMethod method = OptimizerMethod::Auto;
     SpsaSettings spsa;
     AnnealingSettings annealing;
-    // Coarse levels of the multi-resolution parametrization (multires.h); empty: plain heights.
+    GradientConfig gradient;
+    // SPSA and annealing only: coarse levels of the multi-resolution parametrization
+    // (multires.h; empty: plain heights), Jacobi scaling from second differences at the start
+    // (0: off), Gauss-Newton coordinates.
     std::vector<MultiresLevel> multires;
-    // Jacobi scaling of the heights from second differences at the start (multires.h's
-    // diagonalScales); maxScale caps the scales. 0: off.
     double diagonalMaxScale = 0;
-    PreconditionerConfig preconditioner;  // SPSA only
-    bool fixMeanHeight = false;           // MeanPreservingParametrization (multires.h)
+    PreconditionerConfig preconditioner;
+    // Keep the surface's mean height over the aperture (every method; multires.h).
+    bool fixMeanHeight = false;
+    // Which keys the scene's optimizer object set (parseDesignConfig), so that the report can
+    // tell what was chosen from what was asked for.
+    std::vector<std::string> givenKeys;
 
-    int iterations() const {
-        return method == OptimizerMethod::Spsa ? spsa.iterations : annealing.iterations;
-    }
-    std::uint32_t seed() const {
-        return method == OptimizerMethod::Spsa ? spsa.seed : annealing.seed;
-    }
+    int iterations() const;
+    std::uint32_t seed() const;
 };
 
 // Reads the scene's "optimizer" object (docs/design.md); absent keys keep their defaults.
@@ -55,6 +84,27 @@ DesignConfig parseDesignConfig(const nlohmann::json& sceneJson, const std::strin
 // The settings as written to summary.json and to the design folder's scene.json; NaN gains
 // (to be calibrated) are written as null.
 nlohmann::json designConfigToJson(const DesignConfig& c);
+
+// What auto resolves to for this scene, and why (one sentence each).
+struct MethodChoice {
+    OptimizerMethod method = OptimizerMethod::Spsa;
+    std::string reason;
+    bool optimiseBilinear = false;  // the scene's nearest splat is replaced while optimising
+};
+MethodChoice chooseMethod(const Scene& scene, const DesignConfig& config);
+
+// The automatic coarse-to-fine schedule for a surface of nx x ny control points on the scene's
+// receiver: coarse grids of about half the spans each down to 8 control points, the blur a
+// quarter of the receiver pixels one coarse span's light covers, then the surface's own grid at
+// 1 pixel of blur and at none (docs/design.md).
+std::vector<DesignStage> automaticStages(const Scene& scene, int nx, int ny);
+
+// The iterations the progress bar counts (all runs of SPSA's restarts, all stages).
+int plannedIterations(const Scene& scene, const BSplineSurface& initial, const DesignConfig& c);
+
+// Makes a renderer of the scene's grid with other settings (the gradient methods' bilinear
+// splat, a stage's samples); null: CpuRenderer on all cores.
+using RendererFactory = std::function<std::unique_ptr<Renderer>(const RenderSettings&)>;
 
 struct DesignOutcome {
     OptimizerResult result;
@@ -65,12 +115,21 @@ struct DesignOutcome {
     nlohmann::json calibration;           // what calibration found (and whether values were given)
     std::vector<ProgressRecord> records;  // every progress record, in order
     std::vector<double> scales;           // the diagonal scaling used, if any
+    // The method run, why, and the render settings while optimising ("method" in summary.json).
+    OptimizerMethod methodUsed = OptimizerMethod::Spsa;
+    nlohmann::json method;
+    // How it ended for a user: "improved", "little improvement" (< 10% off the start's MSE)
+    // or "no improvement", and the one line that says why and what to try (empty when
+    // improved). result.stopReason says what ended the loop.
+    std::string verdict;
+    std::string advice;
 };
 
 // relativeTarget: the scene's target at the receiver resolution (target_io's loadTarget).
-// The callbacks' progress is called after the outcome's records are appended.
+// `renderer` renders with the scene's settings: the objective that counts (initial, best MSE)
+// is its MSE. The callbacks' progress is called after the outcome's records are appended.
 DesignOutcome runDesign(const Scene& scene, const BSplineSurface& initial,
                         const Image& relativeTarget, Renderer& renderer, const DesignConfig& config,
-                        const OptimizerCallbacks& callbacks);
+                        const OptimizerCallbacks& callbacks, const RendererFactory& factory = {});
 
 }  // namespace caustic

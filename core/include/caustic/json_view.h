@@ -49,13 +49,16 @@ class JsonView {
 
     // Fails on any key not in `allowed`.
     void onlyKeys(std::initializer_list<const char*> allowed) const {
+        onlyKeys(std::vector<std::string>(allowed.begin(), allowed.end()));
+    }
+    void onlyKeys(const std::vector<std::string>& allowed) const {
         requireObject();
         for (auto it = j_->begin(); it != j_->end(); ++it) {
             bool ok = false;
-            for (const char* a : allowed) ok = ok || it.key() == a;
+            for (const std::string& a : allowed) ok = ok || it.key() == a;
             if (!ok) {
                 std::string list;
-                for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+                for (const std::string& a : allowed) list += (list.empty() ? "" : ", ") + a;
                 throw InputError(file_, pointer_ + "/" + escape(it.key()),
                                  "unknown key (expected one of: " + list + ")");
             }

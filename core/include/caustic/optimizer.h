@@ -1,6 +1,7 @@
 // What every optimizer reports while it runs and when it ends.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -19,6 +20,9 @@ struct ProgressRecord {
     double temperature = 0;        // annealing only
     double acceptance = 0;  // annealing: acceptance rate of the last block; SPSA: accepted share
     double seconds = 0;     // wall time since the optimizer started
+    // The optimizer's own objective where it differs from mse (a gradient method's stage
+    // compares blurred images, design_gradient.cpp); NaN: mse itself.
+    double objective = NAN;
 };
 
 struct OptimizerCallbacks {
@@ -39,7 +43,8 @@ struct OptimizerResult {
     int runs = 1;        // 1 + restarts made
     bool cancelled = false;
     double seconds = 0;
-    std::string stopReason;  // "iterations", "cancelled", "target reached"
+    std::string stopReason;    // "iterations", "converged", "time budget", "cancelled"
+    int divergenceResets = 0;  // SPSA: times the run was sent back to its best point
 };
 
 }  // namespace caustic

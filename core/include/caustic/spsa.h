@@ -68,8 +68,20 @@ struct SpsaSettings {
     double stepMm = NAN;            // NaN: 1% of the control-point pitch
     int calibrationDirections = 8;  // directions for |g0| and for the noise estimate
     // Blocking: reject a step whose exact objective exceeds the current one by more than
-    // blockingTolerance (relative). Costs one evaluation per iteration. <= 0: off.
-    double blockingTolerance = 0;
+    // blockingTolerance (relative) and blockingAllowance. Costs one evaluation per iteration
+    // (two with resampling, which judges both points under the iteration's pattern). <= 0: off.
+    double blockingTolerance = 0.02;
+    // Gain check: the calibrated first step, a_0 times the calibration's gradient estimate
+    // along each of its directions, must lower the objective along at least half of them; a is
+    // halved until it does (at most 30 times; calibrationDirections evaluations a try).
+    bool gainCheck = true;
+    // Divergence guard: when the exactly evaluated objective stays above divergenceFactor
+    // times the best for divergenceReports reports in a row, the gain a is halved and the run
+    // returns to the best point. Not with resampling (the exact objective is then one
+    // pattern's, and blocking judges each step under its iteration's pattern).
+    bool divergenceGuard = true;
+    double divergenceFactor = 1.5;
+    int divergenceReports = 3;
     // Every reportEvery iterations the current point is evaluated exactly, in the same batch
     // as its probes, for the record and the best point (with blocking every point is exact).
     int reportEvery = 10;
@@ -84,6 +96,19 @@ struct SpsaSettings {
     bool resample = false;
     // Optional box on the heights (mm); lo >= hi: none.
     double heightLoMm = 0, heightHiMm = 0;
+    // An absolute allowance (objective units) blocking adds to its relative tolerance: the
+    // design run sets twice the calibration's noise, so that noise alone blocks no step.
+    double blockingAllowance = 0;
+
+    // The paper's loop as it is: no blocking, no gain check, no divergence guard (what the
+    // device loop runs, and what timings of the paper's iteration measure).
+    static SpsaSettings paperLoop() {
+        SpsaSettings s;
+        s.blockingTolerance = 0;
+        s.gainCheck = false;
+        s.divergenceGuard = false;
+        return s;
+    }
 };
 
 // The calibration's findings, printed and saved with the run.
@@ -94,6 +119,8 @@ struct SpsaCalibration {
     double stepMm = 0;
     std::int64_t evaluations = 0;
     bool calibratedA = false, calibratedC = false;
+    int gainHalvings = 0;    // by the gain check
+    bool gainLowers = true;  // the gain check's verdict for the a returned
 };
 
 class SpsaOptimizer {

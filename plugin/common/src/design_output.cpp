@@ -1,12 +1,14 @@
 #include "caustic/design_output.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <sstream>
 
 #include "caustic/file_util.h"
 #include "caustic/image_io.h"
+#include "caustic/image_ops.h"
 #include "caustic/python_runner.h"
 #include "caustic/scene_io.h"
 
@@ -26,9 +28,11 @@ const char* samplerName(Sampler s) {
 // The folder's own scene: the input scene with the designed surface and the target as the
 // objective used it, so the folder stands alone.
 nlohmann::json selfContainedScene(const nlohmann::json& raw, const Scene& scene,
-                                  const RenderSettings& rs, const DesignConfig& config) {
+                                  const RenderSettings& rs, const DesignConfig& config,
+                                  OptimizerMethod method) {
     nlohmann::json j = raw;
     j["surface"]["init"] = {{"type", "file"}, {"path", "surface.json"}};
+    // The optimizer as it ran: the method auto chose, named, with that method's settings.
     // target.exr holds W/mm^2 as the objective used them: a rerun takes them as they are.
     j["target"] = {{"image", "target.exr"}, {"values", "irradiance"}};
     j["render"] = {{"samples_per_patch", rs.samplesPerPatch},
@@ -37,7 +41,9 @@ nlohmann::json selfContainedScene(const nlohmann::json& raw, const Scene& scene,
                    {"seed", scene.render.seed}};
     // Gains left to calibration are null in the settings: leave them out, so that a rerun
     // calibrates again (the default).
-    nlohmann::json opt = designConfigToJson(config);
+    DesignConfig used = config;
+    used.method = method;
+    nlohmann::json opt = designConfigToJson(used);
     for (auto it = opt.begin(); it != opt.end();)
         it = it.value().is_null() ? opt.erase(it) : std::next(it);
     j["optimizer"] = opt;
@@ -61,7 +67,8 @@ void prepareDesignFolder(const std::string& folder) {
 }
 
 std::string convergenceCsvHeader(bool withGeometry) {
-    std::string s = "run,iteration,evaluations,mse,best_mse,a_k,c_k,temperature,acceptance,seconds";
+    std::string s =
+        "run,iteration,evaluations,mse,best_mse,a_k,c_k,temperature,acceptance,seconds,objective";
     if (withGeometry)
         s += ",geometry_rms_mm,geometry_rms_offset_removed_mm,geometry_mean_offset_mm";
     return s + "\n";
@@ -69,9 +76,10 @@ std::string convergenceCsvHeader(bool withGeometry) {
 
 std::string convergenceCsvRow(const ProgressRecord& r, const GeometryError* g) {
     char buf[512];
-    std::snprintf(buf, sizeof buf, "%d,%d,%lld,%.17g,%.17g,%.9g,%.9g,%.9g,%.6f,%.4f", r.run,
+    std::snprintf(buf, sizeof buf, "%d,%d,%lld,%.17g,%.17g,%.9g,%.9g,%.9g,%.6f,%.4f,%.17g", r.run,
                   r.iteration, static_cast<long long>(r.evaluations), r.mse, r.bestMse, r.ak, r.ck,
-                  r.temperature, r.acceptance, r.seconds);
+                  r.temperature, r.acceptance, r.seconds,
+                  std::isnan(r.objective) ? r.mse : r.objective);
     std::string s = buf;
     if (g) {
         std::snprintf(buf, sizeof buf, ",%.9g,%.9g,%.9g", g->rmsMm, g->rmsOffsetRemovedMm,
@@ -106,17 +114,22 @@ DesignFolderWritten writeDesignFolder(const std::string& folder, const DesignFol
     writeExr((dir / "difference.exr").string(), diff);
     writeDifferencePng((dir / "difference.png").string(), diff, white);
     writeFileAtomic((dir / "convergence.csv").string(), csv);
-    writeFileAtomic((dir / "scene.json").string(),
-                    selfContainedScene(c.rawScene, scene, c.settings, c.config).dump(2) + "\n");
+    writeFileAtomic(
+        (dir / "scene.json").string(),
+        selfContainedScene(c.rawScene, scene, c.settings, c.config, outcome.methodUsed).dump(2) +
+            "\n");
     const PythonResult plot =
         runPython(projectDataDir() + "/plugin/cli/plot_convergence.py",
                   {(dir / "convergence.csv").string(), (dir / "convergence.png").string(),
-                   fs::path(c.scenePath).filename().string()});
+                   fs::path(c.scenePath).filename().string(), methodName(outcome.methodUsed)});
 
     const OptimizerResult& r = outcome.result;
+    DesignConfig used = c.config;
+    used.method = outcome.methodUsed;
     nlohmann::json summary = {
         {"scene", c.scenePath},
-        {"optimizer", designConfigToJson(c.config)},
+        {"method", outcome.method},
+        {"optimizer", designConfigToJson(used)},
         {"calibration", outcome.calibration},
         {"render",
          {{"samples_per_patch", c.settings.samplesPerPatch},
@@ -133,8 +146,14 @@ DesignFolderWritten writeDesignFolder(const std::string& folder, const DesignFol
         {"runs", r.runs},
         {"seconds", r.seconds},
         {"stop_reason", r.stopReason},
+        {"verdict", outcome.verdict},
+        {"advice", outcome.advice},
+        {"relative_rms_to_target",
+         {{"raw", relativeRmsDifference(caustic, outcome.target, 0.0)},
+          {"blurred_1_5px", relativeRmsDifference(caustic, outcome.target, 1.5)}}},
         {"convergence_plot", plot.exitCode == 0},
     };
+    if (r.divergenceResets > 0) summary["divergence_resets"] = r.divergenceResets;
     for (auto it = c.extraSummary.begin(); it != c.extraSummary.end(); ++it)
         summary[it.key()] = it.value();
     writeFileAtomic((dir / "summary.json").string(), summary.dump(2) + "\n");

@@ -71,7 +71,7 @@ class DesignJob(Job):
         def progress(record, heights):
             self.records.append(record)
             total = max(1, record["total_iterations"])
-            done = record["run"] * record["iterations_per_run"] + record["iteration"]
+            done = record["done"]
             self._report(min(1.0, done / total),
                          "iteration %d of %d, MSE %.3e (best %.3e)"
                          % (done, total, record["mse"], record["best_mse"]))

@@ -1,5 +1,6 @@
 // design(): the run `caustic design` makes, with Python callbacks for progress and cancel.
 #include <atomic>
+#include <cmath>
 #include <optional>
 
 #include "bindings.h"
@@ -20,16 +21,20 @@ struct DesignResult {
     long long evaluations = 0;
     int iterations = 0, runs = 1;
     bool cancelled = false;
-    std::string stopReason, outputDir;
-    py::object target, caustic, records, calibration, summary;
+    std::string stopReason, outputDir, verdict, advice;
+    py::object target, caustic, records, calibration, summary, method;
 };
 
+// perRun: SPSA's iterations per run (restarts count from 0 again); 0 for the gradient methods,
+// whose iteration counts across their stages (run = the stage).
 py::dict recordToDict(const ProgressRecord& r, int perRun, int totalIterations) {
     py::dict d;
     d["run"] = r.run;
     d["iteration"] = r.iteration;
     d["iterations_per_run"] = perRun;
     d["total_iterations"] = totalIterations;
+    d["done"] = r.run * perRun + r.iteration;
+    d["objective"] = std::isnan(r.objective) ? r.mse : r.objective;
     d["evaluations"] = r.evaluations;
     d["mse"] = r.mse;
     d["best_mse"] = r.bestMse;
@@ -79,10 +84,11 @@ DesignResult design(const LoadedScene& loaded, py::handle outputDir, py::handle 
         throw InputError("", "progress", "expected a callable(record, heights)");
     const py::object onProgress = py::reinterpret_borrow<py::object>(progress);
 
-    const int runsMax = config.method == OptimizerMethod::Spsa && config.spsa.restartMse > 0
-                            ? 1 + config.spsa.maxRestarts
-                            : 1;
-    const int totalIterations = config.iterations() * runsMax;
+    const int totalIterations = plannedIterations(scene, start, config);
+    const MethodChoice choice = chooseMethod(scene, config);
+    const bool sampling =
+        choice.method == OptimizerMethod::Spsa || choice.method == OptimizerMethod::Annealing;
+    const int perRun = sampling ? config.iterations() : 0;
     // A callback that raises stops the run; the exception is raised again once the engine
     // has returned (it must not unwind through the optimizer). Ctrl-C (a pending SIGINT on
     // the main thread) stops it too, and is raised after the folder is written.
@@ -93,7 +99,7 @@ DesignResult design(const LoadedScene& loaded, py::handle outputDir, py::handle 
         if (onProgress.is_none() || failure) return;
         py::gil_scoped_acquire acquire;
         try {
-            onProgress(recordToDict(r, config.iterations(), totalIterations),
+            onProgress(recordToDict(r, perRun, totalIterations),
                        heightsToArray(h, start.nx(), start.ny()));
         } catch (py::error_already_set& e) {
             failure.emplace(std::move(e));
@@ -119,7 +125,10 @@ DesignResult design(const LoadedScene& loaded, py::handle outputDir, py::handle 
     std::optional<DesignOutcome> outcome;
     {
         py::gil_scoped_release release;
-        outcome.emplace(runDesign(scene, start, relative, *renderer, config, cb));
+        const RendererFactory factory = [&](const RenderSettings& settings) {
+            return makeRenderer(scene, start.grid(), settings, threads, backend);
+        };
+        outcome.emplace(runDesign(scene, start, relative, *renderer, config, cb, factory));
     }
     if (failure) throw std::move(*failure);
 
@@ -136,12 +145,15 @@ DesignResult design(const LoadedScene& loaded, py::handle outputDir, py::handle 
     res.runs = r.runs;
     res.cancelled = r.cancelled;
     res.stopReason = r.stopReason;
+    res.verdict = outcome->verdict;
+    res.advice = outcome->advice;
+    res.method = fromJson(outcome->method);
     res.outputDir = out;
     res.target = imageToArray(outcome->target);
     res.calibration = fromJson(outcome->calibration);
     py::list records;
     for (const ProgressRecord& rec : outcome->records)
-        records.append(recordToDict(rec, config.iterations(), totalIterations));
+        records.append(recordToDict(rec, perRun, totalIterations));
     res.records = records;
     res.summary = py::none();
     Image caustic(scene.receiver.width, scene.receiver.height);
@@ -172,6 +184,9 @@ DesignResult design(const LoadedScene& loaded, py::handle outputDir, py::handle 
         PyErr_SetNone(PyExc_KeyboardInterrupt);
         throw py::error_already_set();
     }
+    // A run that went nowhere says so (as `caustic design` does on stderr).
+    if (!res.advice.empty() && PyErr_WarnEx(PyExc_RuntimeWarning, res.advice.c_str(), 1) != 0)
+        throw py::error_already_set();
     return res;
 }
 
@@ -191,7 +206,14 @@ void registerDesign(py::module_& m) {
         .def_readonly("runs", &DesignResult::runs)
         .def_readonly("cancelled", &DesignResult::cancelled)
         .def_readonly("stop_reason", &DesignResult::stopReason,
-                      "\"iterations\", \"cancelled\" or \"target reached\"")
+                      "what ended the run: \"iterations\", \"converged\", \"time budget\", "
+                      "\"cancelled\", or the verdict when it did not improve")
+        .def_readonly("verdict", &DesignResult::verdict,
+                      "\"improved\", \"little improvement\" (< 10%) or \"no improvement\"")
+        .def_readonly("advice", &DesignResult::advice,
+                      "why it did not improve and what to try (\"\" when it did)")
+        .def_readonly("method", &DesignResult::method,
+                      "the method run, why, and the render settings while optimising")
         .def_readonly("output_dir", &DesignResult::outputDir, "the design folder, or \"\"")
         .def_readonly("target", &DesignResult::target,
                       "the target as the objective used it, (height, width) W/mm^2")
@@ -214,8 +236,10 @@ surface: start from this Surface instead of the scene's surface.init.
 optimizer: settings over the scene's "optimizer" object, e.g. {"iterations": 200, "seed": 3}
   (docs/design.md lists the keys; a bad one raises InputError naming /optimizer/<key>).
 samples, splat: override the scene's render settings. threads: 0 = all cores.
-progress(record, heights): called every report_every iterations with a dict (run, iteration,
-  iterations_per_run, total_iterations (all runs allowed), evaluations, mse, best_mse, a_k, c_k, temperature, acceptance, seconds)
+progress(record, heights): called every report_every iterations (every step of the gradient
+  methods) with a dict (run (SPSA's restart, or the gradient methods' stage), iteration,
+  iterations_per_run, total_iterations (all runs and stages allowed), done (iterations done in
+  all), evaluations, mse, best_mse, a_k, c_k, temperature, acceptance, seconds, objective)
   and the current (ny, nx) control heights.
 cancel: a callable returning True to stop, or a threading.Event; polled every iteration.
   A cancelled run keeps its best surface (result.cancelled is True).

@@ -110,9 +110,11 @@ class Design(WorkbenchTest):
         job = self.design()
         r = job.result
         self.assertLess(r.best_mse, r.initial_mse)
-        self.assertEqual(r.iterations, 30)
+        # The default method is a gradient method: "iterations" caps each stage's steps.
+        self.assertEqual(r.method["chosen"], "gauss-newton")
+        self.assertTrue(job.records and job.records[-1]["iteration"] == r.iterations)
+        self.assertLessEqual(r.iterations, job.records[-1]["total_iterations"])
         self.assertGreater(job.fraction, 0.99)
-        self.assertTrue(job.records and job.records[-1]["iteration"] == 30)
 
         obj = document.insert_design(self.doc, job.output_dir)
         shape = obj.Shape
@@ -149,7 +151,12 @@ class Design(WorkbenchTest):
 
     def test_inserted_solid_is_the_exported_part(self):
         job = self.design(iterations=10)
-        obj = document.insert_design(self.doc, job.output_dir, solid=True, thickness=4.0)
+        # A blank 4 mm thicker than the designed face is deep.
+        surface = caustic.load_surface(os.path.join(job.output_dir, "surface.json"))
+        zs = [float(surface.evaluate(x, y)) for x in np.linspace(-30, 30, 31)
+              for y in np.linspace(-20, 20, 21)]
+        thickness = max(zs) - min(zs) + 4.0
+        obj = document.insert_design(self.doc, job.output_dir, solid=True, thickness=thickness)
         solid = obj.Shape
         self.assertTrue(solid.isValid())
         self.assertTrue(solid.isClosed())
@@ -157,18 +164,19 @@ class Design(WorkbenchTest):
         self.assertEqual(obj.Part, "lens blank")
 
         scene = caustic.load_scene(os.path.join(job.output_dir, "scene.json"))
-        surface = caustic.load_surface(os.path.join(job.output_dir, "surface.json"))
         step, stl = os.path.join(self.tmp, "part.step"), os.path.join(self.tmp, "part.stl")
         report = caustic.export(surface, scene, step=step, stl=stl, solid=True, back="flat",
-                                thickness=4.0)
+                                thickness=thickness)
         # The exact volume is the exporter's height integral. FreeCAD's Volume integrates at
-        # its default precision: measured 0.9e-6 (native) and 1.1e-6 (STEP) relative here.
+        # its default precision, less closely the steeper the face: measured 0.9e-6 (native)
+        # and 1.1e-6 (STEP) relative on a nearly flat face, 2.3e-5 on this designed one
+        # (about 20 mm of height range over 60 x 40 mm).
         exact = report["part"]["volume_mm3"]
-        self.assertAlmostEqual(solid.Volume / exact, 1.0, delta=5e-6)
+        self.assertAlmostEqual(solid.Volume / exact, 1.0, delta=1e-4)
         read = Part.read(step)
         self.assertTrue(read.isValid())
         self.assertEqual(len(read.Solids), 1)
-        self.assertAlmostEqual(read.Volume / exact, 1.0, delta=5e-6)
+        self.assertAlmostEqual(read.Volume / exact, 1.0, delta=1e-4)
         deviation = geometry.max_deviation(solid, geometry.bspline_faces(read)[0])
         self.assertLess(deviation, 1e-7)
         print("\n[ figures ] native solid vs exact volume: %.2e relative; STEP solid vs exact: "

@@ -23,7 +23,8 @@ namespace caustic {
 
 class CudaSpsa {
   public:
-    // Blocking (blockingTolerance > 0), resampling and q > 64 stay with SpsaOptimizer.
+    // Blocking (blockingTolerance > 0), the divergence guard, resampling and q > 64 stay with
+    // SpsaOptimizer (SpsaSettings::paperLoop() is what the device loop runs).
     static bool supports(const SpsaSettings& s);
 
     // target: pixelCount values in W/mm^2 (the objective's target).

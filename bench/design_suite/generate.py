@@ -1,0 +1,295 @@
+#!/usr/bin/env python3
+"""Writes a suite of design scenes nobody tuned the engine for (docs/design-suite.md).
+
+usage: generate.py OUT_DIR [--seed S] [--count N] [--smoke] [--caustic BIN]
+
+Every scene is drawn from the seed: reflectors and refractors, point and directional light,
+the light 50 to 2,000 mm and the receiver 50 to 3,000 mm from the surface, indices 1.33 to
+1.8, control grids 8 x 8 to 64 x 64, comparison blur 0 to 2 px, targets of six kinds:
+
+  reconstruction  the caustic of a random smooth truth surface (truth.json beside the scene),
+                  rendered with 16 times the samples and another sampler, on a receiver that
+                  catches all of its light (an irradiance target: the truth is the optimum)
+  letter          a capital letter (DejaVu Sans Bold) on black
+  logo            a few overlapping discs, triangles and bars on black
+  ring            an annulus on black
+  spot            a disc on black
+  gradient        a soft ramp with two Gaussian blobs, no black
+
+Image targets sit inside the light the start casts (the start: a plane, or for a point light
+over a mirror the paraboloid with the light at its focus), so that the pattern asks for a
+redistribution of light the surface can make. The kinds cycle so that every N >= 6 has each.
+OUT_DIR/suite.json lists the scenes; each scene folder holds scene.json and its target
+(16-bit PNG, or EXR for reconstructions). --smoke writes three small scenes (a reconstruction,
+a ring, a gradient) for the test suite. Reconstructions need `caustic` (--caustic, default
+build/bin/caustic) to render their targets.
+"""
+import argparse
+import json
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+from PIL import Image, ImageDraw, ImageFont
+
+KINDS = ["reconstruction", "letter", "ring", "gradient", "logo", "spot"]
+FONT = "/usr/share/fonts/truetype/dejavu/DejaVuSans-Bold.ttf"
+
+
+def quasi_interpolant(f, nx, ny, x0, x1, y0, y1):
+    """Control heights whose spline reproduces f closely (bspline.h's fitFunction)."""
+    hx, hy = (x1 - x0) / (nx - 3), (y1 - y0) / (ny - 3)
+    w = (-1.0 / 6, 8.0 / 6, -1.0 / 6)
+    heights = []
+    for j in range(ny):
+        y = y0 + (j - 1) * hy
+        for i in range(nx):
+            x = x0 + (i - 1) * hx
+            acc = 0.0
+            for b in (-1, 0, 1):
+                for a in (-1, 0, 1):
+                    acc += w[a + 1] * w[b + 1] * f(x + a * hx, y + b * hy)
+            heights.append(acc)
+    return heights
+
+
+def refract(d, n, eta):
+    """Snell for unit d, unit n against d; None on total internal reflection."""
+    cosi = -np.sum(d * n, axis=-1, keepdims=True)
+    k = 1 - eta * eta * (1 - cosi * cosi)
+    ok = (k >= 0)[..., 0]
+    t = eta * d + (eta * cosi - np.sqrt(np.maximum(k, 0))) * n
+    return t, ok
+
+
+def landing(scene, f, fx, fy, samples=64):
+    """Where light from the surface z = f(x, y) lands on the receiver plane (numpy, the
+    engine's single-bounce model): the landing points of a grid over the aperture."""
+    ap = scene["surface"]["aperture"]
+    xs = np.linspace(ap["x"][0], ap["x"][1], samples)
+    ys = np.linspace(ap["y"][0], ap["y"][1], samples)
+    X, Y = np.meshgrid(xs, ys)
+    Z = f(X, Y)
+    P = np.stack([X, Y, Z], axis=-1)
+    n = np.stack([-fx(X, Y), -fy(X, Y), np.ones_like(X)], axis=-1)
+    n /= np.linalg.norm(n, axis=-1, keepdims=True)
+    light = scene["light"]
+    if light["type"] == "point":
+        d = P - np.array(light["position"], float)
+    else:
+        d = np.broadcast_to(np.array(light["direction"], float), P.shape).copy()
+    d /= np.linalg.norm(d, axis=-1, keepdims=True)
+    mat = scene["material"]
+    if mat["type"] == "reflective":
+        out = d - 2 * np.sum(d * n, axis=-1, keepdims=True) * n
+        ok = np.ones(X.shape, bool)
+    else:
+        nn = np.where(np.sum(d * n, axis=-1, keepdims=True) < 0, n, -n)
+        out, ok = refract(d, nn, 1.0 / mat["ior"])
+    zr = scene["receiver"]["z"]
+    t = (zr - P[..., 2]) / out[..., 2]
+    ok &= t > 0
+    hit = P + t[..., None] * out
+    return hit[..., 0][ok], hit[..., 1][ok]
+
+
+def box_around(xs, ys, margin):
+    x0, x1, y0, y1 = xs.min(), xs.max(), ys.min(), ys.max()
+    cx, cy = 0.5 * (x0 + x1), 0.5 * (y0 + y1)
+    half = 0.5 * max(x1 - x0, y1 - y0) * (1 + margin)
+    return [round(cx - half, 3), round(cx + half, 3)], [round(cy - half, 3), round(cy + half, 3)]
+
+
+def draw_target(kind, res, rng):
+    """A relative target of `res` x `res` pixels in [0, 1], the pattern inside the middle 75%."""
+    img = Image.new("F", (res, res), 0.0)
+    d = ImageDraw.Draw(img)
+    c, s = res / 2, 0.375 * res
+    if kind == "letter":
+        letter = "ABCDEFGHKLMNPRSTUVWXYZ"[rng.randint(22)]
+        font = ImageFont.truetype(FONT, int(1.3 * s))
+        grey = Image.new("L", (res, res), 0)
+        ImageDraw.Draw(grey).text((c, c), letter, fill=255, font=font, anchor="mm")
+        img = grey.convert("F")
+        img = Image.fromarray(np.asarray(img) / 255.0)
+    elif kind == "ring":
+        r = s * rng.uniform(0.6, 0.95)
+        w = s * rng.uniform(0.12, 0.25)
+        d.ellipse([c - r, c - r, c + r, c + r], fill=1.0)
+        d.ellipse([c - r + w, c - r + w, c + r - w, c + r - w], fill=0.0)
+    elif kind == "spot":
+        r = s * rng.uniform(0.35, 0.8)
+        cx, cy = c + rng.uniform(-0.2, 0.2) * s, c + rng.uniform(-0.2, 0.2) * s
+        d.ellipse([cx - r, cy - r, cx + r, cy + r], fill=1.0)
+    elif kind == "logo":
+        for _ in range(3):
+            shape = rng.randint(3)
+            cx, cy = c + rng.uniform(-0.5, 0.5) * s, c + rng.uniform(-0.5, 0.5) * s
+            r = s * rng.uniform(0.25, 0.5)
+            if shape == 0:
+                d.ellipse([cx - r, cy - r, cx + r, cy + r], fill=1.0)
+            elif shape == 1:
+                d.polygon([(cx, cy - r), (cx + r, cy + r), (cx - r, cy + r)], fill=1.0)
+            else:
+                d.rectangle([cx - r, cy - 0.3 * r, cx + r, cy + 0.3 * r], fill=1.0)
+    else:  # gradient
+        y, x = np.mgrid[0:res, 0:res] / res
+        a = rng.uniform(0, 2 * math.pi)
+        ramp = 0.3 + 0.5 * (0.5 + 0.5 * ((x - 0.5) * math.cos(a) + (y - 0.5) * math.sin(a)) * 1.4)
+        blobs = sum(rng.uniform(0.3, 0.7) * np.exp(-(((x - rng.uniform(0.3, 0.7)) ** 2 +
+                                                      (y - rng.uniform(0.3, 0.7)) ** 2) /
+                                                     (2 * rng.uniform(0.06, 0.15) ** 2)))
+                    for _ in range(2))
+        img = Image.fromarray((ramp + blobs).astype(np.float32))
+    a = np.asarray(img, dtype=np.float64)
+    return np.clip(a / a.max(), 0, 1)
+
+
+def write_png16(path, a):
+    Image.fromarray(np.round(a * 65535).astype(np.uint16)).save(path)
+
+
+def random_surface(rng, amplitude_slope, size):
+    """A smooth random surface: a few plane waves whose slopes stay under amplitude_slope."""
+    waves = []
+    for _ in range(rng.randint(2, 5)):
+        wavelength = size * rng.uniform(0.35, 1.2)
+        k = 2 * math.pi / wavelength
+        a = rng.uniform(0.4, 1.0) * amplitude_slope / k / 2
+        th = rng.uniform(0, 2 * math.pi)
+        waves.append((a, k * math.cos(th), k * math.sin(th), rng.uniform(0, 2 * math.pi)))
+    f = lambda x, y: sum(a * np.sin(kx * x + ky * y + p) for a, kx, ky, p in waves)
+    fx = lambda x, y: sum(a * kx * np.cos(kx * x + ky * y + p) for a, kx, ky, p in waves)
+    fy = lambda x, y: sum(a * ky * np.cos(kx * x + ky * y + p) for a, kx, ky, p in waves)
+    return f, fx, fy
+
+
+def make_scene(index, kind, rng, smoke=False):
+    material = "refractive" if kind == "reconstruction" or rng.rand() < 0.5 else "reflective"
+    light = "point" if rng.rand() < 0.6 else "directional"
+    size = float(rng.choice([40, 60, 80, 100, 150]))
+    half = size / 2
+    if smoke:
+        grid = 10
+    elif kind == "reconstruction":
+        grid = int(rng.choice([8, 10, 12, 16, 20, 24]))
+    else:
+        grid = int(rng.choice([8, 12, 16, 24, 32, 48, 64]))
+    L = float(np.exp(rng.uniform(math.log(50), math.log(2000))))
+    R = float(np.exp(rng.uniform(math.log(50), math.log(3000))))
+    ior = round(float(rng.uniform(1.33, 1.8)), 3)
+    res = int(rng.choice([64, 96, 128])) if not smoke else 64
+    blur = round(float(rng.choice([0, 0.5, 1.0, 1.5, 2.0])), 2)
+    splat = "bilinear" if rng.rand() < 0.5 else "nearest"
+    samples = 2048 if grid <= 16 else 1024 if grid <= 32 else 256
+    if smoke:
+        samples = 512
+    scene = {
+        "version": 1, "units": "mm",
+        "name": f"design suite {index:02d}: {kind}, {material}, {light} light",
+        "surface": {"type": "bspline", "aperture": {"x": [-half, half], "y": [-half, half]},
+                    "control_points": [grid, grid], "init": {"type": "plane", "z": 0}},
+        "render": {"samples_per_patch": samples, "splat": splat},
+    }
+    flat = (lambda x, y: 0 * x, lambda x, y: 0 * x, lambda x, y: 0 * x)
+    start = flat
+    if material == "refractive":
+        scene["material"] = {"type": "refractive", "ior": ior}
+        if light == "point":
+            scene["light"] = {"type": "point", "position": [0, 0, round(L, 2)], "intensity": 1000}
+        else:
+            tilt = rng.uniform(0, 0.25)
+            scene["light"] = {"type": "directional",
+                              "direction": [round(tilt, 4), 0, -1], "irradiance": 0.01}
+        zr = -R
+    else:
+        scene["material"] = {"type": "reflective", "reflectance": 1.0}
+        if light == "point":
+            # The paper's reflector: the light at the focus of a parabolic start.
+            f = L
+            scene["light"] = {"type": "point", "position": [0, 0, round(L, 2)], "intensity": 1000}
+            scene["surface"]["init"] = {"type": "paraboloid", "vertex_z": 0, "focal_length": round(f, 2)}
+            start = (lambda x, y, f=f: (x * x + y * y) / (4 * f), lambda x, y, f=f: x / (2 * f),
+                     lambda x, y, f=f: y / (2 * f))
+            zr = L + R  # beyond the light, the collimated beam's wall
+        else:
+            tilt = rng.uniform(0.1, 0.4)
+            scene["light"] = {"type": "directional",
+                              "direction": [round(tilt, 4), 0, -1], "irradiance": 0.01}
+            zr = R
+    scene["receiver"] = {"z": round(zr, 2), "x": [-1, 1], "y": [-1, 1], "resolution": [res, res]}
+    truth = None
+    if kind == "reconstruction":
+        # A water-like surface: slopes of a few percent, the receiver catching all its light.
+        slope = rng.uniform(0.01, 0.05) * min(1.0, 300.0 / R)
+        f, fx, fy = random_surface(rng, slope, size)
+        xs, ys = landing(scene, f, fx, fy)
+        scene["receiver"]["x"], scene["receiver"]["y"] = box_around(xs, ys, 0.15)
+        truth = quasi_interpolant(lambda x, y: float(f(x, y)), grid, grid, -half, half, -half, half)
+        scene["target"] = {"image": "target.exr", "values": "irradiance"}
+    else:
+        xs, ys = landing(scene, *start)
+        scene["receiver"]["x"], scene["receiver"]["y"] = box_around(xs, ys, 0.02)
+        scene["target"] = {"image": "target.png"}
+        if blur > 0:
+            scene["target"]["blur_sigma"] = blur
+    return scene, truth
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("out")
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--count", type=int, default=24)
+    ap.add_argument("--smoke", action="store_true")
+    ap.add_argument("--caustic", default=os.path.join(os.path.dirname(__file__), "..", "..",
+                                                      "build", "bin", "caustic"))
+    a = ap.parse_args()
+    rng = np.random.RandomState(a.seed)
+    os.makedirs(a.out, exist_ok=True)
+    kinds = ["reconstruction", "ring", "gradient"] if a.smoke else \
+        [KINDS[i % len(KINDS)] for i in range(a.count)]
+    entries = []
+    for i, kind in enumerate(kinds):
+        scene, truth = make_scene(i, kind, rng, a.smoke)
+        name = f"{i:02d}_{kind}_{scene['material']['type'][:7]}_{scene['light']['type']}"
+        d = os.path.join(a.out, name)
+        os.makedirs(d, exist_ok=True)
+        entry = {"name": name, "kind": kind, "scene": os.path.join(name, "scene.json")}
+        if truth is not None:
+            nx, ny = scene["surface"]["control_points"]
+            ap_ = scene["surface"]["aperture"]
+            surf = {"type": "bspline", "version": 1, "units": "mm", "aperture": ap_,
+                    "control_points": [nx, ny], "heights": [round(h, 7) for h in truth]}
+            with open(os.path.join(d, "truth.json"), "w") as f:
+                json.dump(surf, f, indent=1)
+            # The target: the truth's caustic with 16x the samples and another sampler.
+            render_scene = dict(scene)
+            render_scene.pop("target")
+            with open(os.path.join(d, "render.json"), "w") as f:
+                json.dump(render_scene, f, indent=2)
+            samples = 16 * scene["render"]["samples_per_patch"]
+            cmd = [a.caustic, "render", os.path.join(d, "render.json"), "--surface",
+                   os.path.join(d, "truth.json"), "--samples", str(samples), "--sampler",
+                   "jittered", "--splat", "bilinear", "-o", os.path.join(d, "target.exr")]
+            r = subprocess.run(cmd, capture_output=True, text=True)
+            if r.returncode != 0:
+                sys.exit("generate.py: rendering the target of %s failed: %s" % (name, r.stderr))
+            os.remove(os.path.join(d, "render.json"))
+            entry["truth"] = os.path.join(name, "truth.json")
+        else:
+            write_png16(os.path.join(d, "target.png"), draw_target(kind, scene["receiver"]["resolution"][0], rng))
+        with open(os.path.join(d, "scene.json"), "w") as f:
+            json.dump(scene, f, indent=2)
+            f.write("\n")
+        entries.append(entry)
+    with open(os.path.join(a.out, "suite.json"), "w") as f:
+        json.dump({"seed": a.seed, "scenes": entries}, f, indent=2)
+        f.write("\n")
+    print("wrote %d scenes to %s" % (len(entries), a.out))
+
+
+if __name__ == "__main__":
+    main()
