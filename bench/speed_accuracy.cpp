@@ -209,7 +209,7 @@ void runDesignMode(const Args& a) {
         r->render(truth->heightsMm().data(), 1, relative.pixels.data());
     } else {
 #if CAUSTIC_SPEED_ACCURACY_IMAGEIO
-        relative = loadTarget(scene);
+        relative = loadTarget(scene).image;
 #else
         throw InputError(a.scene, "/target",
                          "expected --target-surface: built without OpenImageIO");

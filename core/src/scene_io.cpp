@@ -186,7 +186,7 @@ Receiver parseReceiver(const JsonView& r) {
 }
 
 TargetSpec parseTarget(const JsonView& t, const std::string& scenePath) {
-    t.onlyKeys({"image", "blur_sigma", "values"});
+    t.onlyKeys({"image", "blur_sigma", "values", "encoding"});
     TargetSpec spec;
     spec.present = true;
     spec.imagePath = resolveRelative(scenePath, t.at("image", "an image path").string());
@@ -194,6 +194,10 @@ TargetSpec parseTarget(const JsonView& t, const std::string& scenePath) {
         spec.blurSigmaPx = t.at("blur_sigma").number(0, 1e4, "a blur sigma in pixels >= 0");
     if (t.has("values"))
         spec.irradiance = t.at("values").oneOf({"relative", "irradiance"}) == "irradiance";
+    if (t.has("encoding"))
+        spec.encoding = t.at("encoding").oneOf({"srgb", "linear"}) == "srgb"
+                            ? ImageEncoding::Srgb
+                            : ImageEncoding::Linear;
     return spec;
 }
 

@@ -16,7 +16,10 @@ namespace {
 bool imageIoAvailable() {
     return false;
 }
-Image readImageLuminance(const std::string& path) {
+std::string sampleFormatName(const LinearImage& img) {
+    return std::to_string(img.bitsPerSample) + "-bit" + (img.floatingPoint ? " float" : "");
+}
+LinearImage readImageLuminance(const std::string& path, ImageEncoding) {
     unavailable(path);
 }
 Image resampleImage(const Image& img, int width, int height) {
@@ -26,7 +29,7 @@ Image resampleImage(const Image& img, int width, int height) {
 void writeExr(const std::string& path, const Image&) {
     unavailable(path);
 }
-void writeViewablePng(const std::string& path, const Image&, double) {
+double writeViewablePng(const std::string& path, const Image&, double) {
     unavailable(path);
 }
 void writeDifferencePng(const std::string& path, const Image&, double) {

@@ -1,3 +1,4 @@
+#include <OpenImageIO/color.h>
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/imageio.h>
@@ -22,9 +23,10 @@ std::string lastError(const std::string& fallback) {
     return e;
 }
 
+// The sRGB code of a linear value in [0, 1] (clamped), OpenImageIO's curve: the same library
+// undoes it when a target is read.
 double srgbEncode(double x) {
-    x = std::clamp(x, 0.0, 1.0);
-    return x <= 0.0031308 ? 12.92 * x : 1.055 * std::pow(x, 1.0 / 2.4) - 0.055;
+    return OIIO::linear_to_sRGB(static_cast<float>(std::clamp(x, 0.0, 1.0)));
 }
 
 void writeWith(const std::string& path, const OIIO::ImageSpec& spec, OIIO::TypeDesc type,
@@ -49,7 +51,11 @@ bool imageIoAvailable() {
     return true;
 }
 
-Image readImageLuminance(const std::string& path) {
+std::string sampleFormatName(const LinearImage& img) {
+    return std::to_string(img.bitsPerSample) + "-bit" + (img.floatingPoint ? " float" : "");
+}
+
+LinearImage readImageLuminance(const std::string& path, ImageEncoding encoding) {
     std::error_code ec;
     if (!std::filesystem::is_regular_file(path, ec))
         throw InputError(path, "", "cannot read the image: no such file");
@@ -60,27 +66,39 @@ Image readImageLuminance(const std::string& path) {
     const int w = spec.width, h = spec.height, nch = spec.nchannels;
     if (w <= 0 || h <= 0 || nch <= 0)
         throw InputError(path, "", "cannot read the image: it has no pixels");
+    LinearImage out;
+    out.floatingPoint = spec.format.is_floating_point();
+    // Formats that pack fewer bits (1-, 2-, 4-bit PNG, 12-bit TIFF) say so; the readers
+    // expand them to the next whole type, full code to full code.
+    out.bitsPerSample =
+        spec.get_int_attribute("oiio:BitsPerSample", int(8 * spec.format.basesize()));
+    out.encoding = encoding == ImageEncoding::ByFormat
+                       ? encodingForSampleFormat(out.bitsPerSample, out.floatingPoint)
+                       : encoding;
     std::vector<float> data(std::size_t(w) * h * nch);
     if (!in->read_image(0, 0, 0, nch, OIIO::TypeDesc::FLOAT, data.data()))
         throw InputError(path, "", "cannot read the image (" + in->geterror() + ")");
     in->close();
+    const bool srgb = out.encoding == ImageEncoding::Srgb;
+    auto decode = [srgb](float v) { return srgb ? double(OIIO::sRGB_to_linear(v)) : double(v); };
     int alpha = spec.alpha_channel;
-    Image img(w, h);
+    out.image = Image(w, h);
     for (std::int64_t p = 0; p < std::int64_t(w) * h; ++p) {
         const float* px = &data[p * nch];
         double v;
         if (nch >= 3 && !(alpha >= 0 && alpha < 3)) {
-            v = 0.2126 * px[0] + 0.7152 * px[1] + 0.0722 * px[2];
+            // Luminance is a weighted sum of light: of the decoded channels, not of the codes.
+            v = 0.2126 * decode(px[0]) + 0.7152 * decode(px[1]) + 0.0722 * decode(px[2]);
         } else {
-            v = px[0];  // grey, or grey + alpha
+            v = decode(px[0]);  // grey, or grey + alpha
         }
         if (!std::isfinite(v))
             throw InputError(path, "",
                              "expected finite pixel values, found NaN or Inf at pixel (" +
                                  std::to_string(p % w) + ", " + std::to_string(p / w) + ")");
-        img.pixels[p] = v;
+        out.image.pixels[p] = v;
     }
-    return img;
+    return out;
 }
 
 Image resampleImage(const Image& img, int width, int height) {
@@ -108,7 +126,7 @@ void writeExr(const std::string& path, const Image& img) {
     writeWith(path, spec, OIIO::TypeDesc::FLOAT, data.data());
 }
 
-void writeViewablePng(const std::string& path, const Image& img, double white) {
+double writeViewablePng(const std::string& path, const Image& img, double white) {
     if (white <= 0) {
         std::vector<double> v(img.pixels);
         if (!v.empty()) {
@@ -125,6 +143,7 @@ void writeViewablePng(const std::string& path, const Image& img, double white) {
             static_cast<unsigned char>(std::lround(255.0 * srgbEncode(img.pixels[i] / white)));
     OIIO::ImageSpec spec(img.width, img.height, 1, OIIO::TypeDesc::UINT8);
     writeWith(path, spec, OIIO::TypeDesc::UINT8, data.data());
+    return white;
 }
 
 void writeDifferencePng(const std::string& path, const Image& diff, double limit) {

@@ -8,16 +8,23 @@
 
 namespace caustic {
 
-Image loadTarget(const Scene& scene) {
+LoadedTarget loadTarget(const Scene& scene) {
     if (!scene.target.present)
         throw InputError(scene.path, "/target",
                          "missing required key (expected {\"image\": PATH})");
-    Image img;
+    LinearImage read;
     try {
-        img = readImageLuminance(scene.target.imagePath);
+        read = readImageLuminance(scene.target.imagePath, scene.target.encoding);
     } catch (const InputError& e) {
         throw InputError(scene.path, "/target/image", e.what());
     }
+    if (scene.target.irradiance && !read.floatingPoint && read.bitsPerSample <= 8)
+        throw InputError(scene.path, "/target/values",
+                         "expected \"relative\" for an 8-bit image (" + scene.target.imagePath +
+                             "): its codes are a picture scaled to the white it was drawn or "
+                             "written with, not W/mm^2; an irradiance target needs a float or "
+                             "16-bit image, such as the EXR caustic writes beside its PNG");
+    Image img = std::move(read.image);
     for (double v : img.pixels)
         if (v < 0)
             throw InputError(
@@ -31,7 +38,17 @@ Image loadTarget(const Scene& scene) {
     // The resampling filter rings around sharp edges (a single bright pixel: -1e-8 of its
     // value); a target has no negative light, so the ringing is cut off.
     for (double& v : img.pixels) v = std::max(v, 0.0);
-    return gaussianBlur(img, scene.target.blurSigmaPx);
+    LoadedTarget t;
+    t.image = gaussianBlur(img, scene.target.blurSigmaPx);
+    t.encoding = read.encoding;
+    t.encodingFromScene = scene.target.encoding != ImageEncoding::ByFormat;
+    t.sampleFormat = sampleFormatName(read);
+    return t;
+}
+
+std::string describeEncoding(const LoadedTarget& t) {
+    return std::string(imageEncodingName(t.encoding)) + " (" +
+           (t.encodingFromScene ? "target.encoding; " : "") + t.sampleFormat + " image)";
 }
 
 }  // namespace caustic

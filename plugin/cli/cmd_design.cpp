@@ -76,7 +76,7 @@ void runDesignCommand(const DesignArgs& a) {
     const RenderSettings rs = applyRenderFlags(in.loaded.scene, a.flags, &scene);
     DesignConfig config = parseDesignConfig(in.loaded.raw, a.scene);
     applyOverrides(a, &config);
-    const Image relative = loadTarget(scene);
+    const Image relative = loadTarget(scene).image;
     std::unique_ptr<BSplineSurface> reference;
     if (!a.reference.empty()) {
         reference = std::make_unique<BSplineSurface>(loadSurface(a.reference));

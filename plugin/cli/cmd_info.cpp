@@ -48,7 +48,7 @@ void runInfo(const InfoArgs& a) {
     const auto [lo, hi] = std::minmax_element(h.begin(), h.end());
     const bool flat = *lo == *hi;
     Image target;
-    if (scene.target.present) target = loadTarget(scene);  // reports unreadable targets
+    if (scene.target.present) target = loadTarget(scene).image;  // reports unreadable targets
 
     nlohmann::json j;
     j["scene"] = a.scene;

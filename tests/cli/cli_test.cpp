@@ -116,7 +116,7 @@ TEST_F(Cli, RenderWritesLinearExrAndViewablePng) {
     ASSERT_EQ(r.code, 0) << r.err;
     ASSERT_TRUE(fs::exists(dir_ / "c.exr"));
     ASSERT_TRUE(fs::exists(dir_ / "c.png"));
-    const caustic::Image img = caustic::readImageLuminance((dir_ / "c.exr").string());
+    const caustic::Image img = caustic::readImageLuminance((dir_ / "c.exr").string()).image;
     EXPECT_EQ(img.width, 128);
     // Irradiance in W/mm^2: times the pixel area it is the flux, all of it from the aperture.
     const double pixelArea = (150.0 / 128) * (150.0 / 128);

@@ -49,6 +49,16 @@ TEST(SceneIo, ValidSceneParses) {
     EXPECT_EQ(errorPointer(validScene()), "");
 }
 
+TEST(SceneIo, TargetEncodingIsTheFormatRuleUnlessGiven) {
+    json j = validScene();
+    j["target"] = {{"image", "t.png"}};
+    EXPECT_EQ(parseScene(j, "scene.json").scene.target.encoding, ImageEncoding::ByFormat);
+    j["target"]["encoding"] = "srgb";
+    EXPECT_EQ(parseScene(j, "scene.json").scene.target.encoding, ImageEncoding::Srgb);
+    j["target"]["encoding"] = "linear";
+    EXPECT_EQ(parseScene(j, "scene.json").scene.target.encoding, ImageEncoding::Linear);
+}
+
 struct BadCase {
     const char* name;
     const char* pointer;  // where the mutation applies (json pointer)
@@ -117,6 +127,9 @@ INSTANTIATE_TEST_SUITE_P(
                 "/surface/init/focal_length"},
         BadCase{"target values", "/target", json::parse(R"({"image":"t.exr","values":"absolute"})"),
                 false, "/target/values"},
+        BadCase{"target encoding", "/target",
+                json::parse(R"({"image":"t.png","encoding":"gamma22"})"), false,
+                "/target/encoding"},
         BadCase{"directional zero", "/light",
                 json::parse(R"({"type":"directional","direction":[0,0,0],"irradiance":1})"), false,
                 "/light/direction"}));

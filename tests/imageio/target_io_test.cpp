@@ -83,7 +83,7 @@ TEST_F(TargetExtremes, SingleBrightPixelSurvivesResamplingAndBlur) {
         for (double blur : {0.0, 1.0}) {
             Image img(size, size, 0.0);
             img.at(size / 2 + (size > 4 ? 1 : 0), size / 3) = 1.0;
-            const Image t = loadTarget(sceneWith(img, blur));
+            const Image t = loadTarget(sceneWith(img, blur)).image;
             ASSERT_EQ(t.width, 32);
             ASSERT_EQ(t.height, 32);
             expectUsable(t);

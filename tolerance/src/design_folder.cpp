@@ -35,7 +35,7 @@ DesignFolder loadDesignFolder(const std::string& path) {
                          "(expected {\"image\": \"target.exr\"})");
     d.surface = initialSurface(scene);
     checkSceneWithSurface(scene, d.surface);
-    d.target = loadTarget(scene);
+    d.target = loadTarget(scene).image;
     const fs::path summary = fs::path(d.folder) / "summary.json";
     if (fs::is_regular_file(summary, ec)) d.summary = readJsonFile(summary.string());
     return d;

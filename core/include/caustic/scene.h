@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "caustic/bspline.h"
+#include "caustic/image_encoding.h"
 #include "caustic/physics.h"
 #include "caustic/sampling.h"
 #include "caustic/trace.h"
@@ -70,6 +71,9 @@ struct TargetSpec {
     // false: a relative pattern, scaled to the flux the starting surface sends onto the
     // receiver; true ("values": "irradiance"): W/mm^2 as stored, e.g. a rendered caustic.
     bool irradiance = false;
+    // How the image's values relate to light ("encoding": "srgb" or "linear"); ByFormat
+    // (absent): the file's sample format decides (image_encoding.h).
+    ImageEncoding encoding = ImageEncoding::ByFormat;
 };
 
 struct RenderSpec {

@@ -7,16 +7,31 @@
 #include <string>
 
 #include "caustic/image.h"
+#include "caustic/image_encoding.h"
 
 namespace caustic {
 
 bool imageIoAvailable();
 
-// Reads an image as one linear channel: grey as stored, RGB(A) as Rec. 709 luminance
-// 0.2126 R + 0.7152 G + 0.0722 B (alpha ignored). Pixel values are taken as stored,
-// normalised to [0, 1] for integer formats; no transfer curve is undone. Row 0 is the top of
-// the picture. Raises InputError(path, ...) for missing, unreadable or corrupt files.
-Image readImageLuminance(const std::string& path);
+// An image file's luminance in linear values, and how it was decoded.
+struct LinearImage {
+    Image image;  // one channel; integer formats give [0, 1] (full code = 1)
+    ImageEncoding encoding = ImageEncoding::Linear;  // what was undone: Srgb or Linear
+    int bitsPerSample = 0;                           // as stored: 1 to 8, 16, 32, ...
+    bool floatingPoint = false;                      // half or float samples (EXR, float TIFF)
+};
+
+// "8-bit", "16-bit", "16-bit float", "32-bit float": the sample format of an image read.
+std::string sampleFormatName(const LinearImage& img);
+
+// Reads an image as one linear channel. `encoding` ByFormat applies the rule of
+// image_encoding.h (8 bits or fewer per sample: sRGB; 16-bit and float: linear); Srgb or
+// Linear override it. Each colour channel is decoded (the sRGB curve undone, or taken as
+// stored), then RGB(A) becomes Rec. 709 luminance 0.2126 R + 0.7152 G + 0.0722 B; grey is
+// decoded as it is; alpha is ignored. Row 0 is the top of the picture. Raises
+// InputError(path, ...) for missing, unreadable or corrupt files and non-finite values.
+LinearImage readImageLuminance(const std::string& path,
+                               ImageEncoding encoding = ImageEncoding::ByFormat);
 
 // Resamples to width x height with OpenImageIO's default filter (area-weighted when
 // shrinking), keeping the mean value.
@@ -26,8 +41,11 @@ Image resampleImage(const Image& img, int width, int height);
 void writeExr(const std::string& path, const Image& img);
 
 // Writes an 8-bit grey PNG for viewing: value / whiteValue clamped to [0, 1], then the sRGB
-// transfer curve. whiteValue <= 0 picks the image's 99.9th percentile.
-void writeViewablePng(const std::string& path, const Image& img, double whiteValue = 0);
+// transfer curve, rounded to the nearest code. whiteValue <= 0 picks the image's 99.9th
+// percentile. Returns the white used. Read back (readImageLuminance: 8-bit is sRGB), the file
+// gives min(value / white, 1) to within half the linear width of its code (at most
+// (1 - sRGB^-1(254/255)) / 2 = 1.14/255, near white; under 1/255 below 0.8).
+double writeViewablePng(const std::string& path, const Image& img, double whiteValue = 0);
 
 // Writes an 8-bit RGB PNG of a signed image with a diverging map: blue < 0 < red, white at 0,
 // full colour at +-limit (limit <= 0: the largest magnitude).

@@ -357,13 +357,13 @@ knots_x[k] = x0 + (k - 3) * pitch_x, and the aperture is the parametric domain
 
     m.def(
         "load_target",
-        [](const LoadedScene& scene) { return imageToArray(loadTarget(scene.scene)); },
+        [](const LoadedScene& scene) { return imageToArray(loadTarget(scene.scene).image); },
         py::arg("scene"),
         "The scene's target at the receiver's resolution, blurred as the scene says (relative "
         "values: design scales them to the flux the surface delivers).");
     m.def(
         "read_image",
-        [](py::handle path) { return imageToArray(readImageLuminance(pathArg(path))); },
+        [](py::handle path) { return imageToArray(readImageLuminance(pathArg(path)).image); },
         py::arg("path"),
         "An image file as a (height, width) array of luminance (row 0 the top of the picture).");
     m.def(

@@ -72,7 +72,7 @@ DesignResult design(const LoadedScene& loaded, py::handle outputDir, py::handle 
     checkSceneWithSurface(scene, start);
     const std::string out = pathArg(outputDir);
     if (!out.empty()) prepareDesignFolder(out);
-    const Image relative = loadTarget(scene);
+    const Image relative = loadTarget(scene).image;
     auto renderer = makeRenderer(scene, start.grid(), rs, threads, backend);
     const py::object stop = cancelPredicate(cancel);
     if (!progress.is_none() && !PyCallable_Check(progress.ptr()))
