@@ -76,7 +76,8 @@ void runDesignCommand(const DesignArgs& a) {
     const RenderSettings rs = applyRenderFlags(in.loaded.scene, a.flags, &scene);
     DesignConfig config = parseDesignConfig(in.loaded.raw, a.scene);
     applyOverrides(a, &config);
-    const Image relative = loadTarget(scene).image;
+    const LoadedTarget target = loadTarget(scene);
+    const Image& relative = target.image;
     std::unique_ptr<BSplineSurface> reference;
     if (!a.reference.empty()) {
         reference = std::make_unique<BSplineSurface>(loadSurface(a.reference));
@@ -141,6 +142,7 @@ void runDesignCommand(const DesignArgs& a) {
                                 .settings = rs,
                                 .config = config,
                                 .outcome = outcome,
+                                .target = target,
                                 .convergenceCsv = csv};
     nlohmann::json geometry;
     if (reference) {

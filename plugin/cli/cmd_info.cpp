@@ -47,8 +47,8 @@ void runInfo(const InfoArgs& a) {
     const auto& h = s.heightsMm();
     const auto [lo, hi] = std::minmax_element(h.begin(), h.end());
     const bool flat = *lo == *hi;
-    Image target;
-    if (scene.target.present) target = loadTarget(scene).image;  // reports unreadable targets
+    LoadedTarget target;
+    if (scene.target.present) target = loadTarget(scene);  // reports unreadable targets
 
     nlohmann::json j;
     j["scene"] = a.scene;
@@ -106,11 +106,17 @@ void runInfo(const InfoArgs& a) {
                  {"on_receiver_w", receivedW},
                  {"on_receiver_share", incidentW > 0 ? receivedW / incidentW : 0.0}};
     if (flat) j["flux"]["through_aperture_analytic_w"] = flatApertureFluxW(scene, *lo);
-    j["target"] = scene.target.present
-                      ? nlohmann::json{{"image", scene.target.imagePath},
-                                       {"blur_sigma_px", scene.target.blurSigmaPx},
-                                       {"resampled_to", {target.width, target.height}}}
-                      : nlohmann::json(nullptr);
+    j["target"] =
+        scene.target.present
+            ? nlohmann::json{{"image", scene.target.imagePath},
+                             {"values", scene.target.irradiance ? "irradiance" : "relative"},
+                             {"sample_format", target.sampleFormat},
+                             {"encoding", imageEncodingName(target.encoding)},
+                             {"encoding_from",
+                              target.encodingFromScene ? "scene" : "sample format"},
+                             {"blur_sigma_px", scene.target.blurSigmaPx},
+                             {"resampled_to", {target.image.width, target.image.height}}}
+            : nlohmann::json(nullptr);
 
     if (a.json) {
         std::printf("%s\n", j.dump(2).c_str());
@@ -167,10 +173,15 @@ void runInfo(const InfoArgs& a) {
         std::printf(" (closed form for this flat surface: %.6g W)", flatApertureFluxW(scene, *lo));
     std::printf("\n             %.6g W reaches the receiver (%.2f%%)\n", receivedW,
                 incidentW > 0 ? 100.0 * receivedW / incidentW : 0.0);
-    if (scene.target.present)
+    if (scene.target.present) {
         std::printf("target       %s (resampled to %d x %d, blur sigma %g px)\n",
-                    scene.target.imagePath.c_str(), target.width, target.height,
+                    scene.target.imagePath.c_str(), target.image.width, target.image.height,
                     scene.target.blurSigmaPx);
+        std::printf("             read as %s: %s, %s\n", describeEncoding(target).c_str(),
+                    target.encoding == ImageEncoding::Srgb ? "decoded to linear light"
+                                                           : "values taken as stored",
+                    scene.target.irradiance ? "in W/mm^2" : "a relative pattern");
+    }
 }
 
 }  // namespace

@@ -34,7 +34,7 @@ void runRender(const RenderArgs& a) {
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
     writeExr(exrPath, img);
-    writeViewablePng(pngPath, img);
+    const double white = writeViewablePng(pngPath, img);
     const double fluxW = img.sum() * scene.receiver.pixelAreaMm2();
     std::printf("rendered %lld samples (%d patches x %d) in %.3f s on %s\n",
                 static_cast<long long>(renderer->samplesPerEvaluation()),
@@ -42,8 +42,12 @@ void runRender(const RenderArgs& a) {
                 renderer->name().c_str());
     std::printf("flux on the receiver: %.6g W; peak irradiance %.6g W/mm^2\n", fluxW,
                 *std::max_element(img.pixels.begin(), img.pixels.end()));
-    std::printf("wrote %s (linear irradiance, W/mm^2)\nwrote %s (viewable)\n", exrPath.c_str(),
-                pngPath.c_str());
+    std::printf("wrote %s (linear irradiance, W/mm^2)\n", exrPath.c_str());
+    // The PNG read back as a target (8-bit: sRGB) is irradiance / white, clipped at 1.
+    std::printf(
+        "wrote %s (viewable: 8-bit sRGB of irradiance / %.6g W/mm^2, the 99.9th "
+        "percentile; brighter pixels clip)\n",
+        pngPath.c_str(), white);
 }
 
 }  // namespace

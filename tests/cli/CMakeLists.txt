@@ -9,7 +9,7 @@ add_dependencies(caustic_cli_tests caustic)
 gtest_discover_tests(caustic_cli_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(caustic_design_tests design_test.cpp)
-target_link_libraries(caustic_design_tests PRIVATE caustic_test_support GTest::gtest_main nlohmann_json::nlohmann_json)
+target_link_libraries(caustic_design_tests PRIVATE caustic_imageio caustic_test_support GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(caustic_design_tests PRIVATE
   CAUSTIC_BIN="$<TARGET_FILE:caustic>" CAUSTIC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   CAUSTIC_HAVE_CAD=$<TARGET_EXISTS:caustic_cad>)

@@ -97,6 +97,45 @@ TEST_F(Cli, InfoSaysWhatIsModelled) {
     EXPECT_NE(r.out.find("Fresnel transmission, absorption 0.001 /mm"), std::string::npos) << r.out;
 }
 
+TEST_F(Cli, InfoPrintsTheTargetEncodingItApplied) {
+    if (!CAUSTIC_HAVE_OIIO) GTEST_SKIP() << "built without OpenImageIO";
+    // A ramp as an 8-bit PNG (sRGB by the rule) and as an EXR (linear).
+    caustic::Image ramp(16, 16);
+    for (std::size_t i = 0; i < ramp.pixels.size(); ++i) ramp.pixels[i] = double(i + 1) / 256;
+    caustic::writeViewablePng((dir_ / "ramp.png").string(), ramp, 1.0);
+    caustic::writeExr((dir_ / "ramp.exr").string(), ramp);
+    struct Case {
+        json target;
+        std::string encoding, from, line;
+    };
+    const Case cases[] = {
+        {{{"image", "ramp.png"}}, "srgb", "sample format", "read as srgb (8-bit image)"},
+        {{{"image", "ramp.exr"}}, "linear", "sample format", "read as linear (32-bit float image)"},
+        {{{"image", "ramp.png"}, {"encoding", "linear"}},
+         "linear",
+         "scene",
+         "read as linear (target.encoding; 8-bit image)"},
+    };
+    for (const Case& c : cases) {
+        json j = water();
+        j["target"] = c.target;
+        const fs::path scene = writeScene(j);
+        Result r = run("info " + scene.string() + " --json", dir_);
+        ASSERT_EQ(r.code, 0) << r.err;
+        const json t = json::parse(r.out)["target"];
+        EXPECT_EQ(t["encoding"], c.encoding) << c.target;
+        EXPECT_EQ(t["encoding_from"], c.from) << c.target;
+        r = run("info " + scene.string(), dir_);
+        EXPECT_NE(r.out.find(c.line), std::string::npos) << r.out;
+    }
+    // An unknown encoding names the key.
+    json j = water();
+    j["target"] = {{"image", "ramp.png"}, {"encoding", "gamma22"}};
+    const Result r = run("info " + writeScene(j).string(), dir_);
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find("/target/encoding"), std::string::npos) << r.err;
+}
+
 TEST_F(Cli, QualityPresetsSetTheSamplesPerPatch) {
     const fs::path scene = writeScene(water());
     for (const auto& [q, n] : {std::pair{"draft", 256}, {"standard", 2048}, {"final", 16384}}) {

@@ -6,12 +6,14 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
 
+#include "caustic/image_io.h"
 #include "command.h"
 
 namespace {
@@ -80,6 +82,40 @@ TEST_F(Design, WritesEveryOutputAndImproves) {
     const std::string csv = slurp(out / "convergence.csv");
     EXPECT_EQ(csv.rfind("run,iteration,evaluations,mse,best_mse,a_k,c_k", 0), 0u);
     EXPECT_GE(std::count(csv.begin(), csv.end(), '\n'), 7);
+}
+
+TEST_F(Design, ViewsReadBackAsTheirExrsAndTheEncodingIsRecorded) {
+    const fs::path out = dir_ / "out";
+    ASSERT_EQ(run("design " + scene_.string() + " -o " + out.string() + " --quiet --iterations 5",
+                  dir_ / "log.txt"),
+              0)
+        << slurp(dir_ / "log.txt");
+    const json s = json::parse(slurp(out / "summary.json"));
+    EXPECT_EQ(s["target"]["encoding"], "linear");  // the scene's target is an EXR
+    EXPECT_EQ(s["target"]["sample_format"], "32-bit float");
+    EXPECT_EQ(s["target"]["encoding_from"], "sample format");
+    const json folderScene = json::parse(slurp(out / "scene.json"));
+    EXPECT_EQ(folderScene["target"]["encoding"], "linear");
+    // caustic.png and target.png, read as targets (8-bit: sRGB), are caustic.exr and target.exr
+    // divided by the one white of summary.json, to within 8-bit sRGB quantisation (at most
+    // 1.14/255 of the white, next to it); nothing clips, as the white is the larger peak.
+    const double white = s["png_white_w_per_mm2"];
+    double peak = 0;
+    for (const char* name : {"caustic", "target"}) {
+        const caustic::LinearImage exr =
+            caustic::readImageLuminance((out / name).string() + ".exr");
+        const caustic::LinearImage png =
+            caustic::readImageLuminance((out / name).string() + ".png");
+        EXPECT_EQ(png.encoding, caustic::ImageEncoding::Srgb);
+        ASSERT_EQ(png.image.pixels.size(), exr.image.pixels.size());
+        double maxErr = 0;
+        for (std::size_t i = 0; i < exr.image.pixels.size(); ++i) {
+            peak = std::max(peak, exr.image.pixels[i]);
+            maxErr = std::max(maxErr, std::fabs(png.image.pixels[i] - exr.image.pixels[i] / white));
+        }
+        EXPECT_LE(maxErr, 1.14 / 255) << name;
+    }
+    EXPECT_NEAR(peak / white, 1.0, 1e-6);  // the EXRs hold floats
 }
 
 #if CAUSTIC_HAVE_CAD

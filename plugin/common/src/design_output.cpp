@@ -30,7 +30,9 @@ nlohmann::json selfContainedScene(const nlohmann::json& raw, const Scene& scene,
     nlohmann::json j = raw;
     j["surface"]["init"] = {{"type", "file"}, {"path", "surface.json"}};
     // target.exr holds W/mm^2 as the objective used them: a rerun takes them as they are.
-    j["target"] = {{"image", "target.exr"}, {"values", "irradiance"}};
+    // (A float EXR is linear by the format rule; the encoding is written out all the same, so
+    // that the folder does not depend on the rule.)
+    j["target"] = {{"image", "target.exr"}, {"values", "irradiance"}, {"encoding", "linear"}};
     j["render"] = {{"samples_per_patch", rs.samplesPerPatch},
                    {"splat", splatName(rs.splat)},
                    {"sampler", samplerName(rs.sampler.kind)},
@@ -96,8 +98,11 @@ DesignFolderWritten writeDesignFolder(const std::string& folder, const DesignFol
     renderer.render(outcome.best.heightsMm().data(), 1, caustic.pixels.data());
     Image diff = caustic;
     for (std::size_t i = 0; i < diff.pixels.size(); ++i) diff.pixels[i] -= outcome.target.pixels[i];
+    // One white for both views, so that they compare; the larger peak, so that neither clips
+    // and a view read back as a target is its EXR's pattern.
     double white = 0;
     for (double v : outcome.target.pixels) white = std::max(white, v);
+    for (double v : caustic.pixels) white = std::max(white, v);
     saveSurface(outcome.best, (dir / "surface.json").string());
     writeExr((dir / "caustic.exr").string(), caustic);
     writeViewablePng((dir / "caustic.png").string(), caustic, white);
@@ -124,7 +129,14 @@ DesignFolderWritten writeDesignFolder(const std::string& folder, const DesignFol
           {"sampler", samplerName(c.settings.sampler.kind)},
           {"samples_per_evaluation", renderer.samplesPerEvaluation()},
           {"backend", renderer.name()}}},
+        {"target",
+         {{"image", scene.target.imagePath},
+          {"values", scene.target.irradiance ? "irradiance" : "relative"},
+          {"sample_format", c.target.sampleFormat},
+          {"encoding", imageEncodingName(c.target.encoding)},
+          {"encoding_from", c.target.encodingFromScene ? "scene" : "sample format"}}},
         {"target_flux_w", outcome.targetFluxW},
+        {"png_white_w_per_mm2", white},
         {"initial_mse", outcome.initialMse},
         {"best_mse", r.bestMse},
         {"final_mse", r.finalMse},

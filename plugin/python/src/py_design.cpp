@@ -72,7 +72,8 @@ DesignResult design(const LoadedScene& loaded, py::handle outputDir, py::handle 
     checkSceneWithSurface(scene, start);
     const std::string out = pathArg(outputDir);
     if (!out.empty()) prepareDesignFolder(out);
-    const Image relative = loadTarget(scene).image;
+    const LoadedTarget target = loadTarget(scene);
+    const Image& relative = target.image;
     auto renderer = makeRenderer(scene, start.grid(), rs, threads, backend);
     const py::object stop = cancelPredicate(cancel);
     if (!progress.is_none() && !PyCallable_Check(progress.ptr()))
@@ -154,7 +155,8 @@ DesignResult design(const LoadedScene& loaded, py::handle outputDir, py::handle 
                                               .scene = scene,
                                               .settings = rs,
                                               .config = config,
-                                              .outcome = *outcome};
+                                              .outcome = *outcome,
+                                              .target = target};
             written = writeDesignFolder(out, content, *renderer);
         }
         caustic = written.caustic;

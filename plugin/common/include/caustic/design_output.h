@@ -12,6 +12,7 @@
 #include "caustic/image.h"
 #include "caustic/renderer.h"
 #include "caustic/scene.h"
+#include "caustic/target_io.h"
 
 namespace caustic {
 
@@ -34,6 +35,7 @@ struct DesignFolderContent {
     const RenderSettings& settings;
     const DesignConfig& config;
     const DesignOutcome& outcome;
+    const LoadedTarget& target;    // how the scene's target was read (summary.json's "target")
     std::string convergenceCsv{};  // the whole file; empty: built from outcome.records
     nlohmann::json extraSummary = nlohmann::json::object();  // merged into summary.json
 };
@@ -47,7 +49,9 @@ struct DesignFolderWritten {
 
 // Renders the best surface with `renderer` (made for content.scene) and writes every file of
 // designFolderFiles(), each atomically. The scene.json written is self-contained: its
-// surface.init is surface.json and its target.image is target.exr.
+// surface.init is surface.json and its target.image is target.exr. caustic.png and
+// target.png share one white, the larger of the two images' peaks, so neither clips and each
+// reads back as its EXR divided by that white (to within 8-bit quantisation).
 DesignFolderWritten writeDesignFolder(const std::string& folder, const DesignFolderContent& content,
                                       Renderer& renderer);
 
