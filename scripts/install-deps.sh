@@ -9,7 +9,7 @@ PACKAGES=(
   libocct-foundation-dev libocct-modeling-data-dev libocct-modeling-algorithms-dev
   libocct-data-exchange-dev libtbb-dev libopenmesh-dev
   libnlopt-cxx-dev
-  python3 python3-dev pybind11-dev python3-pytest python3-numpy python3-matplotlib
+  python3 python3-dev pybind11-dev python3-pytest python3-numpy python3-matplotlib python3-pil
   admesh freecad chromium xvfb xauth clang-format
 )
 

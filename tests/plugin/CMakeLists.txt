@@ -9,7 +9,7 @@ set(CAUSTIC_PYTEST_ENV
   "CAUSTIC_BIN=$<TARGET_FILE:caustic>"
   "CAUSTIC_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
   "PYTHONDONTWRITEBYTECODE=1")
-foreach(suite scene_surface render design export tolerance)
+foreach(suite scene_surface render design export tolerance images)
   string(REPLACE "_" ";" words ${suite})
   set(name "")
   foreach(w ${words})

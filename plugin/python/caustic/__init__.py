@@ -35,6 +35,7 @@ from ._caustic import (  # noqa: F401
     render,
     tolerance,
     write_exr,
+    write_png,
 )
 
 __version__ = "0.1.0"
@@ -61,5 +62,5 @@ def bspline_poles(surface):
 __all__ = [
     "Cancelled", "DesignResult", "InputError", "Scene", "Surface", "backends", "bspline_poles",
     "design", "export", "has_cad", "has_tolerance", "load_scene", "load_surface", "load_target",
-    "parse_scene", "read_image", "render", "tolerance", "write_exr",
+    "parse_scene", "read_image", "render", "tolerance", "write_exr", "write_png",
 ]

@@ -363,9 +363,34 @@ knots_x[k] = x0 + (k - 3) * pitch_x, and the aperture is the parametric domain
         "values: design scales them to the flux the surface delivers).");
     m.def(
         "read_image",
-        [](py::handle path) { return imageToArray(readImageLuminance(pathArg(path)).image); },
-        py::arg("path"),
-        "An image file as a (height, width) array of luminance (row 0 the top of the picture).");
+        [](py::handle path, py::handle encoding) {
+            ImageEncoding e = ImageEncoding::ByFormat;
+            if (!encoding.is_none()) {
+                const std::string s = py::isinstance<py::str>(encoding)
+                                          ? encoding.cast<std::string>()
+                                          : std::string(py::str(encoding));
+                if (s != "srgb" && s != "linear")
+                    throw InputError("", "encoding",
+                                     "expected None, \"srgb\" or \"linear\", got " + s);
+                e = s == "srgb" ? ImageEncoding::Srgb : ImageEncoding::Linear;
+            }
+            return imageToArray(readImageLuminance(pathArg(path), e).image);
+        },
+        py::arg("path"), py::arg("encoding") = py::none(),
+        "An image file as a (height, width) array of linear luminance (row 0 the top of the "
+        "picture), decoded as a target is (docs/scene-format.md): encoding None: 8-bit images "
+        "are sRGB and are decoded, 16-bit and float ones are linear; \"srgb\" or \"linear\" "
+        "override that.");
+    m.def(
+        "write_png",
+        [](py::handle path, py::handle image, double white) {
+            return writeViewablePng(pathArg(path), arrayToImage(image, "image"), white);
+        },
+        py::arg("path"), py::arg("image"), py::arg("white") = 0.0,
+        "Writes a (height, width) array as an 8-bit sRGB PNG, as caustic writes its views: "
+        "value / white clamped to [0, 1], sRGB-encoded (white <= 0: the 99.9th percentile). "
+        "Returns the white used. read_image gives back min(value / white, 1) to within 8-bit "
+        "quantisation.");
     m.def(
         "write_exr",
         [](py::handle path, py::handle image) {
