@@ -1,11 +1,15 @@
 """read_image() and write_png(): target files decoded as the scene format says (8-bit sRGB,
-16-bit and float linear, an override), and PNGs that read back as what was written."""
+16-bit and float linear, an override), PNGs that read back as what was written, and the
+samples' targets asking for the patterns they were made for."""
+import importlib.util
+import json
 
 import numpy as np
 import pytest
 from PIL import Image
 
 import caustic
+from conftest import SOURCE_DIR
 
 
 def srgb_to_linear(e):
@@ -57,3 +61,31 @@ def test_the_design_folder_records_the_target_encoding(design_scene, tmp_path):
     for name, exr in (("caustic", r.caustic), ("target", r.target)):
         back = caustic.read_image(tmp_path / "out" / (name + ".png"))
         assert np.abs(back - exr / white).max() <= WORST_8_BIT + 1e-6, name
+
+
+def _make_target_module():
+    spec = importlib.util.spec_from_file_location(
+        "make_target", SOURCE_DIR / "samples/freecad/make_target.py")
+    m = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(m)
+    return m
+
+
+def test_the_samples_targets_ask_for_the_patterns_they_mean():
+    # The workbench sample's ring: its generator's linear pattern, stored sRGB-encoded.
+    ring = caustic.read_image(SOURCE_DIR / "samples/freecad/ring.png")
+    want = _make_target_module().ring_pattern()
+    assert ring.shape == want.shape
+    assert np.abs(ring - want).max() <= WORST_8_BIT + 1e-6
+    # The E: black and white only, the same under either encoding.
+    e = caustic.read_image(SOURCE_DIR / "samples/e_reflector/letter_e.png")
+    assert set(np.unique(np.round(e, 6))) == {0.0, 1.0}
+    np.testing.assert_array_equal(
+        e, caustic.read_image(SOURCE_DIR / "samples/e_reflector/letter_e.png", encoding="linear"))
+    # The reconstruction targets are float EXRs of irradiance: linear, as stored.
+    for case in ("smooth", "rough", "very_rough"):
+        scene = json.loads((SOURCE_DIR / "samples/reconstruction" / (case + ".json")).read_text())
+        assert scene["target"]["image"].endswith(".exr")
+        path = SOURCE_DIR / "samples/reconstruction" / scene["target"]["image"]
+        np.testing.assert_array_equal(caustic.read_image(path),
+                                      caustic.read_image(path, encoding="linear"))
