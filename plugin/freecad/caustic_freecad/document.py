@@ -107,7 +107,10 @@ def place_image(doc, image_path, scene, name):
 
 
 def place_target_image(doc, scene_obj):
-    """The scene's target on its receiver, where the caustic should appear."""
+    """The scene's target on its receiver, where the caustic should appear. FreeCAD shows the
+    file as a screen does: for an 8-bit target read by the format rule (sRGB) that is the light
+    it asks for; with TargetEncoding "linear" the light asked for is brighter in the mid-tones
+    than the picture."""
     scene = caustic.parse_scene(scene_object.to_scene_dict(scene_obj), "scene.json")
     return place_image(doc, scene_obj.TargetImage, scene, scene_obj.Name + "Target")
 

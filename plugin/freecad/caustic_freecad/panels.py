@@ -70,6 +70,12 @@ class ScenePanel:
         row.addWidget(self.image)
         row.addWidget(browse)
         f.addRow("Image", row)
+        self.encoding = _combo(["by format", "srgb", "linear"], d["target_encoding"])
+        self.encoding.setToolTip(
+            "How the image's values relate to light. By format: 8-bit images (PNG, JPEG) are "
+            "sRGB-encoded, as drawn on a screen, and are decoded; 16-bit and float images "
+            "(EXR) are linear. srgb or linear override that.")
+        f.addRow("Encoding", self.encoding)
         self.blur = _spin(d["blur_sigma_px"], 0, 50, 1, "px")
         f.addRow("Blur", self.blur)
         layout.addWidget(target)
@@ -129,7 +135,8 @@ class ScenePanel:
 
     def params(self):
         return {
-            "target_image": self.image.text(), "blur_sigma_px": self.blur.value(),
+            "target_image": self.image.text(), "target_encoding": self.encoding.currentText(),
+            "blur_sigma_px": self.blur.value(),
             "light": self.light.currentText(), "light_z": self.light_z.value(),
             "intensity_w_per_sr": self.intensity.value(),
             "irradiance_w_per_mm2": self.irradiance.value(),

@@ -12,6 +12,8 @@ Vector = FreeCAD.Vector
 PROPERTIES = [
     ("TargetImage", "App::PropertyFile", "Target", "target_image",
      "the pattern the caustic should show (PNG, TIFF, EXR, JPEG)"),
+    ("TargetEncoding", "App::PropertyEnumeration", "Target", "target_encoding",
+     ["by format", "srgb", "linear"]),
     ("BlurSigma", "App::PropertyFloat", "Target", "blur_sigma_px",
      "Gaussian blur of the target, pixels"),
     ("LightType", "App::PropertyEnumeration", "Light", "light", ["point", "directional"]),
@@ -41,6 +43,19 @@ PROPERTIES = [
 ]
 
 
+def _add_properties(obj, p):
+    """Adds the PROPERTIES `obj` lacks, set from the parameters `p`."""
+    for name, kind, group, key, doc in PROPERTIES:
+        if hasattr(obj, name):
+            continue
+        if kind == "App::PropertyEnumeration":
+            obj.addProperty(kind, name, group, "")
+            setattr(obj, name, doc)
+        else:
+            obj.addProperty(kind, name, group, doc)
+        setattr(obj, name, p[key])
+
+
 def _value(prop):
     return prop.Value if hasattr(prop, "Value") else prop
 
@@ -52,14 +67,7 @@ class SceneProxy:
         obj.Proxy = self
         p = dict(scene_params.DEFAULTS)
         p.update(params or {})
-        for name, kind, group, key, doc in PROPERTIES:
-            if kind == "App::PropertyEnumeration":
-                obj.addProperty(kind, name, group, "")
-                setattr(obj, name, doc)
-                setattr(obj, name, p[key])
-            else:
-                obj.addProperty(kind, name, group, doc)
-                setattr(obj, name, p[key])
+        _add_properties(obj, p)
         obj.addProperty("App::PropertyString", "SceneName", "Target", "the scene's name")
         obj.SceneName = p["name"]
 
@@ -68,6 +76,10 @@ class SceneProxy:
 
     def onDocumentRestored(self, obj):
         obj.Proxy = self
+        # A document saved before a parameter existed gets it at its default. (The target
+        # encoding's is the format rule, as for a scene file of that age: an 8-bit target is
+        # now read as the sRGB picture it is, not as linear codes.)
+        _add_properties(obj, scene_params.DEFAULTS)
 
     # FreeCAD 0.20 pickles proxies through these (nothing to keep: the properties are it).
     def __getstate__(self):

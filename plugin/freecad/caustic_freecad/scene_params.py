@@ -9,6 +9,8 @@ below; a reflector has both above. Lengths in mm.
 DEFAULTS = {
     "name": "caustic design",
     "target_image": "",          # any image OpenImageIO reads; relative patterns
+    "target_encoding": "by format",  # "by format" (8-bit: sRGB; 16-bit, float: linear),
+                                     # "srgb" or "linear" (docs/scene-format.md, "Encoding")
     "blur_sigma_px": 1.0,
     "light": "point",            # "point" or "directional"
     "light_z": 200.0,            # point light height, mm
@@ -73,4 +75,6 @@ def scene_dict(params):
     }
     if p["target_image"]:
         scene["target"] = {"image": p["target_image"], "blur_sigma": p["blur_sigma_px"]}
+        if p["target_encoding"] != "by format":
+            scene["target"]["encoding"] = p["target_encoding"]
     return scene

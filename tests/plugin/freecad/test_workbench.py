@@ -97,6 +97,23 @@ class SceneObject(WorkbenchTest):
         self.assertEqual(document.work_folder(self.doc, again),
                          os.path.join(self.tmp, "scene_caustic", again.Name))
 
+    def test_target_encoding_goes_into_the_scene_and_old_documents_get_it(self):
+        obj = scene_object.make_scene(self.doc, small_params(self.target))
+        self.assertEqual(obj.TargetEncoding, "by format")
+        self.assertNotIn("encoding", scene_object.to_scene_dict(obj)["target"])
+        obj.TargetEncoding = "linear"
+        self.assertEqual(scene_object.to_scene_dict(obj)["target"]["encoding"], "linear")
+        # A document saved before the property existed opens with it, at the format rule.
+        obj.removeProperty("TargetEncoding")
+        path = os.path.join(self.tmp, "old.FCStd")
+        self.doc.saveAs(path)
+        FreeCAD.closeDocument(self.doc.Name)
+        self.doc = FreeCAD.openDocument(path)
+        (again,) = document.scene_objects(self.doc)
+        self.assertEqual(again.TargetEncoding, "by format")
+        self.assertTrue(caustic.parse_scene(scene_object.to_scene_dict(again),
+                                            "scene.json").has_target)
+
     def test_bad_parameters_raise_input_error_naming_the_key(self):
         obj = scene_object.make_scene(self.doc, small_params(self.target, ior=0.0))
         with self.assertRaises(caustic.InputError) as e:
