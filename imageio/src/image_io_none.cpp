@@ -16,9 +16,6 @@ namespace {
 bool imageIoAvailable() {
     return false;
 }
-std::string sampleFormatName(const LinearImage& img) {
-    return std::to_string(img.bitsPerSample) + "-bit" + (img.floatingPoint ? " float" : "");
-}
 LinearImage readImageLuminance(const std::string& path, ImageEncoding) {
     unavailable(path);
 }

@@ -51,10 +51,6 @@ bool imageIoAvailable() {
     return true;
 }
 
-std::string sampleFormatName(const LinearImage& img) {
-    return std::to_string(img.bitsPerSample) + "-bit" + (img.floatingPoint ? " float" : "");
-}
-
 LinearImage readImageLuminance(const std::string& path, ImageEncoding encoding) {
     std::error_code ec;
     if (!std::filesystem::is_regular_file(path, ec))

@@ -22,7 +22,9 @@ struct LinearImage {
 };
 
 // "8-bit", "16-bit", "16-bit float", "32-bit float": the sample format of an image read.
-std::string sampleFormatName(const LinearImage& img);
+inline std::string sampleFormatName(const LinearImage& img) {
+    return std::to_string(img.bitsPerSample) + "-bit" + (img.floatingPoint ? " float" : "");
+}
 
 // Reads an image as one linear channel. `encoding` ByFormat applies the rule of
 // image_encoding.h (8 bits or fewer per sample: sRGB; 16-bit and float: linear); Srgb or
