@@ -45,8 +45,8 @@ void writeExr(const std::string& path, const Image& img);
 // Writes an 8-bit grey PNG for viewing: value / whiteValue clamped to [0, 1], then the sRGB
 // transfer curve, rounded to the nearest code. whiteValue <= 0 picks the image's 99.9th
 // percentile. Returns the white used. Read back (readImageLuminance: 8-bit is sRGB), the file
-// gives min(value / white, 1) to within half the linear width of its code (at most
-// (1 - sRGB^-1(254/255)) / 2 = 1.14/255, near white; under 1/255 below 0.8).
+// gives min(value / white, 1) to within half a code, in linear light: at most
+// 1 - sRGB^-1(254.5/255) = 1.14/255 just below the white, under 1/255 below 0.8 of it.
 double writeViewablePng(const std::string& path, const Image& img, double whiteValue = 0);
 
 // Writes an 8-bit RGB PNG of a signed image with a diverging map: blue < 0 < red, white at 0,
