@@ -16,7 +16,7 @@ namespace {
 bool imageIoAvailable() {
     return false;
 }
-Image readImageLuminance(const std::string& path) {
+LinearImage readImageLuminance(const std::string& path, ImageEncoding) {
     unavailable(path);
 }
 Image resampleImage(const Image& img, int width, int height) {
@@ -26,7 +26,7 @@ Image resampleImage(const Image& img, int width, int height) {
 void writeExr(const std::string& path, const Image&) {
     unavailable(path);
 }
-void writeViewablePng(const std::string& path, const Image&, double) {
+double writeViewablePng(const std::string& path, const Image&, double) {
     unavailable(path);
 }
 void writeDifferencePng(const std::string& path, const Image&, double) {
