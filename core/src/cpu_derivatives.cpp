@@ -60,8 +60,9 @@ struct DerivativeBlock {
 };
 
 // The derivatives of a block of samples, in a loop of their own that GCC vectorises (as
-// cpu_renderer.cpp's traceBlock) without the physics: the splat's scattered loads and stores
-// stay out of it.
+// cpu_renderer.cpp's traceBlock does the plain trace): the splat's scattered loads and stores
+// stay out of it. No `omp simd` here: it turns the dual numbers' aggregates into per-lane
+// arrays, which keeps GCC 12 from vectorising at all; the restrict pointers suffice.
 template <LightType L, MaterialType M, bool X>
 [[gnu::noinline, gnu::flatten]] void traceDerivativeBlock(
     const TraceParams& params, const PhysicsParams& physics, const SpanPoly<float>& spanPoly,
@@ -76,7 +77,6 @@ template <LightType L, MaterialType M, bool X>
     float* __restrict dfx = out.dfx;
     float* __restrict dfy = out.dfy;
     float* __restrict dfl = out.dfl;
-#pragma omp simd
     for (int k = 0; k < m; ++k) {
         const HitDerivative h =
             sampleDerivative<L, M, X>(p, x, span, pi, pj, u[k], v[k], key, s0 + k);
@@ -137,10 +137,16 @@ void CpuRenderer::tangentChunk(Chunk& c, const double* heights, const double* di
             const float *u, *v;
             samplePoints(patch, s0, m, us, vs, &u, &v);
             traceDerivativeBlock<L, M, X>(p, physics_, span, pi, pj, key, s0, u, v, m, block);
+            alignas(64) float dz[kBlock], dzu[kBlock], dzv[kBlock];
+            for (int k = 0; k < m; ++k) {  // vectorised
+                const SpanSample<float> d = evalSpanPoly(tangent, u[k], v[k]);
+                dz[k] = d.z;
+                dzu[k] = d.zu;
+                dzv[k] = d.zv;
+            }
             for (int k = 0; k < m; ++k) {
                 const HitDerivative h = block.hit(k);
-                const SpanSample<float> d = evalSpanPoly(tangent, u[k], v[k]);
-                const float dloc[3] = {d.z, d.zu, d.zv};
+                const float dloc[3] = {dz[k], dzu[k], dzv[k]};
                 const Footprint f = footprint<SplatKind::Bilinear>(hitValue(h), width, height);
                 splatFootprintTangent(f, hitTangent(h, dloc), width, height, add);
             }
@@ -168,18 +174,34 @@ void CpuRenderer::adjointPatch(int patch, const double* heights, const double* w
         const int m = std::min(kBlock, n - s0);
         const float *u, *v;
         samplePoints(patch, s0, m, us, vs, &u, &v);
-        double acc[16] = {};
         traceDerivativeBlock<L, M, X>(params_, physics_, span, pi, pj, key, s0, u, v, m, block);
-        for (int k = 0; k < m; ++k) {
-            const HitDerivative h = block.hit(k);
-            const Footprint f = footprint<SplatKind::Bilinear>(hitValue(h), width, height);
-            // A dropped sample (total internal reflection, behind the receiver) pulls nothing
-            // back; its derivatives may not be finite.
-            if (!(f.fluxW > 0.0f)) continue;
+        // The pixel weights pulled back onto each sample's (z, zu, zv) (scattered loads)...
+        alignas(64) float a0[kBlock], a1[kBlock], a2[kBlock];
+        const float* __restrict dfx = block.dfx;
+        const float* __restrict dfy = block.dfy;
+        const float* __restrict dfl = block.dfl;
+        for (int k = 0; k < m; ++k) {  // vectorised, the loads as gathers
+            const Footprint f = footprint<SplatKind::Bilinear>(
+                Hit{block.fx[k], block.fy[k], block.fl[k]}, width, height);
             const HitAdjoint a =
                 gatherFootprintAdjoint(f, width, height, [&](int idx) { return w[idx]; });
-            float aLoc[3];
-            localAdjoint(h, a, aLoc);
+            // A dropped sample (total internal reflection, behind the receiver) pulls nothing
+            // back (a is 0); its derivatives may not be finite, so they are not multiplied.
+            const bool landed = f.fluxW > 0.0f;
+            a0[k] = landed ? a.afx * dfx[3 * k] + a.afy * dfy[3 * k] + a.afluxW * dfl[3 * k] : 0.0f;
+            a1[k] =
+                landed ? a.afx * dfx[3 * k + 1] + a.afy * dfy[3 * k + 1] + a.afluxW * dfl[3 * k + 1]
+                       : 0.0f;
+            a2[k] =
+                landed ? a.afx * dfx[3 * k + 2] + a.afy * dfy[3 * k + 2] + a.afluxW * dfl[3 * k + 2]
+                       : 0.0f;
+        }
+        // ... and onto the span's 16 heights, vectorised: the reduction's order is fixed by
+        // the code, the same on every run and for any thread count.
+        float acc[16] = {};
+#pragma omp simd reduction(+ : acc[:16])
+        for (int k = 0; k < m; ++k) {
+            const float aLoc[3] = {a0[k], a1[k], a2[k]};
             scatterToSpan(spanBasis(u[k], v[k]), aLoc, acc);
         }
         for (int k = 0; k < 16; ++k) out16[k] += static_cast<double>(acc[k]);

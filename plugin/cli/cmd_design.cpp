@@ -9,6 +9,7 @@
 #include "caustic/error.h"
 #include "caustic/file_util.h"
 #include "caustic/geometry_error.h"
+#include "caustic/objective.h"
 #include "caustic/scene_io.h"
 #include "caustic/target_io.h"
 #include "cli_common.h"
@@ -171,6 +172,10 @@ void runDesignCommand(const DesignArgs& a) {
                     {"rms_offset_removed_mm", g.rmsOffsetRemovedMm},
                     {"mean_offset_mm", g.meanOffsetMm},
                     {"max_abs_mm", g.maxAbsMm}};
+        // The reference's own MSE: for a reconstruction whose target was rendered with other
+        // samples, the floor no surface gets far below.
+        Objective f(*renderer, outcome.target);
+        geometry["reference_mse"] = f.evaluate(reference->heightsMm());
         content.extraSummary["geometry_error"] = geometry;
     }
     const DesignFolderWritten written = writeDesignFolder(a.out, content, *renderer);

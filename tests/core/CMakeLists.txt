@@ -9,6 +9,7 @@ add_executable(caustic_core_tests
   spsa_test.cpp
   multires_test.cpp
   design_test.cpp
+  gauss_newton_test.cpp
   extremes_test.cpp
   physics_test.cpp
   derivative_test.cpp

@@ -4,8 +4,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <nlohmann/json.hpp>
 
 #include "caustic/cpu_renderer.h"
+#include "caustic/error.h"
 #include "caustic/geometry_error.h"
 #include "caustic/multires.h"
 #include "caustic/objective.h"
@@ -97,6 +99,7 @@ TEST(Design, IrradianceTargetIsUsedUnscaled) {
     const double truthFlux = target.sum() * area;
     ASSERT_GT(std::abs(startFlux / truthFlux - 1), 5e-4);  // the case is meaningful
     DesignConfig config;
+    config.method = OptimizerMethod::Spsa;  // one iteration: the target's scaling is the point
     config.spsa.iterations = 1;
     auto truthMse = [&](bool irradiance) {
         c.scene.target.irradiance = irradiance;
@@ -109,6 +112,86 @@ TEST(Design, IrradianceTargetIsUsedUnscaled) {
     const double mean = truthFlux / area / static_cast<double>(target.size());
     const double shift = (startFlux / truthFlux - 1) * mean;  // the scaling's mean error
     EXPECT_GT(truthMse(false), 0.5 * shift * shift);
+}
+
+TEST(Design, AutoChoosesByWhatTheSceneIs) {
+    Case c = smallReconstruction();
+    DesignConfig config;
+    MethodChoice m = chooseMethod(c.scene, config);
+    EXPECT_EQ(m.method, OptimizerMethod::GaussNewton) << m.reason;
+    EXPECT_FALSE(m.optimiseBilinear);
+    // The nearest splat has no derivative: optimised with the bilinear one, and said so.
+    c.scene.render.splat = SplatKind::Nearest;
+    m = chooseMethod(c.scene, config);
+    EXPECT_EQ(m.method, OptimizerMethod::GaussNewton);
+    EXPECT_TRUE(m.optimiseBilinear);
+    EXPECT_NE(m.reason.find("nearest"), std::string::npos);
+    // An extended source: robust SPSA.
+    c.scene.light.radiusMm = 3;
+    EXPECT_EQ(chooseMethod(c.scene, config).method, OptimizerMethod::Spsa);
+    c.scene.light.radiusMm = 0;
+    // The scene sets SPSA's own settings: SPSA.
+    const nlohmann::json spsaScene = {{"optimizer", {{"step_mm", 0.01}}}};
+    config = parseDesignConfig(spsaScene, "scene.json");
+    m = chooseMethod(c.scene, config);
+    EXPECT_EQ(m.method, OptimizerMethod::Spsa);
+    EXPECT_NE(m.reason.find("step_mm"), std::string::npos);
+    // A named method is taken as it is.
+    config = parseDesignConfig({{"optimizer", {{"method", "lbfgs"}}}}, "scene.json");
+    EXPECT_EQ(chooseMethod(c.scene, config).method, OptimizerMethod::Lbfgs);
+}
+
+TEST(Design, GradientKeysAreRefusedForSpsa) {
+    EXPECT_THROW(parseDesignConfig({{"optimizer", {{"method", "spsa"}, {"stages", 1}}}}, "s.json"),
+                 InputError);
+    EXPECT_THROW(
+        parseDesignConfig({{"optimizer", {{"method", "gauss-newton"}, {"step_mm", 1}}}}, "s.json"),
+        InputError);
+    const DesignConfig c = parseDesignConfig(
+        {{"optimizer",
+          {{"stages", {{{"grid", 6}, {"blur_px", 2.0}}, {{"blur_px", 0}, {"iterations", 4}}}}}}},
+        "s.json");
+    ASSERT_EQ(c.gradient.stages.size(), 2u);
+    EXPECT_EQ(c.gradient.stages[0].grid, 6);
+    EXPECT_EQ(c.gradient.stages[1].iterations, 4);
+}
+
+TEST(Design, DefaultReconstructsTheSurface) {
+    // The default (Gauss-Newton, coarse to fine) from the flat start: the caustic to a few
+    // percent of the start's MSE and the surface to a fraction of its relief.
+    const Case c = smallReconstruction();
+    Scene scene = c.scene;
+    scene.target.irradiance = true;
+    CpuRenderer r(scene, c.flat.grid(), RenderSettings::fromScene(scene.render));
+    std::vector<double> mses;
+    OptimizerCallbacks cb;
+    cb.progress = [&](const ProgressRecord& rec, const std::vector<double>&) {
+        mses.push_back(rec.bestMse);
+    };
+    const DesignOutcome out = runDesign(scene, c.flat, c.target, r, DesignConfig{}, cb);
+    EXPECT_EQ(out.method["chosen"], "gauss-newton");
+    EXPECT_EQ(out.verdict, "improved");
+    EXPECT_LT(out.result.bestMse, 0.05 * out.initialMse);
+    const GeometryError g = geometryError(out.best, c.truth);
+    const GeometryError relief = geometryError(c.flat, c.truth);
+    EXPECT_LT(g.rmsOffsetRemovedMm, 0.05 * relief.rmsOffsetRemovedMm)
+        << "relief " << relief.rmsOffsetRemovedMm << " mm";
+    ASSERT_FALSE(mses.empty());
+    for (std::size_t k = 1; k < mses.size(); ++k) EXPECT_LE(mses[k], mses[k - 1]);
+    EXPECT_FALSE(out.method["stages"].empty());
+}
+
+TEST(Design, ARunThatCannotImproveSaysSo) {
+    // The target is the start's own caustic: nothing can improve on an MSE of 0.
+    Case c = smallReconstruction();
+    c.scene.target.irradiance = true;
+    CpuRenderer r(c.scene, c.flat.grid(), RenderSettings::fromScene(c.scene.render));
+    const Image own = r.render(c.flat);
+    const DesignOutcome out = runDesign(c.scene, c.flat, own, r, DesignConfig{}, {});
+    EXPECT_EQ(out.initialMse, 0.0);
+    EXPECT_EQ(out.verdict, "no improvement");
+    EXPECT_EQ(out.result.stopReason, "no improvement");
+    EXPECT_NE(out.advice.find("never improved"), std::string::npos) << out.advice;
 }
 
 }  // namespace

@@ -305,3 +305,54 @@ TEST(Annealing, FindsTheMinimumOfABowlAndIsReproducible) {
 
 }  // namespace
 }  // namespace caustic
+
+namespace caustic {
+namespace {
+
+TEST(Spsa, GainCheckHalvesAFirstStepThatOvershoots) {
+    // A steep valley with a first step asked far too large: the calibrated a would throw every
+    // direction across the valley and up the other side; the check halves it until the first
+    // step lowers the objective along most calibration directions.
+    const int d = 8;
+    Fn f(d, [](const double* x) {
+        double s = 0;
+        for (int i = 0; i < d; ++i) s += 100 * (x[i] - 0.2) * (x[i] - 0.2);
+        return s;
+    });
+    SpsaSettings s;
+    s.iterations = 100;
+    s.stepMm = 5.0;  // 25 times the distance to the minimum
+    const std::vector<double> x0(d, 0.0);
+    const SpsaCalibration checked = SpsaOptimizer(s).calibrate(f, x0, 1.0);
+    s.gainCheck = false;
+    const SpsaCalibration unchecked = SpsaOptimizer(s).calibrate(f, x0, 1.0);
+    EXPECT_GT(checked.gainHalvings, 0);
+    EXPECT_TRUE(checked.gainLowers);
+    EXPECT_NEAR(checked.a, unchecked.a * std::pow(0.5, checked.gainHalvings), 1e-12 * unchecked.a);
+    EXPECT_EQ(unchecked.gainHalvings, 0);
+}
+
+TEST(Spsa, DivergenceGuardReturnsToTheBestAndHalvesTheGain) {
+    // A fixed gain far too large for the curvature: without blocking, plain SPSA runs away;
+    // the guard sends the run back to its best point with half the gain until it stops doing so.
+    const int d = 6;
+    Fn f(d, [](const double* x) {
+        double s = 0;
+        for (int i = 0; i < d; ++i) s += 50 * x[i] * x[i];
+        return s;
+    });
+    SpsaSettings s = SpsaSettings::paperLoop();
+    s.iterations = 300;
+    s.reportEvery = 5;
+    const SpsaGains gains{0.5, 0.01, 10};
+    const std::vector<double> x0(d, 0.5);
+    const OptimizerResult wild = SpsaOptimizer(s).run(f, x0, gains, {});
+    s.divergenceGuard = true;
+    const OptimizerResult guarded = SpsaOptimizer(s).run(f, x0, gains, {});
+    EXPECT_GT(wild.finalMse, 10 * f.evaluate(x0)) << "the case is meaningful: it diverges";
+    EXPECT_GT(guarded.divergenceResets, 0);
+    EXPECT_LT(guarded.finalMse, f.evaluate(x0));
+}
+
+}  // namespace
+}  // namespace caustic

@@ -98,14 +98,21 @@ struct HitAdjoint {
 template <typename Get>
 CAUSTIC_CPU_GPU inline HitAdjoint gatherFootprintAdjoint(const Footprint& f, int width, int height,
                                                          Get&& get) {
-    if (!(f.fluxW > 0.0f)) return {0.0f, 0.0f, 0.0f};
+    // Branch-free, so that a loop of samples vectorises with gathers: every read is of a pixel
+    // that exists (pixel 0 stands in for one off the receiver) and counts only where the
+    // footprint's pixel is on the receiver and the sample landed.
+    const bool landed = f.fluxW > 0.0f;
     const bool x0in = f.ix >= 0, x1in = f.ix + 1 < width;
     const bool y0in = f.iy >= 0, y1in = f.iy + 1 < height;
     const int base = f.iy * width + f.ix;
-    const float a00 = y0in && x0in ? static_cast<float>(get(base)) : 0.0f;
-    const float a10 = y0in && x1in ? static_cast<float>(get(base + 1)) : 0.0f;
-    const float a01 = y1in && x0in ? static_cast<float>(get(base + width)) : 0.0f;
-    const float a11 = y1in && x1in ? static_cast<float>(get(base + width + 1)) : 0.0f;
+    const bool in00 = landed && y0in && x0in, in10 = landed && y0in && x1in;
+    const bool in01 = landed && y1in && x0in, in11 = landed && y1in && x1in;
+    const float g00 = static_cast<float>(get(in00 ? base : 0));
+    const float g10 = static_cast<float>(get(in10 ? base + 1 : 0));
+    const float g01 = static_cast<float>(get(in01 ? base + width : 0));
+    const float g11 = static_cast<float>(get(in11 ? base + width + 1 : 0));
+    const float a00 = in00 ? g00 : 0.0f, a10 = in10 ? g10 : 0.0f;
+    const float a01 = in01 ? g01 : 0.0f, a11 = in11 ? g11 : 0.0f;
     const float sx = 1.0f - f.tx, sy = 1.0f - f.ty;
     const float aFlux =
         a00 * (sx * sy) + a10 * (f.tx * sy) + a01 * (sx * f.ty) + a11 * (f.tx * f.ty);

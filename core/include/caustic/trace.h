@@ -90,10 +90,12 @@ using Incidence = IncidenceT<float>;
 template <LightType L, typename T>
 CAUSTIC_CPU_GPU inline IncidenceT<T> illuminateAt(const TraceParams& p, Vec3<T> P, T zu, T zv) {
     // dP/du = (hx, 0, zu), dP/dv = (0, hy, zv): n = (-hy zu, -hx zv, hx hy).
-    const Vec3<T> n{-p.hyMm * zu, -p.hxMm * zv, T(p.hxMm * p.hyMm)};
+    // The vectors are not const: GCC does not split a const aggregate built by a call into
+    // scalars, and a loop of dual-number samples then does not vectorise.
+    Vec3<T> n{-p.hyMm * zu, -p.hxMm * zv, T(p.hxMm * p.hyMm)};
     const T nLen = gsqrt(dotFused(n, n));
     if constexpr (L == LightType::Point) {
-        const Vec3<T> toP = P - p.lightPosMm;
+        Vec3<T> toP = P - p.lightPosMm;
         const T r2 = dotFused(toP, toP);
         const T r = gsqrt(r2);
         const T invNR = 1.0f / (nLen * r);  // never overflows where r2 does not
@@ -152,7 +154,7 @@ CAUSTIC_CPU_GPU inline HitT<T> receiverHit(const TraceParams& p, Vec3<T> pointMm
 template <LightType L, MaterialType M, typename T = float, typename S = float>
 CAUSTIC_CPU_GPU inline HitT<T> tracePolySample(const TraceParams& p, const SpanPoly<S>& span,
                                                int pi, int pj, S u, S v) {
-    const IncidenceT<T> in = illuminatePoly<L, T, S>(p, span, pi, pj, u, v);
+    IncidenceT<T> in = illuminatePoly<L, T, S>(p, span, pi, pj, u, v);
     T flux = in.fluxW;
     Vec3<T> out;  // along the outgoing ray, any length
     if constexpr (M == MaterialType::Reflective) {
