@@ -17,8 +17,9 @@ the light 50 to 2,000 mm and the receiver 50 to 3,000 mm from the surface, indic
   gradient        a soft ramp with two Gaussian blobs, no black
 
 Image targets sit inside the light the start casts (the start: a plane, or for a point light
-over a mirror the paraboloid with the light at its focus), so that the pattern asks for a
-redistribution of light the surface can make. The kinds cycle so that every N >= 6 has each.
+over a mirror the paraboloid with the light at its focus), on a wall at least an aperture
+away, on a grid that can draw them (letters and logos: 24 x 24 or more), so that the pattern
+asks for a redistribution of light the surface can make. The kinds cycle so that every N >= 6 has each.
 OUT_DIR/suite.json lists the scenes; each scene folder holds scene.json and its target
 (16-bit PNG, or EXR for reconstructions). --smoke writes three small scenes (a reconstruction,
 a ring, a gradient) for the test suite. Reconstructions need `caustic` (--caustic, default
@@ -167,18 +168,28 @@ def random_surface(rng, amplitude_slope, size):
 
 
 def make_scene(index, kind, rng, smoke=False):
-    material = "refractive" if kind == "reconstruction" or rng.rand() < 0.5 else "reflective"
+    material = "refractive" if rng.rand() < 0.5 else "reflective"
     light = "point" if rng.rand() < 0.6 else "directional"
+    if kind == "reconstruction" and material == "reflective":
+        light = "directional"  # a mirror under a point light: the receiver would sit at it
     size = float(rng.choice([40, 60, 80, 100, 150]))
     half = size / 2
+    # A pattern needs a grid that can draw it: a letter or a logo 24 x 24 control points or
+    # more (the paper's letters: 64 x 64), smooth patterns any grid.
     if smoke:
-        grid = 10
+        grid = 10 if kind == "reconstruction" else 16
     elif kind == "reconstruction":
         grid = int(rng.choice([8, 10, 12, 16, 20, 24]))
+    elif kind in ("letter", "logo"):
+        grid = int(rng.choice([24, 32, 48, 64]))
     else:
         grid = int(rng.choice([8, 12, 16, 24, 32, 48, 64]))
     L = float(np.exp(rng.uniform(math.log(50), math.log(2000))))
-    R = float(np.exp(rng.uniform(math.log(50), math.log(3000))))
+    # An image target's wall at least an aperture away, so that no pattern asks for a
+    # deflection beyond ~30 degrees (a caustic lens closer to its wall than its own width
+    # cannot gather its corners' light into a letter).
+    near = 50.0 if kind == "reconstruction" else max(50.0, size)
+    R = float(np.exp(rng.uniform(math.log(near), math.log(3000))))
     ior = round(float(rng.uniform(1.33, 1.8)), 3)
     res = int(rng.choice([64, 96, 128])) if not smoke else 64
     blur = round(float(rng.choice([0, 0.5, 1.0, 1.5, 2.0])), 2)

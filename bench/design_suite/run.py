@@ -77,7 +77,15 @@ def run_scene(caustic, suite, entry, out, timeout):
             row["reference_mse"] = g.get("reference_mse")
         floor = row.get("reference_mse")
         at_floor = floor is not None and s["best_mse"] <= 2 * floor
-        row["pass"] = (row["ratio"] <= 0.05 or at_floor) and wall <= LIMIT_S
+        crit = entry.get("criteria", {})
+        row["limit_s"] = crit.get("seconds", LIMIT_S)
+        ok = (row["ratio"] <= 0.05 or at_floor) and wall <= row["limit_s"]
+        if "geometry_mm" in crit:
+            ok = ok and row.get("geometry_mm", float("inf")) <= crit["geometry_mm"]
+        if "relrms_blurred" in crit:
+            ok = ok and row["relrms_blurred"] <= crit["relrms_blurred"]
+        row["criteria"] = crit
+        row["pass"] = ok
         row["at_floor"] = at_floor
     else:
         row["pass"] = False

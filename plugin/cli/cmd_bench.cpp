@@ -3,7 +3,8 @@
 // Evaluations and samples per second of the benchmark configurations (bench/bench_scenes.h)
 // per backend and batch size, through the Renderer interface (heights and mse cross the host
 // boundary every call) and, on a GPU, device-side (the launch sequence replayed as a graph);
-// then the cost of one SPSA iteration per backend and configuration.
+// then the cost of one SPSA iteration per backend and configuration, and the gradient methods'
+// costs (the MSE's gradient, J v, J^T w) against a render with the bilinear splat.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -18,6 +19,7 @@
 #include "caustic/backend.h"
 #include "caustic/error.h"
 #include "caustic/file_util.h"
+#include "caustic/image_fit.h"
 #include "cli_common.h"
 #include "commands.h"
 
@@ -59,6 +61,58 @@ double median(std::vector<double> v) {
     return v[v.size() / 2];
 }
 
+// Median seconds of f() over at least 3 calls and minSeconds (after a warm-up call).
+template <class F>
+double timeCalls(F&& f, double minSeconds) {
+    f();
+    std::vector<double> times;
+    double total = 0;
+    while (times.size() < 3 || total < minSeconds) {
+        const auto t0 = std::chrono::steady_clock::now();
+        f();
+        const double t =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        times.push_back(t);
+        total += t;
+    }
+    return median(times);
+}
+
+// The gradient methods' costs against a render of the same scene with the bilinear splat
+// (the derivatives need it): the render, the MSE with its gradient (a render and an adjoint
+// pass), J v and J^T w (renderer.h).
+nlohmann::json benchDerivatives(const Config& c, Backend backend, const BackendOptions& bo,
+                                double minSeconds) {
+    Scene scene = c.scene;
+    scene.render.splat = SplatKind::Bilinear;
+    const RenderSettings rs = RenderSettings::fromScene(scene.render);
+    const BSplineSurface ref = bench::wavySurface(scene, c.amplitudeMm, 7);
+    const BSplineSurface at = bench::wavySurface(scene, c.amplitudeMm, 1000u);
+    auto r = makeRenderer(scene, ref.grid(), rs, backend, bo);
+    Image target(scene.receiver.width, scene.receiver.height);
+    r->render(ref.heightsMm().data(), 1, target.pixels.data());
+    ImageFit fit(*r, target);
+    const std::size_t p = at.heightsMm().size();
+    std::vector<double> image(target.pixels.size()), grad(p), v(p, 1e-3), jv(image.size());
+    const double* h = at.heightsMm().data();
+    const double render = timeCalls([&] { r->render(h, 1, image.data()); }, minSeconds);
+    const double gradient = timeCalls([&] { fit.valueAndGradient(h, grad.data()); }, minSeconds);
+    const double tangent =
+        timeCalls([&] { r->jacobianVector(h, v.data(), jv.data()); }, minSeconds);
+    const double adjoint = timeCalls(
+        [&] { r->jacobianTransposeVector(h, target.pixels.data(), grad.data()); }, minSeconds);
+    return {{"backend", r->name()},
+            {"config", c.name},
+            {"splat", "bilinear"},
+            {"render_ms", 1e3 * render},
+            {"value_and_gradient_ms", 1e3 * gradient},
+            {"jacobian_vector_ms", 1e3 * tangent},
+            {"jacobian_transpose_vector_ms", 1e3 * adjoint},
+            {"gradient_in_renders", gradient / render},
+            {"jacobian_vector_in_renders", tangent / render},
+            {"jacobian_transpose_vector_in_renders", adjoint / render}};
+}
+
 void runBench(const BenchArgs& a) {
     if (!a.json.empty()) checkWritable(a.json);
     std::vector<Backend> backends;
@@ -76,6 +130,7 @@ void runBench(const BenchArgs& a) {
     out["gpu"] = cudaDeviceDescription();
     out["results"] = nlohmann::json::array();
     out["spsa"] = nlohmann::json::array();
+    out["derivatives"] = nlohmann::json::array();
     std::printf("cpu: %s (%u threads)\ngpu: %s\n", cpuModel().c_str(),
                 std::thread::hardware_concurrency(), cudaDeviceDescription().c_str());
     std::printf("%-8s %-10s %6s %14s %12s %14s %14s\n", "backend", "config", "batch",
@@ -165,6 +220,17 @@ void runBench(const BenchArgs& a) {
                  {"timing", device ? "device loop, CUDA events" : "host loop, wall clock"}});
             std::printf("%-8s %-10s spsa q=1 %14.3f us/iteration (%s)\n", renderer->name().c_str(),
                         cname.c_str(), 1e6 * it, device ? "device loop" : "host loop");
+            const nlohmann::json d = benchDerivatives(c, backend, bo, a.minSeconds);
+            out["derivatives"].push_back(d);
+            std::printf(
+                "%-8s %-10s bilinear: render %.3f ms, MSE and gradient %.3f ms (%.2f renders), "
+                "J v %.3f ms (%.2f), J^T w %.3f ms (%.2f)\n",
+                renderer->name().c_str(), cname.c_str(), d["render_ms"].get<double>(),
+                d["value_and_gradient_ms"].get<double>(), d["gradient_in_renders"].get<double>(),
+                d["jacobian_vector_ms"].get<double>(),
+                d["jacobian_vector_in_renders"].get<double>(),
+                d["jacobian_transpose_vector_ms"].get<double>(),
+                d["jacobian_transpose_vector_in_renders"].get<double>());
             std::fflush(stdout);
         }
     }

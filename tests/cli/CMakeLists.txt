@@ -17,3 +17,16 @@ add_dependencies(caustic_design_tests caustic)
 if(CAUSTIC_HAVE_OPENIMAGEIO)
   gtest_discover_tests(caustic_design_tests DISCOVERY_TIMEOUT 60)
 endif()
+
+# The design suite's smoke version (bench/design_suite): three generated scenes (a
+# reconstruction, a ring, a gradient) designed with the defaults must each reach 5% of their
+# start's MSE (or the reconstruction's noise floor) within the suite's time limit.
+if(CAUSTIC_HAVE_OPENIMAGEIO)
+  find_program(CAUSTIC_TEST_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  add_test(NAME DesignSuite.SmokeScenesConverge
+    COMMAND ${CMAKE_COMMAND} -E env bash -c
+      "set -e; d=$(mktemp -d); trap 'rm -rf $d' EXIT; \
+       ${CAUSTIC_TEST_PYTHON} ${PROJECT_SOURCE_DIR}/bench/design_suite/generate.py $d --smoke --seed 5 --caustic $<TARGET_FILE:caustic>; \
+       ${CAUSTIC_TEST_PYTHON} ${PROJECT_SOURCE_DIR}/bench/design_suite/run.py $d --caustic $<TARGET_FILE:caustic>")
+  set_tests_properties(DesignSuite.SmokeScenesConverge PROPERTIES TIMEOUT 600)
+endif()

@@ -222,6 +222,55 @@ TEST_F(Design, BadSettingsAreOneLineErrors) {
     EXPECT_NE(slurp(dir_ / "l").find("/optimizer/method"), std::string::npos) << slurp(dir_ / "l");
 }
 
+TEST_F(Design, DefaultMethodIsChosenForTheSceneAndSaysWhy) {
+    // No optimizer object: auto picks the gradient method and records why and how it rendered.
+    json j = json::parse(slurp(scene_));
+    j.erase("optimizer");
+    const fs::path scene = write(j, "auto.json");
+    const fs::path out = dir_ / "auto";
+    ASSERT_EQ(run("design " + scene.string() + " -o " + out.string() + " --quiet", dir_ / "l"), 0)
+        << slurp(dir_ / "l");
+    const json s = json::parse(slurp(out / "summary.json"));
+    EXPECT_EQ(s["method"]["chosen"], "gauss-newton");
+    EXPECT_EQ(s["method"]["asked"], "auto");
+    EXPECT_FALSE(s["method"]["reason"].get<std::string>().empty());
+    EXPECT_EQ(s["method"]["render_while_optimising"]["splat"], "bilinear");
+    EXPECT_FALSE(s["method"]["stages"].empty());
+    EXPECT_EQ(s["verdict"], "improved");
+    EXPECT_LT(s["best_mse"].get<double>(), 0.05 * s["initial_mse"].get<double>());
+    EXPECT_GT(s["relative_rms_to_target"]["raw"].get<double>(), 0.0);
+    // The folder's scene names the method that ran, so that a rerun repeats it.
+    EXPECT_EQ(json::parse(slurp(out / "scene.json"))["optimizer"]["method"], "gauss-newton");
+}
+
+TEST_F(Design, ARunThatEndsAtItsStartSaysWhyAndExitsWith3) {
+    // The target is the start's own caustic in W/mm^2: its MSE is 0 and nothing improves on
+    // it. The folder is still written; stderr says so in one line; the exit code is 3.
+    json j = json::parse(slurp(scene_));
+    j.erase("target");
+    const fs::path bare = write(j, "bare.json");
+    ASSERT_EQ(run("render " + bare.string() + " -o " + (dir_ / "start.exr").string(), dir_ / "l"),
+              0)
+        << slurp(dir_ / "l");
+    j["target"] = {{"image", "start.exr"}, {"values", "irradiance"}};
+    j.erase("optimizer");
+    const fs::path scene = write(j, "own.json");
+    const fs::path out = dir_ / "own";
+    const std::string cmd = std::string(CAUSTIC_BIN) + " design " + scene.string() + " -o " +
+                            out.string() + " --quiet >" + (dir_ / "stdout").string() + " 2>" +
+                            (dir_ / "stderr").string();
+    const int status = std::system(cmd.c_str());
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 3) << slurp(dir_ / "stderr");
+    const std::string err = slurp(dir_ / "stderr");
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+    EXPECT_NE(err.find("never improved"), std::string::npos) << err;
+    const json s = json::parse(slurp(out / "summary.json"));
+    EXPECT_EQ(s["stop_reason"], "no improvement");
+    EXPECT_EQ(s["verdict"], "no improvement");
+    EXPECT_TRUE(fs::exists(out / "surface.json"));
+}
+
 TEST_F(Design, AnnealingRunsAndRecordsTheTemperature) {
     const fs::path out = dir_ / "out";
     // 100 moves may find nothing better: the folder is written either way, and the exit code

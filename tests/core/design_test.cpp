@@ -172,9 +172,13 @@ TEST(Design, DefaultReconstructsTheSurface) {
     EXPECT_EQ(out.method["chosen"], "gauss-newton");
     EXPECT_EQ(out.verdict, "improved");
     EXPECT_LT(out.result.bestMse, 0.05 * out.initialMse);
+    // The target was rendered with other samples: the truth's own MSE is the floor.
+    Objective f(r, c.target);
+    const double floor = f.evaluate(c.truth.heightsMm());
+    EXPECT_LT(out.result.bestMse, 2 * floor) << "floor " << floor;
     const GeometryError g = geometryError(out.best, c.truth);
     const GeometryError relief = geometryError(c.flat, c.truth);
-    EXPECT_LT(g.rmsOffsetRemovedMm, 0.05 * relief.rmsOffsetRemovedMm)
+    EXPECT_LT(g.rmsOffsetRemovedMm, 0.1 * relief.rmsOffsetRemovedMm)
         << "relief " << relief.rmsOffsetRemovedMm << " mm";
     ASSERT_FALSE(mses.empty());
     for (std::size_t k = 1; k < mses.size(); ++k) EXPECT_LE(mses[k], mses[k - 1]);

@@ -23,7 +23,7 @@ namespace caustic {
 
 struct GaussNewtonSettings {
     int iterations = 100;      // outer steps at most
-    int cgIterations = 20;     // conjugate-gradient iterations per step at most
+    int cgIterations = 10;     // conjugate-gradient iterations per step at most
     double cgTolerance = 0.1;  // relative residual of the normal equations that ends CG
     double acceptRatio = 1e-4;
     // Stop once `patience` accepted steps in a row each lowered f by less than this share.

@@ -1,0 +1,171 @@
+#!/usr/bin/env python3
+"""Writes the design engine's acceptance scenes, drawn from a seed (docs/design-suite.md).
+
+usage: acceptance.py OUT_DIR [--seed S] [--caustic BIN]
+
+  water_smooth   a 100 x 100 mm water surface (n 1.33) of 12 x 12 control points, the light
+                 500 mm above, the pool floor 200 mm below and wide enough to catch all the
+                 light; a smooth random truth (two long waves); target: its caustic as a
+                 16-bit PNG, rendered with 16 times the samples and another sampler; flat start.
+                 Criteria: at most 0.005 mm RMS with the mean offset removed, in 60 s.
+  water_rough    the same with 16 x 16 control points and a rough truth (five shorter waves).
+                 Criteria: at most 0.01 mm, in 60 s.
+  pmma_ring      a 100 x 100 mm PMMA plate (n 1.49), 32 x 32, from flat, the light 500 mm
+  pmma_spot      above, the receiver 300 mm below: a ring, a spot. Criteria: relative RMS to
+                 the target (blurred 1.5 px, binned) at most 0.06, in 120 s.
+  letter         a 120 x 120 mm mirror of 64 x 64 control points from the paraboloid whose
+                 focus holds the light (50 mm), a letter on a wall 1.5 m away. Criteria:
+                 relative RMS at most 0.25, in 120 s.
+
+No scene names an optimizer: each is designed with the defaults. Writes the same layout as
+generate.py (OUT_DIR/suite.json with each scene's criteria), so that run.py runs them.
+"""
+import argparse
+import json
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+from PIL import Image, ImageDraw, ImageFont
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from generate import FONT, box_around, landing, quasi_interpolant, write_png16  # noqa: E402
+
+
+def waves(rng, count, wavelengths, slope):
+    w = []
+    for _ in range(count):
+        k = 2 * math.pi / rng.uniform(*wavelengths)
+        th = rng.uniform(0, 2 * math.pi)
+        w.append((rng.uniform(0.5, 1.0) * slope / k, k * math.cos(th), k * math.sin(th),
+                  rng.uniform(0, 2 * math.pi)))
+    f = lambda x, y: sum(a * np.sin(kx * x + ky * y + p) for a, kx, ky, p in w)
+    fx = lambda x, y: sum(a * kx * np.cos(kx * x + ky * y + p) for a, kx, ky, p in w)
+    fy = lambda x, y: sum(a * ky * np.cos(kx * x + ky * y + p) for a, kx, ky, p in w)
+    return f, fx, fy
+
+
+def base(name, n, half, material, light, receiver_z, res, samples):
+    return {"version": 1, "units": "mm", "name": name,
+            "light": light, "material": material,
+            "surface": {"type": "bspline", "aperture": {"x": [-half, half], "y": [-half, half]},
+                        "control_points": [n, n], "init": {"type": "plane", "z": 0}},
+            "receiver": {"z": receiver_z, "x": [-1, 1], "y": [-1, 1], "resolution": [res, res]},
+            "render": {"samples_per_patch": samples, "splat": "bilinear"}}
+
+
+def png16_from_exr(exr, png):
+    """The EXR's values scaled to its maximum as a 16-bit PNG (linear, by the format rule)."""
+    stats = subprocess.run(["oiiotool", exr, "--printstats"], capture_output=True, text=True,
+                           check=True).stdout
+    peak = max(float(v) for line in stats.splitlines() if "Max:" in line
+               for v in line.split(":", 1)[1].split())
+    subprocess.run(["oiiotool", exr, "--mulc", repr(1.0 / peak), "-d", "uint16", "-o", png],
+                   check=True)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("out")
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--caustic", default=os.path.join(os.path.dirname(__file__), "..", "..",
+                                                      "build", "bin", "caustic"))
+    a = ap.parse_args()
+    rng = np.random.RandomState(a.seed)
+    os.makedirs(a.out, exist_ok=True)
+    entries = []
+    point = lambda z: {"type": "point", "position": [0, 0, z], "intensity": 1000}
+
+    for name, n, count, wavelengths, limit_mm in (("water_smooth", 12, 2, (70, 140), 0.005),
+                                                  ("water_rough", 16, 5, (30, 70), 0.01)):
+        d = os.path.join(a.out, name)
+        os.makedirs(d, exist_ok=True)
+        scene = base("acceptance: " + name, n, 50.0, {"type": "refractive", "ior": 1.33},
+                     point(500.0), -200.0, 128, 2048)
+        f, fx, fy = waves(rng, count, wavelengths, rng.uniform(0.02, 0.04))
+        xs, ys = landing(scene, f, fx, fy)
+        scene["receiver"]["x"], scene["receiver"]["y"] = box_around(xs, ys, 0.15)
+        truth = quasi_interpolant(lambda x, y: float(f(x, y)), n, n, -50, 50, -50, 50)
+        with open(os.path.join(d, "truth.json"), "w") as out:
+            json.dump({"type": "bspline", "version": 1, "units": "mm",
+                       "aperture": scene["surface"]["aperture"], "control_points": [n, n],
+                       "heights": [round(h, 7) for h in truth]}, out, indent=1)
+        with open(os.path.join(d, "render.json"), "w") as out:
+            json.dump(scene, out, indent=2)
+        subprocess.run([a.caustic, "render", os.path.join(d, "render.json"), "--surface",
+                        os.path.join(d, "truth.json"), "--samples", str(16 * 2048), "--sampler",
+                        "jittered", "-o", os.path.join(d, "truth_caustic.exr")],
+                       check=True, capture_output=True)
+        png16_from_exr(os.path.join(d, "truth_caustic.exr"), os.path.join(d, "target.png"))
+        for junk in ("render.json", "truth_caustic.exr", "truth_caustic.png"):
+            if os.path.exists(os.path.join(d, junk)):
+                os.remove(os.path.join(d, junk))
+        scene["target"] = {"image": "target.png"}
+        with open(os.path.join(d, "scene.json"), "w") as out:
+            json.dump(scene, out, indent=2)
+            out.write("\n")
+        entries.append({"name": name, "kind": "reconstruction",
+                        "scene": os.path.join(name, "scene.json"),
+                        "truth": os.path.join(name, "truth.json"),
+                        "criteria": {"geometry_mm": limit_mm, "seconds": 60}})
+
+    for name in ("pmma_ring", "pmma_spot"):
+        d = os.path.join(a.out, name)
+        os.makedirs(d, exist_ok=True)
+        scene = base("acceptance: " + name, 32, 50.0, {"type": "refractive", "ior": 1.49},
+                     point(500.0), -300.0, 128, 1024)
+        flat = lambda x, y: 0 * x
+        xs, ys = landing(scene, flat, flat, flat)
+        scene["receiver"]["x"], scene["receiver"]["y"] = box_around(xs, ys, 0.02)
+        res = 128
+        img = Image.new("F", (res, res), 0.0)
+        dr = ImageDraw.Draw(img)
+        c = res / 2
+        if name == "pmma_ring":
+            r, w = res * rng.uniform(0.25, 0.35), res * rng.uniform(0.05, 0.09)
+            dr.ellipse([c - r, c - r, c + r, c + r], fill=1.0)
+            dr.ellipse([c - r + w, c - r + w, c + r - w, c + r - w], fill=0.0)
+        else:
+            r = res * rng.uniform(0.12, 0.25)
+            dr.ellipse([c - r, c - r, c + r, c + r], fill=1.0)
+        write_png16(os.path.join(d, "target.png"), np.asarray(img, dtype=np.float64))
+        scene["target"] = {"image": "target.png"}
+        with open(os.path.join(d, "scene.json"), "w") as out:
+            json.dump(scene, out, indent=2)
+            out.write("\n")
+        entries.append({"name": name, "kind": name.split("_")[1],
+                        "scene": os.path.join(name, "scene.json"),
+                        "criteria": {"relrms_blurred": 0.06, "seconds": 120}})
+
+    d = os.path.join(a.out, "letter")
+    os.makedirs(d, exist_ok=True)
+    scene = base("acceptance: letter", 64, 60.0, {"type": "reflective", "reflectance": 1.0},
+                 point(50.0), 1500.0, 128, 256)
+    scene["surface"]["init"] = {"type": "paraboloid", "vertex_z": 0, "focal_length": 50.0}
+    para = (lambda x, y: (x * x + y * y) / 200.0, lambda x, y: x / 100.0, lambda x, y: y / 100.0)
+    xs, ys = landing(scene, *para)
+    scene["receiver"]["x"], scene["receiver"]["y"] = box_around(xs, ys, 0.02)
+    res = 128
+    grey = Image.new("L", (res, res), 0)
+    letter = "ABCDEFGHKLMNPRSTUVWXYZ"[rng.randint(22)]
+    ImageDraw.Draw(grey).text((res / 2, res / 2), letter, fill=255,
+                              font=ImageFont.truetype(FONT, int(0.55 * res)), anchor="mm")
+    write_png16(os.path.join(d, "target.png"), np.asarray(grey, dtype=np.float64) / 255.0)
+    scene["target"] = {"image": "target.png"}
+    with open(os.path.join(d, "scene.json"), "w") as out:
+        json.dump(scene, out, indent=2)
+        out.write("\n")
+    entries.append({"name": "letter", "kind": "letter " + letter,
+                    "scene": os.path.join("letter", "scene.json"),
+                    "criteria": {"relrms_blurred": 0.25, "seconds": 120}})
+
+    with open(os.path.join(a.out, "suite.json"), "w") as out:
+        json.dump({"seed": a.seed, "kind": "acceptance", "scenes": entries}, out, indent=2)
+        out.write("\n")
+    print("wrote %d acceptance scenes to %s" % (len(entries), a.out))
+
+
+if __name__ == "__main__":
+    main()
