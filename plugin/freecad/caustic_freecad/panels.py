@@ -117,10 +117,12 @@ class ScenePanel:
         self.resx = _ispin(d["resolution_x"], 1, 16384)
         self.resy = _ispin(d["resolution_y"], 1, 16384)
         self.samples = _ispin(d["samples_per_patch"], 1, 1 << 24)
+        self.method = _combo(scene_params.METHODS, d["method"])
         self.iterations = _ispin(d["iterations"], 1, 10 ** 8)
         for label, w in (("Plane z", self.rz), ("Width", self.rw), ("Height", self.rh),
                          ("Pixels x", self.resx), ("Pixels y", self.resy),
-                         ("Samples per patch", self.samples), ("Iterations", self.iterations)):
+                         ("Samples per patch", self.samples), ("Method", self.method),
+                         ("Iterations", self.iterations)):
             f.addRow(label, w)
         layout.addWidget(receiver)
         self.message = QtWidgets.QLabel("")
@@ -147,7 +149,7 @@ class ScenePanel:
             "receiver_z": self.rz.value(), "receiver_width": self.rw.value(),
             "receiver_height": self.rh.value(), "resolution_x": self.resx.value(),
             "resolution_y": self.resy.value(), "samples_per_patch": self.samples.value(),
-            "iterations": self.iterations.value(),
+            "method": self.method.currentText(), "iterations": self.iterations.value(),
         }
 
     def accept(self):
@@ -250,11 +252,13 @@ class DesignPanel(JobPanel):
     def __init__(self, scene_obj):
         super().__init__()
         self.scene_obj = scene_obj
+        self.method = _combo(scene_params.METHODS, scene_obj.Method)
         self.iterations = _ispin(int(scene_obj.Iterations), 1, 10 ** 8)
         self.shape = _combo(["face", "solid"], "face")
         self.thickness = _spin(0.0, 0.0, 1e5, 2, "mm")
         self.thickness.setSpecialValueText("exporter's default")
         self.options.addRow("Scene", QtWidgets.QLabel(scene_obj.Label))
+        self.options.addRow("Method", self.method)
         self.options.addRow("Iterations", self.iterations)
         self.options.addRow("Insert as", self.shape)
         self.options.addRow("Thickness", self.thickness)
@@ -265,7 +269,8 @@ class DesignPanel(JobPanel):
         scene = document.write_scene(self.scene_obj, folder)
         out = document.next_design_folder(folder)
         self.status.setText(html.escape("writing to " + out))
-        return jobs.DesignJob(scene, out, optimizer={"iterations": self.iterations.value()})
+        return jobs.DesignJob(scene, out, optimizer={"method": self.method.currentText(),
+                                                        "iterations": self.iterations.value()})
 
     def finished(self, job):
         doc = self.scene_obj.Document

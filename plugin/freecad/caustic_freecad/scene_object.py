@@ -38,7 +38,9 @@ PROPERTIES = [
     ("ResolutionY", "App::PropertyInteger", "Receiver", "resolution_y", "pixels along y"),
     ("Samples", "App::PropertyInteger", "Design", "samples_per_patch", "light samples per patch"),
     ("Splat", "App::PropertyEnumeration", "Design", "splat", ["bilinear", "nearest"]),
-    ("Iterations", "App::PropertyInteger", "Design", "iterations", "SPSA iterations"),
+    ("Method", "App::PropertyEnumeration", "Design", "method", scene_params.METHODS),
+    ("Iterations", "App::PropertyInteger", "Design", "iterations",
+     "optimizer iterations (a gradient method's: at most, per stage)"),
     ("Seed", "App::PropertyInteger", "Design", "seed", "optimizer seed"),
 ]
 

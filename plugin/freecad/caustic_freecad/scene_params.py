@@ -31,9 +31,13 @@ DEFAULTS = {
     "resolution_y": 64,
     "samples_per_patch": 256,
     "splat": "bilinear",
-    "iterations": 300,
+    "method": "auto",            # docs/design.md: auto, gauss-newton, lbfgs, spsa, annealing,
+                                 # hybrid
+    "iterations": 300,           # at most, per stage of a gradient method
     "seed": 1,
 }
+
+METHODS = ["auto", "gauss-newton", "lbfgs", "spsa", "annealing", "hybrid"]
 
 
 def scene_dict(params):
@@ -71,7 +75,8 @@ def scene_dict(params):
         "receiver": {"z": p["receiver_z"], "x": [-rx, rx], "y": [-ry, ry],
                      "resolution": [int(p["resolution_x"]), int(p["resolution_y"])]},
         "render": {"samples_per_patch": int(p["samples_per_patch"]), "splat": p["splat"]},
-        "optimizer": {"iterations": int(p["iterations"]), "seed": int(p["seed"])},
+        "optimizer": {"method": p["method"], "iterations": int(p["iterations"]),
+                      "seed": int(p["seed"])},
     }
     if p["target_image"]:
         scene["target"] = {"image": p["target_image"], "blur_sigma": p["blur_sigma_px"]}

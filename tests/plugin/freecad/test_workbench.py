@@ -212,7 +212,9 @@ class Design(WorkbenchTest):
               % (mesh.Volume / solid.Volume - 1))
 
     def test_cancel_stops_the_background_design_and_keeps_the_best(self):
-        obj = scene_object.make_scene(self.doc, small_params(self.target, iterations=10 ** 8))
+        # SPSA runs its 10^8 iterations (a gradient method would stop at convergence first).
+        obj = scene_object.make_scene(self.doc, small_params(self.target, method="spsa",
+                                                             iterations=10 ** 8))
         folder = os.path.join(self.tmp, obj.Name)
         job = jobs.DesignJob(document.write_scene(obj, folder),
                              document.next_design_folder(folder)).start()
