@@ -5,7 +5,8 @@
 // OpenImageIO, so it runs on a GPU machine that lacks it (scripts/reconstruction.py runs the
 // same experiment through `caustic design` and its EXR targets).
 //
-//   caustic_reconstruct SCENE --truth SURFACE -o DIR [--method spsa|annealing]
+//   caustic_reconstruct SCENE --truth SURFACE -o DIR
+//       [--method auto|gauss-newton|lbfgs|spsa|annealing|hybrid]
 //       [--iterations N] [--seed S] [--backend cpu|cuda|auto] [--target-samples N]
 //       [--start SURFACE]
 //
@@ -43,8 +44,15 @@ int run(const Args& a) {
     checkSurfaceFitsScene(truth, scene, a.truth);
     const BSplineSurface start = a.start.empty() ? initialSurface(scene) : loadSurface(a.start);
     DesignConfig config = parseDesignConfig(loaded.raw, a.scene);
-    if (a.method == "annealing") config.method = OptimizerMethod::Annealing;
-    if (a.iterations > 0) config.spsa.iterations = config.annealing.iterations = a.iterations;
+    for (OptimizerMethod m :
+         {OptimizerMethod::Auto, OptimizerMethod::GaussNewton, OptimizerMethod::Lbfgs,
+          OptimizerMethod::Spsa, OptimizerMethod::Annealing, OptimizerMethod::Hybrid})
+        if (a.method == methodName(m)) config.method = m;
+    if (a.iterations > 0) {
+        config.spsa.iterations = config.annealing.iterations = a.iterations;
+        config.gradient.gaussNewton.iterations = config.gradient.lbfgs.evaluations = a.iterations;
+        config.givenKeys.push_back("iterations");
+    }
     if (a.seed >= 0) config.spsa.seed = config.annealing.seed = static_cast<std::uint32_t>(a.seed);
     const Backend backend = resolveBackend(parseBackend(a.backend));
 
@@ -65,7 +73,10 @@ int run(const Args& a) {
             geometryError(BSplineSurface(start.aperture(), start.nx(), start.ny(), h), truth);
         csv += convergenceCsvRow(r, &g);
     };
-    const DesignOutcome o = runDesign(scene, start, target, *renderer, config, cb);
+    const RendererFactory factory = [&](const RenderSettings& rs) {
+        return makeRenderer(scene, start.grid(), rs, backend);
+    };
+    const DesignOutcome o = runDesign(scene, start, target, *renderer, config, cb, factory);
     const GeometryError g = geometryError(o.best, truth);
     const double seconds = o.result.seconds;
     const nlohmann::json summary = {
@@ -75,6 +86,7 @@ int run(const Args& a) {
         {"device", backend == Backend::Cuda ? cudaDeviceDescription() : std::string("cpu")},
         {"target",
          {{"sampler", "jittered"}, {"samples_per_patch", a.targetSamples}, {"seed", a.targetSeed}}},
+        {"method", o.method},
         {"optimizer", designConfigToJson(config)},
         {"calibration", o.calibration},
         {"evaluations", o.result.evaluations},
@@ -93,9 +105,8 @@ int run(const Args& a) {
     std::printf(
         "%s %s: %lld evaluations, %.1f s, mse %.3e -> %.3e, geometry %.5f mm RMS "
         "(%.5f offset removed)\n",
-        a.scene.c_str(), config.method == OptimizerMethod::Spsa ? "spsa" : "annealing",
-        static_cast<long long>(o.result.evaluations), seconds, o.initialMse, o.result.bestMse,
-        g.rmsMm, g.rmsOffsetRemovedMm);
+        a.scene.c_str(), methodName(o.methodUsed), static_cast<long long>(o.result.evaluations),
+        seconds, o.initialMse, o.result.bestMse, g.rmsMm, g.rmsOffsetRemovedMm);
     return 0;
 }
 
@@ -107,7 +118,8 @@ int main(int argc, char** argv) {
     app.add_option("scene", a.scene, "scene with an optimizer section")->required();
     app.add_option("--truth", a.truth, "the surface whose caustic is the target")->required();
     app.add_option("-o,--output", a.out, "output folder")->required();
-    app.add_option("--method", a.method)->check(CLI::IsMember({"spsa", "annealing"}));
+    app.add_option("--method", a.method)
+        ->check(CLI::IsMember({"auto", "gauss-newton", "lbfgs", "spsa", "annealing", "hybrid"}));
     app.add_option("--iterations", a.iterations)->check(CLI::PositiveNumber);
     app.add_option("--seed", a.seed);
     app.add_option("--backend", a.backend)->check(CLI::IsMember({"cpu", "cuda", "auto"}));
