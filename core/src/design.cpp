@@ -508,6 +508,17 @@ DesignOutcome runDesign(const Scene& scene, const BSplineSurface& initial,
                          ": the first step probably does not fit the scene; try --method "
                          "gauss-newton, or --step-mm smaller if the MSE rose (larger if it stayed)";
         out.result.stopReason = out.verdict;
+    } else if (gradientMethod && gain < 0.95 && !out.result.cancelled &&
+               out.result.stopReason == "converged") {
+        // Settled above 5% of the start: on generated scenes this was the grid, not the search
+        // (docs/design-suite.md: a ring on 8 x 8 control points stops at 11%, on 16 x 16 at 1.6%).
+        char share[160];
+        std::snprintf(share, sizeof share,
+                      "the MSE settled at %.1f%% of the start's on %d x %d control points",
+                      100.0 * (1.0 - gain), initial.nx(), initial.ny());
+        out.advice = std::string(share) +
+                     ": where the caustic misses the target's sharp detail, a finer control grid "
+                     "can go further";
     }
     return out;
 }

@@ -185,6 +185,40 @@ TEST(Design, DefaultReconstructsTheSurface) {
     EXPECT_FALSE(out.method["stages"].empty());
 }
 
+TEST(Design, HybridEndsNoWorseThanItsGaussNewtonAndKeepsItsBest) {
+    // Hybrid runs the Gauss-Newton schedule (cut short here: 2 steps a stage), then SPSA probes
+    // with blocking, then the last stage again: it ends at or below the Gauss-Newton result,
+    // and every reported best is at or below the one before.
+    const Case c = smallReconstruction();
+    Scene scene = c.scene;
+    scene.target.irradiance = true;
+    CpuRenderer r(scene, c.flat.grid(), RenderSettings::fromScene(scene.render));
+    DesignConfig gn;
+    gn.method = OptimizerMethod::GaussNewton;
+    gn.gradient.gaussNewton.iterations = 2;
+    const DesignOutcome a = runDesign(scene, c.flat, c.target, r, gn, {});
+
+    DesignConfig hy = gn;
+    hy.method = OptimizerMethod::Hybrid;
+    hy.spsa.iterations = 40;
+    std::vector<double> bests;
+    OptimizerCallbacks cb;
+    cb.progress = [&](const ProgressRecord& rec, const std::vector<double>&) {
+        bests.push_back(rec.bestMse);
+    };
+    const DesignOutcome b = runDesign(scene, c.flat, c.target, r, hy, cb);
+    EXPECT_EQ(b.method["chosen"], "hybrid");
+    EXPECT_LT(b.result.bestMse, a.result.bestMse);
+    EXPECT_GT(b.result.evaluations, a.result.evaluations);
+    bool sawSpsa = false;
+    for (const auto& st : b.method["stages"]) sawSpsa |= st.value("method", "") == "spsa";
+    EXPECT_TRUE(sawSpsa);
+    ASSERT_FALSE(bests.empty());
+    for (std::size_t k = 1; k < bests.size(); ++k) EXPECT_LE(bests[k], bests[k - 1]);
+    Objective f(r, c.target);
+    EXPECT_DOUBLE_EQ(f.evaluate(b.best.heightsMm()), b.result.bestMse);
+}
+
 TEST(Design, ARunThatCannotImproveSaysSo) {
     // The target is the start's own caustic: nothing can improve on an MSE of 0.
     Case c = smallReconstruction();

@@ -120,7 +120,8 @@ struct DesignOutcome {
     nlohmann::json method;
     // How it ended for a user: "improved", "little improvement" (< 10% off the start's MSE)
     // or "no improvement", and the one line that says why and what to try (empty when
-    // improved). result.stopReason says what ended the loop.
+    // improved, except a gradient run that converged above 5% of the start's MSE: it names
+    // the control grid). result.stopReason says what ended the loop.
     std::string verdict;
     std::string advice;
 };
