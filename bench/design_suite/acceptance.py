@@ -56,12 +56,24 @@ def base(name, n, half, material, light, receiver_z, res, samples):
             "render": {"samples_per_patch": samples, "splat": "bilinear"}}
 
 
+def numbers(text):
+    """The words of `text` that are numbers, as floats."""
+    out = []
+    for word in text.split():
+        try:
+            out.append(float(word))
+        except ValueError:
+            pass
+    return out
+
+
 def png16_from_exr(exr, png):
     """The EXR's values scaled to its maximum as a 16-bit PNG (linear, by the format rule)."""
     stats = subprocess.run(["oiiotool", exr, "--printstats"], capture_output=True, text=True,
                            check=True).stdout
-    peak = max(float(v) for line in stats.splitlines() if "Max:" in line
-               for v in line.split(":", 1)[1].split())
+    # "Stats Max: 0.0123 (float)": the largest number on the Max lines.
+    peak = max(v for line in stats.splitlines() if "Max:" in line
+               for v in numbers(line.split(":", 1)[1]))
     subprocess.run(["oiiotool", exr, "--mulc", repr(1.0 / peak), "-d", "uint16", "-o", png],
                    check=True)
 

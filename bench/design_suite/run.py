@@ -57,8 +57,13 @@ def run_scene(caustic, suite, entry, out, timeout):
     except subprocess.TimeoutExpired:
         code, err = "timeout", ""
     wall = time.monotonic() - t0
-    row = {"name": entry["name"], "kind": entry["kind"], "exit": code, "wall_s": wall,
-           "stderr": err[-300:]}
+    return score({"name": entry["name"], "kind": entry["kind"], "exit": code, "wall_s": wall,
+                  "stderr": err[-300:]}, entry, folder)
+
+
+def score(row, entry, folder):
+    """Fills `row` (name, exit code, wall time) from the design folder and judges it."""
+    code, wall = row["exit"], row["wall_s"]
     summary_path = os.path.join(folder, "summary.json")
     if code in (0, 3) and os.path.exists(summary_path):
         with open(summary_path) as f:
@@ -69,8 +74,10 @@ def run_scene(caustic, suite, entry, out, timeout):
             "relrms_raw": s["relative_rms_to_target"]["raw"],
             "relrms_blurred": s["relative_rms_to_target"]["blurred_1_5px"],
             "method": s["method"]["chosen"], "evaluations": s["evaluations"],
-            "seconds": s["seconds"], "verdict": s["verdict"],
+            "seconds": s["seconds"], "verdict": s["verdict"], "stop": s["stop_reason"],
         })
+        with open(os.path.join(folder, "scene.json")) as f:
+            row["grid"] = "%d x %d" % tuple(json.load(f)["surface"]["control_points"])
         g = s.get("geometry_error")
         if g:
             row["geometry_mm"] = g["rms_offset_removed_mm"]
@@ -122,17 +129,18 @@ def report(rows, args, total_s):
         "blurred by 1.5 px. Geometry: RMS height error against the truth with the mean offset "
         "removed. Evaluations: renders and derivative passes.",
         "",
-        "| scene | method | start MSE | best MSE | best / start | rel. RMS raw | rel. RMS 1.5 px "
-        "| geometry (mm) | evaluations | time (s) | pass |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "| scene | grid | method | ended | start MSE | best MSE | best / start | rel. RMS raw "
+        "| rel. RMS 1.5 px | geometry (mm) | evaluations | time (s) | pass |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         if "best_mse" not in r:
-            lines.append("| %s | - | - | - | - | - | - | - | - | %.1f | no (exit %s) |" % (
+            lines.append("| %s | - | - | - | - | - | - | - | - | - | - | %.1f | no (exit %s) |" % (
                 r["name"], r["wall_s"], r["exit"]))
             continue
-        lines.append("| %s | %s | %.3g | %.3g | %.4f%s | %.3f | %.3f | %s | %d | %.1f | %s |" % (
-            r["name"], r["method"], r["initial_mse"], r["best_mse"], r["ratio"],
+        lines.append("| %s | %s | %s | %s | %.3g | %.3g | %.4f%s | %.3f | %.3f | %s | %d | %.1f "
+                     "| %s |" % (
+            r["name"], r.get("grid", "-"), r["method"], r.get("stop", "-"), r["initial_mse"], r["best_mse"], r["ratio"],
             " (floor)" if r.get("at_floor") else "", r["relrms_raw"], r["relrms_blurred"],
             fmt(r.get("geometry_mm"), ".5f"), r["evaluations"], r["wall_s"],
             "yes" if r["pass"] else "**no**"))
@@ -149,6 +157,9 @@ def main():
     ap.add_argument("--json", default=None)
     ap.add_argument("--only", nargs="*", default=None)
     ap.add_argument("--timeout", type=float, default=600)
+    ap.add_argument("--rescore", default=None, metavar="RESULTS.json",
+                    help="run nothing: judge the design folders under --out again, with the "
+                         "exit codes and wall times of an earlier --json")
     args = ap.parse_args()
     with open(os.path.join(args.suite, "suite.json")) as f:
         suite = json.load(f)
@@ -160,13 +171,19 @@ def main():
     for entry in suite["scenes"]:
         if args.only and entry["name"] not in args.only:
             continue
-        row = run_scene(args.caustic, args.suite, entry, out, args.timeout)
+        if args.rescore:
+            with open(args.rescore) as f:
+                old = {r["name"]: r for r in json.load(f)}[entry["name"]]
+            row = score({k: old[k] for k in ("name", "kind", "exit", "wall_s", "stderr")},
+                        entry, os.path.join(out, entry["name"]))
+        else:
+            row = run_scene(args.caustic, args.suite, entry, out, args.timeout)
         rows.append(row)
         print("%-40s %-13s ratio %-10s relrms %-6s geom %-9s %6.1f s %s" % (
             row["name"], row.get("method", "-"), fmt(row.get("ratio"), ".4f"),
             fmt(row.get("relrms_blurred"), ".3f"), fmt(row.get("geometry_mm"), ".5f"),
             row["wall_s"], "pass" if row["pass"] else "FAIL"), flush=True)
-    total = time.monotonic() - t0
+    total = sum(r["wall_s"] for r in rows) if args.rescore else time.monotonic() - t0
     if args.md:
         tmp = args.md + ".tmp"
         with open(tmp, "w") as f:
