@@ -7,7 +7,7 @@ scripts/install-deps.sh
 scripts/build.sh
 scripts/install-freecad.sh   # the Caustic Design workbench, where FreeCAD finds it
 # The main job: design a water surface from its caustic (the paper's reconstruction, smooth
-# case: 12,000 SPSA iterations, about 40 s on two cores), then export it as a part.
+# case: the default method, Gauss-Newton, about 5 s on two cores), then export it as a part.
 mkdir -p out/smooth
 ./build/bin/caustic info samples/reconstruction/smooth.json
 ./build/bin/caustic design samples/reconstruction/smooth.json -o out/smooth \
