@@ -259,6 +259,12 @@ def write_docs(args, folder, cases, seeds):
     w("")
     w("Backend: %s." % results[(cases[0], seeds[0])][0].get("device", "?"))
     w("")
+    w("The default scores every step on one fixed Hammersley sample set; SPSA here draws a new "
+      "set each iteration (`resample`). Where the default ends with the lower MSE but the "
+      "larger geometry error, it has fitted its own sample set's pattern, a few micrometres "
+      "of height; averaged over sets, SPSA's search does not fit any one of them, at about "
+      "twenty times the time.")
+    w("")
     w("Evaluations and seconds until the raw geometry error first falls to a threshold:")
     w("")
     w("| case | seed | threshold | default | SPSA | annealing |")
