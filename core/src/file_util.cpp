@@ -1,8 +1,12 @@
 #include "caustic/file_util.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -68,6 +72,56 @@ void writeFileAtomic(const std::string& path, const std::string& content) {
         out.flush();
         if (!out) throw InputError(path, "", "cannot write: the disk may be full");
     });
+}
+
+std::string readRegularFile(const std::string& path, std::size_t maxBytes,
+                            const std::string& what) {
+    // O_NONBLOCK: opening a FIFO must not wait for a writer; fstat then refuses it.
+    const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    if (fd < 0) {
+        const int e = errno;
+        if (e == ENOENT) throw InputError(path, "", "expected " + what + ", found nothing");
+        throw InputError(
+            path, "",
+            std::string("cannot open the file: ") + std::strerror(e) + " (expected " + what + ")");
+    }
+    struct Closer {
+        int fd;
+        ~Closer() { ::close(fd); }
+    } closer{fd};
+    struct stat st {};
+    if (::fstat(fd, &st) != 0)
+        throw InputError(path, "", std::string("cannot read the file: ") + std::strerror(errno));
+    if (S_ISDIR(st.st_mode)) throw InputError(path, "", "expected " + what + ", got a folder");
+    if (!S_ISREG(st.st_mode))
+        throw InputError(path, "",
+                         "expected " + what + ", got a special file (a pipe, socket or device)");
+    auto tooLarge = [&] {
+        return InputError(path, "",
+                          "expected " + what + " of at most " + std::to_string(maxBytes >> 20) +
+                              " MiB, got a larger one");
+    };
+    if (std::uint64_t(st.st_size) > maxBytes) throw tooLarge();
+    std::string bytes;
+    bytes.resize(std::min<std::size_t>(std::size_t(st.st_size), maxBytes) + 1);
+    std::size_t have = 0;
+    for (;;) {
+        if (have == bytes.size()) {
+            if (have > maxBytes) throw tooLarge();
+            bytes.resize(std::min(maxBytes + 1, 2 * bytes.size()));
+        }
+        const ssize_t n = ::read(fd, bytes.data() + have, bytes.size() - have);
+        if (n < 0) {
+            if (errno == EINTR) continue;
+            throw InputError(path, "",
+                             std::string("cannot read the file: ") + std::strerror(errno));
+        }
+        if (n == 0) break;
+        have += std::size_t(n);
+    }
+    if (have > maxBytes) throw tooLarge();
+    bytes.resize(have);
+    return bytes;
 }
 
 void ensureDirectory(const std::string& path) {

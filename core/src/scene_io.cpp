@@ -2,11 +2,11 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 #include <sstream>
 
 #include "caustic/error.h"
 #include "caustic/file_util.h"
+#include "caustic/json_file.h"
 #include "caustic/json_view.h"
 
 namespace caustic {
@@ -219,27 +219,6 @@ RenderSpec parseRender(const JsonView& r) {
 }
 
 }  // namespace
-
-nlohmann::json readJsonFile(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) {
-        std::error_code ec;
-        if (fs::is_directory(path, ec))
-            throw InputError(path, "", "expected a JSON file, got a folder");
-        throw InputError(path, "", "cannot open the file (expected a readable JSON file)");
-    }
-    std::stringstream ss;
-    ss << in.rdbuf();
-    try {
-        return nlohmann::json::parse(ss.str());
-    } catch (const nlohmann::json::exception& e) {
-        std::string what = e.what();
-        const auto pos = what.find("parse error");
-        throw InputError(
-            path, "",
-            "invalid JSON (" + (pos == std::string::npos ? what : what.substr(pos)) + ")");
-    }
-}
 
 LoadedScene loadScene(const std::string& path) {
     return parseScene(readJsonFile(path), path);

@@ -6,6 +6,7 @@ add_executable(caustic_core_tests
   mirror_lens_test.cpp
   renderer_test.cpp
   scene_io_test.cpp
+  json_file_test.cpp
   spsa_test.cpp
   multires_test.cpp
   design_test.cpp

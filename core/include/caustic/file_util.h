@@ -2,6 +2,7 @@
 // the destination's folder, which is renamed over the destination only when complete.
 #pragma once
 
+#include <cstddef>
 #include <functional>
 #include <string>
 
@@ -20,6 +21,12 @@ void writeViaTemporary(const std::string& path,
 // Raises InputError unless `path` could be created or replaced (its folder exists and is
 // writable, and it is not a folder). Used to fail before long computations.
 void checkWritable(const std::string& path);
+
+// The bytes of the file at `path`, which must be a regular file of at most maxBytes bytes.
+// A folder, a FIFO or a device is refused before anything is read from it (a read that
+// could block or never end); a file that grows while it is read is cut off at maxBytes + 1
+// and refused. InputError(path, "", ...) names `what` ("a JSON file") as the expectation.
+std::string readRegularFile(const std::string& path, std::size_t maxBytes, const std::string& what);
 
 // Creates the folder (and parents) or raises InputError.
 void ensureDirectory(const std::string& path);

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "caustic/bspline.h"
+#include "caustic/json_file.h"  // readJsonFile
 #include "caustic/scene.h"
 
 namespace caustic {
@@ -22,7 +23,6 @@ inline constexpr const char* kModuleSections[] = {"optimizer", "export", "tolera
 
 LoadedScene loadScene(const std::string& path);
 LoadedScene parseScene(const nlohmann::json& j, const std::string& path);
-nlohmann::json readJsonFile(const std::string& path);  // InputError on missing/corrupt files
 
 // The surface the scene starts from: its `init`, or the surface file it names (checked to
 // fit the scene's aperture and control grid).

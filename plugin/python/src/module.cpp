@@ -46,7 +46,7 @@ class Cancelled(Exception):
 nlohmann::json toJson(py::handle obj) {
     const py::module_ json = py::module_::import("json");
     const std::string text = py::str(json.attr("dumps")(obj, py::arg("allow_nan") = false));
-    return nlohmann::json::parse(text);
+    return parseJsonText(text, "");
 }
 
 py::object fromJson(const nlohmann::json& j) {
@@ -210,7 +210,7 @@ receiver, target and render settings. Made by load_scene or parse_scene.)")
         "parse_scene",
         [](py::handle scene, py::handle path) {
             const nlohmann::json j = py::isinstance<py::str>(scene)
-                                         ? nlohmann::json::parse(scene.cast<std::string>())
+                                         ? parseJsonText(scene.cast<std::string>(), pathArg(path))
                                          : toJson(scene);
             return parseScene(j, pathArg(path));
         },
