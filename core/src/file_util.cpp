@@ -74,54 +74,80 @@ void writeFileAtomic(const std::string& path, const std::string& content) {
     });
 }
 
+namespace {
+
+// An open regular file; InputError for anything else (regularFile's contract).
+class RegularFile {
+  public:
+    RegularFile(const std::string& path, const std::string& what) : path_(path) {
+        // O_NONBLOCK: opening a FIFO must not wait for a writer; fstat then refuses it.
+        fd_ = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+        if (fd_ < 0) {
+            const int e = errno;
+            if (e == ENOENT) throw InputError(path, "", "expected " + what + ", found nothing");
+            throw InputError(path, "",
+                             std::string("cannot open the file: ") + std::strerror(e) +
+                                 " (expected " + what + ")");
+        }
+        struct stat st {};
+        if (::fstat(fd_, &st) != 0) fail();
+        if (S_ISDIR(st.st_mode)) throw InputError(path, "", "expected " + what + ", got a folder");
+        if (!S_ISREG(st.st_mode))
+            throw InputError(
+                path, "", "expected " + what + ", got a special file (a pipe, socket or device)");
+        size_ = std::uint64_t(st.st_size);
+    }
+    ~RegularFile() { ::close(fd_); }
+    RegularFile(const RegularFile&) = delete;
+    RegularFile& operator=(const RegularFile&) = delete;
+
+    std::uint64_t size() const { return size_; }
+
+    // Up to n bytes from the start (fewer at the end of the file).
+    std::string read(std::size_t n) {
+        std::string bytes;
+        bytes.resize(std::min<std::uint64_t>(size_ + 1, n));
+        std::size_t have = 0;
+        while (have < n) {
+            if (have == bytes.size()) bytes.resize(std::min(n, 2 * bytes.size()));
+            const ssize_t got = ::read(fd_, bytes.data() + have, bytes.size() - have);
+            if (got < 0 && errno == EINTR) continue;
+            if (got < 0) fail();
+            if (got == 0) break;
+            have += std::size_t(got);
+        }
+        bytes.resize(have);
+        return bytes;
+    }
+
+  private:
+    [[noreturn]] void fail() const {
+        throw InputError(path_, "", std::string("cannot read the file: ") + std::strerror(errno));
+    }
+    std::string path_;
+    int fd_ = -1;
+    std::uint64_t size_ = 0;
+};
+
+}  // namespace
+
 std::string readRegularFile(const std::string& path, std::size_t maxBytes,
                             const std::string& what) {
-    // O_NONBLOCK: opening a FIFO must not wait for a writer; fstat then refuses it.
-    const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
-    if (fd < 0) {
-        const int e = errno;
-        if (e == ENOENT) throw InputError(path, "", "expected " + what + ", found nothing");
-        throw InputError(
-            path, "",
-            std::string("cannot open the file: ") + std::strerror(e) + " (expected " + what + ")");
-    }
-    struct Closer {
-        int fd;
-        ~Closer() { ::close(fd); }
-    } closer{fd};
-    struct stat st {};
-    if (::fstat(fd, &st) != 0)
-        throw InputError(path, "", std::string("cannot read the file: ") + std::strerror(errno));
-    if (S_ISDIR(st.st_mode)) throw InputError(path, "", "expected " + what + ", got a folder");
-    if (!S_ISREG(st.st_mode))
-        throw InputError(path, "",
-                         "expected " + what + ", got a special file (a pipe, socket or device)");
+    RegularFile f(path, what);
     auto tooLarge = [&] {
         return InputError(path, "",
                           "expected " + what + " of at most " + std::to_string(maxBytes >> 20) +
                               " MiB, got a larger one");
     };
-    if (std::uint64_t(st.st_size) > maxBytes) throw tooLarge();
-    std::string bytes;
-    bytes.resize(std::min<std::size_t>(std::size_t(st.st_size), maxBytes) + 1);
-    std::size_t have = 0;
-    for (;;) {
-        if (have == bytes.size()) {
-            if (have > maxBytes) throw tooLarge();
-            bytes.resize(std::min(maxBytes + 1, 2 * bytes.size()));
-        }
-        const ssize_t n = ::read(fd, bytes.data() + have, bytes.size() - have);
-        if (n < 0) {
-            if (errno == EINTR) continue;
-            throw InputError(path, "",
-                             std::string("cannot read the file: ") + std::strerror(errno));
-        }
-        if (n == 0) break;
-        have += std::size_t(n);
-    }
-    if (have > maxBytes) throw tooLarge();
-    bytes.resize(have);
+    if (f.size() > maxBytes) throw tooLarge();
+    // One byte more than allowed: a file that grew since fstat is caught, not read forever.
+    std::string bytes = f.read(maxBytes + 1);
+    if (bytes.size() > maxBytes) throw tooLarge();
     return bytes;
+}
+
+std::string readFileHead(const std::string& path, std::size_t n, const std::string& what) {
+    return RegularFile(path, what).read(n);
 }
 
 void ensureDirectory(const std::string& path) {

@@ -16,6 +16,9 @@ namespace {
 bool imageIoAvailable() {
     return false;
 }
+ImageHeader readImageHeader(const std::string& path) {
+    unavailable(path);
+}
 Image readImageLuminance(const std::string& path) {
     unavailable(path);
 }

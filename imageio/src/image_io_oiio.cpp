@@ -1,10 +1,15 @@
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/imageio.h>
+#include <fcntl.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
+#include <memory>
+#include <mutex>
 #include <vector>
 
 #include "caustic/error.h"
@@ -43,37 +48,135 @@ void writeWith(const std::string& path, const OIIO::ImageSpec& spec, OIIO::TypeD
     });
 }
 
+// OpenImageIO 2.4 leaves libpng's default handlers in place, which print "libpng error: ..."
+// and "libpng warning: ..." lines to stderr (a warning even for many valid files); the
+// error is also kept by OpenImageIO, and goes into the InputError. So while a reader runs,
+// file descriptor 2 points to /dev/null: a bad image stays one line. Other threads' stderr
+// is lost for that while (milliseconds; reads happen before a run starts).
+class QuietStderr {
+  public:
+    QuietStderr() : lock_(mutex()) {
+        std::fflush(stderr);
+        saved_ = ::dup(STDERR_FILENO);
+        const int null = ::open("/dev/null", O_WRONLY | O_CLOEXEC);
+        if (saved_ >= 0 && null >= 0) ::dup2(null, STDERR_FILENO);
+        if (null >= 0) ::close(null);
+    }
+    ~QuietStderr() {
+        std::fflush(stderr);
+        if (saved_ >= 0) {
+            ::dup2(saved_, STDERR_FILENO);
+            ::close(saved_);
+        }
+    }
+    QuietStderr(const QuietStderr&) = delete;
+    QuietStderr& operator=(const QuietStderr&) = delete;
+
+  private:
+    static std::mutex& mutex() {
+        static std::mutex m;
+        return m;
+    }
+    std::lock_guard<std::mutex> lock_;
+    int saved_ = -1;
+};
+
+// The format a file's first bytes announce, as OpenImageIO names it; "" for none we read.
+// Only these formats' readers ever see a user's bytes (OpenImageIO would otherwise try
+// every reader it has on a file it does not recognise).
+std::string sniffFormat(const std::string& head) {
+    auto starts = [&](const char* magic, std::size_t n) {
+        return head.size() >= n && head.compare(0, n, magic, n) == 0;
+    };
+    if (starts("\x89PNG\r\n\x1a\n", 8)) return "png";
+    if (starts("\xff\xd8\xff", 3)) return "jpeg";
+    if (starts("II*\0", 4) || starts("MM\0*", 4) || starts("II+\0", 4) || starts("MM\0+", 4))
+        return "tiff";
+    if (starts("\x76\x2f\x31\x01", 4)) return "openexr";
+    if (starts("BM", 2)) return "bmp";
+    if (head.size() >= 2 && head[0] == 'P' && head[1] >= '1' && head[1] <= '6') return "pnm";
+    if (starts("#?RADIANCE", 10) || starts("#?RGBE", 6)) return "hdr";
+    return "";
+}
+
+// The open reader of `path` with its header checked (readImageHeader's contract).
+std::unique_ptr<OIIO::ImageInput> openChecked(const std::string& path, ImageHeader* header) {
+    const std::string format = sniffFormat(readFileHead(path, 16, "an image file"));
+    if (format.empty())
+        throw InputError(path, "",
+                         "cannot read the image: expected a PNG, JPEG, TIFF, OpenEXR, BMP, PNM "
+                         "or Radiance HDR file, got none of these");
+    auto in = OIIO::ImageInput::create(format);
+    if (!in) throw InputError(path, "", "cannot read the image: no " + format + " reader");
+    OIIO::ImageSpec spec;
+    bool opened;
+    {
+        QuietStderr quiet;
+        opened = in->open(path, spec);
+    }
+    if (!opened) {
+        std::string e = in->geterror();
+        std::replace(e.begin(), e.end(), '\n', ' ');
+        throw InputError(path, "",
+                         "cannot read the image (" + (e.empty() ? "corrupt " + format : e) + ")");
+    }
+    const long long w = spec.width, h = spec.height;
+    if (w <= 0 || h <= 0 || spec.nchannels <= 0)
+        throw InputError(path, "", "cannot read the image: it has no pixels");
+    if (w > kMaxImageSidePx || h > kMaxImageSidePx || w * h > kMaxImagePixels)
+        throw InputError(path, "",
+                         "expected an image of at most " + std::to_string(kMaxImageSidePx) +
+                             " pixels a side and " + std::to_string(kMaxImagePixels) +
+                             " pixels in all, got " + std::to_string(w) + " x " +
+                             std::to_string(h));
+    if (spec.nchannels > kMaxImageChannels)
+        throw InputError(path, "",
+                         "expected an image of at most " + std::to_string(kMaxImageChannels) +
+                             " channels, got " + std::to_string(spec.nchannels));
+    if (spec.deep || spec.depth > 1)
+        throw InputError(path, "", "expected a flat 2-D image, got deep or volume data");
+    *header = {format, spec.width, spec.height, spec.nchannels};
+    return in;
+}
+
 }  // namespace
 
 bool imageIoAvailable() {
     return true;
 }
 
+ImageHeader readImageHeader(const std::string& path) {
+    ImageHeader h;
+    openChecked(path, &h)->close();
+    return h;
+}
+
 Image readImageLuminance(const std::string& path) {
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec))
-        throw InputError(path, "", "cannot read the image: no such file");
-    auto in = OIIO::ImageInput::open(path);
-    if (!in)
-        throw InputError(path, "", "cannot read the image (" + lastError("unknown format") + ")");
-    const OIIO::ImageSpec spec = in->spec();
-    const int w = spec.width, h = spec.height, nch = spec.nchannels;
-    if (w <= 0 || h <= 0 || nch <= 0)
-        throw InputError(path, "", "cannot read the image: it has no pixels");
+    ImageHeader header;
+    auto in = openChecked(path, &header);
+    const OIIO::ImageSpec& spec = in->spec();
+    const int w = header.width, h = header.height;
+    const int alpha = spec.alpha_channel;
+    // Rec. 709 luminance of the first three channels, or the first channel alone (grey, or
+    // grey + alpha); only those are read.
+    const bool rgb = header.channels >= 3 && !(alpha >= 0 && alpha < 3);
+    const int nch = rgb ? 3 : 1;
     std::vector<float> data(std::size_t(w) * h * nch);
-    if (!in->read_image(0, 0, 0, nch, OIIO::TypeDesc::FLOAT, data.data()))
-        throw InputError(path, "", "cannot read the image (" + in->geterror() + ")");
+    bool read;
+    {
+        QuietStderr quiet;
+        read = in->read_image(0, 0, 0, nch, OIIO::TypeDesc::FLOAT, data.data());
+    }
+    if (!read) {
+        std::string e = in->geterror();
+        std::replace(e.begin(), e.end(), '\n', ' ');
+        throw InputError(path, "", "cannot read the image (" + e + ")");
+    }
     in->close();
-    int alpha = spec.alpha_channel;
     Image img(w, h);
     for (std::int64_t p = 0; p < std::int64_t(w) * h; ++p) {
         const float* px = &data[p * nch];
-        double v;
-        if (nch >= 3 && !(alpha >= 0 && alpha < 3)) {
-            v = 0.2126 * px[0] + 0.7152 * px[1] + 0.0722 * px[2];
-        } else {
-            v = px[0];  // grey, or grey + alpha
-        }
+        const double v = rgb ? 0.2126 * px[0] + 0.7152 * px[1] + 0.0722 * px[2] : px[0];
         if (!std::isfinite(v))
             throw InputError(path, "",
                              "expected finite pixel values, found NaN or Inf at pixel (" +
@@ -146,12 +249,10 @@ void writeDifferencePng(const std::string& path, const Image& diff, double limit
 }
 
 int readImageInfo(const std::string& path, int* width, int* height) {
-    auto in = OIIO::ImageInput::open(path);
-    if (!in)
-        throw InputError(path, "", "cannot read the image (" + lastError("unknown format") + ")");
-    *width = in->spec().width;
-    *height = in->spec().height;
-    return in->spec().nchannels;
+    const ImageHeader h = readImageHeader(path);
+    *width = h.width;
+    *height = h.height;
+    return h.channels;
 }
 
 }  // namespace caustic

@@ -1,6 +1,6 @@
 # Targets read through OpenImageIO: extreme images (all zero, one bright pixel, NaN, Inf).
 if(CAUSTIC_HAVE_OPENIMAGEIO)
-  add_executable(caustic_imageio_tests target_io_test.cpp)
+  add_executable(caustic_imageio_tests target_io_test.cpp image_header_test.cpp)
   target_link_libraries(caustic_imageio_tests PRIVATE caustic_imageio caustic_test_support
     GTest::gtest_main caustic_warnings)
   gtest_discover_tests(caustic_imageio_tests DISCOVERY_TIMEOUT 60)

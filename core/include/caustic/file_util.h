@@ -28,6 +28,10 @@ void checkWritable(const std::string& path);
 // and refused. InputError(path, "", ...) names `what` ("a JSON file") as the expectation.
 std::string readRegularFile(const std::string& path, std::size_t maxBytes, const std::string& what);
 
+// The first (at most) n bytes of the regular file at `path`, with readRegularFile's checks
+// on the kind of file.
+std::string readFileHead(const std::string& path, std::size_t n, const std::string& what);
+
 // Creates the folder (and parents) or raises InputError.
 void ensureDirectory(const std::string& path);
 
