@@ -15,6 +15,18 @@ std::int64_t cpuRendererBytes(const Scene& scene, const BSplineGrid& grid) {
     return CpuRenderer::bytesFor(grid.patchCount(), scene.receiver.pixelCount());
 }
 
+void checkSampleBudget(const Scene& scene, int samplesPerPatch, const std::string& file,
+                       const std::string& pointer) {
+    const std::int64_t patches = std::int64_t(scene.surface.nx - 3) * (scene.surface.ny - 3);
+    const std::int64_t samples = patches * samplesPerPatch;
+    if (samples > kMaxSamplesPerEvaluation)
+        throw InputError(file, pointer,
+                         "expected at most " + std::to_string(kMaxSamplesPerEvaluation) +
+                             " samples per render (patches x samples per patch), got " +
+                             std::to_string(patches) + " x " + std::to_string(samplesPerPatch) +
+                             " = " + std::to_string(samples));
+}
+
 double minimumLightDistanceMm(const Scene& scene, const BSplineGrid& grid, int samplesPerPatch) {
     if (scene.light.type != LightType::Point) return 0.0;
     return kLightDistanceInSpacings * std::sqrt(grid.hxMm * grid.hyMm / samplesPerPatch);

@@ -8,6 +8,7 @@
 #include "caustic/file_util.h"
 #include "caustic/json_file.h"
 #include "caustic/json_view.h"
+#include "caustic/scene_check.h"
 
 namespace caustic {
 
@@ -239,6 +240,8 @@ LoadedScene parseScene(const nlohmann::json& j, const std::string& path) {
     s.receiver = parseReceiver(root.at("receiver", "a receiver object"));
     if (root.has("target")) s.target = parseTarget(root.at("target"), path);
     if (root.has("render")) s.render = parseRender(root.at("render"));
+    checkSampleBudget(s, s.render.samplesPerPatch, path,
+                      root.has("render") ? "/render/samples_per_patch" : "/surface/control_points");
     if (root.has("optimizer")) root.at("optimizer").requireObject();
     out.raw = j;
     return out;

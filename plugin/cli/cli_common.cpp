@@ -56,6 +56,8 @@ RenderSettings applyRenderFlags(const Scene& scene, const RenderFlags& flags, Sc
     if (!flags.splat.empty())
         adjusted->render.splat =
             flags.splat == "nearest" ? SplatKind::Nearest : SplatKind::Bilinear;
+    checkSampleBudget(*adjusted, adjusted->render.samplesPerPatch, "",
+                      flags.samplesPerPatch > 0 ? "--samples" : "--quality");
     return RenderSettings::fromScene(adjusted->render);
 }
 

@@ -67,6 +67,10 @@ std::vector<double> parseSweep(const std::string& s) {
         out.push_back(v);
         at = comma + 1;
     }
+    if (out.size() > std::size_t(kMaxSweepPrecisions))
+        throw InputError("", "--sweep",
+                         "expected at most " + std::to_string(kMaxSweepPrecisions) +
+                             " swept precisions, got " + std::to_string(out.size()));
     return out;
 }
 
@@ -100,6 +104,14 @@ void runTolerance(const ToleranceArgs& a) {
     const DesignFolder design = loadDesignFolder(a.design);
     ToleranceOptions o;
     readToleranceSection(design.loaded.raw, design.scenePath, &o);
+    if (a.precisionsMm.size() > std::size_t(kMaxStudyPrecisions))
+        throw InputError("", "--precision",
+                         "expected at most " + std::to_string(kMaxStudyPrecisions) +
+                             " precisions, got " + std::to_string(a.precisionsMm.size()));
+    if (a.specs.size() > std::size_t(kMaxSpecs))
+        throw InputError("", "--spec",
+                         "expected at most " + std::to_string(kMaxSpecs) + " specs, got " +
+                             std::to_string(a.specs.size()));
     if (!a.precisionsMm.empty()) o.precisionsMm = a.precisionsMm;
     for (double p : o.precisionsMm)
         if (!(p >= 0) || !std::isfinite(p))
@@ -124,6 +136,7 @@ void runTolerance(const ToleranceArgs& a) {
     if (a.metricBlurPx >= 0) o.metricBlurPx = a.metricBlurPx;
     if (a.noiseFloorRenders >= 0) o.noiseFloorRenders = a.noiseFloorRenders;
     o.threads = a.flags.threads;
+    checkStudyBounds(o, design.surface.grid(), design.scenePath);
     checkReportFolder(a.output);
 
     // Trials render at twice the design's samples unless told otherwise.

@@ -107,6 +107,14 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"version", "/version", 2, false, "/version"},
         BadCase{"units", "/units", "inch", false, "/units"},
         BadCase{"samples", "/render/samples_per_patch", 0, false, "/render/samples_per_patch"},
+        BadCase{"samples over 2^24", "/render/samples_per_patch", 16777217, false,
+                "/render/samples_per_patch"},
+        BadCase{"control points over 1024", "/surface/control_points", json::array({12, 1025}),
+                false, "/surface/control_points/1"},
+        BadCase{"too many wavelengths", "/material/dispersion",
+                json::parse(R"({"cauchy_b":0.003,"wavelengths":[400,450,500,550,600,650,700,
+                                 750,800]})"),
+                false, "/material/dispersion/wavelengths"},
         BadCase{"splat", "/render/splat", "gaussian", false, "/render/splat"},
         BadCase{"material type", "/material/type", "metal", false, "/material/type"},
         BadCase{"reflectance > 1", "/material",
@@ -120,6 +128,23 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"directional zero", "/light",
                 json::parse(R"({"type":"directional","direction":[0,0,0],"irradiance":1})"), false,
                 "/light/direction"}));
+
+TEST(SceneIo, SamplesPerRenderAreBoundedNamingTheKeyAndTheLimit) {
+    // 1021 x 1021 patches: 4096 samples each stay within 2^32, 4097 do not.
+    json j = validScene();
+    j["surface"]["control_points"] = {1024, 1024};
+    j["render"]["samples_per_patch"] = 4096;
+    EXPECT_EQ(parseScene(j, "scene.json").scene.render.samplesPerPatch, 4096);
+    j["render"]["samples_per_patch"] = 4200;
+    try {
+        parseScene(j, "scene.json");
+        FAIL() << "4200 samples on 1021 x 1021 patches must be refused";
+    } catch (const InputError& e) {
+        EXPECT_EQ(e.pointer(), "/render/samples_per_patch");
+        EXPECT_NE(e.expected().find("at most 4294967296 samples per render"), std::string::npos)
+            << e.what();
+    }
+}
 
 TEST(SceneIo, NonFiniteNumbersAreRejected) {
     // JSON has no NaN; a number too large for a double is the way Inf arrives in a file.

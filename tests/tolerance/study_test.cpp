@@ -222,5 +222,51 @@ TEST(Tolerance, SceneSectionSetsOptionsAndRejectsUnknownKeys) {
     }
 }
 
+BSplineGrid test16Grid() {
+    BSplineGrid g;
+    g.nx = g.ny = 16;
+    return g;
+}
+
+TEST(Tolerance, ListsAndRenderCountAreBoundedNamingTheKeyAndTheLimit) {
+    const json base = test::smallMirrorScene();
+    auto pointerOf = [&](const char* key, const json& value, std::string* what) {
+        json scene = base;
+        scene["tolerance"][key] = value;
+        ToleranceOptions o;
+        try {
+            readToleranceSection(scene, "scene.json", &o);
+            checkStudyBounds(o, test16Grid(), "scene.json");
+        } catch (const InputError& e) {
+            *what = e.expected();
+            return e.pointer();
+        }
+        return std::string();
+    };
+    std::string what;
+    EXPECT_EQ(pointerOf("precision_mm", std::vector<double>(17, 0.01), &what),
+              "/tolerance/precision_mm");
+    EXPECT_NE(what.find("at most 16 precisions"), std::string::npos) << what;
+    EXPECT_EQ(pointerOf("precision_mm", std::vector<double>(16, 0.01), &what), "");
+    EXPECT_EQ(pointerOf("sweep_mm", std::vector<double>(33, 0.01), &what), "/tolerance/sweep_mm");
+    EXPECT_NE(what.find("at most 32"), std::string::npos) << what;
+    EXPECT_EQ(pointerOf("spec", std::vector<std::string>(17, "relrms<=0.1"), &what),
+              "/tolerance/spec");
+    // 10^6 trials at each of 16 precisions: 1.6e7 renders, over the 10^7 limit.
+    json scene = base;
+    scene["tolerance"] = {{"trials", 1000000}, {"precision_mm", std::vector<double>(16, 0.01)}};
+    ToleranceOptions o;
+    readToleranceSection(scene, "scene.json", &o);
+    const BSplineGrid grid = test16Grid();
+    EXPECT_GT(studyRenderCount(o, grid), kMaxStudyRenders);
+    try {
+        checkStudyBounds(o, grid, "scene.json");
+        FAIL() << "a study of 1.6e7 renders must be refused";
+    } catch (const InputError& e) {
+        EXPECT_EQ(e.pointer(), "/tolerance");
+        EXPECT_NE(e.expected().find("at most 10000000 renders"), std::string::npos) << e.what();
+    }
+}
+
 }  // namespace
 }  // namespace caustic

@@ -183,6 +183,9 @@ std::vector<double> precisionList(const detail::JsonView& v) {
     std::vector<double> out;
     if (v.json().is_array()) {
         if (v.json().empty()) v.fail("expected a non-empty array of precisions in mm");
+        if (v.json().size() > std::size_t(kMaxStudyPrecisions))
+            v.fail("expected at most " + std::to_string(kMaxStudyPrecisions) + " precisions, got " +
+                   std::to_string(v.json().size()));
         for (std::size_t i = 0; i < v.json().size(); ++i)
             out.push_back(v.at(i).number(0, 1e3, "a precision in mm >= 0"));
     } else {
@@ -217,6 +220,9 @@ void readToleranceSection(const nlohmann::json& scene, const std::string& file,
     if (t.has("spec")) {
         const detail::JsonView s = t.at("spec");
         o->specs.clear();
+        if (s.json().is_array() && s.json().size() > std::size_t(kMaxSpecs))
+            s.fail("expected at most " + std::to_string(kMaxSpecs) + " specs, got " +
+                   std::to_string(s.json().size()));
         if (s.json().is_array()) {
             for (std::size_t i = 0; i < s.json().size(); ++i)
                 o->specs.push_back(parseSpec(s.at(i).string(), file, s.at(i).pointer()));
@@ -227,6 +233,9 @@ void readToleranceSection(const nlohmann::json& scene, const std::string& file,
     if (t.has("sweep_mm")) {
         const detail::JsonView s = t.at("sweep_mm");
         if (!s.json().is_array()) s.fail("expected an array of precisions in mm > 0");
+        if (s.json().size() > std::size_t(kMaxSweepPrecisions))
+            s.fail("expected at most " + std::to_string(kMaxSweepPrecisions) +
+                   " swept precisions, got " + std::to_string(s.json().size()));
         o->sweepMm.clear();
         for (std::size_t i = 0; i < s.json().size(); ++i)
             o->sweepMm.push_back(s.at(i).positive("a precision in mm > 0"));
@@ -246,6 +255,34 @@ void readToleranceSection(const nlohmann::json& scene, const std::string& file,
     if (t.has("yield_goal")) o->yieldGoal = t.at("yield_goal").number(0, 1, "a yield in [0, 1]");
     if (t.has("samples_per_patch"))
         o->samplesPerPatch = static_cast<int>(t.at("samples_per_patch").integer(1, 1 << 24));
+}
+
+long long studyRenderCount(const ToleranceOptions& opt, const BSplineGrid& grid) {
+    const long long regionsX =
+        opt.sensitivityRegions > 0 ? std::min(opt.sensitivityRegions, grid.nx) : 0;
+    const long long regionsY =
+        opt.sensitivityRegions > 0 ? std::min(opt.sensitivityRegions, grid.ny) : 0;
+    const long long perStudy =
+        opt.trials + 2ll + regionsX * regionsY * std::max(0, opt.sensitivityTrials);
+    long long total = 1 + perStudy * static_cast<long long>(opt.precisionsMm.size());
+    for (double p : opt.sweepMm) {
+        long long reused = 0;
+        for (double q : opt.precisionsMm)
+            if (q == p) reused = std::min(opt.sweepTrials, opt.trials);
+        total += opt.sweepTrials - reused;
+    }
+    return total;
+}
+
+void checkStudyBounds(const ToleranceOptions& opt, const BSplineGrid& grid,
+                      const std::string& file) {
+    const long long n = studyRenderCount(opt, grid);
+    if (n > kMaxStudyRenders)
+        throw InputError(file, "/tolerance",
+                         "expected a study of at most " + std::to_string(kMaxStudyRenders) +
+                             " renders (trials and sensitivity trials per precision, and the "
+                             "sweep), got " +
+                             std::to_string(n));
 }
 
 std::vector<Spec> effectiveSpecs(const ToleranceOptions& o) {
@@ -271,15 +308,9 @@ ToleranceResult runToleranceStudy(Renderer& renderer, const DesignFolder& design
     const std::vector<double>& nominal = design.surface.heightsMm();
 
     const int regionsX = opt.sensitivityRegions > 0 ? std::min(opt.sensitivityRegions, grid.nx) : 0;
-    const int regionsY = opt.sensitivityRegions > 0 ? std::min(opt.sensitivityRegions, grid.ny) : 0;
-    const int perStudy = opt.trials + 2 + regionsX * regionsY * opt.sensitivityTrials;
-    int total = 1 + perStudy * static_cast<int>(opt.precisionsMm.size());
-    for (double p : opt.sweepMm) {
-        int reused = 0;
-        for (double q : opt.precisionsMm)
-            if (q == p) reused = std::min(opt.sweepTrials, opt.trials);
-        total += opt.sweepTrials - reused;
-    }
+    const long long renders = studyRenderCount(opt, grid);
+    CAUSTIC_CHECK_LE(renders, kMaxStudyRenders);
+    const int total = static_cast<int>(renders);
 
     // The nominal caustic, with the same renderer (and so the same samples) as every trial.
     res.nominal = Image(scene.receiver.width, scene.receiver.height);

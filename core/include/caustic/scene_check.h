@@ -3,12 +3,23 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 
 #include "caustic/bspline.h"
 #include "caustic/renderer.h"
 #include "caustic/scene.h"
 
 namespace caustic {
+
+// The most samples one evaluation (one render) may trace: (nx - 3)(ny - 3) patches times the
+// samples per patch. 2^32 is a 1024 x 1024 control grid at 4096 samples per patch, minutes
+// per render; more is a typo, not a design.
+inline constexpr std::int64_t kMaxSamplesPerEvaluation = std::int64_t(1) << 32;
+
+// Raises InputError(file, pointer, ...) naming the limit when `samplesPerPatch` samples on
+// each patch of the scene's control grid exceed kMaxSamplesPerEvaluation.
+void checkSampleBudget(const Scene& scene, int samplesPerPatch, const std::string& file,
+                       const std::string& pointer);
 
 // Bytes the CPU renderer holds for this scene (chunk buffers and one image).
 std::int64_t cpuRendererBytes(const Scene& scene, const BSplineGrid& grid);

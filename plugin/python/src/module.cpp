@@ -94,6 +94,7 @@ Scene withRenderOverrides(const Scene& scene, int samplesPerPatch, const std::st
         if (samplesPerPatch > (1 << 24))
             throw InputError("", "samples", "expected samples per patch in [1, 16777216]");
         s.render.samplesPerPatch = samplesPerPatch;
+        checkSampleBudget(s, samplesPerPatch, "", "samples");
     }
     if (!splat.empty()) {
         if (splat != "nearest" && splat != "bilinear")

@@ -35,6 +35,7 @@ py::object tolerance(py::handle designArg, py::handle outputDir, int samples, in
     }
     if (o.sweepMm.empty()) o.sweepTrials = 0;
     o.threads = threads;
+    checkStudyBounds(o, design.surface.grid(), design.scenePath);
     const std::string out = pathArg(outputDir);
     if (!out.empty()) ensureDirectory(out);
 

@@ -53,6 +53,23 @@ struct ToleranceOptions {
     int batch = 0;                  // trials per render call; 0: by memory, at most 256
 };
 
+// Bounds of a study, checked with the user's numbers before the first render: every trial's
+// record stays in memory (and in the checkpoint), so the renders in all are bounded too.
+inline constexpr int kMaxStudyPrecisions = 16;
+inline constexpr int kMaxSweepPrecisions = 32;
+inline constexpr int kMaxSpecs = 16;
+inline constexpr long long kMaxStudyRenders = 10'000'000;
+
+// The renders a study of these options makes on `grid`: the nominal, then per precision its
+// trials, the typical and worst trials and the sensitivity map, then the sweep's trials
+// beyond those a study already made.
+long long studyRenderCount(const ToleranceOptions& options, const BSplineGrid& grid);
+
+// Raises InputError(file, "/tolerance", ...) naming the limit when studyRenderCount exceeds
+// kMaxStudyRenders (the list lengths are checked where they are read).
+void checkStudyBounds(const ToleranceOptions& options, const BSplineGrid& grid,
+                      const std::string& file);
+
 // Reads the scene's optional "tolerance" section into `options` (keys: precision_mm,
 // model, correlation_length_mm, trials, seed, spec, sweep_mm, sweep_trials,
 // sensitivity_regions, sensitivity_trials, noise_floor_renders, support_fraction,
