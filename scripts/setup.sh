@@ -8,9 +8,9 @@ scripts/build.sh
 scripts/install-freecad.sh   # the Caustic Design workbench, where FreeCAD finds it
 # The main job: design a water surface from its caustic (the paper's reconstruction, smooth
 # case: 12,000 SPSA iterations, about 40 s on two cores), then export it as a part.
-mkdir -p out/smooth
 ./build/bin/caustic info samples/reconstruction/smooth.json
-./build/bin/caustic design samples/reconstruction/smooth.json -o out/smooth \
+# --force: a second setup.sh replaces the first one's design.
+./build/bin/caustic design samples/reconstruction/smooth.json -o out/smooth --force \
   --reference samples/reconstruction/smooth_truth.json \
   --solid --thickness 10 --step out/smooth/part.step --stl out/smooth/part.stl
 echo

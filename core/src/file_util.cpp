@@ -150,6 +150,28 @@ std::string readFileHead(const std::string& path, std::size_t n, const std::stri
     return RegularFile(path, what).read(n);
 }
 
+void checkFolderWritable(const std::string& folder, bool parentsToo) {
+    const fs::path p(folder);
+    std::error_code ec;
+    if (fs::exists(p, ec)) {
+        if (!fs::is_directory(p, ec)) throw InputError(folder, "", "expected a folder, got a file");
+        if (::access(p.c_str(), W_OK) != 0)
+            throw InputError(folder, "", "cannot write: the folder is not writable");
+        return;
+    }
+    fs::path parent = p.parent_path().empty() ? fs::path(".") : p.parent_path();
+    while (parentsToo && !fs::exists(parent, ec) && parent.has_parent_path() &&
+           parent.parent_path() != parent)
+        parent = parent.parent_path();
+    if (!fs::is_directory(parent, ec))
+        throw InputError(folder, "",
+                         "cannot create the folder: " + parent.string() +
+                             (fs::exists(parent, ec) ? " is not a folder" : " does not exist"));
+    if (::access(parent.c_str(), W_OK) != 0)
+        throw InputError(folder, "",
+                         "cannot create the folder: " + parent.string() + " is not writable");
+}
+
 void ensureDirectory(const std::string& path) {
     std::error_code ec;
     if (fs::is_directory(path, ec)) {

@@ -24,6 +24,8 @@ namespace caustic::cli {
 
 namespace {
 
+namespace fs = std::filesystem;
+
 volatile std::sig_atomic_t gInterrupted = 0;
 void onSigint(int) {
     gInterrupted = 1;
@@ -36,6 +38,7 @@ struct DesignArgs {
     ExportFlags exportFlags;  // CAD files of the best surface, written after the folder
 #endif
     bool quiet = false;
+    bool force = false;  // overwrite a design already in the output folder
     // Optimizer overrides (unset: the scene's optimizer object, then the defaults).
     std::string method;
     int iterations = 0, q = 0, reportEvery = 0, maxRestarts = -1;
@@ -69,7 +72,7 @@ void runDesignCommand(const DesignArgs& a) {
         ~RestoreSigint() { std::signal(SIGINT, previous); }
     } restore{std::signal(SIGINT, onSigint)};
     // Fail on unusable outputs before computing anything.
-    prepareDesignFolder(a.out);
+    prepareDesignFolder(a.out, a.force, "--force");
 
     const SceneAndSurface in = loadSceneAndSurface(a.scene, a.surface);
     Scene scene;
@@ -88,11 +91,16 @@ void runDesignCommand(const DesignArgs& a) {
     auto renderer = makeRenderer(scene, in.surface.grid(), rs, a.flags);
 #if CAUSTIC_HAVE_CAD
     // The export's options and files are checked now, not after a long run.
-    const std::string surfaceOut = (std::filesystem::path(a.out) / "surface.json").string();
+    const std::string surfaceOut = (fs::path(a.out) / "surface.json").string();
     const ExportOutputs& eo = a.exportFlags.outputs;
     const ExportOptions exportOptions = exportOptionsFor(in.loaded, a.exportFlags, surfaceOut);
+    const auto folderOf = [](const std::string& p) {
+        return (fs::path(p) / "").lexically_normal();
+    };
     for (const std::string* f : {&eo.step, &eo.iges, &eo.stl, &eo.obj, &eo.ply, &eo.report})
-        if (!f->empty()) checkWritable(*f);
+        if (!f->empty() &&
+            (fs::exists(a.out) || folderOf(fs::path(*f).parent_path().string()) != folderOf(a.out)))
+            checkWritable(*f);  // (a file in the design folder: it is made before the export)
 #endif
 
     const int total = config.iterations();
@@ -196,6 +204,7 @@ void addDesignCommand(CLI::App& app) {
     cmd->add_option("scene", a->scene, "scene file with a target (docs/scene-format.md)")
         ->required();
     cmd->add_option("-o,--output", a->out, "output folder (created if needed)")->required();
+    cmd->add_flag("--force", a->force, "overwrite a design already in the output folder");
     cmd->add_option("--surface", a->surface,
                     "start from this surface file instead of the scene's init");
     cmd->add_option("--reference", a->reference,

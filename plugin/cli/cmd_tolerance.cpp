@@ -1,6 +1,5 @@
 // caustic tolerance DESIGN_DIR -o REPORT_DIR: the milling-tolerance Monte Carlo of a design
 // and its report (docs/tolerance.md).
-#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
@@ -12,6 +11,7 @@
 
 #include "caustic/design_folder.h"
 #include "caustic/error.h"
+#include "caustic/file_util.h"
 #include "caustic/tolerance_report.h"
 #include "caustic/tolerance_study.h"
 #include "cli_common.h"
@@ -74,25 +74,6 @@ std::vector<double> parseSweep(const std::string& s) {
     return out;
 }
 
-// Fails before any work when the report folder could not be made.
-void checkReportFolder(const std::string& folder) {
-    const fs::path p(folder);
-    std::error_code ec;
-    if (fs::exists(p, ec)) {
-        if (!fs::is_directory(p, ec)) throw InputError(folder, "", "expected a folder, got a file");
-        if (::access(p.c_str(), W_OK) != 0)
-            throw InputError(folder, "", "cannot write: the folder is not writable");
-        return;
-    }
-    const fs::path parent = p.parent_path().empty() ? fs::path(".") : p.parent_path();
-    if (!fs::is_directory(parent, ec))
-        throw InputError(folder, "",
-                         "cannot create the report folder: " + parent.string() + " does not exist");
-    if (::access(parent.c_str(), W_OK) != 0)
-        throw InputError(
-            folder, "", "cannot create the report folder: " + parent.string() + " is not writable");
-}
-
 std::string percent(double v) {
     char buf[32];
     std::snprintf(buf, sizeof buf, "%.1f%%", 100 * v);
@@ -137,7 +118,7 @@ void runTolerance(const ToleranceArgs& a) {
     if (a.noiseFloorRenders >= 0) o.noiseFloorRenders = a.noiseFloorRenders;
     o.threads = a.flags.threads;
     checkStudyBounds(o, design.surface.grid(), design.scenePath);
-    checkReportFolder(a.output);
+    checkFolderWritable(a.output);
 
     // Trials render at twice the design's samples unless told otherwise.
     RenderFlags flags = a.flags;

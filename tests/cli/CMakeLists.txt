@@ -17,3 +17,13 @@ add_dependencies(caustic_design_tests caustic)
 if(CAUSTIC_HAVE_OPENIMAGEIO)
   gtest_discover_tests(caustic_design_tests DISCOVERY_TIMEOUT 60)
 endif()
+
+add_executable(caustic_output_folder_tests output_folder_test.cpp)
+target_link_libraries(caustic_output_folder_tests PRIVATE caustic_test_support GTest::gtest_main
+  nlohmann_json::nlohmann_json)
+target_compile_definitions(caustic_output_folder_tests PRIVATE
+  CAUSTIC_BIN="$<TARGET_FILE:caustic>" CAUSTIC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(caustic_output_folder_tests caustic)
+if(CAUSTIC_HAVE_OPENIMAGEIO)
+  gtest_discover_tests(caustic_output_folder_tests DISCOVERY_TIMEOUT 60)
+endif()

@@ -32,6 +32,12 @@ std::string readRegularFile(const std::string& path, std::size_t maxBytes, const
 // on the kind of file.
 std::string readFileHead(const std::string& path, std::size_t n, const std::string& what);
 
+// Raises InputError(folder, "", ...) unless `folder` is a writable folder or could be made:
+// its parent folder exists and is writable, or with `parentsToo` the nearest folder above it
+// that exists is writable. Creates nothing: a command checks its output folder before it
+// starts and makes it (ensureDirectory) only when it writes.
+void checkFolderWritable(const std::string& folder, bool parentsToo = false);
+
 // Creates the folder (and parents) or raises InputError.
 void ensureDirectory(const std::string& path);
 

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <sstream>
 
+#include "caustic/error.h"
 #include "caustic/file_util.h"
 #include "caustic/image_io.h"
 #include "caustic/python_runner.h"
@@ -54,8 +55,25 @@ const std::vector<std::string>& designFolderFiles() {
     return files;
 }
 
-void prepareDesignFolder(const std::string& folder) {
-    ensureDirectory(folder);
+std::vector<std::string> existingDesignFiles(const std::string& folder) {
+    std::vector<std::string> found;
+    std::error_code ec;
+    for (const std::string& name : designFolderFiles())
+        if (fs::exists(fs::path(folder) / name, ec)) found.push_back(name);
+    return found;
+}
+
+void prepareDesignFolder(const std::string& folder, bool overwrite,
+                         const std::string& overwriteHint) {
+    checkFolderWritable(folder, true);
+    std::error_code ec;
+    if (!fs::is_directory(folder, ec)) return;  // made when written
+    const std::vector<std::string> found = existingDesignFiles(folder);
+    if (!found.empty() && !overwrite)
+        throw InputError(folder, "",
+                         "expected a new or empty design folder, found a design in it (" +
+                             found.front() + (found.size() > 1 ? " and more" : "") + "); pass " +
+                             overwriteHint + " to overwrite it");
     for (const std::string& name : designFolderFiles())
         checkWritable((fs::path(folder) / name).string());
 }
@@ -84,6 +102,7 @@ std::string convergenceCsvRow(const ProgressRecord& r, const GeometryError* g) {
 DesignFolderWritten writeDesignFolder(const std::string& folder, const DesignFolderContent& c,
                                       Renderer& renderer) {
     const fs::path dir(folder);
+    ensureDirectory(folder);
     const DesignOutcome& outcome = c.outcome;
     const Scene& scene = c.scene;
     std::string csv = c.convergenceCsv;

@@ -53,7 +53,8 @@ py::object cancelPredicate(py::handle cancel) {
 
 DesignResult design(const LoadedScene& loaded, py::handle outputDir, py::handle surface,
                     py::handle optimizer, int samples, const std::string& splat, int threads,
-                    const std::string& backend, py::handle progress, py::handle cancel) {
+                    const std::string& backend, py::handle progress, py::handle cancel,
+                    bool force) {
     // Everything is checked before the first render, as on the command line.
     nlohmann::json raw = loaded.raw;
     if (!optimizer.is_none()) {
@@ -71,7 +72,7 @@ DesignResult design(const LoadedScene& loaded, py::handle outputDir, py::handle 
     const BSplineSurface start = surfaceFor(loaded, surface, "surface");
     checkSceneWithSurface(scene, start);
     const std::string out = pathArg(outputDir);
-    if (!out.empty()) prepareDesignFolder(out);
+    if (!out.empty()) prepareDesignFolder(out, force, "force=True");
     const Image relative = loadTarget(scene);
     auto renderer = makeRenderer(scene, start.grid(), rs, threads, backend);
     const py::object stop = cancelPredicate(cancel);
@@ -206,10 +207,12 @@ void registerDesign(py::module_& m) {
           py::arg("surface") = py::none(), py::arg("optimizer") = py::none(),
           py::arg("samples") = 0, py::arg("splat") = "", py::arg("threads") = 0,
           py::arg("backend") = "auto", py::arg("progress") = py::none(),
-          py::arg("cancel") = py::none(),
+          py::arg("cancel") = py::none(), py::arg("force") = false,
           R"(Finds the surface whose caustic matches the scene's target: `caustic design`.
 
-output_dir: write the design folder there (docs/design.md), as the command does.
+output_dir: write the design folder there (docs/design.md), as the command does. A folder
+  that already holds a design raises InputError before the run unless force=True (the
+  command's --force); the folder is made when the run writes it.
 surface: start from this Surface instead of the scene's surface.init.
 optimizer: settings over the scene's "optimizer" object, e.g. {"iterations": 200, "seed": 3}
   (docs/design.md lists the keys; a bad one raises InputError naming /optimizer/<key>).

@@ -121,3 +121,22 @@ def test_design_releases_the_gil(design_scene):
         lambda: caustic.design(design_scene, optimizer={"iterations": 2000}, threads=1))
     assert seconds > 0.1
     assert ticks > 100, f"the main thread ran {ticks} times in {seconds:.3f} s"
+
+
+def test_an_existing_design_is_kept_unless_force(design_scene, tmp_path):
+    out = tmp_path / "out"
+    caustic.design(design_scene, out, optimizer={"iterations": 5})
+    before = {f: (out / f).read_bytes() for f in FOLDER_FILES}
+    with pytest.raises(caustic.InputError, match="force=True"):
+        caustic.design(design_scene, out, optimizer={"iterations": 5, "seed": 9})
+    assert {f: (out / f).read_bytes() for f in FOLDER_FILES} == before
+    r = caustic.design(design_scene, out, optimizer={"iterations": 5, "seed": 9}, force=True)
+    saved = caustic.load_surface(out / "surface.json")
+    np.testing.assert_array_equal(saved.heights, r.surface.heights)
+    assert (out / "surface.json").read_bytes() != before["surface.json"]
+
+
+def test_a_refused_run_leaves_no_folder(design_scene, tmp_path):
+    with pytest.raises(caustic.InputError):
+        caustic.design(design_scene, tmp_path / "new/deeper", optimizer={"iteratons": 5})
+    assert not (tmp_path / "new").exists()

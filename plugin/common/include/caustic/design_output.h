@@ -18,9 +18,17 @@ namespace caustic {
 // The files of a design folder, in the order they are written.
 const std::vector<std::string>& designFolderFiles();
 
-// Creates the folder when missing and raises InputError unless every file of it can be
-// written. Called before a run, so that a long design never ends on an unwritable folder.
-void prepareDesignFolder(const std::string& folder);
+// The design files (of designFolderFiles()) that `folder` already holds, in that order.
+std::vector<std::string> existingDesignFiles(const std::string& folder);
+
+// Raises InputError unless a design can be written to `folder`: a folder that holds no
+// design yet (or one, when `overwrite`), or a folder that can be made. Every file of it must
+// be writable. Called before a run, so that a long design never ends on an unwritable folder
+// and never replaces an earlier design by mistake; creates nothing (writeDesignFolder makes
+// the folder), so a run refused on its input leaves nothing behind. `overwriteHint` says in
+// the error how to allow the overwrite: "--force", "force=True".
+void prepareDesignFolder(const std::string& folder, bool overwrite,
+                         const std::string& overwriteHint);
 
 // convergence.csv: the header, and one row per progress record (with the three geometry
 // columns when `geometry` is given: reconstruction runs against a known surface).
@@ -46,8 +54,8 @@ struct DesignFolderWritten {
 };
 
 // Renders the best surface with `renderer` (made for content.scene) and writes every file of
-// designFolderFiles(), each atomically. The scene.json written is self-contained: its
-// surface.init is surface.json and its target.image is target.exr.
+// designFolderFiles(), each atomically, making the folder when it is missing. The scene.json
+// written is self-contained: its surface.init is surface.json and its target.image is target.exr.
 DesignFolderWritten writeDesignFolder(const std::string& folder, const DesignFolderContent& content,
                                       Renderer& renderer);
 

@@ -1,0 +1,91 @@
+// Output folders as a user meets them: a design already in the folder stays unless --force,
+// and a run refused on its input leaves no folder behind.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "command.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using caustic::test::slurp;
+using nlohmann::json;
+using Result = caustic::test::CommandResult;
+
+class OutputFolder : public ::testing::Test {
+  protected:
+    void SetUp() override {
+        dir_ = fs::temp_directory_path() /
+               ("caustic_output_" +
+                std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
+                std::to_string(::getpid()));
+        fs::remove_all(dir_);
+        fs::create_directories(dir_);
+        // A tiny design: the water scene at 32 x 32 pixels against a flat target.
+        std::ifstream in(std::string(CAUSTIC_SOURCE_DIR) + "/samples/water/scene.json");
+        json j = json::parse(in);
+        j["render"] = {{"samples_per_patch", 64}, {"splat", "bilinear"}};
+        j["receiver"]["resolution"] = {32, 32};
+        j["optimizer"] = {{"method", "spsa"}, {"iterations", 4}, {"seed", 3}};
+        std::ofstream(dir_ / "truth.json") << j.dump();
+        ASSERT_EQ(
+            run("render " + (dir_ / "truth.json").string() + " --surface " + CAUSTIC_SOURCE_DIR +
+                "/samples/water/ripple_surface.json -o " + (dir_ / "target.exr").string())
+                .code,
+            0);
+        j["target"] = {{"image", "target.exr"}};
+        std::ofstream(dir_ / "scene.json") << j.dump();
+        scene_ = (dir_ / "scene.json").string();
+    }
+    void TearDown() override { fs::remove_all(dir_); }
+    Result run(const std::string& args) {
+        return caustic::test::runCommand(std::string(CAUSTIC_BIN) + " " + args, dir_);
+    }
+    std::map<std::string, std::string> contents(const fs::path& folder) {
+        std::map<std::string, std::string> m;
+        for (const auto& e : fs::recursive_directory_iterator(folder))
+            if (e.is_regular_file()) m[e.path().string()] = slurp(e.path());
+        return m;
+    }
+    fs::path dir_;
+    std::string scene_;
+};
+
+TEST_F(OutputFolder, AnExistingDesignIsKeptUnlessForce) {
+    const fs::path out = dir_ / "out";
+    ASSERT_EQ(run("design " + scene_ + " -o " + out.string() + " --quiet").code, 0);
+    const auto before = contents(out);
+    const Result again = run("design " + scene_ + " -o " + out.string() + " --quiet --seed 9");
+    EXPECT_EQ(again.code, 2);
+    EXPECT_EQ(std::count(again.err.begin(), again.err.end(), '\n'), 1) << again.err;
+    EXPECT_NE(again.err.find("--force"), std::string::npos) << again.err;
+    EXPECT_EQ(contents(out), before);
+    ASSERT_EQ(run("design " + scene_ + " -o " + out.string() + " --quiet --seed 9 --force").code,
+              0);
+    EXPECT_NE(slurp(out / "surface.json"), before.at((out / "surface.json").string()));
+    // An empty folder is not a design: no --force needed.
+    fs::create_directories(dir_ / "empty");
+    EXPECT_EQ(run("design " + scene_ + " -o " + (dir_ / "empty").string() + " --quiet").code, 0);
+}
+
+TEST_F(OutputFolder, ARefusedRunLeavesNoFolder) {
+    json j = json::parse(slurp(scene_));
+    j["optimizer"]["iteratons"] = 5;
+    std::ofstream(dir_ / "typo.json") << j.dump();
+    const Result r = run("design " + (dir_ / "typo.json").string() + " -o " +
+                         (dir_ / "new/deeper").string() + " --quiet");
+    EXPECT_EQ(r.code, 2) << r.err;
+    EXPECT_FALSE(fs::exists(dir_ / "new"));
+    // Parents that do not exist yet are made when the design is written.
+    EXPECT_EQ(run("design " + scene_ + " -o " + (dir_ / "new/deeper").string() + " --quiet").code,
+              0);
+    EXPECT_TRUE(fs::exists(dir_ / "new/deeper/surface.json"));
+}
+
+}  // namespace
