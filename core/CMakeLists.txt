@@ -6,6 +6,7 @@ add_library(caustic_core
   src/scene_io.cpp
   src/file_util.cpp
   src/json_file.cpp
+  src/checkpoint.cpp
   src/cpu_renderer.cpp
   src/flux.cpp
   src/scene_check.cpp

@@ -9,6 +9,7 @@ add_library(caustic_tolerance
   src/design_folder.cpp
   src/tolerance_study.cpp
   src/tolerance_report.cpp
+  src/tolerance_checkpoint.cpp
 )
 add_library(caustic::tolerance ALIAS caustic_tolerance)
 target_include_directories(caustic_tolerance PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -5,6 +5,7 @@ add_executable(caustic
   cmd_info.cpp
   cmd_design.cpp
   progress.cpp
+  stop_signals.cpp
   cmd_bench.cpp
   ${PROJECT_SOURCE_DIR}/bench/bench_scenes.cpp  # the benchmark configurations, built in code
   cmd_tolerance.cpp

@@ -1,22 +1,28 @@
 // caustic tolerance DESIGN_DIR -o REPORT_DIR: the milling-tolerance Monte Carlo of a design
 // and its report (docs/tolerance.md).
+#include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "caustic/checkpoint.h"
 #include "caustic/design_folder.h"
 #include "caustic/error.h"
 #include "caustic/file_util.h"
+#include "caustic/tolerance_checkpoint.h"
 #include "caustic/tolerance_report.h"
 #include "caustic/tolerance_study.h"
 #include "cli_common.h"
 #include "commands.h"
 #include "progress.h"
+#include "stop_signals.h"
 
 namespace caustic::cli {
 
@@ -41,6 +47,8 @@ struct ToleranceArgs {
     double metricBlurPx = -1;
     int noiseFloorRenders = -1;
     bool noProgress = false;
+    bool resume = false, force = false;
+    double checkpointIntervalS = 30;
     RenderFlags flags;
 };
 
@@ -80,7 +88,17 @@ std::string percent(double v) {
     return buf;
 }
 
+// The files of a finished report, any of which makes the folder "holding a report".
+bool holdsReport(const fs::path& folder) {
+    std::error_code ec;
+    for (const char* f : {"report.json", "trials.csv", "report.html"})
+        if (fs::exists(folder / f, ec)) return true;
+    return false;
+}
+
 void runTolerance(const ToleranceArgs& a) {
+    // From here, Ctrl-C or SIGTERM stops the study after its batch, with a checkpoint.
+    StopSignals stop;
     // Everything the user gave is checked before the first render.
     const DesignFolder design = loadDesignFolder(a.design);
     ToleranceOptions o;
@@ -119,6 +137,25 @@ void runTolerance(const ToleranceArgs& a) {
     o.threads = a.flags.threads;
     checkStudyBounds(o, design.surface.grid(), design.scenePath);
     checkFolderWritable(a.output);
+    // An interrupted study is continued only when asked, a finished one replaced only when
+    // asked (docs/tolerance.md).
+    const fs::path out(a.output);
+    const std::string checkpointPath = (out / kToleranceCheckpointFile).string();
+    std::error_code ec;
+    const bool interrupted = fs::exists(checkpointPath, ec);
+    if (interrupted && !a.resume && !a.force)
+        throw InputError(a.output, "",
+                         std::string("expected a new report folder, found an interrupted study in "
+                                     "it (") +
+                             kToleranceCheckpointFile +
+                             "); pass --resume to continue it or --force to start again");
+    if (!interrupted && holdsReport(out) && !a.force)
+        throw InputError(a.output, "",
+                         a.resume ? "expected an interrupted study, found a finished one "
+                                    "(report.json) and nothing to resume; pass --force to run "
+                                    "it again"
+                                  : "expected a new report folder, found a report in it; pass "
+                                    "--force to overwrite it");
 
     // Trials render at twice the design's samples unless told otherwise.
     RenderFlags flags = a.flags;
@@ -130,15 +167,57 @@ void runTolerance(const ToleranceArgs& a) {
     const RenderSettings settings = applyRenderFlags(designScene, flags, &scene);
     auto renderer = makeRenderer(scene, design.surface.grid(), settings, flags);
 
+    // The checkpoint: its inputs are checked before the first render, it is written every
+    // interval and when a signal stops the study, and removed once the report is written.
+    const nlohmann::json inputs = toleranceCheckpointInputs(design, o, *renderer);
+    StudyJournal resumed;
+    StudyControl control;
+    if (interrupted && a.resume) {
+        const Checkpoint c = readCheckpoint(checkpointPath, "tolerance");
+        requireSameInputs(c, inputs, checkpointPath);
+        resumed = journalFromCheckpoint(c, checkpointPath);
+        control.resume = &resumed;
+        control.resumeFile = checkpointPath;
+    } else if (interrupted) {
+        fs::remove(checkpointPath, ec);  // --force: that study is given up
+    }
+    CheckpointClock clock(a.checkpointIntervalS);
+    // Batches of a quarter interval, 50 ms to 2 s: a signal is answered that soon, and a
+    // checkpoint can be written that often.
+    control.batchSeconds = std::clamp(a.checkpointIntervalS / 4, 0.05, 2.0);
+    control.afterBatch = [&](const StudyJournal& journal) {
+        if (StopSignals::requested() || clock.due()) {
+            ensureDirectory(a.output);
+            writeCheckpoint(checkpointPath, toleranceCheckpoint(inputs, journal));
+            clock.mark();
+        }
+        return !StopSignals::requested();
+    };
+
     std::unique_ptr<ProgressBar> bar;  // the study knows its render count once it starts
-    const ToleranceResult r =
-        runToleranceStudy(*renderer, design, o, [&](int done, int total, const char* phase) {
-            if (!bar) bar = std::make_unique<ProgressBar>("tolerance", total, !a.noProgress);
+    const std::optional<ToleranceResult> study = runToleranceStudy(
+        *renderer, design, o,
+        [&](int done, int total, const char* phase) {
+            if (!bar)
+                bar = std::make_unique<ProgressBar>("tolerance", total, !a.noProgress, 10,
+                                                    1 + resumed.trialRenders());
             bar->update(done, std::string("renders, ") + phase);
-        });
+        },
+        control);
+    if (!study) {
+        std::fflush(stdout);
+        if (bar && !a.noProgress && ::isatty(STDERR_FILENO)) std::fputc('\n', stderr);
+        std::fprintf(stderr,
+                     "caustic: stopped by signal %d; the study so far is in %s (continue it "
+                     "with --resume)\n",
+                     StopSignals::signal(), checkpointPath.c_str());
+        std::exit(StopSignals::exitCode());
+    }
     if (bar) bar->finish("renders");
+    const ToleranceResult& r = *study;
     const auto t0 = std::chrono::steady_clock::now();
     writeToleranceReport(r, design, a.output);
+    fs::remove(checkpointPath, ec);
     const double reportS =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
@@ -230,6 +309,17 @@ void addToleranceCommand(CLI::App& app) {
                     "0: none (default 4)")
         ->check(CLI::Range(0, 64));
     cmd->add_flag("--no-progress", args->noProgress, "no progress bar on stderr");
+    CLI::Option* resume = cmd->add_flag(
+        "--resume", args->resume,
+        "continue the study interrupted in the report folder (its checkpoint.bin) to the "
+        "result of an uninterrupted one; with no checkpoint, start it");
+    cmd->add_flag("--force", args->force,
+                  "replace the report, or the interrupted study, in the report folder")
+        ->excludes(resume);
+    cmd->add_option("--checkpoint-interval", args->checkpointIntervalS,
+                    "seconds between checkpoints of the study (default 30; 0: after every "
+                    "batch); Ctrl-C and SIGTERM write one too")
+        ->check(CLI::Range(0.0, 1e6));
     addRenderFlags(cmd, &args->flags);
     cmd->get_option("--samples")
         ->description("samples per patch of every render (default: twice the scene's)");

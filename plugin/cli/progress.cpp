@@ -20,9 +20,11 @@ std::string clock(double s) {
 }
 }  // namespace
 
-ProgressBar::ProgressBar(std::string label, std::int64_t total, bool enabled, double logSeconds)
+ProgressBar::ProgressBar(std::string label, std::int64_t total, bool enabled, double logSeconds,
+                         std::int64_t startDone)
     : label_(std::move(label)),
       total_(std::max<std::int64_t>(1, total)),
+      startDone_(std::clamp<std::int64_t>(startDone, 0, total_)),
       enabled_(enabled),
       tty_(::isatty(STDERR_FILENO) == 1),
       logSeconds_(logSeconds),
@@ -30,7 +32,7 @@ ProgressBar::ProgressBar(std::string label, std::int64_t total, bool enabled, do
       lastDraw_(start_) {}
 
 void ProgressBar::update(std::int64_t done, const std::string& status) {
-    if (!enabled_) return;
+    if (!enabled_ || done < startDone_) return;  // a resumed run catching up: not news
     const auto now = std::chrono::steady_clock::now();
     const double since = std::chrono::duration<double>(now - lastDraw_).count();
     if (drawn_ && since < (tty_ ? 0.1 : logSeconds_)) return;
@@ -48,7 +50,8 @@ void ProgressBar::draw(std::int64_t done, const std::string& status, bool final)
     const double elapsed =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     const double frac = std::min(1.0, double(done) / double(total_));
-    const double rate = elapsed > 0 ? double(done) / elapsed : 0;
+    const double rate =
+        elapsed > 0 ? double(std::max<std::int64_t>(0, done - startDone_)) / elapsed : 0;
     const double eta = rate > 0 ? double(total_ - done) / rate : -1;
     constexpr int kWidth = 24;
     const int fill = static_cast<int>(frac * kWidth);

@@ -11,7 +11,10 @@ namespace caustic::cli {
 
 class ProgressBar {
   public:
-    ProgressBar(std::string label, std::int64_t total, bool enabled = true, double logSeconds = 10);
+    // startDone: units a resumed run had done before this process; the bar starts there (no
+    // update below it is drawn), and its rate and ETA count only the units done since.
+    ProgressBar(std::string label, std::int64_t total, bool enabled = true, double logSeconds = 10,
+                std::int64_t startDone = 0);
     // done: units finished so far; status: extra text (e.g. "mse 1.2e-6 best 1.1e-6").
     void update(std::int64_t done, const std::string& status);
     void finish(const std::string& status);
@@ -19,7 +22,7 @@ class ProgressBar {
   private:
     void draw(std::int64_t done, const std::string& status, bool final);
     std::string label_;
-    std::int64_t total_;
+    std::int64_t total_, startDone_;
     bool enabled_, tty_;
     double logSeconds_;
     std::chrono::steady_clock::time_point start_, lastDraw_;

@@ -7,9 +7,10 @@ add_executable(caustic_tolerance_tests
   error_model_test.cpp
   metrics_test.cpp
   study_test.cpp
+  resume_test.cpp
 )
 target_link_libraries(caustic_tolerance_tests PRIVATE caustic_tolerance caustic_tolerance_fixture
-  GTest::gtest_main caustic_warnings)
+  caustic_test_support GTest::gtest_main caustic_warnings)
 # Many tiny renders: spinning OpenMP workers only steal the cores of parallel tests (ctest -j).
 gtest_discover_tests(caustic_tolerance_tests DISCOVERY_TIMEOUT 60
   PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=passive")
@@ -24,6 +25,17 @@ if(CAUSTIC_HAVE_OPENIMAGEIO)
   add_test(NAME ToleranceCli.ReportsArePagesThatReproduce COMMAND caustic_tolerance_cli_tests)
   set_tests_properties(ToleranceCli.ReportsArePagesThatReproduce PROPERTIES
     ENVIRONMENT "OMP_WAIT_POLICY=passive" TIMEOUT 600)
+endif()
+
+# Interrupted and resumed studies: signals to the command, its checkpoint, --resume.
+add_executable(caustic_tolerance_resume_tests cli_resume_test.cpp)
+target_link_libraries(caustic_tolerance_resume_tests PRIVATE caustic_tolerance_fixture
+  caustic_test_support GTest::gtest_main)
+target_compile_definitions(caustic_tolerance_resume_tests PRIVATE CAUSTIC_BIN="$<TARGET_FILE:caustic>")
+add_dependencies(caustic_tolerance_resume_tests caustic)
+if(CAUSTIC_HAVE_OPENIMAGEIO)
+  gtest_discover_tests(caustic_tolerance_resume_tests DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=passive" TIMEOUT 900)
 endif()
 
 # The E-reflector sample (needs image files for its target).

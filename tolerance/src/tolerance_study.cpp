@@ -29,19 +29,24 @@ struct Region {
     }
 };
 
+// afterBatch asked the study to stop.
+struct Stopped {};
+
 class TrialRunner {
   public:
     TrialRunner(Renderer& renderer, const ErrorFieldSampler& sampler,
                 const std::vector<double>& nominal, const MetricEvaluator& eval,
                 const ToleranceOptions& opt, const ToleranceProgress& progress, int total,
-                ToleranceTiming* timing)
+                ToleranceTiming* timing, const StudyControl& control, StudyJournal* journal)
         : r_(renderer),
           sampler_(sampler),
           nominal_(nominal),
           eval_(eval),
           progress_(progress),
           total_(total),
-          timing_(timing) {
+          timing_(timing),
+          control_(control),
+          journal_(journal) {
         const BSplineGrid& g = renderer.grid();
         nc_ = std::size_t(g.nx) * g.ny;
         pixels_ = std::size_t(renderer.scene().receiver.pixelCount());
@@ -52,6 +57,8 @@ class TrialRunner {
                 ? opt.batch
                 : static_cast<int>(std::clamp<std::size_t>(
                       (std::size_t(256) << 20) / std::max<std::size_t>(1, imageBytes), 1, 256));
+        // Timed batches start with one render per thread and grow to batchSeconds' worth.
+        nextBatch_ = control.batchSeconds > 0 ? std::min(batch_, threads_) : batch_;
     }
 
     // The heights of trial `trial` at `precisionMm`, errors only inside `region`, and the
@@ -69,13 +76,33 @@ class TrialRunner {
         *se = surfaceError(g, error);
     }
 
-    // Renders and measures trials [first, first + count) at `precisionMm`.
+    // Renders and measures trials [first, first + count) at `precisionMm`, after taking those
+    // an interrupted study recorded for this run. Throws Stopped when afterBatch says so.
     std::vector<TrialRecord> run(double precisionMm, int first, int count, const Region& region,
                                  const char* phase) {
-        std::vector<TrialRecord> out(count);
+        const std::size_t k = journal_->runs.size();
+        journal_->runs.push_back(
+            {precisionMm, first, region.i0, region.i1, region.j0, region.j1, {}});
+        std::vector<TrialRecord>& out = journal_->runs.back().records;
+        if (control_.resume && k < control_.resume->runs.size()) {
+            const StudyJournal::Run& old = control_.resume->runs[k];
+            const StudyJournal::Run& now = journal_->runs.back();
+            const bool last = k + 1 == control_.resume->runs.size();
+            const int n = static_cast<int>(old.records.size());
+            if (old.precisionMm != now.precisionMm || old.first != now.first || old.i0 != now.i0 ||
+                old.i1 != now.i1 || old.j0 != now.j0 || old.j1 != now.j1 || n > count ||
+                (!last && n != count))
+                throw InputError(control_.resumeFile, "/state/runs/" + std::to_string(k),
+                                 "expected the run this study makes next (" +
+                                     std::to_string(count) + " trials at " +
+                                     std::to_string(precisionMm) + " mm from trial " +
+                                     std::to_string(first) + "), got another one");
+            out = old.records;
+            if (n > 0) advance(n, phase);
+        }
         std::vector<double> heights, images, errors;
-        for (int b0 = 0; b0 < count; b0 += batch_) {
-            const int nb = std::min(batch_, count - b0);
+        for (int b0 = static_cast<int>(out.size()); b0 < count;) {
+            const int nb = std::min(nextBatch_, count - b0);
             heights.resize(nb * nc_);
             errors.resize(nb * nc_);
             images.resize(nb * pixels_);
@@ -88,6 +115,7 @@ class TrialRunner {
             const auto t1 = Clock::now();
             r_.render(heights.data(), nb, images.data());
             const auto t2 = Clock::now();
+            out.resize(b0 + nb);
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads_)
             for (int b = 0; b < nb; ++b) {
                 TrialRecord& rec = out[b0 + b];
@@ -99,7 +127,14 @@ class TrialRunner {
             const auto t3 = Clock::now();
             timing_->renderS += seconds(t1, t2);
             timing_->metricsS += seconds(t0, t1) + seconds(t2, t3);
+            b0 += nb;
             advance(nb, phase);
+            if (control_.batchSeconds > 0) {
+                const double perTrial = seconds(t0, t3) / nb;
+                nextBatch_ = static_cast<int>(std::clamp(
+                    control_.batchSeconds / std::max(perTrial, 1e-9), 1.0, double(batch_)));
+            }
+            if (control_.afterBatch && !control_.afterBatch(*journal_)) throw Stopped{};
         }
         return out;
     }
@@ -133,8 +168,10 @@ class TrialRunner {
     ToleranceProgress progress_;
     int total_, done_ = 1;  // the nominal render comes first
     ToleranceTiming* timing_;
+    const StudyControl& control_;
+    StudyJournal* journal_;
     std::size_t nc_ = 0, pixels_ = 0;
-    int threads_ = 1, batch_ = 1;
+    int threads_ = 1, batch_ = 1, nextBatch_ = 1;
 };
 
 void summarisePrecision(PrecisionResult* pr, const std::vector<Spec>& specs,
@@ -290,8 +327,11 @@ std::vector<Spec> effectiveSpecs(const ToleranceOptions& o) {
     return {parseSpec("relrms_nominal<=0.1", "", "")};
 }
 
-ToleranceResult runToleranceStudy(Renderer& renderer, const DesignFolder& design,
-                                  const ToleranceOptions& opt, const ToleranceProgress& progress) {
+namespace {
+
+ToleranceResult runStudy(Renderer& renderer, const DesignFolder& design,
+                         const ToleranceOptions& opt, const ToleranceProgress& progress,
+                         const StudyControl& control) {
     const auto tStart = Clock::now();
     const Scene& scene = renderer.scene();
     const BSplineGrid& grid = renderer.grid();
@@ -334,8 +374,11 @@ ToleranceResult runToleranceStudy(Renderer& renderer, const DesignFolder& design
     res.nominalValues[int(Metric::SurfaceMaxError)] = 0;
 
     // The noise floor: other samples, same surface (CPU; a few renders).
+    StudyJournal journal;
     res.noiseFloor.fill(std::numeric_limits<double>::quiet_NaN());
-    if (opt.noiseFloorRenders > 0) {
+    if (opt.noiseFloorRenders > 0 && control.resume && control.resume->haveNoiseFloor) {
+        res.noiseFloor = control.resume->noiseFloor;
+    } else if (opt.noiseFloorRenders > 0) {
         res.noiseFloor.fill(0.0);
         std::vector<double> img(scene.receiver.pixelCount());
         for (int k = 1; k <= opt.noiseFloorRenders; ++k) {
@@ -353,9 +396,12 @@ ToleranceResult runToleranceStudy(Renderer& renderer, const DesignFolder& design
         res.noiseFloor[int(Metric::SurfaceRmsError)] = 0;
         res.noiseFloor[int(Metric::SurfaceMaxError)] = 0;
     }
+    journal.haveNoiseFloor = opt.noiseFloorRenders > 0;
+    journal.noiseFloor = res.noiseFloor;
 
     const ErrorFieldSampler sampler(grid, opt.model, opt.seed);
-    TrialRunner runner(renderer, sampler, nominal, eval, opt, progress, total, &res.timing);
+    TrialRunner runner(renderer, sampler, nominal, eval, opt, progress, total, &res.timing, control,
+                       &journal);
 
     for (double p : opt.precisionsMm) {
         Study st;
@@ -429,8 +475,37 @@ ToleranceResult runToleranceStudy(Renderer& renderer, const DesignFolder& design
             res.requiredPrecisionMm = pr->precisionMm;
         }
     }
+    if (control.resume && control.resume->runs.size() > journal.runs.size())
+        throw InputError(control.resumeFile, "/state/runs",
+                         "expected at most the " + std::to_string(journal.runs.size()) +
+                             " runs this study makes, got " +
+                             std::to_string(control.resume->runs.size()));
     res.timing.totalS = seconds(tStart, Clock::now());
     return res;
+}
+
+}  // namespace
+
+long long StudyJournal::trialRenders() const {
+    long long n = 0;
+    for (const Run& r : runs) n += static_cast<long long>(r.records.size());
+    return n;
+}
+
+ToleranceResult runToleranceStudy(Renderer& renderer, const DesignFolder& design,
+                                  const ToleranceOptions& opt, const ToleranceProgress& progress) {
+    return *runToleranceStudy(renderer, design, opt, progress, StudyControl{});
+}
+
+std::optional<ToleranceResult> runToleranceStudy(Renderer& renderer, const DesignFolder& design,
+                                                 const ToleranceOptions& opt,
+                                                 const ToleranceProgress& progress,
+                                                 const StudyControl& control) {
+    try {
+        return runStudy(renderer, design, opt, progress, control);
+    } catch (const Stopped&) {
+        return std::nullopt;
+    }
 }
 
 }  // namespace caustic

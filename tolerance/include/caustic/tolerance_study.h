@@ -21,6 +21,7 @@
 #include <cstdint>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -144,5 +145,47 @@ using ToleranceProgress = std::function<void(int done, int total, const char* ph
 ToleranceResult runToleranceStudy(Renderer& renderer, const DesignFolder& design,
                                   const ToleranceOptions& options,
                                   const ToleranceProgress& progress = {});
+
+// The work a study has done, in the order it did it: the records of each run of trials (a
+// precision's trials, then each sensitivity region, then each sweep point's new trials) and
+// the noise floor. tolerance_checkpoint.h keeps it in a checkpoint.
+struct StudyJournal {
+    // Trials [first, first + records.size()) at precisionMm, errors only in the control points
+    // [i0, i1) x [j0, j1) (all of them when i1 == 0).
+    struct Run {
+        double precisionMm = 0;
+        int first = 0;
+        int i0 = 0, i1 = 0, j0 = 0, j1 = 0;
+        std::vector<TrialRecord> records;
+    };
+    std::vector<Run> runs;
+    bool haveNoiseFloor = false;
+    MetricValues noiseFloor{};
+
+    long long trialRenders() const;  // records in all runs
+};
+
+// How a study can be interrupted and resumed (the command line's --resume).
+struct StudyControl {
+    // The journal of an interrupted study of the same inputs: its records are taken instead
+    // of rendered again, so the result is bit for bit the uninterrupted study's. Its runs must
+    // be this study's first runs, all complete but the last; an InputError naming resumeFile
+    // and the run says otherwise.
+    const StudyJournal* resume = nullptr;
+    std::string resumeFile;
+    // Called after every batch of trials with all the work done so far (the resumed work
+    // included); returning false stops the study there.
+    std::function<bool(const StudyJournal&)> afterBatch;
+    // > 0: batches are cut to take about this long each, so that afterBatch comes that often.
+    // An image is the same bits in a batch of any size (the CPU renders a batch one surface
+    // at a time; CudaRenderer.BatchedEqualsOneByOneBitForBit), so the numbers are too.
+    double batchSeconds = 0;
+};
+
+// The study as above, with `control`. Empty when afterBatch stopped it.
+std::optional<ToleranceResult> runToleranceStudy(Renderer& renderer, const DesignFolder& design,
+                                                 const ToleranceOptions& options,
+                                                 const ToleranceProgress& progress,
+                                                 const StudyControl& control);
 
 }  // namespace caustic
