@@ -7,6 +7,7 @@ add_executable(caustic_core_tests
   renderer_test.cpp
   scene_io_test.cpp
   json_file_test.cpp
+  checkpoint_test.cpp
   spsa_test.cpp
   multires_test.cpp
   design_test.cpp
