@@ -167,10 +167,14 @@ Image readImageLuminance(const std::string& path) {
         QuietStderr quiet;
         read = in->read_image(0, 0, 0, nch, OIIO::TypeDesc::FLOAT, data.data());
     }
-    if (!read) {
-        std::string e = in->geterror();
+    // OpenImageIO 2.4's TIFF reader returns true for a strip cut short, with the error kept:
+    // an error message means the pixels were not all read.
+    std::string e = in->geterror();
+    if (!read || !e.empty()) {
         std::replace(e.begin(), e.end(), '\n', ' ');
-        throw InputError(path, "", "cannot read the image (" + e + ")");
+        throw InputError(
+            path, "",
+            "cannot read the image (" + (e.empty() ? "corrupt " + header.format : e) + ")");
     }
     in->close();
     Image img(w, h);

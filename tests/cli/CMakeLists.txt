@@ -27,3 +27,16 @@ add_dependencies(caustic_output_folder_tests caustic)
 if(CAUSTIC_HAVE_OPENIMAGEIO)
   gtest_discover_tests(caustic_output_folder_tests DISCOVERY_TIMEOUT 60)
 endif()
+
+# The corpus of bad inputs (tests/corpus), one ctest per input.
+add_executable(caustic_corpus_tests corpus_test.cpp)
+target_link_libraries(caustic_corpus_tests PRIVATE caustic_test_support GTest::gtest_main
+  nlohmann_json::nlohmann_json)
+target_compile_definitions(caustic_corpus_tests PRIVATE
+  CAUSTIC_BIN="$<TARGET_FILE:caustic>" CAUSTIC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  CAUSTIC_HAVE_CAD=$<TARGET_EXISTS:caustic_cad>)
+add_dependencies(caustic_corpus_tests caustic)
+if(CAUSTIC_HAVE_OPENIMAGEIO)
+  gtest_discover_tests(caustic_corpus_tests DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=passive" TIMEOUT 600)
+endif()
