@@ -1,4 +1,5 @@
 # Helpers for the AUTO|ON|OFF dependency options and the shared compile flags.
+include(CausticPythonCheck)
 
 # Warnings for our own code only (never for third-party headers).
 add_library(caustic_warnings INTERFACE)
@@ -84,6 +85,7 @@ endmacro()
 macro(caustic_optional_python)
   _caustic_check_value(CAUSTIC_WITH_PYTHON)
   set(CAUSTIC_HAVE_PYTHON OFF)
+  set(CAUSTIC_HAVE_PYTEST OFF)
   if(NOT CAUSTIC_WITH_PYTHON STREQUAL "OFF")
     if(CAUSTIC_WITH_PYTHON STREQUAL "ON")
       set(_req REQUIRED)
@@ -93,7 +95,28 @@ macro(caustic_optional_python)
     find_package(Python3 COMPONENTS Interpreter Development.Module ${_req})
     find_package(pybind11 CONFIG ${_req})
     if(Python3_FOUND AND pybind11_FOUND)
-      set(CAUSTIC_HAVE_PYTHON ON)
+      # The interpreter found first on PATH (pyenv, conda) may lack what the module needs at
+      # import (NumPy) or what its tests run under (pytest): say so, and leave out what cannot
+      # work, instead of building a module whose tests fail.
+      caustic_python_modules(${Python3_EXECUTABLE} _missing numpy pytest)
+      list(JOIN _missing " and " _missing_text)
+      if(_missing AND CAUSTIC_WITH_PYTHON STREQUAL "ON")
+        message(FATAL_ERROR "CAUSTIC_WITH_PYTHON=ON, but ${Python3_EXECUTABLE} cannot import "
+                            "${_missing_text}: install them for it (Debian: python3-numpy "
+                            "python3-pytest) or pass -DPython3_EXECUTABLE=/usr/bin/python3")
+      endif()
+      if("numpy" IN_LIST _missing)
+        message(STATUS "caustic: Python module and its tests left out: ${Python3_EXECUTABLE} "
+                       "cannot import ${_missing_text} (-DPython3_EXECUTABLE picks another)")
+      else()
+        set(CAUSTIC_HAVE_PYTHON ON)
+        set(CAUSTIC_HAVE_PYTEST ON)
+        if("pytest" IN_LIST _missing)
+          set(CAUSTIC_HAVE_PYTEST OFF)
+          message(STATUS "caustic: Python tests left out: ${Python3_EXECUTABLE} cannot import "
+                         "pytest (-DPython3_EXECUTABLE picks another)")
+        endif()
+      endif()
     endif()
   endif()
 endmacro()

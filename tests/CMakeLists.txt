@@ -15,6 +15,14 @@ foreach(module imageio cad_export tolerance cuda plugin)
   endif()
 endforeach()
 
+# The configure step's check of the Python interpreter (cmake/CausticPythonCheck.cmake).
+if(CAUSTIC_HAVE_PYTHON)
+  add_test(NAME Build.PythonCheckNamesWhatTheInterpreterLacks
+    COMMAND ${CMAKE_COMMAND} -DPYTHON=${Python3_EXECUTABLE}
+            -DWORK=${CMAKE_CURRENT_BINARY_DIR}/python_check
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/python_check_test.cmake)
+endif()
+
 # Style: our sources follow .clang-format (CI fails otherwise).
 find_program(CLANG_FORMAT clang-format)
 if(CLANG_FORMAT)

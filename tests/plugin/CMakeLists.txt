@@ -9,7 +9,13 @@ set(CAUSTIC_PYTEST_ENV
   "CAUSTIC_BIN=$<TARGET_FILE:caustic>"
   "CAUSTIC_SOURCE_DIR=${PROJECT_SOURCE_DIR}"
   "PYTHONDONTWRITEBYTECODE=1")
-foreach(suite scene_surface render design export tolerance)
+# Only with an interpreter that has pytest (cmake/CausticOptions.cmake checks it).
+if(NOT CAUSTIC_HAVE_PYTEST)
+  set(CAUSTIC_PYTEST_SUITES "")
+else()
+  set(CAUSTIC_PYTEST_SUITES scene_surface render design export tolerance)
+endif()
+foreach(suite ${CAUSTIC_PYTEST_SUITES})
   string(REPLACE "_" ";" words ${suite})
   set(name "")
   foreach(w ${words})
