@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "caustic/error.h"
+#include "caustic/exr_header.h"
 #include "caustic/file_util.h"
 #include "caustic/image_io.h"
 
@@ -99,6 +100,9 @@ std::string sniffFormat(const std::string& head) {
     return "";
 }
 
+// OpenEXR headers are read from the first MiB (real ones take a few KiB).
+constexpr std::size_t kMaxExrHeaderBytes = std::size_t(1) << 20;
+
 // The open reader of `path` with its header checked (readImageHeader's contract).
 std::unique_ptr<OIIO::ImageInput> openChecked(const std::string& path, ImageHeader* header) {
     const std::string format = sniffFormat(readFileHead(path, 16, "an image file"));
@@ -106,6 +110,15 @@ std::unique_ptr<OIIO::ImageInput> openChecked(const std::string& path, ImageHead
         throw InputError(path, "",
                          "cannot read the image: expected a PNG, JPEG, TIFF, OpenEXR, BMP, PNM "
                          "or Radiance HDR file, got none of these");
+    if (format == "openexr") {
+        std::error_code ec;
+        const std::uint64_t bytes = std::filesystem::file_size(path, ec);
+        const std::string problem = exrHeaderProblem(
+            readFileHead(path, kMaxExrHeaderBytes, "an image file"), ec ? 0 : bytes);
+        if (!problem.empty())
+            throw InputError(path, "",
+                             "cannot read the image: a corrupt OpenEXR header (" + problem + ")");
+    }
     auto in = OIIO::ImageInput::create(format);
     if (!in) throw InputError(path, "", "cannot read the image: no " + format + " reader");
     OIIO::ImageSpec spec;

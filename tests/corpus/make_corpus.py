@@ -95,6 +95,12 @@ def bmp_claiming(width, height):
     return header + info
 
 
+def exr_claiming(exr, attribute, size):
+    """The EXR with the size field of `attribute` (name and type, NUL-terminated) set."""
+    at = exr.index(attribute) + len(attribute)
+    return exr[:at] + struct.pack("<i", size) + exr[at + 4:]
+
+
 def deep(n, open_="[", close="]"):
     return open_ * n + close * n
 
@@ -219,6 +225,9 @@ def images(caustic, work):
         "all_black.png": png(16, 16, [[0] * 16 for _ in range(16)]),
         "truncated.exr": good_exr[: len(good_exr) // 2],
         "magic_then_garbage.exr": b"\x76\x2f\x31\x01" + bytes(rng.randrange(256) for _ in range(512)),
+        # OpenEXR 3.1 allocates what a string attribute claims before reading it: 2 GiB for
+        # this 1.3 KiB file (found by fuzzing).
+        "huge_attribute.exr": exr_claiming(good_exr, b"capDate\0string\0", 0x7FFFFFF0),
         "huge_header.tif": tiff_claiming(100000, 100000),
         "truncated.tif": tiff_claiming(16, 16),
         "huge_header.bmp": bmp_claiming(100000, 100000),

@@ -3,5 +3,6 @@ if(CAUSTIC_HAVE_OPENIMAGEIO)
   add_executable(caustic_imageio_tests target_io_test.cpp image_header_test.cpp)
   target_link_libraries(caustic_imageio_tests PRIVATE caustic_imageio caustic_test_support
     GTest::gtest_main caustic_warnings)
+  target_compile_definitions(caustic_imageio_tests PRIVATE CAUSTIC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(caustic_imageio_tests DISCOVERY_TIMEOUT 60)
 endif()

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "caustic/error.h"
+#include "caustic/exr_header.h"
 #include "caustic/image_io.h"
 #include "command.h"
 
@@ -92,6 +93,35 @@ TEST_F(ImageHeaders, FormatIsToldByTheBytesNotTheName) {
     for (const char* bytes : {"not a png at all", "", "GIF89a", "\x89PNX"})
         EXPECT_NE(errorOf(write("x.png", bytes)).find("expected a PNG, JPEG"), std::string::npos)
             << bytes;
+}
+
+TEST_F(ImageHeaders, ExrAttributesClaimingMoreThanTheFileAreRefusedBeforeOpenExrReadsThem) {
+    Image img(8, 8, 0.25);
+    const std::string path = (dir_ / "ok.exr").string();
+    writeExr(path, img);
+    const std::string good = test::slurp(path);
+    EXPECT_EQ(exrHeaderProblem(good, good.size()), "");
+    EXPECT_EQ(readImageHeader(path).format, "openexr");
+    for (const char* sample :
+         {"/samples/reconstruction/smooth_target.exr", "/tests/corpus/base/design/target.exr"}) {
+        const std::string bytes = test::slurp(std::string(CAUSTIC_SOURCE_DIR) + sample);
+        EXPECT_EQ(exrHeaderProblem(bytes, bytes.size()), "") << sample;
+    }
+    // OpenEXR 3.1 would allocate the 2 GiB a string attribute claims before reading it.
+    const std::string attribute("capDate\0string\0", 15);
+    const std::size_t at = good.find(attribute) + attribute.size();
+    ASSERT_NE(at, std::string::npos + attribute.size());
+    std::string huge = good;
+    huge.replace(at, 4, std::string("\xf0\xff\xff\x7f", 4));
+    const std::string expected = errorOf(write("huge_attribute.exr", huge));
+    EXPECT_NE(expected.find("capDate claims 2147483632 bytes"), std::string::npos) << expected;
+    std::string negative = good;
+    negative.replace(at, 4, std::string("\xff\xff\xff\xff", 4));
+    EXPECT_NE(errorOf(write("negative_attribute.exr", negative)).find("claims -1"),
+              std::string::npos);
+    // Cut inside the header: every attribute still ends inside the bytes at hand, or says not.
+    for (std::size_t n = 8; n < at + 40; n += 7)
+        EXPECT_NE(exrHeaderProblem(good.substr(0, n), n), "") << n;
 }
 
 TEST_F(ImageHeaders, TruncatedFilesAreInputErrors) {
