@@ -4,6 +4,17 @@
 
 namespace caustic {
 
+namespace {
+
+// An attribute name from the file, fit for a one-line message.
+std::string printable(const std::string& name) {
+    std::string s;
+    for (char c : name.substr(0, 40)) s += (c >= 0x20 && c < 0x7f) ? c : '?';
+    return name.size() > 40 ? s + "..." : s;
+}
+
+}  // namespace
+
 std::string exrHeaderProblem(const std::string& head, std::uint64_t fileBytes) {
     // Magic (4 bytes), version and flags (4 bytes): bit 12 of the flags marks a multi-part
     // file (a sequence of headers ended by an empty one), bit 10 long attribute names.
@@ -28,9 +39,10 @@ std::string exrHeaderProblem(const std::string& head, std::uint64_t fileBytes) {
             if (head[at] == '\0') return "";  // the empty header: the end of the list
         }
         for (;;) {
-            std::string name, type;
-            if (!text(&name)) return "an attribute name that does not end";
-            if (name.empty()) break;  // the end of this header
+            std::string raw, type;
+            if (!text(&raw)) return "an attribute name that does not end";
+            if (raw.empty()) break;  // the end of this header
+            const std::string name = printable(raw);
             if (!text(&type)) return "attribute " + name + ": a type name that does not end";
             if (at + 4 > head.size()) return "attribute " + name + ": no size";
             std::int32_t size;

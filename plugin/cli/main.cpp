@@ -4,6 +4,7 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <exception>
+#include <string>
 
 #include "caustic/error.h"
 #include "commands.h"
@@ -30,7 +31,11 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "caustic: error: %s\n", e.what());
         return 2;
     } catch (const caustic::InputError& e) {
-        std::fprintf(stderr, "caustic: error: %s\n", e.what());
+        // One line, whatever the message quotes from the input.
+        std::string line = e.what();
+        for (char& c : line)
+            if (c == '\n' || c == '\r') c = ' ';
+        std::fprintf(stderr, "caustic: error: %s\n", line.c_str());
         return 2;
     } catch (const std::bad_alloc&) {
         std::fprintf(stderr, "caustic: error: out of memory\n");
