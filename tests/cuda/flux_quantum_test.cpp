@@ -190,6 +190,7 @@ TEST(FluxQuantum, CountsRoundToTheNearestUnit) {
     for (int t = 0; t < 20000; ++t) {
         const int e = static_cast<int>(rng() % 254) - 126;
         const float f = std::ldexp(mant(rng), -e + static_cast<int>(rng() % 30));  // f 2^e < 2^30
+        if (!std::isfinite(f)) continue;  // 2^(-e + k) beyond float for e near -126: no splat
         ASSERT_EQ(fluxCount32(f, std::ldexp(1.0f, e)), fluxCount32(f, std::ldexp(1.0, e)))
             << f << " " << e;
     }
