@@ -12,6 +12,7 @@ option(CAUSTIC_BUILD_TESTS "build the GoogleTest suite" ON)
 option(CAUSTIC_BUILD_BENCHMARKS "build the Google Benchmark target" ON)
 option(CAUSTIC_NATIVE "optimise for the building machine (-march=native)" ON)
 set(CAUSTIC_SANITIZE "" CACHE STRING "sanitizers for a checking build, e.g. address,undefined")
+option(CAUSTIC_FUZZ "libFuzzer targets of the parsers (tests/fuzz; needs clang)" OFF)
 set(CAUSTIC_CUDA_ARCHITECTURES "90-real;90-virtual" CACHE STRING "CUDA architectures (sm_90 + PTX)")
 
 set(CMAKE_CXX_STANDARD 20)

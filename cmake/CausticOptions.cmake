@@ -13,9 +13,22 @@ add_library(caustic_opt INTERFACE)
 if(CAUSTIC_NATIVE)
   target_compile_options(caustic_opt INTERFACE $<$<COMPILE_LANGUAGE:CXX>:-march=native>)
 endif()
+# A checking build: every report of a sanitizer ends the process (no recovery), so that a
+# test fails on it. C++ only: nvcc takes no -fsanitize (configure such a build with
+# CAUSTIC_WITH_CUDA=OFF; compute-sanitizer checks the kernels, bench/run_device.sh).
 if(CAUSTIC_SANITIZE)
-  add_compile_options(-fsanitize=${CAUSTIC_SANITIZE} -fno-omit-frame-pointer)
+  add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-fsanitize=${CAUSTIC_SANITIZE}>
+                      $<$<COMPILE_LANGUAGE:CXX>:-fno-sanitize-recover=all>
+                      $<$<COMPILE_LANGUAGE:CXX>:-fno-omit-frame-pointer>)
   add_link_options(-fsanitize=${CAUSTIC_SANITIZE})
+endif()
+# libFuzzer (tests/fuzz): coverage for every library, the fuzzer's main for its targets only.
+if(CAUSTIC_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "CAUSTIC_FUZZ=ON needs clang (CXX=clang++; Debian: clang, "
+                        "libclang-rt-14-dev), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options($<$<COMPILE_LANGUAGE:CXX>:-fsanitize=fuzzer-no-link>)
 endif()
 
 function(_caustic_check_value var)

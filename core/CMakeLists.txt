@@ -49,7 +49,7 @@ endif()
 # Eigen's AVX-512 paths trip GCC 12's -Wmaybe-uninitialized inside the compiler's own
 # intrinsics headers.
 set_source_files_properties(src/preconditioner.cpp src/renderer.cpp PROPERTIES COMPILE_OPTIONS
-  -Wno-maybe-uninitialized)
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 
 # caustic_backends: the renderer factory (backend.h). Apart from caustic_core so that the core
 # itself never depends on CUDA; links the CUDA backend when it is built.

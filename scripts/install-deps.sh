@@ -11,6 +11,7 @@ PACKAGES=(
   libnlopt-cxx-dev
   python3 python3-dev pybind11-dev python3-pytest python3-numpy python3-matplotlib
   admesh freecad chromium xvfb xauth clang-format
+  clang libclang-rt-14-dev libomp-dev   # the checking build: sanitizers, libFuzzer, OpenMP
 )
 
 missing=()

@@ -6,9 +6,22 @@ add_library(caustic_test_support STATIC support/test_scenes.cpp support/command.
 target_include_directories(caustic_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(caustic_test_support PUBLIC caustic_core GTest::gtest)
 
+# The inputs kept from fuzzing (tests/fuzz/corpus/<target>.tar.gz), unpacked once per
+# configure: libFuzzer and the corpus test read folders.
+set(CAUSTIC_FUZZ_CORPUS_DIR ${PROJECT_BINARY_DIR}/fuzz_corpus)
+foreach(target scene surface image)
+  set(archive ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${target}.tar.gz)
+  set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${archive})
+  file(REMOVE_RECURSE ${CAUSTIC_FUZZ_CORPUS_DIR}/${target})
+  file(ARCHIVE_EXTRACT INPUT ${archive} DESTINATION ${CAUSTIC_FUZZ_CORPUS_DIR})
+endforeach()
+
 # One folder per module; each adds its own test executables.
 add_subdirectory(core)
 add_subdirectory(cli)
+if(CAUSTIC_FUZZ)
+  add_subdirectory(fuzz)
+endif()
 foreach(module imageio cad_export tolerance cuda plugin)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
     add_subdirectory(${module})

@@ -34,6 +34,7 @@ target_link_libraries(caustic_corpus_tests PRIVATE caustic_test_support GTest::g
   nlohmann_json::nlohmann_json)
 target_compile_definitions(caustic_corpus_tests PRIVATE
   CAUSTIC_BIN="$<TARGET_FILE:caustic>" CAUSTIC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  CAUSTIC_FUZZ_CORPUS_DIR="${CAUSTIC_FUZZ_CORPUS_DIR}"
   CAUSTIC_HAVE_CAD=$<TARGET_EXISTS:caustic_cad>)
 add_dependencies(caustic_corpus_tests caustic)
 if(CAUSTIC_HAVE_OPENIMAGEIO)

@@ -1,7 +1,7 @@
 // The corpus of bad inputs (tests/corpus/README.md), through the `caustic` command as a user
 // would meet it: every scene, surface, image, design folder and checkpoint of the corpus ends
 // in exit code 2 with one line on stderr, in time, leaving every file as it was. The inputs
-// kept from fuzzing (tests/corpus/fuzz/) may also be accepted (exit 0), but never crash.
+// kept from fuzzing (tests/fuzz/corpus/) may also be accepted (exit 0), but never crash.
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -13,6 +13,7 @@
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <ostream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -33,18 +34,33 @@ struct Case {
     fs::path path;
 };
 
+std::vector<fs::path> sortedEntries(const fs::path& dir) {
+    std::vector<fs::path> entries;
+    if (fs::is_directory(dir))
+        for (const auto& e : fs::directory_iterator(dir)) entries.push_back(e.path());
+    std::sort(entries.begin(), entries.end());
+    return entries;
+}
+
+// Every input of the corpus; of the fuzzers' kept inputs (tests/fuzz/corpus, unpacked in the
+// build folder; hundreds each, all replayed in process by the Fuzz.* tests) a spread of 25
+// per parser, by name.
 std::vector<Case> corpus() {
     std::vector<Case> cases;
-    for (const char* kind : {"scene", "surface", "image", "design", "checkpoint", "fuzz/scene",
-                             "fuzz/surface", "fuzz/image"}) {
-        const fs::path dir = kCorpus / kind;
-        if (!fs::is_directory(dir)) continue;
-        std::vector<fs::path> entries;
-        for (const auto& e : fs::directory_iterator(dir)) entries.push_back(e.path());
-        std::sort(entries.begin(), entries.end());
-        for (const fs::path& p : entries) cases.push_back({kind, p});
+    for (const char* kind : {"scene", "surface", "image", "design", "checkpoint"})
+        for (const fs::path& p : sortedEntries(kCorpus / kind)) cases.push_back({kind, p});
+    for (const char* target : {"scene", "surface", "image"}) {
+        const auto all = sortedEntries(fs::path(CAUSTIC_FUZZ_CORPUS_DIR) / target);
+        const std::size_t step = std::max<std::size_t>(1, all.size() / 25);
+        for (std::size_t i = 0; i < all.size() && cases.size() < 1000; i += step)
+            cases.push_back({std::string("fuzz/") + target, all[i]});
     }
     return cases;
+}
+
+// How gtest shows a case: its kind and file.
+void PrintTo(const Case& c, std::ostream* os) {
+    *os << c.kind << "/" << c.path.filename().string();
 }
 
 std::string caseName(const ::testing::TestParamInfo<Case>& info) {
