@@ -1,3 +1,4 @@
+#include <OpenImageIO/color.h>
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
 #include <OpenImageIO/imageio.h>
@@ -28,9 +29,10 @@ std::string lastError(const std::string& fallback) {
     return e;
 }
 
+// The sRGB code of a linear value in [0, 1] (clamped), OpenImageIO's curve: the same library
+// undoes it when a target is read.
 double srgbEncode(double x) {
-    x = std::clamp(x, 0.0, 1.0);
-    return x <= 0.0031308 ? 12.92 * x : 1.055 * std::pow(x, 1.0 / 2.4) - 0.055;
+    return OIIO::linear_to_sRGB(static_cast<float>(std::clamp(x, 0.0, 1.0)));
 }
 
 void writeWith(const std::string& path, const OIIO::ImageSpec& spec, OIIO::TypeDesc type,
@@ -164,7 +166,7 @@ ImageHeader readImageHeader(const std::string& path) {
     return h;
 }
 
-Image readImageLuminance(const std::string& path) {
+LinearImage readImageLuminance(const std::string& path, ImageEncoding encoding) {
     ImageHeader header;
     auto in = openChecked(path, &header);
     const OIIO::ImageSpec& spec = in->spec();
@@ -174,6 +176,15 @@ Image readImageLuminance(const std::string& path) {
     // grey + alpha); only those are read.
     const bool rgb = header.channels >= 3 && !(alpha >= 0 && alpha < 3);
     const int nch = rgb ? 3 : 1;
+    LinearImage out;
+    out.floatingPoint = spec.format.is_floating_point();
+    // Formats that pack fewer bits (1-, 2-, 4-bit PNG, 12-bit TIFF) say so; the readers
+    // expand them to the next whole type, full code to full code.
+    out.bitsPerSample =
+        spec.get_int_attribute("oiio:BitsPerSample", int(8 * spec.format.basesize()));
+    out.encoding = encoding == ImageEncoding::ByFormat
+                       ? encodingForSampleFormat(out.bitsPerSample, out.floatingPoint)
+                       : encoding;
     std::vector<float> data(std::size_t(w) * h * nch);
     bool read;
     {
@@ -190,17 +201,22 @@ Image readImageLuminance(const std::string& path) {
             "cannot read the image (" + (e.empty() ? "corrupt " + header.format : e) + ")");
     }
     in->close();
-    Image img(w, h);
+    const bool srgb = out.encoding == ImageEncoding::Srgb;
+    auto decode = [srgb](float v) { return srgb ? double(OIIO::sRGB_to_linear(v)) : double(v); };
+    out.image = Image(w, h);
     for (std::int64_t p = 0; p < std::int64_t(w) * h; ++p) {
         const float* px = &data[p * nch];
-        const double v = rgb ? 0.2126 * px[0] + 0.7152 * px[1] + 0.0722 * px[2] : px[0];
+        // Luminance is a weighted sum of light: of the decoded channels, not of the codes.
+        const double v =
+            rgb ? 0.2126 * decode(px[0]) + 0.7152 * decode(px[1]) + 0.0722 * decode(px[2])
+                : decode(px[0]);  // grey, or grey + alpha
         if (!std::isfinite(v))
             throw InputError(path, "",
                              "expected finite pixel values, found NaN or Inf at pixel (" +
                                  std::to_string(p % w) + ", " + std::to_string(p / w) + ")");
-        img.pixels[p] = v;
+        out.image.pixels[p] = v;
     }
-    return img;
+    return out;
 }
 
 Image resampleImage(const Image& img, int width, int height) {
@@ -228,7 +244,7 @@ void writeExr(const std::string& path, const Image& img) {
     writeWith(path, spec, OIIO::TypeDesc::FLOAT, data.data());
 }
 
-void writeViewablePng(const std::string& path, const Image& img, double white) {
+double writeViewablePng(const std::string& path, const Image& img, double white) {
     if (white <= 0) {
         std::vector<double> v(img.pixels);
         if (!v.empty()) {
@@ -245,6 +261,7 @@ void writeViewablePng(const std::string& path, const Image& img, double white) {
             static_cast<unsigned char>(std::lround(255.0 * srgbEncode(img.pixels[i] / white)));
     OIIO::ImageSpec spec(img.width, img.height, 1, OIIO::TypeDesc::UINT8);
     writeWith(path, spec, OIIO::TypeDesc::UINT8, data.data());
+    return white;
 }
 
 void writeDifferencePng(const std::string& path, const Image& diff, double limit) {

@@ -9,7 +9,7 @@ add_dependencies(caustic_cli_tests caustic)
 gtest_discover_tests(caustic_cli_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(caustic_design_tests design_test.cpp)
-target_link_libraries(caustic_design_tests PRIVATE caustic_test_support GTest::gtest_main nlohmann_json::nlohmann_json)
+target_link_libraries(caustic_design_tests PRIVATE caustic_imageio caustic_test_support GTest::gtest_main nlohmann_json::nlohmann_json)
 target_compile_definitions(caustic_design_tests PRIVATE
   CAUSTIC_BIN="$<TARGET_FILE:caustic>" CAUSTIC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   CAUSTIC_HAVE_CAD=$<TARGET_EXISTS:caustic_cad>)
@@ -40,4 +40,17 @@ add_dependencies(caustic_corpus_tests caustic)
 if(CAUSTIC_HAVE_OPENIMAGEIO)
   gtest_discover_tests(caustic_corpus_tests DISCOVERY_TIMEOUT 60
     PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=passive" TIMEOUT 600)
+endif()
+
+# The design suite's smoke version (bench/design_suite): three generated scenes (a
+# reconstruction, a ring, a gradient) designed with the defaults must each reach 5% of their
+# start's MSE (or the reconstruction's noise floor) within the suite's time limit.
+if(CAUSTIC_HAVE_OPENIMAGEIO)
+  find_program(CAUSTIC_TEST_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+  add_test(NAME DesignSuite.SmokeScenesConverge
+    COMMAND ${CMAKE_COMMAND} -E env bash -c
+      "set -e; d=$(mktemp -d); trap 'rm -rf $d' EXIT; \
+       ${CAUSTIC_TEST_PYTHON} ${PROJECT_SOURCE_DIR}/bench/design_suite/generate.py $d --smoke --seed 5 --caustic $<TARGET_FILE:caustic>; \
+       ${CAUSTIC_TEST_PYTHON} ${PROJECT_SOURCE_DIR}/bench/design_suite/run.py $d --caustic $<TARGET_FILE:caustic>")
+  set_tests_properties(DesignSuite.SmokeScenesConverge PROPERTIES TIMEOUT 600)
 endif()

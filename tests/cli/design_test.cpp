@@ -6,12 +6,14 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
 
+#include "caustic/image_io.h"
 #include "command.h"
 
 namespace {
@@ -80,6 +82,40 @@ TEST_F(Design, WritesEveryOutputAndImproves) {
     const std::string csv = slurp(out / "convergence.csv");
     EXPECT_EQ(csv.rfind("run,iteration,evaluations,mse,best_mse,a_k,c_k", 0), 0u);
     EXPECT_GE(std::count(csv.begin(), csv.end(), '\n'), 7);
+}
+
+TEST_F(Design, ViewsReadBackAsTheirExrsAndTheEncodingIsRecorded) {
+    const fs::path out = dir_ / "out";
+    ASSERT_EQ(run("design " + scene_.string() + " -o " + out.string() + " --quiet --iterations 5",
+                  dir_ / "log.txt"),
+              0)
+        << slurp(dir_ / "log.txt");
+    const json s = json::parse(slurp(out / "summary.json"));
+    EXPECT_EQ(s["target"]["encoding"], "linear");  // the scene's target is an EXR
+    EXPECT_EQ(s["target"]["sample_format"], "32-bit float");
+    EXPECT_EQ(s["target"]["encoding_from"], "sample format");
+    const json folderScene = json::parse(slurp(out / "scene.json"));
+    EXPECT_EQ(folderScene["target"]["encoding"], "linear");
+    // caustic.png and target.png, read as targets (8-bit: sRGB), are caustic.exr and target.exr
+    // divided by the one white of summary.json, to within 8-bit sRGB quantisation (at most
+    // 1.14/255 of the white, next to it); nothing clips, as the white is the larger peak.
+    const double white = s["png_white_w_per_mm2"];
+    double peak = 0;
+    for (const char* name : {"caustic", "target"}) {
+        const caustic::LinearImage exr =
+            caustic::readImageLuminance((out / name).string() + ".exr");
+        const caustic::LinearImage png =
+            caustic::readImageLuminance((out / name).string() + ".png");
+        EXPECT_EQ(png.encoding, caustic::ImageEncoding::Srgb);
+        ASSERT_EQ(png.image.pixels.size(), exr.image.pixels.size());
+        double maxErr = 0;
+        for (std::size_t i = 0; i < exr.image.pixels.size(); ++i) {
+            peak = std::max(peak, exr.image.pixels[i]);
+            maxErr = std::max(maxErr, std::fabs(png.image.pixels[i] - exr.image.pixels[i] / white));
+        }
+        EXPECT_LE(maxErr, 1.14 / 255) << name;
+    }
+    EXPECT_NEAR(peak / white, 1.0, 1e-6);  // the EXRs hold floats
 }
 
 #if CAUSTIC_HAVE_CAD
@@ -186,14 +222,64 @@ TEST_F(Design, BadSettingsAreOneLineErrors) {
     EXPECT_NE(slurp(dir_ / "l").find("/optimizer/method"), std::string::npos) << slurp(dir_ / "l");
 }
 
+TEST_F(Design, DefaultMethodIsChosenForTheSceneAndSaysWhy) {
+    // No optimizer object: auto picks the gradient method and records why and how it rendered.
+    json j = json::parse(slurp(scene_));
+    j.erase("optimizer");
+    const fs::path scene = write(j, "auto.json");
+    const fs::path out = dir_ / "auto";
+    ASSERT_EQ(run("design " + scene.string() + " -o " + out.string() + " --quiet", dir_ / "l"), 0)
+        << slurp(dir_ / "l");
+    const json s = json::parse(slurp(out / "summary.json"));
+    EXPECT_EQ(s["method"]["chosen"], "gauss-newton");
+    EXPECT_EQ(s["method"]["asked"], "auto");
+    EXPECT_FALSE(s["method"]["reason"].get<std::string>().empty());
+    EXPECT_EQ(s["method"]["render_while_optimising"]["splat"], "bilinear");
+    EXPECT_FALSE(s["method"]["stages"].empty());
+    EXPECT_EQ(s["verdict"], "improved");
+    EXPECT_LT(s["best_mse"].get<double>(), 0.05 * s["initial_mse"].get<double>());
+    EXPECT_GT(s["relative_rms_to_target"]["raw"].get<double>(), 0.0);
+    // The folder's scene names the method that ran, so that a rerun repeats it.
+    EXPECT_EQ(json::parse(slurp(out / "scene.json"))["optimizer"]["method"], "gauss-newton");
+}
+
+TEST_F(Design, ARunThatEndsAtItsStartSaysWhyAndExitsWith3) {
+    // The target is the start's own caustic in W/mm^2: its MSE is 0 and nothing improves on
+    // it. The folder is still written; stderr says so in one line; the exit code is 3.
+    json j = json::parse(slurp(scene_));
+    j.erase("target");
+    const fs::path bare = write(j, "bare.json");
+    ASSERT_EQ(run("render " + bare.string() + " -o " + (dir_ / "start.exr").string(), dir_ / "l"),
+              0)
+        << slurp(dir_ / "l");
+    j["target"] = {{"image", "start.exr"}, {"values", "irradiance"}};
+    j.erase("optimizer");
+    const fs::path scene = write(j, "own.json");
+    const fs::path out = dir_ / "own";
+    const std::string cmd = std::string(CAUSTIC_BIN) + " design " + scene.string() + " -o " +
+                            out.string() + " --quiet >" + (dir_ / "stdout").string() + " 2>" +
+                            (dir_ / "stderr").string();
+    const int status = std::system(cmd.c_str());
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 3) << slurp(dir_ / "stderr");
+    const std::string err = slurp(dir_ / "stderr");
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+    EXPECT_NE(err.find("never improved"), std::string::npos) << err;
+    const json s = json::parse(slurp(out / "summary.json"));
+    EXPECT_EQ(s["stop_reason"], "no improvement");
+    EXPECT_EQ(s["verdict"], "no improvement");
+    EXPECT_TRUE(fs::exists(out / "surface.json"));
+}
+
 TEST_F(Design, AnnealingRunsAndRecordsTheTemperature) {
     const fs::path out = dir_ / "out";
-    ASSERT_EQ(run("design " + scene_.string() + " -o " + out.string() +
-                      " --method annealing --iterations 100 --quiet",
-                  dir_ / "log.txt"),
-              0)
-        << slurp(dir_ / "log.txt");
+    // 100 moves may find nothing better: the folder is written either way, and the exit code
+    // says which (3: no improvement).
+    const int code = run("design " + scene_.string() + " -o " + out.string() +
+                             " --method annealing --iterations 100 --quiet",
+                         dir_ / "log.txt");
     const json s = json::parse(slurp(out / "summary.json"));
+    EXPECT_EQ(code, s["verdict"] == "no improvement" ? 3 : 0) << slurp(dir_ / "log.txt");
     EXPECT_EQ(s["optimizer"]["method"], "annealing");
     EXPECT_GT(s["calibration"]["t0"].get<double>(), 0);
     EXPECT_LE(s["best_mse"].get<double>(), s["initial_mse"].get<double>());

@@ -13,7 +13,7 @@ set(CAUSTIC_PYTEST_ENV
 if(NOT CAUSTIC_HAVE_PYTEST)
   set(CAUSTIC_PYTEST_SUITES "")
 else()
-  set(CAUSTIC_PYTEST_SUITES scene_surface render design export tolerance)
+  set(CAUSTIC_PYTEST_SUITES scene_surface render design export tolerance images)
 endif()
 foreach(suite ${CAUSTIC_PYTEST_SUITES})
   string(REPLACE "_" ";" words ${suite})
