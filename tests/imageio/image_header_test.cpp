@@ -89,7 +89,7 @@ TEST_F(ImageHeaders, FormatIsToldByTheBytesNotTheName) {
     writeViewablePng(png, img, 1.0);
     fs::copy_file(png, dir_ / "misnamed.exr");
     EXPECT_EQ(readImageHeader((dir_ / "misnamed.exr").string()).format, "png");
-    EXPECT_EQ(readImageLuminance((dir_ / "misnamed.exr").string()).width, 8);
+    EXPECT_EQ(readImageLuminance((dir_ / "misnamed.exr").string()).image.width, 8);
     for (const char* bytes : {"not a png at all", "", "GIF89a", "\x89PNX"})
         EXPECT_NE(errorOf(write("x.png", bytes)).find("expected a PNG, JPEG"), std::string::npos)
             << bytes;
@@ -129,7 +129,10 @@ TEST_F(ImageHeaders, TruncatedFilesAreInputErrors) {
     for (std::size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = double(i % 97) / 97;
     for (const char* ext : {".png", ".exr"}) {
         const std::string path = (dir_ / (std::string("full") + ext)).string();
-        ext == std::string(".png") ? writeViewablePng(path, img, 1.0) : writeExr(path, img);
+        if (ext == std::string(".png"))
+            writeViewablePng(path, img, 1.0);
+        else
+            writeExr(path, img);
         const std::string bytes = test::slurp(path);
         // Cut in the signature, the header and the pixel data.
         for (std::size_t n : {std::size_t(8), std::size_t(33), bytes.size() / 2})

@@ -146,8 +146,8 @@ TEST_F(ToleranceResumeCli, InterruptedThreeWaysAndResumedEqualsUninterrupted) {
     // The images' pixels (their files also hold the time they were written).
     for (const char* f :
          {"images/nominal.exr", "images/p0.005_typical.exr", "images/p0.02_worst.exr"})
-        EXPECT_TRUE(caustic::readImageLuminance((out / f).string()).pixels ==
-                    caustic::readImageLuminance((dir_ / "whole" / f).string()).pixels)
+        EXPECT_TRUE(caustic::readImageLuminance((out / f).string()).image.pixels ==
+                    caustic::readImageLuminance((dir_ / "whole" / f).string()).image.pixels)
             << f;
 }
 

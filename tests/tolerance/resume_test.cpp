@@ -51,6 +51,12 @@ class CountingRenderer final : public Renderer {
         cpu_.mse(h, batch, t, m);
     }
     void setSampleSeed(std::uint32_t seed) override { cpu_.setSampleSeed(seed); }
+    void jacobianVector(const double* h, const double* v, double* jv) override {
+        cpu_.jacobianVector(h, v, jv);
+    }
+    void jacobianTransposeVector(const double* h, const double* w, double* jtw) override {
+        cpu_.jacobianTransposeVector(h, w, jtw);
+    }
     std::string name() const override { return cpu_.name(); }
     const Scene& scene() const override { return cpu_.scene(); }
     const BSplineGrid& grid() const override { return cpu_.grid(); }
