@@ -12,6 +12,7 @@
 #include "caustic/file_util.h"
 #include "caustic/json_file.h"
 #include "caustic/json_view.h"
+#include "caustic/renderer.h"
 
 namespace caustic {
 
@@ -23,16 +24,6 @@ static_assert(std::endian::native == std::endian::little,
               "the checkpoint payload is written as the machine holds doubles: little-endian");
 
 constexpr const char* kMagic = "caustic-checkpoint 1\n";
-
-std::uint64_t fnv1a64(const void* data, std::size_t bytes) {
-    const auto* p = static_cast<const unsigned char*>(data);
-    std::uint64_t h = 0xcbf29ce484222325ull;
-    for (std::size_t i = 0; i < bytes; ++i) {
-        h ^= p[i];
-        h *= 0x100000001b3ull;
-    }
-    return h;
-}
 
 std::string hex16(std::uint64_t v) {
     static const char* digits = "0123456789abcdef";
@@ -59,6 +50,15 @@ std::string describe(const nlohmann::json& j) {
 }
 
 }  // namespace
+
+std::uint64_t fnv1a64(const void* data, std::size_t bytes, std::uint64_t h) {
+    const auto* p = static_cast<const unsigned char*>(data);
+    for (std::size_t i = 0; i < bytes; ++i) {
+        h ^= p[i];
+        h *= 0x100000001b3ull;
+    }
+    return h;
+}
 
 std::string fnv1a64Hex(const void* data, std::size_t bytes) {
     return hex16(fnv1a64(data, bytes));
@@ -176,6 +176,19 @@ void requireSameInputs(const Checkpoint& c, const nlohmann::json& inputs, const 
                      "expected the inputs of the interrupted run, got other ones (" +
                          describe(was) + " then, " + describe(now) +
                          " now); start again with --force");
+}
+
+nlohmann::json renderCheckpointInputs(const Renderer& r) {
+    const RenderSettings& rs = r.settings();
+    const Sampler k = rs.sampler.kind;
+    return {{"samples_per_patch", rs.samplesPerPatch},
+            {"splat", rs.splat == SplatKind::Nearest ? "nearest" : "bilinear"},
+            {"sampler", k == Sampler::Hammersley ? "hammersley"
+                        : k == Sampler::Random   ? "random"
+                                                 : "jittered"},
+            {"sampler_seed", rs.sampler.seed},
+            {"accumulation", rs.accumulation == Accumulation::Double ? "double" : "float"},
+            {"backend", r.name()}};
 }
 
 }  // namespace caustic

@@ -9,10 +9,6 @@ namespace caustic {
 
 namespace {
 
-const char* samplerName(Sampler s) {
-    return s == Sampler::Hammersley ? "hammersley" : s == Sampler::Random ? "random" : "jittered";
-}
-
 template <typename T>
 std::string fingerprint(const std::vector<T>& v) {
     return fnv1a64Hex(v.data(), v.size() * sizeof(T));
@@ -25,7 +21,6 @@ nlohmann::json toleranceCheckpointInputs(const DesignFolder& d, const ToleranceO
     const std::string scene = d.loaded.raw.dump();
     nlohmann::json specs = nlohmann::json::array();
     for (const Spec& s : effectiveSpecs(o)) specs.push_back(s.text);
-    const RenderSettings& rs = r.settings();
     return {{"design",
              {{"scene_fnv1a64", fnv1a64Hex(scene.data(), scene.size())},
               {"surface_fnv1a64", fingerprint(d.surface.heightsMm())},
@@ -47,13 +42,7 @@ nlohmann::json toleranceCheckpointInputs(const DesignFolder& d, const ToleranceO
               {"support_fraction", o.supportFraction},
               {"metric_blur_px", o.metricBlurPx},
               {"yield_goal", o.yieldGoal}}},
-            {"render",
-             {{"samples_per_patch", rs.samplesPerPatch},
-              {"splat", rs.splat == SplatKind::Nearest ? "nearest" : "bilinear"},
-              {"sampler", samplerName(rs.sampler.kind)},
-              {"sampler_seed", rs.sampler.seed},
-              {"accumulation", rs.accumulation == Accumulation::Double ? "double" : "float"},
-              {"backend", r.name()}}}};
+            {"render", renderCheckpointInputs(r)}};
 }
 
 Checkpoint toleranceCheckpoint(const nlohmann::json& inputs, const StudyJournal& j) {

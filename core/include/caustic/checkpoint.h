@@ -49,9 +49,21 @@ std::string firstDifference(const nlohmann::json& a, const nlohmann::json& b);
 // between the checkpoint and the run that would resume it, with both values.
 void requireSameInputs(const Checkpoint& c, const nlohmann::json& inputs, const std::string& path);
 
+// FNV-1a, 64 bits, of `bytes` bytes, continuing from `h` (the offset basis to start; a
+// previous result to hash several buffers as one).
+inline constexpr std::uint64_t kFnv1a64Basis = 0xcbf29ce484222325ull;
+std::uint64_t fnv1a64(const void* data, std::size_t bytes, std::uint64_t h = kFnv1a64Basis);
+
 // FNV-1a, 64 bits, as 16 lower-case hex digits: a fingerprint of input data (a surface's
 // heights, a target's pixels) for `inputs`, not a cryptographic hash.
 std::string fnv1a64Hex(const void* data, std::size_t bytes);
+
+class Renderer;
+
+// The render settings a checkpoint's numbers depend on, for its inputs: samples_per_patch,
+// splat, sampler, sampler_seed, accumulation and backend (the renderer's name: CPU and CUDA
+// images differ in the last bits).
+nlohmann::json renderCheckpointInputs(const Renderer& renderer);
 
 // When the next checkpoint is due: every `intervalS` seconds from the start or the last
 // mark(). intervalS = 0 makes every check due.
