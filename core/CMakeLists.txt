@@ -7,6 +7,7 @@ add_library(caustic_core
   src/file_util.cpp
   src/json_file.cpp
   src/checkpoint.cpp
+  src/evaluation_tape.cpp
   src/cpu_renderer.cpp
   src/cpu_derivatives.cpp
   src/flux.cpp

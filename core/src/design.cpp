@@ -427,7 +427,8 @@ int plannedIterations(const Scene& scene, const BSplineSurface& initial, const D
 
 DesignOutcome runDesign(const Scene& scene, const BSplineSurface& initial,
                         const Image& relativeTarget, Renderer& renderer, const DesignConfig& config,
-                        const OptimizerCallbacks& callbacks, const RendererFactory& factory) {
+                        const OptimizerCallbacks& callbacks, const RendererFactory& factory,
+                        EvaluationTape* tape) {
     DesignOutcome out;
     const std::int64_t pixels = scene.receiver.pixelCount();
     CAUSTIC_CHECK_EQ(relativeTarget.size(), pixels);
@@ -474,9 +475,9 @@ DesignOutcome runDesign(const Scene& scene, const BSplineSurface& initial,
                   {"asked", methodName(config.method)},
                   {"reason", choice.reason}};
     if (choice.method == OptimizerMethod::Spsa || choice.method == OptimizerMethod::Annealing)
-        runSamplingDesign(scene, initial, renderer, config, choice.method, callbacks, out);
+        runSamplingDesign(scene, initial, renderer, config, choice.method, callbacks, tape, out);
     else
-        runGradientDesign(scene, initial, renderer, config, choice, callbacks, factory, out);
+        runGradientDesign(scene, initial, renderer, config, choice, callbacks, factory, tape, out);
     out.best =
         BSplineSurface(initial.aperture(), initial.nx(), initial.ny(), out.result.bestHeights);
 

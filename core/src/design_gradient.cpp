@@ -53,12 +53,15 @@ int stageIterations(const DesignStage& d, int surfaceGrid, OptimizerMethod m,
 void runGradientDesign(const Scene& scene, const BSplineSurface& initial, Renderer& renderer,
                        const DesignConfig& config, const MethodChoice& choice,
                        const OptimizerCallbacks& callbacks, const RendererFactory& factory,
-                       DesignOutcome& out) {
+                       EvaluationTape* tape, DesignOutcome& out) {
     const auto clock0 = Clock::now();
     auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - clock0).count(); };
+    // A record's seconds: continued across a resume (evaluation_tape.h).
+    auto recordSeconds = [&] { return tape ? tape->seconds(elapsed()) : elapsed(); };
     const int nx = initial.nx(), ny = initial.ny();
     // The objective that counts: the scene's own render against the target.
     Objective sceneMse(renderer, out.target);
+    sceneMse.setTape(tape);
     std::vector<double> h = initial.heightsMm();
     out.initialMse = sceneMse.evaluate(h);
     std::vector<double> best = h;
@@ -105,6 +108,7 @@ void runGradientDesign(const Scene& scene, const BSplineSurface& initial, Render
     auto runStage = [&](int index, const DesignStage& d, OptimizerMethod method) {
         Renderer& r = optimising(d.samplesPerPatch);
         ImageFit fit(r, out.target, d.blurPx);
+        fit.setTape(tape);
         std::shared_ptr<CoarseSubspace> subspace;
         const int grid = d.grid > 0 ? d.grid : std::min(nx, ny);
         if (grid < std::min(nx, ny)) {
@@ -134,7 +138,7 @@ void runGradientDesign(const Scene& scene, const BSplineSurface& initial, Render
             rec.bestMse = bestMse;
             rec.ck = d.blurPx;
             rec.objective = r0.mse;
-            rec.seconds = elapsed();
+            rec.seconds = recordSeconds();
             out.records.push_back(rec);
             if (callbacks.progress) callbacks.progress(rec, hu);
         };
@@ -213,7 +217,7 @@ void runGradientDesign(const Scene& scene, const BSplineSurface& initial, Render
             rec.evaluations = evaluations + sceneMse.evaluations();
             rec.bestMse = bestMse;
             rec.objective = r0.mse;
-            rec.seconds = elapsed();
+            rec.seconds = recordSeconds();
             out.records.push_back(rec);
             if (callbacks.progress) callbacks.progress(rec, hu);
         };
@@ -231,6 +235,10 @@ void runGradientDesign(const Scene& scene, const BSplineSurface& initial, Render
              {"calibration", {{"a", cal.a}, {"c", cal.c}, {"noise_std", cal.noiseStd}}}});
         steps += r.iterations;
         h = best;
+        if (r.cancelled) {
+            all.cancelled = true;
+            all.stopReason = "cancelled";
+        }
         if (!r.cancelled) runStage(static_cast<int>(stages.size()) + 1, stages.back(), inner);
     }
 

@@ -10,14 +10,15 @@ namespace caustic {
 // scales.
 void runSamplingDesign(const Scene& scene, const BSplineSurface& initial, Renderer& renderer,
                        const DesignConfig& config, OptimizerMethod method,
-                       const OptimizerCallbacks& callbacks, DesignOutcome& out);
+                       const OptimizerCallbacks& callbacks, EvaluationTape* tape,
+                       DesignOutcome& out);
 
 // Gauss-Newton, L-BFGS or the hybrid on the exact derivatives, coarse to fine
 // (design_gradient.cpp). Fills the same, and out.method's render settings and stages.
 void runGradientDesign(const Scene& scene, const BSplineSurface& initial, Renderer& renderer,
                        const DesignConfig& config, const MethodChoice& choice,
                        const OptimizerCallbacks& callbacks, const RendererFactory& factory,
-                       DesignOutcome& out);
+                       EvaluationTape* tape, DesignOutcome& out);
 
 // The steps (Gauss-Newton, hybrid) or evaluations (L-BFGS) a stage may take: its own number,
 // else the optimizer's `iterations` where the scene gave it, else 20 on a coarse grid and 25

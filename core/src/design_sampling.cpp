@@ -13,9 +13,11 @@ namespace caustic {
 
 void runSamplingDesign(const Scene& scene, const BSplineSurface& initial, Renderer& renderer,
                        const DesignConfig& config, OptimizerMethod method,
-                       const OptimizerCallbacks& callbacks, DesignOutcome& out) {
+                       const OptimizerCallbacks& callbacks, EvaluationTape* tape,
+                       DesignOutcome& out) {
     (void)scene;
     Objective f(renderer, out.target);
+    f.setTape(tape);  // every evaluation goes through f (the preconditioner's renders do not)
     const std::vector<double>& theta0 = initial.heightsMm();
     out.initialMse = f.evaluate(theta0);
     const double pitch = std::min(initial.grid().hxMm, initial.grid().hyMm);
@@ -67,6 +69,7 @@ void runSamplingDesign(const Scene& scene, const BSplineSurface& initial, Render
         r.evaluations = f.evaluations() + preconditionerRenders;
         r.seconds =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
+        if (tape) r.seconds = tape->seconds(r.seconds);
         bestSoFar = std::min(bestSoFar, r.bestMse);
         r.bestMse = bestSoFar;
         out.records.push_back(r);

@@ -1,6 +1,7 @@
 #include "caustic/image_fit.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "caustic/error.h"
 
@@ -19,8 +20,20 @@ ImageFit::ImageFit(Renderer& renderer, const Image& target, double blurSigmaPx)
 }
 
 double ImageFit::value(const double* heights, double* residual) {
-    renderer_.render(heights, 1, image_.data());
     ++renders_;
+    const std::uint64_t key = tapeKey(TapeCall::FitValue, heights, std::size_t(dimension()));
+    double f = 0;
+    if (tape_ && tape_->replay(key, &f, 1)) {
+        if (residual) std::fill_n(residual, pixels_, NAN);
+        return f;
+    }
+    f = render(heights, residual);
+    if (tape_) tape_->record(key, &f, 1);
+    return f;
+}
+
+double ImageFit::render(const double* heights, double* residual) {
+    renderer_.render(heights, 1, image_.data());
     double* r = residual ? residual : scratch_.data();
     blur_.apply(image_.data(), r);
     double acc = 0;
@@ -33,6 +46,11 @@ double ImageFit::value(const double* heights, double* residual) {
 
 void ImageFit::values(const double* heights, int batch, double* f) {
     renders_ += batch;
+    taped(tape_, tapeKey(TapeCall::FitValues, heights, std::size_t(batch) * dimension()), f,
+          std::size_t(batch), [&] { renderValues(heights, batch, f); });
+}
+
+void ImageFit::renderValues(const double* heights, int batch, double* f) {
     if (blur_.identity()) {
         renderer_.mse(heights, batch, target_.data(), f);
         return;
@@ -52,29 +70,54 @@ void ImageFit::values(const double* heights, int batch, double* f) {
 }
 
 double ImageFit::valueAndGradient(const double* heights, double* gradient, double* residual) {
+    ++renders_;
+    ++derivativePasses_;
+    const std::size_t n = std::size_t(dimension());
+    const std::uint64_t key = tapeKey(TapeCall::FitGradient, heights, n);
+    std::vector<double> out(n + 1);
+    if (tape_ && tape_->replay(key, out.data(), n + 1)) {
+        std::copy(out.begin() + 1, out.end(), gradient);
+        if (residual) std::fill_n(residual, pixels_, NAN);
+        return out[0];
+    }
     std::vector<double> r(pixels_);
-    const double f = value(heights, r.data());
+    const double f = render(heights, r.data());
     if (residual) std::copy(r.begin(), r.end(), residual);
     // d f / d h = 2/N J^T B r (B symmetric).
     blur_.apply(r.data(), r.data());
     const double s = 2.0 / static_cast<double>(pixels_);
     for (double& v : r) v *= s;
     renderer_.jacobianTransposeVector(heights, r.data(), gradient);
-    ++derivativePasses_;
+    if (tape_) {
+        out[0] = f;
+        std::copy(gradient, gradient + n, out.begin() + 1);
+        tape_->record(key, out.data(), n + 1);
+    }
     return f;
 }
 
 void ImageFit::residualJacobianVector(const double* heights, const double* v, double* out) {
-    renderer_.jacobianVector(heights, v, out);
     ++derivativePasses_;
+    const std::size_t n = std::size_t(dimension());
+    const std::uint64_t key = tapeKey(TapeCall::FitJacobian, heights, n, v, n);
+    if (tape_ && tape_->replay(key, nullptr, 0)) {
+        std::fill_n(out, pixels_, NAN);
+        return;
+    }
+    renderer_.jacobianVector(heights, v, out);
     blur_.apply(out, out);
+    if (tape_) tape_->record(key, nullptr, 0);
 }
 
 void ImageFit::residualJacobianTransposeVector(const double* heights, const double* w,
                                                double* out) {
-    blur_.apply(w, scratch_.data());
-    renderer_.jacobianTransposeVector(heights, scratch_.data(), out);
     ++derivativePasses_;
+    // w is not in the key: replayed, it is a NaN residual (the header's contract).
+    const std::size_t n = std::size_t(dimension());
+    taped(tape_, tapeKey(TapeCall::FitJacobianT, heights, n), out, n, [&] {
+        blur_.apply(w, scratch_.data());
+        renderer_.jacobianTransposeVector(heights, scratch_.data(), out);
+    });
 }
 
 }  // namespace caustic

@@ -13,6 +13,7 @@
 
 #include "caustic/annealing.h"
 #include "caustic/bspline.h"
+#include "caustic/evaluation_tape.h"
 #include "caustic/gauss_newton.h"
 #include "caustic/image.h"
 #include "caustic/lbfgs.h"
@@ -128,8 +129,16 @@ struct DesignOutcome {
 // relativeTarget: the scene's target at the receiver resolution (target_io's loadTarget).
 // `renderer` renders with the scene's settings: the objective that counts (initial, best MSE)
 // is its MSE. The callbacks' progress is called after the outcome's records are appended.
+//
+// tape (evaluation_tape.h; null: none): every evaluation of the run is recorded on it, and the
+// records' seconds; a tape of an earlier run with the same inputs is replayed first, so that
+// the run continues where that one's tape ends and ends as an uninterrupted run would, bit
+// for bit (docs/checkpoint.md). Taken whenever callbacks.cancelled is polled, tape->data() is
+// a complete record to resume from. Not bit for bit with a time budget (max_seconds), whose
+// checks read the clock.
 DesignOutcome runDesign(const Scene& scene, const BSplineSurface& initial,
                         const Image& relativeTarget, Renderer& renderer, const DesignConfig& config,
-                        const OptimizerCallbacks& callbacks, const RendererFactory& factory = {});
+                        const OptimizerCallbacks& callbacks, const RendererFactory& factory = {},
+                        EvaluationTape* tape = nullptr);
 
 }  // namespace caustic

@@ -10,11 +10,17 @@
 //   gradient            2/N J^T B r        one render and one adjoint pass
 //   residual Jacobian   B J v, J^T B w     one tangent or adjoint pass each (Gauss-Newton)
 // Renders and derivative passes are counted, each candidate of a batch as one render.
+//
+// With a tape (evaluation_tape.h) every call is recorded, or replayed without rendering: its
+// f, gradient and J^T B w as recorded. The pixel-sized outputs (the residual, B J v) are not
+// recorded: the gradient methods use them only as the w of a following J^T B w, whose output
+// is; replayed, they are NaN.
 #pragma once
 
 #include <cstdint>
 #include <vector>
 
+#include "caustic/evaluation_tape.h"
 #include "caustic/image.h"
 #include "caustic/image_ops.h"
 #include "caustic/renderer.h"
@@ -41,10 +47,15 @@ class ImageFit {
     void residualJacobianVector(const double* heights, const double* v, double* out);
     void residualJacobianTransposeVector(const double* heights, const double* w, double* out);
 
+    void setTape(EvaluationTape* tape) { tape_ = tape; }
+
     std::int64_t renders() const { return renders_; }
     std::int64_t derivativePasses() const { return derivativePasses_; }
 
   private:
+    double render(const double* heights, double* residual);  // value without the tape
+    void renderValues(const double* heights, int batch, double* f);
+
     Renderer& renderer_;
     std::int64_t pixels_;
     GaussianFilter blur_;
@@ -52,6 +63,7 @@ class ImageFit {
     std::vector<double> blurredTarget_;  // B T
     std::vector<double> image_, scratch_;
     std::int64_t renders_ = 0, derivativePasses_ = 0;
+    EvaluationTape* tape_ = nullptr;
 };
 
 }  // namespace caustic

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "caustic/evaluation_tape.h"
 #include "caustic/image.h"
 #include "caustic/renderer.h"
 
@@ -25,8 +26,13 @@ class BatchFunction {
     virtual int dimension() const = 0;
 
     // out[b] = f(x_b) for b < batch; x holds batch * dimension() values, one point after another.
+    // With a tape (evaluation_tape.h), a replayed batch is taken from it (and counted).
     void evaluate(const double* x, int batch, double* out) {
-        evaluateBatch(x, batch, out);
+        if (tape_)
+            taped(tape_, tapeKey(TapeCall::Values, x, std::size_t(batch) * dimension()), out,
+                  std::size_t(batch), [&] { evaluateBatch(x, batch, out); });
+        else
+            evaluateBatch(x, batch, out);
         evaluations_ += batch;
     }
     double evaluate(const std::vector<double>& x) {
@@ -40,11 +46,15 @@ class BatchFunction {
     // (0: the base pattern). Deterministic functions ignore it.
     virtual void setSampleSeed(std::uint32_t) {}
 
+    // Records every evaluation on `tape`, or replays it from there (null: neither).
+    void setTape(EvaluationTape* tape) { tape_ = tape; }
+
   protected:
     virtual void evaluateBatch(const double* x, int batch, double* out) = 0;
 
   private:
     std::int64_t evaluations_ = 0;
+    EvaluationTape* tape_ = nullptr;
 };
 
 // MSE of the caustic of candidate heights (mm) against the target (W/mm^2).
