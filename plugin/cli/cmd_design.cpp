@@ -1,10 +1,12 @@
 // caustic design SCENE -o DIR: find the surface whose caustic matches the scene's target.
-#include <csignal>
+
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 
+#include "caustic/checkpoint.h"
 #include "caustic/design.h"
+#include "caustic/design_checkpoint.h"
 #include "caustic/design_output.h"
 #include "caustic/error.h"
 #include "caustic/file_util.h"
@@ -15,6 +17,7 @@
 #include "cli_common.h"
 #include "commands.h"
 #include "progress.h"
+#include "stop_signals.h"
 
 #if CAUSTIC_HAVE_CAD
 #include "caustic/cad_export.h"
@@ -27,11 +30,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-volatile std::sig_atomic_t gInterrupted = 0;
-void onSigint(int) {
-    gInterrupted = 1;
-}
-
 struct DesignArgs {
     std::string scene, out, surface, reference;
     RenderFlags flags;
@@ -39,7 +37,9 @@ struct DesignArgs {
     ExportFlags exportFlags;  // CAD files of the best surface, written after the folder
 #endif
     bool quiet = false;
-    bool force = false;  // overwrite a design already in the output folder
+    bool force = false;   // overwrite a design already in the output folder
+    bool resume = false;  // continue the run interrupted in the output folder
+    double checkpointIntervalS = 30;
     // Optimizer overrides (unset: the scene's optimizer object, then the defaults).
     std::string method;
     int iterations = 0, q = 0, reportEvery = 0, maxRestarts = -1;
@@ -80,14 +80,10 @@ void applyOverrides(const DesignArgs& a, DesignConfig* c) {
 }
 
 void runDesignCommand(const DesignArgs& a) {
-    // Ctrl-C from here on stops the run cleanly (the optimizer polls the flag).
-    gInterrupted = 0;
-    struct RestoreSigint {
-        void (*previous)(int);
-        ~RestoreSigint() { std::signal(SIGINT, previous); }
-    } restore{std::signal(SIGINT, onSigint)};
+    // From here, Ctrl-C or SIGTERM stops the run at its next iteration, with a checkpoint.
+    StopSignals stop;
     // Fail on unusable outputs before computing anything.
-    prepareDesignFolder(a.out, a.force, "--force");
+    const DesignStart start = prepareDesignRun(a.out, a.resume, a.force, "--resume", "--force");
 
     const SceneAndSurface in = loadSceneAndSurface(a.scene, a.surface);
     Scene scene;
@@ -131,8 +127,30 @@ void runDesignCommand(const DesignArgs& a) {
         static_cast<long long>(renderer->samplesPerEvaluation()), renderer->name().c_str());
     std::fflush(stdout);
 
+    // The checkpoint: its inputs are checked before the first render; it is written every
+    // interval and when a signal stops the run, and removed once the design is written.
+    const std::string checkpointPath = (fs::path(a.out) / kDesignCheckpointFile).string();
+    const nlohmann::json inputs = designCheckpointInputs(in.loaded.raw, in.surface, relative,
+                                                         config, *renderer, reference.get());
+    EvaluationTape tape;
+    DesignProgress saved;
+    if (start == DesignStart::Resume) {
+        const Checkpoint c = readCheckpoint(checkpointPath, "design");
+        requireSameInputs(c, inputs, checkpointPath);
+        ResumedDesign resumed = resumedDesign(c, checkpointPath);
+        tape = std::move(resumed.tape);
+        saved = resumed.progress;
+        std::printf("resuming: replaying %zu recorded numbers from %s\n", tape.data().size(),
+                    checkpointPath.c_str());
+        std::fflush(stdout);
+    }
+    CheckpointClock clock(a.checkpointIntervalS);
+
+    // A resumed run's replayed records (as recorded, seconds included) rebuild
+    // convergence.csv; the bar shows only what is new.
     std::string csv = convergenceCsvHeader(reference != nullptr);
-    ProgressBar bar("design", planned, !a.quiet);
+    DesignProgress now{0, saved.progressDone};
+    ProgressBar bar("design", planned, !a.quiet, 10, saved.progressDone);
     OptimizerCallbacks cb;
     cb.progress = [&](const ProgressRecord& r, const std::vector<double>& h) {
         GeometryError g;
@@ -142,6 +160,7 @@ void runDesignCommand(const DesignArgs& a) {
                 *reference);
         }
         csv += convergenceCsvRow(r, reference ? &g : nullptr);
+        if (++now.records <= saved.records) return;
         char status[160];
         if (reference)
             std::snprintf(status, sizeof status, "mse %.3e best %.3e geom %.4f mm", r.mse,
@@ -150,13 +169,25 @@ void runDesignCommand(const DesignArgs& a) {
             std::snprintf(status, sizeof status, "mse %.3e best %.3e", r.mse, r.bestMse);
         // SPSA's restarts count their iterations from 0 again.
         const int done = sampling ? r.run * config.iterations() + r.iteration : r.iteration;
-        bar.update(std::min(done, planned), status);
+        now.progressDone = std::min(done, planned);
+        bar.update(now.progressDone, status);
     };
-    cb.cancelled = [] { return gInterrupted != 0; };
+    bool stopped = false;  // by a signal, with the checkpoint written
+    cb.cancelled = [&] {
+        if (tape.replaying()) return false;  // the recorded run went on from here
+        stopped = StopSignals::requested();
+        if (stopped || clock.due()) {
+            ensureDirectory(a.out);
+            writeCheckpoint(checkpointPath, designCheckpoint(inputs, tape, now));
+            clock.mark();
+        }
+        return stopped;
+    };
     const RendererFactory factory = [&](const RenderSettings& settings) {
         return makeRenderer(scene, in.surface.grid(), settings, a.flags);
     };
-    DesignOutcome outcome = runDesign(scene, in.surface, relative, *renderer, config, cb, factory);
+    DesignOutcome outcome =
+        runDesign(scene, in.surface, relative, *renderer, config, cb, factory, &tape);
     {
         char status[160];
         std::snprintf(status, sizeof status, "best mse %.4e", outcome.result.bestMse);
@@ -215,10 +246,17 @@ void runDesignCommand(const DesignArgs& a) {
             if (!f->empty()) std::printf("wrote %s\n", f->c_str());
     }
 #endif
-    if (r.cancelled) {
+    if (stopped) {
+        // Interrupted: the best surface so far is written, and the run can go on.
         std::fflush(stdout);
-        std::exit(130);  // interrupted: the best surface so far is written
+        std::fprintf(stderr,
+                     "caustic: stopped by signal %d; the run so far is in %s (continue it with "
+                     "--resume)\n",
+                     StopSignals::signal(), checkpointPath.c_str());
+        std::exit(StopSignals::exitCode());
     }
+    std::error_code ec;
+    fs::remove(checkpointPath, ec);
     if (!outcome.advice.empty()) {
         std::fflush(stdout);
         std::fprintf(stderr, "caustic: warning: %s\n", outcome.advice.c_str());
@@ -235,7 +273,17 @@ void addDesignCommand(CLI::App& app) {
     cmd->add_option("scene", a->scene, "scene file with a target (docs/scene-format.md)")
         ->required();
     cmd->add_option("-o,--output", a->out, "output folder (created if needed)")->required();
-    cmd->add_flag("--force", a->force, "overwrite a design already in the output folder");
+    CLI::Option* resume = cmd->add_flag(
+        "--resume", a->resume,
+        "continue the run interrupted in the output folder (its checkpoint.bin) to the result "
+        "of an uninterrupted one, bit for bit; with no checkpoint, start it");
+    cmd->add_flag("--force", a->force,
+                  "overwrite a design, or give up an interrupted run, in the output folder")
+        ->excludes(resume);
+    cmd->add_option("--checkpoint-interval", a->checkpointIntervalS,
+                    "seconds between checkpoints of the run (default 30; 0: every iteration); "
+                    "Ctrl-C and SIGTERM write one too")
+        ->check(CLI::Range(0.0, 1e6));
     cmd->add_option("--surface", a->surface,
                     "start from this surface file instead of the scene's init");
     cmd->add_option("--reference", a->reference,

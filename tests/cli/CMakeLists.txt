@@ -54,3 +54,15 @@ if(CAUSTIC_HAVE_OPENIMAGEIO)
        ${CAUSTIC_TEST_PYTHON} ${PROJECT_SOURCE_DIR}/bench/design_suite/run.py $d --caustic $<TARGET_FILE:caustic>")
   set_tests_properties(DesignSuite.SmokeScenesConverge PROPERTIES TIMEOUT 600)
 endif()
+
+# Interrupted and resumed designs: signals to the command, its checkpoint, --resume.
+add_executable(caustic_design_resume_tests design_resume_test.cpp)
+target_link_libraries(caustic_design_resume_tests PRIVATE caustic_test_support GTest::gtest_main
+  nlohmann_json::nlohmann_json)
+target_compile_definitions(caustic_design_resume_tests PRIVATE
+  CAUSTIC_BIN="$<TARGET_FILE:caustic>" CAUSTIC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(caustic_design_resume_tests caustic)
+if(CAUSTIC_HAVE_OPENIMAGEIO)
+  gtest_discover_tests(caustic_design_resume_tests DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=passive" TIMEOUT 900)
+endif()
