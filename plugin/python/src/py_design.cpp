@@ -1,12 +1,16 @@
 // design(): the run `caustic design` makes, with Python callbacks for progress and cancel.
 #include <atomic>
 #include <cmath>
+#include <filesystem>
 #include <optional>
 
 #include "bindings.h"
+#include "caustic/checkpoint.h"
 #include "caustic/design.h"
+#include "caustic/design_checkpoint.h"
 #include "caustic/design_output.h"
 #include "caustic/error.h"
+#include "caustic/file_util.h"
 #include "caustic/scene_check.h"
 #include "caustic/target_io.h"
 
@@ -58,8 +62,8 @@ py::object cancelPredicate(py::handle cancel) {
 
 DesignResult design(const LoadedScene& loaded, py::handle outputDir, py::handle surface,
                     py::handle optimizer, int samples, const std::string& splat, int threads,
-                    const std::string& backend, py::handle progress, py::handle cancel,
-                    bool force) {
+                    const std::string& backend, py::handle progress, py::handle cancel, bool force,
+                    bool resume, double checkpointIntervalS) {
     // Everything is checked before the first render, as on the command line.
     nlohmann::json raw = loaded.raw;
     if (!optimizer.is_none()) {
@@ -77,7 +81,13 @@ DesignResult design(const LoadedScene& loaded, py::handle outputDir, py::handle 
     const BSplineSurface start = surfaceFor(loaded, surface, "surface");
     checkSceneWithSurface(scene, start);
     const std::string out = pathArg(outputDir);
-    if (!out.empty()) prepareDesignFolder(out, force, "force=True");
+    if (out.empty() && resume)
+        throw InputError("", "resume", "expected an output_dir whose interrupted run to resume");
+    if (!(checkpointIntervalS >= 0))
+        throw InputError("", "checkpoint_interval", "expected seconds >= 0");
+    const DesignStart startMode =
+        out.empty() ? DesignStart::New
+                    : prepareDesignRun(out, resume, force, "resume=True", "force=True");
     const LoadedTarget target = loadTarget(scene);
     const Image& relative = target.image;
     auto renderer = makeRenderer(scene, start.grid(), rs, threads, backend);
@@ -85,6 +95,24 @@ DesignResult design(const LoadedScene& loaded, py::handle outputDir, py::handle 
     if (!progress.is_none() && !PyCallable_Check(progress.ptr()))
         throw InputError("", "progress", "expected a callable(record, heights)");
     const py::object onProgress = py::reinterpret_borrow<py::object>(progress);
+
+    // The checkpoint (design_checkpoint.h), as the command keeps it: checked against these
+    // inputs before the first render, written every interval and when the run is cancelled.
+    const std::string checkpointPath =
+        out.empty() ? "" : (std::filesystem::path(out) / kDesignCheckpointFile).string();
+    const nlohmann::json inputs = designCheckpointInputs(raw, start, relative, config, *renderer);
+    EvaluationTape tape;
+    DesignProgress saved;
+    if (startMode == DesignStart::Resume) {
+        const Checkpoint c = readCheckpoint(checkpointPath, "design");
+        requireSameInputs(c, inputs, checkpointPath);
+        ResumedDesign resumed = resumedDesign(c, checkpointPath);
+        tape = std::move(resumed.tape);
+        saved = resumed.progress;
+    }
+    CheckpointClock clock(checkpointIntervalS);
+    DesignProgress now{0, saved.progressDone};
+    bool checkpointed = false;  // at the cancellation
 
     const int totalIterations = plannedIterations(scene, start, config);
     const MethodChoice choice = chooseMethod(scene, config);
@@ -98,7 +126,8 @@ DesignResult design(const LoadedScene& loaded, py::handle outputDir, py::handle 
     bool interrupted = false;
     OptimizerCallbacks cb;
     cb.progress = [&](const ProgressRecord& r, const std::vector<double>& h) {
-        if (onProgress.is_none() || failure) return;
+        // Records a resumed run replays were reported by the run it continues.
+        if (++now.records <= saved.records || onProgress.is_none() || failure) return;
         py::gil_scoped_acquire acquire;
         try {
             onProgress(recordToDict(r, perRun, totalIterations),
@@ -107,7 +136,7 @@ DesignResult design(const LoadedScene& loaded, py::handle outputDir, py::handle 
             failure.emplace(std::move(e));
         }
     };
-    cb.cancelled = [&]() -> bool {
+    auto askedToStop = [&]() -> bool {
         if (failure || interrupted) return true;
         py::gil_scoped_acquire acquire;
         if (PyErr_CheckSignals() != 0) {
@@ -123,6 +152,18 @@ DesignResult design(const LoadedScene& loaded, py::handle outputDir, py::handle 
             return true;
         }
     };
+    cb.cancelled = [&]() -> bool {
+        if (tape.replaying()) return false;  // the recorded run went on from here
+        const bool stopping = askedToStop();
+        // (A callback that raised ends the run; it is not kept to be resumed.)
+        if (!checkpointPath.empty() && !checkpointed && !failure && (stopping || clock.due())) {
+            ensureDirectory(out);
+            writeCheckpoint(checkpointPath, designCheckpoint(inputs, tape, now));
+            clock.mark();
+            checkpointed = stopping;
+        }
+        return stopping;
+    };
 
     std::optional<DesignOutcome> outcome;
     {
@@ -130,7 +171,7 @@ DesignResult design(const LoadedScene& loaded, py::handle outputDir, py::handle 
         const RendererFactory factory = [&](const RenderSettings& settings) {
             return makeRenderer(scene, start.grid(), settings, threads, backend);
         };
-        outcome.emplace(runDesign(scene, start, relative, *renderer, config, cb, factory));
+        outcome.emplace(runDesign(scene, start, relative, *renderer, config, cb, factory, &tape));
     }
     if (failure) throw std::move(*failure);
 
@@ -172,6 +213,8 @@ DesignResult design(const LoadedScene& loaded, py::handle outputDir, py::handle 
                                               .target = target};
             written = writeDesignFolder(out, content, *renderer);
         }
+        std::error_code ec;
+        if (!checkpointed) std::filesystem::remove(checkpointPath, ec);
         caustic = written.caustic;
         res.summary = fromJson(written.summary);
         if (!written.convergencePlot)
@@ -231,12 +274,17 @@ void registerDesign(py::module_& m) {
           py::arg("surface") = py::none(), py::arg("optimizer") = py::none(),
           py::arg("samples") = 0, py::arg("splat") = "", py::arg("threads") = 0,
           py::arg("backend") = "auto", py::arg("progress") = py::none(),
-          py::arg("cancel") = py::none(), py::arg("force") = false,
+          py::arg("cancel") = py::none(), py::arg("force") = false, py::arg("resume") = false,
+          py::arg("checkpoint_interval") = 30.0,
           R"(Finds the surface whose caustic matches the scene's target: `caustic design`.
 
 output_dir: write the design folder there (docs/design.md), as the command does. A folder
   that already holds a design raises InputError before the run unless force=True (the
-  command's --force); the folder is made when the run writes it.
+  command's --force); the folder is made when the run writes it. While the run goes on, its
+  checkpoint.bin is written there every checkpoint_interval seconds (0: every iteration) and
+  when it is cancelled (docs/checkpoint.md); resume=True continues that run to the result of
+  an uninterrupted one, bit for bit (a folder with a checkpoint needs resume=True or
+  force=True).
 surface: start from this Surface instead of the scene's surface.init.
 optimizer: settings over the scene's "optimizer" object, e.g. {"iterations": 200, "seed": 3}
   (docs/design.md lists the keys; a bad one raises InputError naming /optimizer/<key>).

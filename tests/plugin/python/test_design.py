@@ -92,6 +92,27 @@ def test_cancel_stops_cleanly_and_keeps_the_best(design_scene, tmp_path):
     assert r.cancelled and r.iterations < 100
 
 
+def test_a_cancelled_run_resumes_to_the_uninterrupted_result(design_scene, tmp_path):
+    whole = caustic.design(design_scene, tmp_path / "whole")
+    out = tmp_path / "out"
+    for stop_after in (5, 12):  # polls after the replay of the last interruption's checkpoint
+        calls = []
+        r = caustic.design(design_scene, out, resume=True, checkpoint_interval=0,
+                           cancel=lambda: calls.append(1) or len(calls) > stop_after)
+        assert r.cancelled and (out / "checkpoint.bin").exists()
+    with pytest.raises(caustic.InputError, match="resume=True"):
+        caustic.design(design_scene, out)
+    with pytest.raises(caustic.InputError, match="/inputs/optimizer/seed"):
+        caustic.design(design_scene, out, resume=True, optimizer={"seed": 9})
+    r = caustic.design(design_scene, out, resume=True)
+    assert not r.cancelled and not (out / "checkpoint.bin").exists()
+    assert (out / "surface.json").read_bytes() == (tmp_path / "whole/surface.json").read_bytes()
+    np.testing.assert_array_equal(r.surface.heights, whole.surface.heights)
+    assert [(k["iteration"], k["mse"], k["best_mse"]) for k in r.records] == \
+        [(k["iteration"], k["mse"], k["best_mse"]) for k in whole.records]
+    assert set(os.listdir(out)) == FOLDER_FILES
+
+
 def test_a_raising_callback_stops_the_run_and_raises(design_scene, tmp_path):
     def progress(rec, heights):
         raise ZeroDivisionError("from the callback")
