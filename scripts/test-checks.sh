@@ -23,7 +23,10 @@ cmake --build $B -j "$JOBS"
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1:strict_string_checks=1:check_initialization_order=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1}
 export LSAN_OPTIONS=${LSAN_OPTIONS:-suppressions=$PWD/tests/fuzz/lsan.supp:print_suppressions=0}
-(cd $B && ctest --output-on-failure -j "$JOBS" -E '^Style\.')
+# Left out here (they run in build/): Style.* (formatting, not behaviour) and DesignSuite.*
+# (its scenes must converge within a wall-time limit, which an instrumented build, several
+# times slower, is not held to).
+(cd $B && ctest --output-on-failure -j "$JOBS" -E '^(Style|DesignSuite)\.')
 
 for t in scene surface image; do
   rm -rf "$B/fuzz/$t" && mkdir -p "$B/fuzz/$t/new" "$B/fuzz/$t/samples"
