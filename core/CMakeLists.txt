@@ -5,6 +5,9 @@ add_library(caustic_core
   src/scene.cpp
   src/scene_io.cpp
   src/file_util.cpp
+  src/json_file.cpp
+  src/checkpoint.cpp
+  src/evaluation_tape.cpp
   src/cpu_renderer.cpp
   src/cpu_derivatives.cpp
   src/flux.cpp
@@ -62,7 +65,7 @@ endif()
 # Eigen's AVX-512 paths trip GCC 12's -Wmaybe-uninitialized inside the compiler's own
 # intrinsics headers.
 set_source_files_properties(src/preconditioner.cpp src/renderer.cpp PROPERTIES COMPILE_OPTIONS
-  -Wno-maybe-uninitialized)
+  $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 
 # caustic_backends: the renderer factory (backend.h). Apart from caustic_core so that the core
 # itself never depends on CUDA; links the CUDA backend when it is built.

@@ -1,8 +1,12 @@
 #include "caustic/file_util.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -68,6 +72,104 @@ void writeFileAtomic(const std::string& path, const std::string& content) {
         out.flush();
         if (!out) throw InputError(path, "", "cannot write: the disk may be full");
     });
+}
+
+namespace {
+
+// An open regular file; InputError for anything else (regularFile's contract).
+class RegularFile {
+  public:
+    RegularFile(const std::string& path, const std::string& what) : path_(path) {
+        // O_NONBLOCK: opening a FIFO must not wait for a writer; fstat then refuses it.
+        fd_ = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+        if (fd_ < 0) {
+            const int e = errno;
+            if (e == ENOENT) throw InputError(path, "", "expected " + what + ", found nothing");
+            throw InputError(path, "",
+                             std::string("cannot open the file: ") + std::strerror(e) +
+                                 " (expected " + what + ")");
+        }
+        struct stat st {};
+        if (::fstat(fd_, &st) != 0) fail();
+        if (S_ISDIR(st.st_mode)) throw InputError(path, "", "expected " + what + ", got a folder");
+        if (!S_ISREG(st.st_mode))
+            throw InputError(
+                path, "", "expected " + what + ", got a special file (a pipe, socket or device)");
+        size_ = std::uint64_t(st.st_size);
+    }
+    ~RegularFile() { ::close(fd_); }
+    RegularFile(const RegularFile&) = delete;
+    RegularFile& operator=(const RegularFile&) = delete;
+
+    std::uint64_t size() const { return size_; }
+
+    // Up to n bytes from the start (fewer at the end of the file).
+    std::string read(std::size_t n) {
+        std::string bytes;
+        bytes.resize(std::min<std::uint64_t>(size_ + 1, n));
+        std::size_t have = 0;
+        while (have < n) {
+            if (have == bytes.size()) bytes.resize(std::min(n, 2 * bytes.size()));
+            const ssize_t got = ::read(fd_, bytes.data() + have, bytes.size() - have);
+            if (got < 0 && errno == EINTR) continue;
+            if (got < 0) fail();
+            if (got == 0) break;
+            have += std::size_t(got);
+        }
+        bytes.resize(have);
+        return bytes;
+    }
+
+  private:
+    [[noreturn]] void fail() const {
+        throw InputError(path_, "", std::string("cannot read the file: ") + std::strerror(errno));
+    }
+    std::string path_;
+    int fd_ = -1;
+    std::uint64_t size_ = 0;
+};
+
+}  // namespace
+
+std::string readRegularFile(const std::string& path, std::size_t maxBytes,
+                            const std::string& what) {
+    RegularFile f(path, what);
+    auto tooLarge = [&] {
+        return InputError(path, "",
+                          "expected " + what + " of at most " + std::to_string(maxBytes >> 20) +
+                              " MiB, got a larger one");
+    };
+    if (f.size() > maxBytes) throw tooLarge();
+    // One byte more than allowed: a file that grew since fstat is caught, not read forever.
+    std::string bytes = f.read(maxBytes + 1);
+    if (bytes.size() > maxBytes) throw tooLarge();
+    return bytes;
+}
+
+std::string readFileHead(const std::string& path, std::size_t n, const std::string& what) {
+    return RegularFile(path, what).read(n);
+}
+
+void checkFolderWritable(const std::string& folder, bool parentsToo) {
+    const fs::path p(folder);
+    std::error_code ec;
+    if (fs::exists(p, ec)) {
+        if (!fs::is_directory(p, ec)) throw InputError(folder, "", "expected a folder, got a file");
+        if (::access(p.c_str(), W_OK) != 0)
+            throw InputError(folder, "", "cannot write: the folder is not writable");
+        return;
+    }
+    fs::path parent = p.parent_path().empty() ? fs::path(".") : p.parent_path();
+    while (parentsToo && !fs::exists(parent, ec) && parent.has_parent_path() &&
+           parent.parent_path() != parent)
+        parent = parent.parent_path();
+    if (!fs::is_directory(parent, ec))
+        throw InputError(folder, "",
+                         "cannot create the folder: " + parent.string() +
+                             (fs::exists(parent, ec) ? " is not a folder" : " does not exist"));
+    if (::access(parent.c_str(), W_OK) != 0)
+        throw InputError(folder, "",
+                         "cannot create the folder: " + parent.string() + " is not writable");
 }
 
 void ensureDirectory(const std::string& path) {

@@ -18,6 +18,30 @@ if(CAUSTIC_HAVE_OPENIMAGEIO)
   gtest_discover_tests(caustic_design_tests DISCOVERY_TIMEOUT 60)
 endif()
 
+add_executable(caustic_output_folder_tests output_folder_test.cpp)
+target_link_libraries(caustic_output_folder_tests PRIVATE caustic_test_support GTest::gtest_main
+  nlohmann_json::nlohmann_json)
+target_compile_definitions(caustic_output_folder_tests PRIVATE
+  CAUSTIC_BIN="$<TARGET_FILE:caustic>" CAUSTIC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(caustic_output_folder_tests caustic)
+if(CAUSTIC_HAVE_OPENIMAGEIO)
+  gtest_discover_tests(caustic_output_folder_tests DISCOVERY_TIMEOUT 60)
+endif()
+
+# The corpus of bad inputs (tests/corpus), one ctest per input.
+add_executable(caustic_corpus_tests corpus_test.cpp)
+target_link_libraries(caustic_corpus_tests PRIVATE caustic_test_support GTest::gtest_main
+  nlohmann_json::nlohmann_json)
+target_compile_definitions(caustic_corpus_tests PRIVATE
+  CAUSTIC_BIN="$<TARGET_FILE:caustic>" CAUSTIC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  CAUSTIC_FUZZ_CORPUS_DIR="${CAUSTIC_FUZZ_CORPUS_DIR}"
+  CAUSTIC_HAVE_CAD=$<TARGET_EXISTS:caustic_cad>)
+add_dependencies(caustic_corpus_tests caustic)
+if(CAUSTIC_HAVE_OPENIMAGEIO)
+  gtest_discover_tests(caustic_corpus_tests DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=passive" TIMEOUT 600)
+endif()
+
 # The design suite's smoke version (bench/design_suite): three generated scenes (a
 # reconstruction, a ring, a gradient) designed with the defaults must each reach 5% of their
 # start's MSE (or the reconstruction's noise floor) within the suite's time limit.
@@ -29,4 +53,16 @@ if(CAUSTIC_HAVE_OPENIMAGEIO)
        ${CAUSTIC_TEST_PYTHON} ${PROJECT_SOURCE_DIR}/bench/design_suite/generate.py $d --smoke --seed 5 --caustic $<TARGET_FILE:caustic>; \
        ${CAUSTIC_TEST_PYTHON} ${PROJECT_SOURCE_DIR}/bench/design_suite/run.py $d --caustic $<TARGET_FILE:caustic>")
   set_tests_properties(DesignSuite.SmokeScenesConverge PROPERTIES TIMEOUT 600)
+endif()
+
+# Interrupted and resumed designs: signals to the command, its checkpoint, --resume.
+add_executable(caustic_design_resume_tests design_resume_test.cpp)
+target_link_libraries(caustic_design_resume_tests PRIVATE caustic_test_support GTest::gtest_main
+  nlohmann_json::nlohmann_json)
+target_compile_definitions(caustic_design_resume_tests PRIVATE
+  CAUSTIC_BIN="$<TARGET_FILE:caustic>" CAUSTIC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(caustic_design_resume_tests caustic)
+if(CAUSTIC_HAVE_OPENIMAGEIO)
+  gtest_discover_tests(caustic_design_resume_tests DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=passive" TIMEOUT 900)
 endif()

@@ -6,9 +6,12 @@ add_executable(caustic_core_tests
   mirror_lens_test.cpp
   renderer_test.cpp
   scene_io_test.cpp
+  json_file_test.cpp
+  checkpoint_test.cpp
   spsa_test.cpp
   multires_test.cpp
   design_test.cpp
+  design_resume_test.cpp
   gauss_newton_test.cpp
   extremes_test.cpp
   physics_test.cpp
