@@ -35,7 +35,8 @@ int materialSide(const Scene& scene, const SurfaceAnalysis& a) {
     const double zMid = 0.5 * (a.zMin.value + a.zMax.value);
     const int light = lightSide(scene, zMid);
     if (scene.material.type == MaterialType::Reflective) return -light;  // behind the mirror
-    const int receiver = scene.receiver.zMm < zMid ? -1 : 1;
+    // An oriented receiver: the side its centre lies on.
+    const int receiver = scene.receiver.centreMm().z < zMid ? -1 : 1;
     // `ior` is the receiver's side; the part is the denser medium.
     return scene.material.ior >= scene.material.iorOutside ? receiver : -receiver;
 }

@@ -27,6 +27,20 @@ BSplineSurface makeInitialSurface(const SurfaceSpec& spec) {
     return s;
 }
 
+ReceiverAxes Receiver::axes() const {
+    if (oriented) return plane;
+    ReceiverAxes a;
+    a.originMm = {0, 0, zMm};
+    return a;
+}
+
+Vec3d Receiver::pointMm(double uMm, double vMm) const {
+    const ReceiverAxes a = axes();
+    // Component by component, so that a "z" plane's point is (uMm, vMm, zMm) exactly.
+    return {a.originMm.x + uMm * a.u.x + vMm * a.v.x, a.originMm.y + uMm * a.u.y + vMm * a.v.y,
+            a.originMm.z + uMm * a.u.z + vMm * a.v.z};
+}
+
 TraceParams makeTraceParams(const Scene& scene, const BSplineGrid& grid, int samplesPerPatch) {
     TraceParams p;
     // The local frame (trace.h): every position is taken relative to it here, in double.
@@ -48,11 +62,14 @@ TraceParams makeTraceParams(const Scene& scene, const BSplineGrid& grid, int sam
     p.nx = grid.nx;
     p.ny = grid.ny;
     const Receiver& r = scene.receiver;
-    p.receiverZMm = static_cast<float>(r.zMm - frame.z);
-    p.rx0Mm = static_cast<float>(r.x0Mm - frame.x);
-    p.ry1Mm = static_cast<float>(r.y1Mm - frame.y);
-    p.pixelsPerMmX = static_cast<float>(r.width / (r.x1Mm - r.x0Mm));
-    p.pixelsPerMmY = static_cast<float>(r.height / (r.y1Mm - r.y0Mm));
+    const ReceiverAxes ax = r.axes();
+    // The corner in double, then in the frame: a "z" plane's is (x0, y1, z) exactly.
+    p.receiverCornerMm = vec_cast<float>(r.pointMm(r.x0Mm, r.y1Mm) - frame);
+    p.receiverNormal = vec_cast<float>(ax.normal);
+    p.receiverU = vec_cast<float>(ax.u);
+    p.receiverV = vec_cast<float>(ax.v);
+    p.pixelsPerMmU = static_cast<float>(r.width / (r.x1Mm - r.x0Mm));
+    p.pixelsPerMmV = static_cast<float>(r.height / (r.y1Mm - r.y0Mm));
     p.width = r.width;
     p.height = r.height;
     p.invSamples = 1.0f / static_cast<float>(samplesPerPatch);

@@ -37,12 +37,36 @@ double lightToSurfaceDistanceMm(const Scene& scene, const BSplineSurface& surfac
 void checkSceneWithSurface(const Scene& scene, const BSplineSurface& surface) {
     const auto& h = surface.heightsMm();
     const auto [lo, hi] = std::minmax_element(h.begin(), h.end());
-    const double zr = scene.receiver.zMm;
-    if (zr >= *lo && zr <= *hi) {
-        std::ostringstream os;
-        os << "expected a receiver plane clear of the surface, whose heights span [" << *lo << ", "
-           << *hi << "] mm; got z = " << zr;
-        throw InputError(scene.path, "/receiver/z", os.str());
+    const Receiver& rc = scene.receiver;
+    if (!rc.oriented) {
+        const double zr = rc.zMm;
+        if (zr >= *lo && zr <= *hi) {
+            std::ostringstream os;
+            os << "expected a receiver plane clear of the surface, whose heights span [" << *lo
+               << ", " << *hi << "] mm; got z = " << zr;
+            throw InputError(scene.path, "/receiver/z", os.str());
+        }
+    } else {
+        // The box of the aperture and the control heights (which bound the surface) must lie
+        // on one side of the plane: its eight corners' signed distances share a sign.
+        const ReceiverAxes ax = rc.axes();
+        const Aperture& ap = surface.aperture();
+        double dMin = 1e300, dMax = -1e300;
+        for (double x : {ap.x0Mm, ap.x1Mm})
+            for (double y : {ap.y0Mm, ap.y1Mm})
+                for (double z : {*lo, *hi}) {
+                    const double d = dot(Vec3d{x, y, z} - ax.originMm, ax.normal);
+                    dMin = std::min(dMin, d);
+                    dMax = std::max(dMax, d);
+                }
+        if (!(dMin > 0 || dMax < 0)) {
+            std::ostringstream os;
+            os << "expected a receiver plane clear of the surface (the box of its aperture and "
+                  "heights ["
+               << *lo << ", " << *hi << "] mm lies " << dMin << " to " << dMax
+               << " mm from the plane along its normal)";
+            throw InputError(scene.path, "/receiver/origin", os.str());
+        }
     }
     if (scene.light.type == LightType::Point) {
         const double d = lightToSurfaceDistanceMm(scene, surface);

@@ -164,16 +164,55 @@ Material parseMaterial(const JsonView& m) {
     return mat;
 }
 
+// A unit vector from a non-zero one.
+Vec3d unitVector(const JsonView& j, const std::string& what) {
+    const Vec3d a = j.vec3();
+    const double len = length(a);
+    if (!(len > 0)) j.fail("expected " + what + " of non-zero length, got " + j.describe());
+    return (1 / len) * a;
+}
+
 Receiver parseReceiver(const JsonView& r) {
-    r.onlyKeys({"z", "x", "y", "resolution"});
     Receiver rec;
-    rec.zMm = r.at("z", "the receiver plane's z in mm").number();
-    const auto x = r.at("x", "[x0, x1] in mm").range();
-    const auto y = r.at("y", "[y0, y1] in mm").range();
-    rec.x0Mm = x.first;
-    rec.x1Mm = x.second;
-    rec.y0Mm = y.first;
-    rec.y1Mm = y.second;
+    if (r.has("z") || !(r.has("origin") || r.has("normal") || r.has("u"))) {
+        r.onlyKeys({"z", "x", "y", "resolution"});
+        rec.zMm =
+            r.at("z", "the receiver plane's z in mm, or an oriented plane's origin, normal and u")
+                .number();
+        const auto x = r.at("x", "[x0, x1] in mm").range();
+        const auto y = r.at("y", "[y0, y1] in mm").range();
+        rec.x0Mm = x.first;
+        rec.x1Mm = x.second;
+        rec.y0Mm = y.first;
+        rec.y1Mm = y.second;
+    } else {
+        r.onlyKeys({"origin", "normal", "u", "u_range", "v_range", "resolution"});
+        rec.oriented = true;
+        ReceiverAxes& a = rec.plane;
+        a.originMm = r.at("origin", "the plane's origin [x, y, z] in mm").vec3();
+        a.normal = unitVector(r.at("normal", "the plane's normal [x, y, z]"), "a normal");
+        const JsonView uj = r.at("u", "the in-plane axis [x, y, z] of the image's columns");
+        const Vec3d u = unitVector(uj, "an axis");
+        const double c = dot(u, a.normal);
+        // Rounded input (a cosine written to a few digits) is made exact; a u off the plane
+        // by more than 0.06 degrees is a mistake.
+        if (std::fabs(c) > 1e-3) {
+            std::ostringstream os;
+            os << "expected an axis perpendicular to the normal (|cos| <= 1e-3), got cos = " << c;
+            uj.fail(os.str());
+        }
+        a.u = normalize(u - c * a.normal);
+        a.v = cross(a.normal, a.u);
+        // No negative zeros in what `caustic info` prints: -0 + 0 = +0.
+        for (Vec3d* w : {&a.normal, &a.u, &a.v}) *w = *w + Vec3d{0, 0, 0};
+        const auto ur = r.at("u_range", "[u0, u1] in mm along u from the origin").range();
+        const auto vr =
+            r.at("v_range", "[v0, v1] in mm along v = normal x u from the origin").range();
+        rec.x0Mm = ur.first;
+        rec.x1Mm = ur.second;
+        rec.y0Mm = vr.first;
+        rec.y1Mm = vr.second;
+    }
     const JsonView res = r.at("resolution", "[width, height] in pixels");
     if (!res.json().is_array() || res.json().size() != 2)
         res.fail("expected [width, height], two integers >= 1, got " + res.describe());

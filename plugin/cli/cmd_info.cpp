@@ -1,4 +1,5 @@
 // caustic info SCENE [--surface FILE] [--json]: what the scene models and its derived numbers.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -75,9 +76,19 @@ void runInfo(const InfoArgs& a) {
                      {{"x", {s.aperture().x0Mm, s.aperture().x1Mm}},
                       {"y", {s.aperture().y0Mm, s.aperture().y1Mm}}}},
                     {"height_range_mm", {*lo, *hi}}};
-    j["receiver"] = {{"z_mm", scene.receiver.zMm},
-                     {"resolution", {scene.receiver.width, scene.receiver.height}},
-                     {"pixel_mm", {scene.receiver.pixelWidthMm(), scene.receiver.pixelHeightMm()}}};
+    const Receiver& rc = scene.receiver;
+    const ReceiverAxes ax = rc.axes();
+    auto vec = [](const Vec3d& v) { return nlohmann::json{v.x, v.y, v.z}; };
+    j["receiver"] = {{"z_mm", rc.oriented ? nlohmann::json(nullptr) : nlohmann::json(rc.zMm)},
+                     {"origin_mm", vec(ax.originMm)},
+                     {"normal", vec(ax.normal)},
+                     {"u", vec(ax.u)},
+                     {"v", vec(ax.v)},
+                     {"u_range_mm", {rc.x0Mm, rc.x1Mm}},
+                     {"v_range_mm", {rc.y0Mm, rc.y1Mm}},
+                     {"tilt_from_z_deg", std::acos(std::clamp(ax.normal.z, -1.0, 1.0)) * 180 / kPi},
+                     {"resolution", {rc.width, rc.height}},
+                     {"pixel_mm", {rc.pixelWidthMm(), rc.pixelHeightMm()}}};
     j["render"] = {{"samples_per_patch", settings.samplesPerPatch},
                    {"samples_per_evaluation", renderer->samplesPerEvaluation()},
                    {"backend", renderer->name()},
@@ -141,9 +152,23 @@ void runInfo(const InfoArgs& a) {
     std::printf("aperture     x [%g, %g] mm, y [%g, %g] mm; heights [%g, %g] mm\n",
                 s.aperture().x0Mm, s.aperture().x1Mm, s.aperture().y0Mm, s.aperture().y1Mm, *lo,
                 *hi);
-    std::printf("receiver     z = %g mm, %d x %d pixels of %g x %g mm\n", scene.receiver.zMm,
-                scene.receiver.width, scene.receiver.height, scene.receiver.pixelWidthMm(),
-                scene.receiver.pixelHeightMm());
+    if (!rc.oriented) {
+        std::printf("receiver     z = %g mm, %d x %d pixels of %g x %g mm\n", rc.zMm, rc.width,
+                    rc.height, rc.pixelWidthMm(), rc.pixelHeightMm());
+    } else {
+        const Vec3d c = rc.centreMm();
+        std::printf(
+            "receiver     plane through (%g, %g, %g) mm, normal (%g, %g, %g) (%.4g deg "
+            "from +z), u (%g, %g, %g), v (%g, %g, %g)\n",
+            ax.originMm.x, ax.originMm.y, ax.originMm.z, ax.normal.x, ax.normal.y, ax.normal.z,
+            j["receiver"]["tilt_from_z_deg"].get<double>(), ax.u.x, ax.u.y, ax.u.z, ax.v.x, ax.v.y,
+            ax.v.z);
+        std::printf(
+            "             u [%g, %g] mm, v [%g, %g] mm (centre (%g, %g, %g) mm), %d x %d "
+            "pixels of %g x %g mm\n",
+            rc.x0Mm, rc.x1Mm, rc.y0Mm, rc.y1Mm, c.x, c.y, c.z, rc.width, rc.height,
+            rc.pixelWidthMm(), rc.pixelHeightMm());
+    }
     std::printf("render       %d samples per patch, %lld per evaluation, %s splat\n",
                 settings.samplesPerPatch, static_cast<long long>(renderer->samplesPerEvaluation()),
                 settings.splat == SplatKind::Nearest ? "nearest" : "bilinear");

@@ -75,6 +75,19 @@ std::vector<Case> cases() {
         c.push_back(k);
     }
     {
+        // A receiver plane tilted by 35 degrees: the ray-plane intersection in every pixel
+        // coordinate.
+        Case k{"tilted_reflector", reflector(LightType::Point)};
+        k.scene.receiver = test::tiltedReceiver({0, 10, 60}, 35, 60, 40);
+        c.push_back(k);
+    }
+    {
+        Case k{"tilted_refractor", refractor(LightType::Directional)};
+        k.scene.light.direction = normalize(Vec3d{0.2, 0.1, -1});
+        k.scene.receiver = test::tiltedReceiver({0, 0, -60}, -50, 60, 40);
+        c.push_back(k);
+    }
+    {
         Case k{"fresnel_refractor", refractor(LightType::Point)};
         k.scene.material.fresnel = true;
         c.push_back(k);

@@ -132,7 +132,73 @@ INSTANTIATE_TEST_SUITE_P(
                 "/target/encoding"},
         BadCase{"directional zero", "/light",
                 json::parse(R"({"type":"directional","direction":[0,0,0],"irradiance":1})"), false,
-                "/light/direction"}));
+                "/light/direction"},
+        BadCase{"receiver neither z nor origin", "/receiver",
+                json::parse(R"({"x":[-75,75],"y":[-75,75],"resolution":[64,64]})"), false,
+                "/receiver/z"},
+        BadCase{"receiver z and origin", "/receiver/origin", json::array({0, 0, -100}), false,
+                "/receiver/origin"},
+        BadCase{"oriented receiver, zero normal", "/receiver",
+                json::parse(R"({"origin":[0,0,-100],"normal":[0,0,0],"u":[1,0,0],
+                               "u_range":[-75,75],"v_range":[-75,75],"resolution":[64,64]})"),
+                false, "/receiver/normal"},
+        BadCase{"oriented receiver, u along the normal", "/receiver",
+                json::parse(R"({"origin":[0,0,-100],"normal":[0,1,1],"u":[0,0.1,1],
+                               "u_range":[-75,75],"v_range":[-75,75],"resolution":[64,64]})"),
+                false, "/receiver/u"},
+        BadCase{"oriented receiver, missing v_range", "/receiver",
+                json::parse(R"({"origin":[0,0,-100],"normal":[0,0,1],"u":[1,0,0],
+                               "u_range":[-75,75],"resolution":[64,64]})"),
+                false, "/receiver/v_range"},
+        BadCase{"oriented receiver, x range", "/receiver",
+                json::parse(R"({"origin":[0,0,-100],"normal":[0,0,1],"u":[1,0,0],"x":[-75,75],
+                               "u_range":[-75,75],"v_range":[-75,75],"resolution":[64,64]})"),
+                false, "/receiver/x"},
+        BadCase{"oriented receiver cuts the surface", "/receiver",
+                json::parse(R"({"origin":[0,0,-10],"normal":[0,0.3,1],"u":[1,0,0],
+                               "u_range":[-75,75],"v_range":[-75,75],"resolution":[64,64]})"),
+                false, "/receiver/origin"}));
+
+TEST(SceneIo, OrientedReceiverHasUnitRightHandedAxes) {
+    // A normal of any length is normalised, u loses its rounding error along the normal, and
+    // v = normal x u: (u, v, normal) right-handed like (x, y, z).
+    json j = validScene();
+    const double c = std::cos(0.5), s = std::sin(0.5);
+    j["receiver"] = {{"origin", {0, 10, -100}}, {"normal", {0, -2 * s, 2 * c}},
+                     {"u", {1, 0, 1e-4}},       {"u_range", {-75, 75}},
+                     {"v_range", {-50, 80}},    {"resolution", {64, 32}}};
+    const Receiver r = parseScene(j, "scene.json").scene.receiver;
+    ASSERT_TRUE(r.oriented);
+    const ReceiverAxes a = r.axes();
+    EXPECT_NEAR(length(a.normal), 1, 1e-15);
+    EXPECT_NEAR(length(a.u), 1, 1e-15);
+    EXPECT_NEAR(dot(a.u, a.normal), 0, 1e-15);
+    const Vec3d uxv = cross(a.u, a.v);
+    EXPECT_NEAR(uxv.x - a.normal.x, 0, 1e-15);
+    EXPECT_NEAR(uxv.y - a.normal.y, 0, 1e-15);
+    EXPECT_NEAR(uxv.z - a.normal.z, 0, 1e-15);
+    EXPECT_NEAR(a.v.y, c, 1e-6);  // the +v edge is the plane's +y side
+    EXPECT_EQ(r.x0Mm, -75);
+    EXPECT_EQ(r.y1Mm, 80);
+    const Vec3d corner = r.pointMm(r.x0Mm, r.y1Mm);
+    EXPECT_NEAR(dot(corner - a.originMm, a.normal), 0, 1e-12);
+    EXPECT_NO_THROW(checkSceneWithSurface(parseScene(j, "scene.json").scene,
+                                          initialSurface(parseScene(j, "scene.json").scene)));
+}
+
+TEST(SceneIo, ZReceiverIsTheUntiltedPlane) {
+    const Receiver r = parseScene(validScene(), "scene.json").scene.receiver;
+    EXPECT_FALSE(r.oriented);
+    const ReceiverAxes a = r.axes();
+    EXPECT_EQ(a.originMm.z, -100);
+    EXPECT_EQ(a.normal.z, 1);
+    EXPECT_EQ(a.u.x, 1);
+    EXPECT_EQ(a.v.y, 1);
+    const Vec3d corner = r.pointMm(r.x0Mm, r.y1Mm);
+    EXPECT_EQ(corner.x, -75);
+    EXPECT_EQ(corner.y, 75);
+    EXPECT_EQ(corner.z, -100);
+}
 
 TEST(SceneIo, NonFiniteNumbersAreRejected) {
     // JSON has no NaN; a number too large for a double is the way Inf arrives in a file.

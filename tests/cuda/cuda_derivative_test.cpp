@@ -43,6 +43,15 @@ std::vector<DerivativeCase> cases() {
     j.name = "point_refractive_jittered";
     j.scene.render.sampler = Sampler::Jittered;
     c.push_back(j);
+    // Receiver planes tilted by 35 and -50 degrees about x.
+    DerivativeCase t = c[1];
+    t.name = "point_reflective_tilted";
+    t.scene.receiver = test::tiltedReceiver({0, 10, 60}, 35, 60, 48);
+    c.push_back(t);
+    t = c[2];
+    t.name = "directional_refractive_tilted";
+    t.scene.receiver = test::tiltedReceiver({0, 0, -60}, -50, 60, 48);
+    c.push_back(t);
     return c;
 }
 

@@ -101,6 +101,37 @@ INSTANTIATE_TEST_SUITE_P(
                        ::testing::Values(Sampler::Hammersley, Sampler::Random, Sampler::Jittered)),
     caseName);
 
+TEST(CudaRenderer, TiltedReceiverMatchesTheCpuRenderer) {
+    // The oriented receiver (trace.h's receiverHit) in the kernels: planes tilted by 30 and
+    // -55 degrees about x, each light, material and splat.
+    SKIP_WITHOUT_GPU();
+    for (LightType light : {LightType::Point, LightType::Directional})
+        for (MaterialType material : {MaterialType::Refractive, MaterialType::Reflective})
+            for (SplatKind splat : {SplatKind::Nearest, SplatKind::Bilinear}) {
+                Scene scene = sceneFor(light, material);
+                const Receiver& z = scene.receiver;
+                const double half = 0.5 * (z.x1Mm - z.x0Mm);
+                scene.receiver = test::tiltedReceiver(
+                    {0, 20, z.zMm}, material == MaterialType::Refractive ? 30 : -55, half, 96);
+                scene.render.splat = splat;
+                scene.render.samplesPerPatch = 1024;
+                const RenderSettings rs = RenderSettings::fromScene(scene.render);
+                const BSplineSurface s = wavy(scene, 0.5, 3);
+                CpuRenderer cpu(scene, s.grid(), rs);
+                CudaRenderer gpu(scene, s.grid(), rs);
+                const std::int64_t px = scene.receiver.pixelCount();
+                std::vector<double> a(px), b(px);
+                cpu.render(s.heightsMm().data(), 1, a.data());
+                gpu.render(s.heightsMm().data(), 1, b.data());
+                double sumA = 0;
+                for (double v : a) sumA += v;
+                ASSERT_GT(sumA, 0.0) << "the scene must put light on the receiver";
+                // As ImageMatchesTheCpuRenderer: only the rounding of the integer counts.
+                EXPECT_LE(test::relativeL2(b, a), 2e-6)
+                    << int(light) << int(material) << int(splat);
+            }
+}
+
 TEST(CudaRenderer, ReseededPatternMatchesTheCpuAndResetsToTheBase) {
     SKIP_WITHOUT_GPU();
     for (Sampler sampler : {Sampler::Hammersley, Sampler::Random, Sampler::Jittered}) {

@@ -34,6 +34,17 @@ Scene flatScene(MaterialType material, LightType light, double a, int n, double 
     return s;
 }
 
+Receiver tiltedReceiver(Vec3d originMm, double tiltDeg, double r, int res) {
+    const double a = tiltDeg * kPi / 180, c = std::cos(a), s = std::sin(a);
+    Receiver rc{0, -r, r, -r, r, res, res};
+    rc.oriented = true;
+    rc.plane.originMm = originMm;
+    rc.plane.normal = {0, -s, c};
+    rc.plane.u = {1, 0, 0};
+    rc.plane.v = {0, c, s};
+    return rc;
+}
+
 double relativeL2(const std::vector<double>& a, const std::vector<double>& b) {
     double num = 0, den = 0;
     for (std::size_t i = 0; i < a.size(); ++i) {

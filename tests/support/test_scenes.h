@@ -11,6 +11,11 @@ namespace caustic::test {
 Scene flatScene(MaterialType material, LightType light, double a, int n, double h, double zr,
                 double r, int res);
 
+// The receiver plane through originMm: the z plane rotated by tiltDeg about the x axis
+// (normal (0, -sin, cos), u = +x, v = (0, cos, sin)), covering [-r, r]^2 of the plane from
+// its origin with res x res pixels.
+Receiver tiltedReceiver(Vec3d originMm, double tiltDeg, double r, int res);
+
 // The scene's initial surface plus seeded uniform noise in [-amp, amp] mm on every control
 // height, and `lift` mm on all of them.
 BSplineSurface wavy(const Scene& scene, double amp, unsigned seed, double lift = 0);

@@ -295,8 +295,11 @@ def header_table(rep):
                     f"{sc['aperture_mm']['y']} mm"),
         ("light", light_s),
         ("material", mat_s),
-        ("receiver", f"z = {rc['z_mm']:g} mm, x {rc['x_mm']} y {rc['y_mm']} mm, "
-                     f"{rc['resolution'][0]} x {rc['resolution'][1]} pixels"),
+        ("receiver", (f"z = {rc['z_mm']:g} mm, x {rc['x_mm']} y {rc['y_mm']} mm, "
+                      if rc.get("z_mm") is not None else
+                      f"plane through {rc['origin_mm']} mm, normal {rc['normal']}, "
+                      f"u {rc['u']}: u {rc['x_mm']} v {rc['y_mm']} mm, ")
+                     + f"{rc['resolution'][0]} x {rc['resolution'][1]} pixels"),
         ("rendering", f"{r['backend']}, {r['samples_per_patch']} samples per patch "
                       f"(design: {r['design_samples_per_patch']}), {r['sampler']} sampler, "
                       f"{r['splat']} splat, the same samples for nominal and trials"),

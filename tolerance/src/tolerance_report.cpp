@@ -155,11 +155,18 @@ std::string toleranceReportJson(const ToleranceResult& r, const DesignFolder& d)
                   {"light", light},
                   {"material", material},
                   {"receiver",
-                   {{"z_mm", rc.zMm},
+                   {{"z_mm", rc.oriented ? json(nullptr) : json(rc.zMm)},
                     {"x_mm", {rc.x0Mm, rc.x1Mm}},
                     {"y_mm", {rc.y0Mm, rc.y1Mm}},
                     {"resolution", {rc.width, rc.height}},
                     {"pixel_mm", {rc.pixelWidthMm(), rc.pixelHeightMm()}}}}};
+    if (rc.oriented) {
+        // x_mm and y_mm are then the ranges along the plane's u and v axes.
+        const ReceiverAxes ax = rc.axes();
+        j["scene"]["receiver"]["origin_mm"] = {ax.originMm.x, ax.originMm.y, ax.originMm.z};
+        j["scene"]["receiver"]["normal"] = {ax.normal.x, ax.normal.y, ax.normal.z};
+        j["scene"]["receiver"]["u"] = {ax.u.x, ax.u.y, ax.u.z};
+    }
     j["render"] = {{"backend", r.backend},
                    {"samples_per_patch", r.samplesPerPatch},
                    {"design_samples_per_patch", sc.render.samplesPerPatch},

@@ -54,10 +54,33 @@ struct Material {
     std::vector<double> wavelengthsNm;  // refractive: empty (one index) or 1..8 wavelengths
 };
 
+// A receiver plane in scene coordinates: through originMm, with unit normal `normal` and unit
+// in-plane axes u (along the image's columns) and v = normal x u (towards row 0), so that
+// (u, v, normal) is right-handed like (x, y, z).
+struct ReceiverAxes {
+    Vec3d originMm{0, 0, 0};
+    Vec3d normal{0, 0, 1};
+    Vec3d u{1, 0, 0};
+    Vec3d v{0, 1, 0};
+};
+
+// The plane the caustic falls on: z = zMm (the scene's "z" form, axes x and y), or, when
+// `oriented`, the plane of `plane` (the "origin", "normal", "u" form; zMm unused). x0Mm..x1Mm
+// and y0Mm..y1Mm are the rectangle's extents along the plane's u and v axes from its origin:
+// x and y themselves for a "z" plane. Images are the view from the normal's side: row 0 is the
+// +v edge, columns run from -u to +u. Irradiance is flux per area of the plane itself, whatever
+// its orientation.
 struct Receiver {
     double zMm = 0;
     double x0Mm = 0, x1Mm = 0, y0Mm = 0, y1Mm = 0;
-    int width = 1, height = 1;  // pixels; row 0 is the +y edge, columns run from -x to +x
+    int width = 1, height = 1;  // pixels; row 0 is the +v (+y) edge, columns from -u (-x) to +u
+    bool oriented = false;
+    ReceiverAxes plane{};  // when oriented: unit normal, unit u perpendicular to it, v = n x u
+    // The plane's axes in either form: a "z" plane is ((0, 0, zMm), +z, +x, +y).
+    ReceiverAxes axes() const;
+    // The scene point at in-plane coordinates (uMm, vMm): origin + uMm u + vMm v.
+    Vec3d pointMm(double uMm, double vMm) const;
+    Vec3d centreMm() const { return pointMm(0.5 * (x0Mm + x1Mm), 0.5 * (y0Mm + y1Mm)); }
     double pixelWidthMm() const { return (x1Mm - x0Mm) / width; }
     double pixelHeightMm() const { return (y1Mm - y0Mm) / height; }
     double pixelAreaMm2() const { return pixelWidthMm() * pixelHeightMm(); }

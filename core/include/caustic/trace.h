@@ -46,10 +46,15 @@ struct TraceParams {
     // surface layout
     float x0Mm = 0, y0Mm = 0, hxMm = 1, hyMm = 1;
     int nx = 4, ny = 4;
-    // receiver: the plane z = receiverZMm, pixel (col, row) with row 0 at +y
-    float receiverZMm = 0;
-    float rx0Mm = 0, ry1Mm = 0;  // -x edge and +y edge
-    float pixelsPerMmX = 1, pixelsPerMmY = 1;
+    // receiver: the plane through receiverCornerMm with unit normal receiverNormal; pixel
+    // (col, row) counts columns along the unit axis receiverU and rows against receiverV from
+    // the corner, the rectangle's -u, +v corner (scene.h's Receiver). A "z" scene's plane has
+    // normal +z, u = +x, v = +y and the corner (x0, y1, z): then the zero components of the
+    // axes add nothing and every hit is computed exactly as on the plane z = const.
+    Vec3f receiverCornerMm{0, 0, 0};
+    Vec3f receiverNormal{0, 0, 1};
+    Vec3f receiverU{1, 0, 0}, receiverV{0, 1, 0};
+    float pixelsPerMmU = 1, pixelsPerMmV = 1;
     int width = 1, height = 1;
     float invSamples = 1;  // 1 / samples per patch
     double zFrameMm = 0;   // the frame's height in scene coordinates
@@ -133,21 +138,28 @@ CAUSTIC_CPU_GPU inline IncidenceT<T> illuminatePoly(const TraceParams& p, const 
     }
 }
 
-// The ray P + t out (out of any length) meets the receiver plane z = receiverZMm at this t;
-// the path length from P is t |out|.
+// The ray P + t out (out of any length) meets the receiver plane at this t: n . (C - P) / n . out
+// for the plane through C with normal n; the path length from P is t |out|. On a "z" plane
+// ((0, 0, 1) . v = v.z exactly) it is (z - P.z) / out.z to the bit.
 template <typename T>
 CAUSTIC_CPU_GPU inline T receiverRayParameter(const TraceParams& p, Vec3<T> pointMm, Vec3<T> out) {
-    return (p.receiverZMm - pointMm.z) / out.z;
+    return -dotFused(pointMm - p.receiverCornerMm, p.receiverNormal) /
+           dotFused(out, p.receiverNormal);
 }
 
-// Where that ray lands, carrying fluxW; only forward hits (t > 0) count.
+// Where that ray lands, carrying fluxW; only forward hits (t > 0) count, from either side of
+// the plane. The flux a sample carries is its Eq. 4 weight whatever the receiver's
+// orientation: the irradiance of a pixel, flux over the pixel's area in the plane, then
+// holds the plane's cosine and distance falloff (cos(theta) / d^2 of a point source) through
+// the density of the hits, as in the paper's light tracing.
 template <typename T>
 CAUSTIC_CPU_GPU inline HitT<T> receiverHit(const TraceParams& p, Vec3<T> pointMm, Vec3<T> out, T t,
                                            T fluxW) {
-    const T hx = mulAdd(t, out.x, pointMm.x);
-    const T hy = mulAdd(t, out.y, pointMm.y);
-    return {(hx - p.rx0Mm) * p.pixelsPerMmX, (p.ry1Mm - hy) * p.pixelsPerMmY,
-            gselect(t > 0.0f, fluxW, T(0.0f))};
+    const Vec3<T> hitMm{mulAdd(t, out.x, pointMm.x), mulAdd(t, out.y, pointMm.y),
+                        mulAdd(t, out.z, pointMm.z)};
+    const Vec3<T> fromCorner = hitMm - p.receiverCornerMm;
+    return {dotFused(fromCorner, p.receiverU) * p.pixelsPerMmU,
+            -dotFused(fromCorner, p.receiverV) * p.pixelsPerMmV, gselect(t > 0.0f, fluxW, T(0.0f))};
 }
 
 // Traces sample (u, v) of patch (pi, pj) to the receiver; `span` and T as for illuminatePoly.

@@ -88,20 +88,25 @@ def scene_objects(doc):
 
 def place_image(doc, image_path, scene, name):
     """Shows an image on the scene's receiver plane as an Image::ImagePlane, in the receiver's
-    orientation (row 0 at +y, seen from +z). Returns the object, or None when FreeCAD cannot
-    show the file (it reads PNG, JPEG, BMP; not EXR) or has no Image module."""
+    orientation (row 0 at +v, seen from the normal's side: +y seen from +z for a z plane).
+    Returns the object, or None when FreeCAD cannot show the file (it reads PNG, JPEG, BMP;
+    not EXR) or has no Image module."""
     if os.path.splitext(image_path)[1].lower() not in (".png", ".jpg", ".jpeg", ".bmp"):
         return None
     try:
         import Image  # noqa: F401  (registers Image::ImagePlane)
     except ImportError:
         return None
-    x0, x1, y0, y1 = scene.receiver["extent"]
+    rc = scene.receiver
+    x0, x1, y0, y1 = rc["extent"]  # along the plane's u and v from its origin
     img = doc.addObject("Image::ImagePlane", name)
     img.ImageFile = image_path
     img.XSize, img.YSize = x1 - x0, y1 - y0
-    img.Placement = FreeCAD.Placement(
-        FreeCAD.Vector((x0 + x1) / 2, (y0 + y1) / 2, scene.receiver["z"]), FreeCAD.Rotation())
+    u, v, n = (FreeCAD.Vector(*rc[k]) for k in ("u", "v", "normal"))
+    centre = FreeCAD.Vector(*rc["origin"]) + u * ((x0 + x1) / 2) + v * ((y0 + y1) / 2)
+    # The image plane's x, y, z axes onto the receiver's u, v and normal (the identity for a
+    # z plane).
+    img.Placement = FreeCAD.Placement(centre, FreeCAD.Rotation(u, v, n, "ZXY"))
     doc.recompute()
     return img
 

@@ -162,15 +162,23 @@ receiver, target and render settings. Made by load_scene or parse_scene.)")
             "receiver",
             [](const LoadedScene& s) {
                 const Receiver& r = s.scene.receiver;
+                const ReceiverAxes a = r.axes();
+                auto vec = [](const Vec3d& v) { return py::make_tuple(v.x, v.y, v.z); };
                 py::dict d;
-                d["z"] = r.zMm;
+                d["z"] = r.oriented ? py::object(py::none()) : py::object(py::float_(r.zMm));
                 d["extent"] = py::make_tuple(r.x0Mm, r.x1Mm, r.y0Mm, r.y1Mm);
+                d["origin"] = vec(a.originMm);
+                d["normal"] = vec(a.normal);
+                d["u"] = vec(a.u);
+                d["v"] = vec(a.v);
                 d["resolution"] = py::make_tuple(r.width, r.height);
                 d["pixel_area_mm2"] = r.pixelAreaMm2();
                 return d;
             },
-            "z (mm), extent (x0, x1, y0, y1) in mm (matplotlib's imshow extent for the images), "
-            "resolution (width, height), pixel_area_mm2")
+            "z (mm; None for an oriented plane), extent (u0, u1, v0, v1) in mm along the plane's "
+            "axes from its origin (x0, x1, y0, y1 for a z plane: matplotlib's imshow extent for "
+            "the images), origin (mm), normal, u, v (unit vectors), resolution (width, height), "
+            "pixel_area_mm2")
         .def_property_readonly("material",
                                [](const LoadedScene& s) {
                                    return s.scene.material.type == MaterialType::Reflective
