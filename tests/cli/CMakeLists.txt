@@ -29,4 +29,27 @@ if(CAUSTIC_HAVE_OPENIMAGEIO)
        ${CAUSTIC_TEST_PYTHON} ${PROJECT_SOURCE_DIR}/bench/design_suite/generate.py $d --smoke --seed 5 --caustic $<TARGET_FILE:caustic>; \
        ${CAUSTIC_TEST_PYTHON} ${PROJECT_SOURCE_DIR}/bench/design_suite/run.py $d --caustic $<TARGET_FILE:caustic>")
   set_tests_properties(DesignSuite.SmokeScenesConverge PROPERTIES TIMEOUT 600)
+
+  # The headlamp and E C C V samples stay what their scripts write, and their committed designs
+  # meet the figures their READMEs quote: the wall spot (check_spot.py, a 2-pixel band) and
+  # each letter's relative RMS (blurred 1.5 px) of at most 0.25.
+  set(sample_dir ${PROJECT_SOURCE_DIR}/samples)
+  add_test(NAME HeadlampSample.ScriptWritesTheCommittedScenes
+    COMMAND bash -c "set -e; d=$(mktemp -d); trap 'rm -rf $d' EXIT; \
+      ${CAUSTIC_TEST_PYTHON} ${sample_dir}/headlamp/make_scene.py $d; \
+      for f in scene.json road.json target.png target_road.png; do \
+        cmp $d/$f ${sample_dir}/headlamp/$f; done")
+  add_test(NAME HeadlampSample.WallDesignMeetsTheSpotCriteria
+    COMMAND ${CAUSTIC_TEST_PYTHON} ${sample_dir}/headlamp/check_spot.py
+      ${sample_dir}/headlamp/design --band 2)
+  add_test(NAME EccvSample.ScriptWritesTheCommittedScenes
+    COMMAND bash -c "set -e; d=$(mktemp -d); trap 'rm -rf $d' EXIT; \
+      ${CAUSTIC_TEST_PYTHON} ${sample_dir}/eccv/make_scenes.py $d; \
+      for l in e c1 c2 v; do cmp $d/scene_$l.json ${sample_dir}/eccv/scene_$l.json; \
+        cmp $d/target_$l.png ${sample_dir}/eccv/target_$l.png; done")
+  add_test(NAME EccvSample.DesignsMeetTheirRelativeRms
+    COMMAND ${CAUSTIC_TEST_PYTHON} -c "import json, sys; \
+r = [json.load(open('${sample_dir}/eccv/design_%s/summary.json' % l))['relative_rms_to_target'] \
+     ['blurred_1_5px'] for l in ('e', 'c1', 'c2', 'v')]; print(r); \
+sys.exit(0 if max(r) <= 0.25 else 1)")
 endif()
