@@ -12,9 +12,13 @@
 #include "caustic/image_fit.h"
 #include "caustic/sample_derivative.h"
 #include "test_scenes.h"
+#include "test_vectors.h"
 
 namespace caustic {
 namespace {
+
+using test::dotProduct;
+using test::randomVector;
 
 struct Case {
     std::string name;
@@ -115,20 +119,6 @@ std::vector<Case> cases() {
         c.push_back(k);
     }
     return c;
-}
-
-std::vector<double> randomVector(int n, unsigned seed, double amp = 1.0) {
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<double> u(-amp, amp);
-    std::vector<double> v(n);
-    for (double& x : v) x = u(rng);
-    return v;
-}
-
-double dotProduct(const std::vector<double>& a, const std::vector<double>& b) {
-    double s = 0;
-    for (std::size_t i = 0; i < a.size(); ++i) s += a[i] * b[i];
-    return s;
 }
 
 void PrintTo(const Case& c, std::ostream* os) {

@@ -11,23 +11,13 @@
 #include "caustic/bspline.h"
 #include "caustic/lbfgs.h"
 #include "caustic/subspace.h"
+#include "test_vectors.h"
 
 namespace caustic {
 namespace {
 
-std::vector<double> randomVector(std::size_t n, unsigned seed) {
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<double> u(-1, 1);
-    std::vector<double> v(n);
-    for (double& x : v) x = u(rng);
-    return v;
-}
-
-double dotProduct(const std::vector<double>& a, const std::vector<double>& b) {
-    double s = 0;
-    for (std::size_t i = 0; i < a.size(); ++i) s += a[i] * b[i];
-    return s;
-}
+using test::dotProduct;
+using test::randomVector;
 
 TEST(Subspace, TransposeIsTheAdjoint) {
     for (auto [n, m] : {std::pair{12, 8}, {64, 11}, {16, 16}, {9, 4}}) {

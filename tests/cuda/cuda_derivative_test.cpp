@@ -10,17 +10,13 @@
 #include "caustic/cuda_renderer.h"
 #include "cuda_test_util.h"
 #include "test_scenes.h"
+#include "test_vectors.h"
 
 namespace caustic {
 namespace {
 
-std::vector<double> randomVector(std::size_t n, unsigned seed) {
-    std::mt19937 rng(seed);
-    std::uniform_real_distribution<double> u(-1, 1);
-    std::vector<double> v(n);
-    for (double& x : v) x = u(rng);
-    return v;
-}
+using test::dotProduct;
+using test::randomVector;
 
 struct DerivativeCase {
     std::string name;
