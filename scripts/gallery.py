@@ -162,7 +162,7 @@ def write_readme(rows, a):
                     r["best_mse"], r["seconds"], r["load"],
                     ", ".join("`%s`" % p for p in r["parts"]) or "none"))
     out += ["", "Sample folders: `headlamp/` and `eccv/` have their own README with their "
-            "acceptance figures; `e_reflector/` keeps an older SPSA design; `reconstruction/` "
+            "acceptance figures; `e_reflector/` keeps its design folder, the one its tolerance study reads (docs/tolerance.md); `reconstruction/` "
             "holds the paper's water reconstruction cases (docs/reconstruction.md); "
             "`freecad/` the workbench's example target.", ""]
     with open(os.path.join(ROOT, "samples", "README.md"), "w") as f:
