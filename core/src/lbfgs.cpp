@@ -30,10 +30,15 @@ OptimizerResult runLbfgs(LeastSquaresProblem& problem, const std::vector<double>
     int evaluations = 0;
     bool cancelled = false;
     nlopt::opt opt(nlopt::LD_LBFGS, static_cast<unsigned>(p));
+    // NLopt's L-BFGS ends on an absolute gradient bound: a dim scene's MSE (1e-10) and its
+    // gradient looked converged at the start. It minimises f / f(u0) instead, of order 1.
+    double scale = 0;
     auto objective = [&](const std::vector<double>& u, std::vector<double>& grad) {
         std::vector<double> g(p);
         const double f = problem.valueAndGradient(u.data(), g.data());
-        if (!grad.empty()) grad = g;
+        if (scale == 0) scale = f > 0 && std::isfinite(f) ? 1 / f : 1;
+        if (!grad.empty())
+            for (int i = 0; i < p; ++i) grad[i] = scale * g[i];
         ++evaluations;
         if (f < res.bestMse) {
             res.bestMse = f;
@@ -53,7 +58,7 @@ OptimizerResult runLbfgs(LeastSquaresProblem& problem, const std::vector<double>
             cancelled = true;
             opt.force_stop();
         }
-        return f;
+        return scale * f;
     };
     using Objective = decltype(objective);
     opt.set_min_objective([](const std::vector<double>& u, std::vector<double>& grad,

@@ -191,5 +191,26 @@ TEST(Lbfgs, SolvesRosenbrock) {
     EXPECT_NEAR(r.bestHeights[1], 1.0, 1e-4);
 }
 
+TEST(Lbfgs, SolvesADimRosenbrockToo) {
+    // The same problem with residuals a million times smaller (an MSE 1e-12 times smaller, as
+    // a dim scene's): the search must not take the small values and gradients for convergence.
+    if (!lbfgsAvailable()) GTEST_SKIP() << "this build has no NLopt";
+    Residuals problem(2, 2, [](const double* u, double* r, double* j) {
+        const double k = 1e-6;
+        r[0] = k * 10 * (u[1] - u[0] * u[0]);
+        r[1] = k * (1 - u[0]);
+        j[0] = k * -20 * u[0];
+        j[1] = k * 10;
+        j[2] = k * -1;
+        j[3] = 0;
+    });
+    LbfgsSettings s;
+    s.evaluations = 500;
+    s.relativeTolerance = 1e-14;
+    const OptimizerResult r = runLbfgs(problem, {-1.2, 1.0}, s, {});
+    EXPECT_NEAR(r.bestHeights[0], 1.0, 1e-4);
+    EXPECT_NEAR(r.bestHeights[1], 1.0, 1e-4);
+}
+
 }  // namespace
 }  // namespace caustic
