@@ -28,14 +28,7 @@ Result run(const std::string& args, const fs::path& dir) {
 
 class Cli : public ::testing::Test {
   protected:
-    void SetUp() override {
-        dir_ = fs::temp_directory_path() /
-               ("caustic_cli_" +
-                std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
-                std::to_string(::getpid()));
-        fs::remove_all(dir_);
-        fs::create_directories(dir_);
-    }
+    void SetUp() override { dir_ = caustic::test::freshTestDir("caustic_cli_"); }
     void TearDown() override { fs::remove_all(dir_); }
 
     fs::path writeScene(const json& j, const std::string& name = "scene.json") {

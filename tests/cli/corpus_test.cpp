@@ -167,14 +167,7 @@ INSTANTIATE_TEST_SUITE_P(Inputs, Corpus, ::testing::ValuesIn(corpus()), caseName
 // Inputs too large or too odd to keep in the repository, made here.
 class CorpusMadeHere : public ::testing::Test {
   protected:
-    void SetUp() override {
-        dir_ = fs::temp_directory_path() /
-               ("caustic_corpus_made_" +
-                std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
-                std::to_string(::getpid()));
-        fs::remove_all(dir_);
-        fs::create_directories(dir_);
-    }
+    void SetUp() override { dir_ = caustic::test::freshTestDir("caustic_corpus_made_"); }
     void TearDown() override { fs::remove_all(dir_); }
     caustic::test::CommandResult info(const fs::path& scene) {
         return caustic::test::runCommand(

@@ -30,12 +30,7 @@ using nlohmann::json;
 class DesignResumeCli : public ::testing::Test {
   protected:
     void SetUp() override {
-        dir_ = fs::temp_directory_path() /
-               ("caustic_design_resume_" +
-                std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
-                std::to_string(::getpid()));
-        fs::remove_all(dir_);
-        fs::create_directories(dir_);
+        dir_ = caustic::test::freshTestDir("caustic_design_resume_");
         // A small refractor whose target is the caustic of the bundled ripple surface.
         std::ifstream in(std::string(CAUSTIC_SOURCE_DIR) + "/samples/water/scene.json");
         json j = json::parse(in);

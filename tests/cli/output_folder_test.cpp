@@ -21,12 +21,7 @@ using Result = caustic::test::CommandResult;
 class OutputFolder : public ::testing::Test {
   protected:
     void SetUp() override {
-        dir_ = fs::temp_directory_path() /
-               ("caustic_output_" +
-                std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
-                std::to_string(::getpid()));
-        fs::remove_all(dir_);
-        fs::create_directories(dir_);
+        dir_ = caustic::test::freshTestDir("caustic_output_");
         // A tiny design: the water scene at 32 x 32 pixels against a flat target.
         std::ifstream in(std::string(CAUSTIC_SOURCE_DIR) + "/samples/water/scene.json");
         json j = json::parse(in);

@@ -15,6 +15,7 @@
 #include "caustic/error.h"
 #include "caustic/image_io.h"
 #include "caustic/target_io.h"
+#include "command.h"
 #include "test_scenes.h"
 
 namespace caustic {
@@ -42,13 +43,7 @@ OIIO::TypeDesc memoryType(const std::vector<float>&) {
 
 class TargetEncoding : public ::testing::Test {
   protected:
-    void SetUp() override {
-        dir_ = fs::temp_directory_path() /
-               ("caustic_target_encoding_" +
-                std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
-                std::to_string(::getpid()));
-        fs::create_directories(dir_);
-    }
+    void SetUp() override { dir_ = caustic::test::freshTestDir("caustic_target_encoding_"); }
     void TearDown() override { fs::remove_all(dir_); }
 
     // Writes `values` (w * h * nch) as samples of `type` with OpenImageIO, as another program

@@ -14,6 +14,9 @@ struct CommandResult {
     std::string out, err;
 };
 
+// An empty folder for the running test: temp/<prefix><test name>_<pid>, made anew.
+std::filesystem::path freshTestDir(const std::string& prefix);
+
 // Runs `command` through the shell with stdout and stderr captured in `dir`.
 CommandResult runCommand(const std::string& command, const std::filesystem::path& dir);
 

@@ -167,14 +167,7 @@ TEST_F(ToleranceCli, PageRendersInChromiumWithEveryImage) {
 
 class ToleranceCliInput : public ::testing::Test {
   protected:
-    void SetUp() override {
-        dir_ = fs::temp_directory_path() /
-               ("caustic_tolerance_input_" +
-                std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
-                std::to_string(::getpid()));
-        fs::remove_all(dir_);
-        fs::create_directories(dir_);
-    }
+    void SetUp() override { dir_ = caustic::test::freshTestDir("caustic_tolerance_input_"); }
     void TearDown() override { fs::remove_all(dir_); }
     fs::path dir_;
 };

@@ -42,12 +42,7 @@ std::vector<std::string> words(const std::string& s) {
 class ToleranceResumeCli : public ::testing::Test {
   protected:
     void SetUp() override {
-        dir_ = fs::temp_directory_path() /
-               ("caustic_resume_cli_" +
-                std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
-                std::to_string(::getpid()));
-        fs::remove_all(dir_);
-        fs::create_directories(dir_);
+        dir_ = caustic::test::freshTestDir("caustic_resume_cli_");
         caustic::test::writeDesignFolder(dir_ / "design", caustic::test::smallMirrorScene());
     }
     void TearDown() override { fs::remove_all(dir_); }
