@@ -27,7 +27,7 @@ namespace {
 constexpr double kTolMm = 1e-3;
 
 struct Case {
-    BSplineSurface surface;
+    Surface surface;
     Scene scene;
     SurfaceAnalysis analysis;
     PartSpec part;
@@ -60,7 +60,7 @@ const Case& cached(int which) {
 
 // Largest vertical distance between the freeform face's triangles and the surface, at the
 // same 7 points per triangle our mesher measures (an upper bound on the true distance).
-double occtFaceDeviation(const TopoDS_Shape& shape, const BSplineSurface& s) {
+double occtFaceDeviation(const TopoDS_Shape& shape, const Surface& s) {
     static const double kBary[7][3] = {{0.5, 0.5, 0},
                                        {0, 0.5, 0.5},
                                        {0.5, 0, 0.5},

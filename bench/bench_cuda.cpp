@@ -24,7 +24,7 @@ struct Setup {
 Setup makeSetup(Scene (*makeScene)(), double amplitude, int batch) {
     Setup s{makeScene(), {}, {}};
     for (int b = 0; b < batch; ++b) {
-        const BSplineSurface w = wavySurface(s.scene, amplitude, 1000u + static_cast<unsigned>(b));
+        const Surface w = wavySurface(s.scene, amplitude, 1000u + static_cast<unsigned>(b));
         s.heights.insert(s.heights.end(), w.heightsMm().begin(), w.heightsMm().end());
     }
     return s;
@@ -43,7 +43,7 @@ void BM_CudaMse(benchmark::State& st, Scene (*makeScene)(), double amplitude) {
     }
     const int batch = static_cast<int>(st.range(0));
     Setup s = makeSetup(makeScene, amplitude, batch);
-    const BSplineSurface ref = wavySurface(s.scene, amplitude, 7);
+    const Surface ref = wavySurface(s.scene, amplitude, 7);
     CudaRenderer r(s.scene, ref.grid(), RenderSettings::fromScene(s.scene.render));
     s.target.resize(s.scene.receiver.pixelCount());
     r.render(ref.heightsMm().data(), 1, s.target.data());
@@ -67,7 +67,7 @@ void timeWithRenderer(benchmark::State& st, Scene (*makeScene)(), double amplitu
         return;
     }
     Setup s = makeSetup(makeScene, amplitude, batch);
-    const BSplineSurface ref = wavySurface(s.scene, amplitude, 7);
+    const Surface ref = wavySurface(s.scene, amplitude, 7);
     CudaRenderer r(s.scene, ref.grid(), RenderSettings::fromScene(s.scene.render), options);
     s.target.resize(s.scene.receiver.pixelCount());
     r.render(ref.heightsMm().data(), 1, s.target.data());

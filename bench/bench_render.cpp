@@ -22,7 +22,7 @@ void report(benchmark::State& st, double samplesPerEval) {
 
 void BM_CpuRender(benchmark::State& st, Scene (*makeScene)(), double amplitude) {
     const Scene scene = makeScene();
-    const BSplineSurface s = wavySurface(scene, amplitude, 7);
+    const Surface s = wavySurface(scene, amplitude, 7);
     const int threads = static_cast<int>(st.range(0));
     const int splat = static_cast<int>(st.range(1));
     RenderSettings rs = RenderSettings::fromScene(scene.render);
@@ -38,7 +38,7 @@ void BM_CpuRender(benchmark::State& st, Scene (*makeScene)(), double amplitude) 
 
 void BM_PlainPeer(benchmark::State& st, Scene (*makeScene)(), double amplitude) {
     const Scene scene = makeScene();
-    const BSplineSurface s = wavySurface(scene, amplitude, 7);
+    const Surface s = wavySurface(scene, amplitude, 7);
     const int threads = static_cast<int>(st.range(0));
     std::vector<double> img;
     for (auto _ : st) {

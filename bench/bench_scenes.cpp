@@ -39,8 +39,8 @@ Scene reflectorScene() {
     return s;
 }
 
-BSplineSurface wavySurface(const Scene& scene, double amplitudeMm, std::uint32_t seed) {
-    BSplineSurface s = makeInitialSurface(scene.surface);
+Surface wavySurface(const Scene& scene, double amplitudeMm, std::uint32_t seed) {
+    Surface s = makeInitialSurface(scene.surface);
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> u(-amplitudeMm, amplitudeMm);
     for (double& h : s.heightsMm()) h += u(rng);

@@ -6,7 +6,7 @@
 
 #include <cstdint>
 
-#include "caustic/bspline.h"
+#include "caustic/surface.h"
 #include "caustic/scene.h"
 
 namespace caustic::bench {
@@ -14,6 +14,6 @@ namespace caustic::bench {
 Scene waterScene();
 Scene reflectorScene();
 // The scene's initial surface plus seeded smooth noise of the given amplitude (mm).
-BSplineSurface wavySurface(const Scene& scene, double amplitudeMm, std::uint32_t seed);
+Surface wavySurface(const Scene& scene, double amplitudeMm, std::uint32_t seed);
 
 }  // namespace caustic::bench

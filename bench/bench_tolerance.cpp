@@ -37,7 +37,7 @@ DesignFolder eReflectorDesign() {
     s.material.type = MaterialType::Reflective;
     s.receiver = {1000, -250, 250, -250, 250, 256, 256};
     s.render.samplesPerPatch = 2048;
-    const BSplineSurface start = makeInitialSurface(s.surface);
+    const Surface start = makeInitialSurface(s.surface);
     d.surface = start;
     const double bx[4] = {-25, 18, 6, -10}, by[4] = {15, 22, -24, -8}, a[4] = {1, -0.7, 0.8, -0.5};
     d.surface.fitFunction([&](double x, double y) {

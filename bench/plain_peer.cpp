@@ -24,7 +24,7 @@ void basis(double t, double b[4], double d[4]) {
 }
 }  // namespace
 
-void plainRender(const Scene& scene, const BSplineGrid& g, const double* c, int n, int threads,
+void plainRender(const Scene& scene, const SurfaceGrid& g, const double* c, int n, int threads,
                  std::vector<double>* fluxW) {
     const Receiver& rc = scene.receiver;
     const int W = rc.width, H = rc.height;

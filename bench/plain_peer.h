@@ -10,7 +10,7 @@
 
 namespace caustic::bench {
 
-void plainRender(const Scene& scene, const BSplineGrid& grid, const double* heights,
+void plainRender(const Scene& scene, const SurfaceGrid& grid, const double* heights,
                  int samplesPerPatch, int threads, std::vector<double>* fluxW);
 
 }  // namespace caustic::bench

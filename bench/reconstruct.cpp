@@ -40,9 +40,9 @@ int run(const Args& a) {
     std::filesystem::create_directories(a.out);
     const LoadedScene loaded = loadScene(a.scene);
     const Scene& scene = loaded.scene;
-    const BSplineSurface truth = loadSurface(a.truth);
+    const Surface truth = loadSurface(a.truth);
     checkSurfaceFitsScene(truth, scene, a.truth);
-    const BSplineSurface start = a.start.empty() ? initialSurface(scene) : loadSurface(a.start);
+    const Surface start = a.start.empty() ? initialSurface(scene) : loadSurface(a.start);
     DesignConfig config = parseDesignConfig(loaded.raw, a.scene);
     for (OptimizerMethod m :
          {OptimizerMethod::Auto, OptimizerMethod::GaussNewton, OptimizerMethod::Lbfgs,
@@ -70,7 +70,7 @@ int run(const Args& a) {
     OptimizerCallbacks cb;
     cb.progress = [&](const ProgressRecord& r, const std::vector<double>& h) {
         const GeometryError g =
-            geometryError(BSplineSurface(start.aperture(), start.nx(), start.ny(), h), truth);
+            geometryError(start.withParameters(h), truth);
         csv += convergenceCsvRow(r, &g);
     };
     const RendererFactory factory = [&](const RenderSettings& rs) {

@@ -122,7 +122,7 @@ struct Args {
 
 void runRender(const Args& a) {
     const LoadedScene loaded = loadScene(a.scene);
-    const BSplineSurface s =
+    const Surface s =
         a.surface.empty() ? initialSurface(loaded.scene) : loadSurface(a.surface);
     const SplatKind splat = a.splat == "nearest" ? SplatKind::Nearest : SplatKind::Bilinear;
     BackendOptions bo;
@@ -189,7 +189,7 @@ void runRender(const Args& a) {
 void runDesignMode(const Args& a) {
     const LoadedScene loaded = loadScene(a.scene);
     Scene scene = loaded.scene;
-    const BSplineSurface start = initialSurface(scene);
+    const Surface start = initialSurface(scene);
     const SplatKind splat = a.splat == "nearest" ? SplatKind::Nearest : SplatKind::Bilinear;
     BackendOptions bo;
     bo.cpuThreads = a.threads;
@@ -199,9 +199,9 @@ void runDesignMode(const Args& a) {
     // The target: a truth surface's caustic, rendered with far more samples and another
     // sampler than any setting measured (no inverse crime), or the scene's image.
     Image relative(scene.receiver.width, scene.receiver.height);
-    std::unique_ptr<BSplineSurface> truth;
+    std::unique_ptr<Surface> truth;
     if (!a.targetSurface.empty()) {
-        truth = std::make_unique<BSplineSurface>(loadSurface(a.targetSurface));
+        truth = std::make_unique<Surface>(loadSurface(a.targetSurface));
         auto r = makeRenderer(scene, truth->grid(),
                               settingsFor(262144, Sampler::Jittered, splat, Accumulation::Double),
                               backend, bo);
@@ -261,7 +261,7 @@ void runDesignMode(const Args& a) {
 // it is, with each effect alone, and with all of them, on the CPU renderer.
 void runPhysics(const Args& a) {
     const LoadedScene loaded = loadScene(a.scene);
-    const BSplineSurface s =
+    const Surface s =
         a.surface.empty() ? initialSurface(loaded.scene) : loadSurface(a.surface);
     const SplatKind splat = a.splat == "nearest" ? SplatKind::Nearest : SplatKind::Bilinear;
     const std::vector<std::string> names{"none",       "fresnel", "absorption",

@@ -37,8 +37,8 @@ double since(Clock::time_point t0) {
     return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-BSplineSurface smoothWaves(const Scene& scene) {
-    BSplineSurface s = makeInitialSurface(scene.surface);
+Surface smoothWaves(const Scene& scene) {
+    Surface s = makeInitialSurface(scene.surface);
     s.fitFunction([](double x, double y) {
         return 1.6 * std::sin(2 * kPi * x / 140.0 + 0.3) * std::cos(2 * kPi * y / 170.0) +
                0.4 * std::sin(2 * kPi * (x + y) / 120.0);
@@ -46,7 +46,7 @@ BSplineSurface smoothWaves(const Scene& scene) {
     return s;
 }
 
-SpsaGains calibrated(BatchFunction& f, const SpsaSettings& s, const BSplineSurface& start) {
+SpsaGains calibrated(BatchFunction& f, const SpsaSettings& s, const Surface& start) {
     SpsaOptimizer opt(s);
     const SpsaCalibration c = opt.calibrate(f, start.heightsMm(), start.grid().hxMm);
     return SpsaGains{c.a, c.c, c.A, s.alpha, s.gamma};
@@ -69,8 +69,8 @@ int main(int argc, char** argv) {
     Scene scene = waterScene();
     scene.render.splat = SplatKind::Bilinear;
     const RenderSettings rs = RenderSettings::fromScene(scene.render);
-    const BSplineSurface start = makeInitialSurface(scene.surface);
-    const BSplineSurface truth = truthPath.empty() ? smoothWaves(scene) : loadSurface(truthPath);
+    const Surface start = makeInitialSurface(scene.surface);
+    const Surface truth = truthPath.empty() ? smoothWaves(scene) : loadSurface(truthPath);
     out["truth"] = truthPath.empty() ? "two smooth waves (built in code)" : truthPath;
 
     // The target: 8x the samples, jittered, on the GPU.
@@ -169,7 +169,7 @@ int main(int argc, char** argv) {
                     g.A, 4 * sr.reportEvery);
         for (std::size_t i = 0; i < records.size(); i += 4) std::printf(" %.3g", records[i].mse);
         std::printf("\n");
-        const BSplineSurface best(start.aperture(), start.nx(), start.ny(), r.bestHeights);
+        const Surface best(start.aperture(), start.nx(), start.ny(), r.bestHeights);
         const GeometryError e0 = geometryError(start, truth), e = geometryError(best, truth);
         out["reconstruction"] = {{"iterations", r.iterations},
                                  {"evaluations", r.evaluations + f.evaluations()},

@@ -19,9 +19,9 @@ namespace caustic::bench {
 namespace {
 
 template <LightType L, MaterialType M, SplatKind S>
-void report(const char* name, const Scene& scene, const BSplineSurface& surface) {
+void report(const char* name, const Scene& scene, const Surface& surface) {
     const RenderSettings rs = RenderSettings::fromScene(scene.render);
-    const BSplineGrid& g = surface.grid();
+    const SurfaceGrid& g = surface.grid();
     const TraceParams p = makeTraceParams(scene, g, rs.samplesPerPatch);
     std::vector<float> frame;
     for (double h : surface.heightsMm()) frame.push_back(heightInFrame(p, h));
@@ -63,7 +63,7 @@ void report(const char* name, const Scene& scene, const BSplineSurface& surface)
 }
 
 void reportScene(const char* name, const Scene& scene, double amplitudeMm) {
-    const BSplineSurface s = wavySurface(scene, amplitudeMm, 1000u);  // bench_cuda.cpp's first
+    const Surface s = wavySurface(scene, amplitudeMm, 1000u);  // bench_cuda.cpp's first
     withSceneFeatures(
         scene.light.type, scene.material.type, scene.render.splat, [&](auto l, auto m, auto k) {
             report<decltype(l)::value, decltype(m)::value, decltype(k)::value>(name, scene, s);

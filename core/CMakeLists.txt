@@ -1,7 +1,7 @@
 # caustic_core: the engine. Depends on nothing else in this repository and on no image or
 # CAD library: Eigen, nlohmann-json and OpenMP only.
 add_library(caustic_core
-  src/bspline.cpp
+  src/surface.cpp
   src/scene.cpp
   src/scene_io.cpp
   src/file_util.cpp

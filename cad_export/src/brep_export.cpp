@@ -105,7 +105,7 @@ void writeIges(const TopoDS_Shape& shape, bool brep, const std::string& name,
 
 }  // namespace
 
-BrepSummary writeBrepFiles(const BSplineSurface& surface, const PartSpec& part,
+BrepSummary writeBrepFiles(const Surface& surface, const PartSpec& part,
                            const ExportOptions& o, const std::string& productName) {
     silenceOcct();
     auto t0 = std::chrono::steady_clock::now();
@@ -127,7 +127,7 @@ BrepSummary writeBrepFiles(const BSplineSurface& surface, const PartSpec& part,
     return s;
 }
 
-BrepSummary summarizeBrep(const BSplineSurface& surface, const PartSpec& part) {
+BrepSummary summarizeBrep(const Surface& surface, const PartSpec& part) {
     silenceOcct();
     const auto t0 = std::chrono::steady_clock::now();
     BrepSummary s = summarize(makePartShape(surface, part), part);

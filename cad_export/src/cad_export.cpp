@@ -49,7 +49,7 @@ void checkOutputs(const ExportOutputs& out) {
 
 }  // namespace
 
-void checkExportableSurface(const BSplineSurface& s, const std::string& file) {
+void checkExportableSurface(const Surface& s, const std::string& file) {
     for (int j = 0; j < s.ny(); ++j)
         for (int i = 0; i < s.nx(); ++i) {
             const double h = s.heightMm(i, j);
@@ -62,7 +62,7 @@ void checkExportableSurface(const BSplineSurface& s, const std::string& file) {
         }
 }
 
-ManufacturabilityReport exportSurface(const BSplineSurface& surface, const Scene& scene,
+ManufacturabilityReport exportSurface(const Surface& surface, const Scene& scene,
                                       const ExportOptions& o) {
     const auto t0 = std::chrono::steady_clock::now();
     // 1. Everything that can be wrong with the input, before any file is touched.

@@ -36,7 +36,7 @@ const char* sideName(int side) {
 
 }  // namespace
 
-ManufacturabilityReport assessPart(const BSplineSurface& s, const SurfaceAnalysis& a,
+ManufacturabilityReport assessPart(const Surface& s, const SurfaceAnalysis& a,
                                    const PartSpec& part, const ExportOptions& o) {
     ManufacturabilityReport r;
     r.nx = s.nx();

@@ -97,9 +97,9 @@ void silenceOcct() {
     (void)once;
 }
 
-Handle(Geom_BSplineSurface) toOcctSurface(const BSplineSurface& s) {
+Handle(Geom_BSplineSurface) toOcctSurface(const Surface& s) {
     const int nx = s.nx(), ny = s.ny();
-    const BSplineGrid& g = s.grid();
+    const SurfaceGrid& g = s.grid();
     TColgp_Array2OfPnt poles(1, nx, 1, ny);
     for (int j = 0; j < ny; ++j)
         for (int i = 0; i < nx; ++i)
@@ -118,14 +118,14 @@ Handle(Geom_BSplineSurface) toOcctSurface(const BSplineSurface& s) {
     return surf;
 }
 
-TopoDS_Face makeFreeformFace(const BSplineSurface& s) {
+TopoDS_Face makeFreeformFace(const Surface& s) {
     silenceOcct();
     BRepBuilderAPI_MakeFace face(toOcctSurface(s), kShapeTolMm);
     CAUSTIC_CHECK(face.IsDone());
     return face.Face();
 }
 
-TopoDS_Shape makePartShape(const BSplineSurface& s, const PartSpec& part) {
+TopoDS_Shape makePartShape(const Surface& s, const PartSpec& part) {
     const TopoDS_Face face = makeFreeformFace(s);
     if (!part.solidInBrep) return face;
     TopoDS_Shape shape;

@@ -83,7 +83,7 @@ PartSpec resolvePart(const Scene& scene, const SurfaceAnalysis& a, const ExportO
     return p;
 }
 
-double partVolumeMm3(const BSplineSurface& s, const SurfaceAnalysis& a, const PartSpec& p) {
+double partVolumeMm3(const Surface& s, const SurfaceAnalysis& a, const PartSpec& p) {
     if (p.back == BackKind::Flat) {
         const double backIntegral = p.backZMm * s.aperture().areaMm2();
         return p.side < 0 ? a.heightIntegralMm3 - backIntegral : backIntegral - a.heightIntegralMm3;

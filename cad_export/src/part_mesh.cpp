@@ -20,7 +20,7 @@ struct Param {
 
 // The exact point of the part for parameters p: the face point moved lambda * t along the
 // normal, towards the material.
-Vec3d exactPoint(const BSplineSurface& s, const PartSpec& part, const Param& p) {
+Vec3d exactPoint(const Surface& s, const PartSpec& part, const Param& p) {
     const HeightDerivatives d = s.evaluate(p.xMm, p.yMm);
     const Vec3d face{p.xMm, p.yMm, d.z};
     if (p.lambda == 0) return face;
@@ -64,7 +64,7 @@ std::vector<std::pair<int, int>> ring(int nx, int ny) {
     return r;
 }
 
-Deviation measureDeviation(const BSplineSurface& s, const PartSpec& part, const Builder& b) {
+Deviation measureDeviation(const Surface& s, const PartSpec& part, const Builder& b) {
     static const double kBary[7][3] = {{0.5, 0.5, 0},
                                        {0, 0.5, 0.5},
                                        {0.5, 0, 0.5},
@@ -100,7 +100,7 @@ Deviation measureDeviation(const BSplineSurface& s, const PartSpec& part, const 
 
 // wallRows: rows of triangles across a shell's wall (its rulings follow the normals, which
 // turn along the boundary; the twist of each quad shrinks with the row height).
-Builder build(const BSplineSurface& s, const PartSpec& part, const TessellationGrid& g,
+Builder build(const Surface& s, const PartSpec& part, const TessellationGrid& g,
               int wallRows) {
     const int nx = static_cast<int>(g.xsMm.size()), ny = static_cast<int>(g.ysMm.size());
     const bool shell = part.back == BackKind::Shell;
@@ -191,7 +191,7 @@ long long partMeshTriangles(const TessellationGrid& g, BackKind back, int wallRo
     return face + 2 * wallRows * ringLen + (back == BackKind::Shell ? face : ringLen);
 }
 
-PartMesh buildPartMesh(const BSplineSurface& s, const PartSpec& part, double tolMm,
+PartMesh buildPartMesh(const Surface& s, const PartSpec& part, double tolMm,
                        long long maxTriangles) {
     CAUSTIC_CHECK(tolMm > 0);
     double scale = 1;

@@ -39,9 +39,9 @@ Gauss gaussLegendre(int n) {
 
 // Sums f(d, x, y) * dA over the aperture with an n-point rule per span and axis.
 template <typename F>
-double integrate(const BSplineSurface& s, int n, F&& f) {
+double integrate(const Surface& s, int n, F&& f) {
     const Gauss g = gaussLegendre(n);
-    const BSplineGrid& grid = s.grid();
+    const SurfaceGrid& grid = s.grid();
     double total = 0;
     for (int j = 0; j < grid.spansY(); ++j) {
         for (int i = 0; i < grid.spansX(); ++i) {
@@ -84,12 +84,12 @@ double slopeDeg(const HeightDerivatives& d) {
     return std::atan(std::hypot(d.zx, d.zy)) * 180.0 / kPi;
 }
 
-double heightIntegralMm3(const BSplineSurface& s) {
+double heightIntegralMm3(const Surface& s) {
     // z is a bicubic polynomial on each span: two Gauss points per axis integrate it exactly.
     return integrate(s, 2, [](const HeightDerivatives& d) { return d.z; });
 }
 
-double shellVolumeMm3(const BSplineSurface& s, double t, int side) {
+double shellVolumeMm3(const Surface& s, double t, int side) {
     CAUSTIC_CHECK(side == -1 || side == 1);
     return integrate(s, 8, [&](const HeightDerivatives& d) {
         const double w = std::sqrt(1 + d.zx * d.zx + d.zy * d.zy);
@@ -100,7 +100,7 @@ double shellVolumeMm3(const BSplineSurface& s, double t, int side) {
     });
 }
 
-SurfaceAnalysis analyseSurface(const BSplineSurface& s, double tolMm) {
+SurfaceAnalysis analyseSurface(const Surface& s, double tolMm) {
     const TessellationGrid g = chooseTessellation(s, tolMm, 8);
     SurfaceAnalysis a;
     a.zMin.value = INFINITY;

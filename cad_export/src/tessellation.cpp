@@ -7,7 +7,7 @@
 
 namespace caustic {
 
-std::vector<double> hessianBounds(const BSplineSurface& s) {
+std::vector<double> hessianBounds(const Surface& s) {
     const int nx = s.nx(), ny = s.ny();
     const double hx = s.grid().hxMm, hy = s.grid().hyMm;
     auto c = [&](int i, int j) { return s.heightMm(i, j); };
@@ -49,7 +49,7 @@ std::vector<double> gridLines(double lo, double hi, const std::vector<int>& step
     return xs;
 }
 
-double gridBound(const BSplineSurface& s, const std::vector<double>& m,
+double gridBound(const Surface& s, const std::vector<double>& m,
                  const std::vector<int>& stepsX, const std::vector<int>& stepsY) {
     const int sx = s.nx() - 3, sy = s.ny() - 3;
     double bound = 0;
@@ -63,7 +63,7 @@ double gridBound(const BSplineSurface& s, const std::vector<double>& m,
 
 }  // namespace
 
-TessellationGrid makeTessellation(const BSplineSurface& s, std::vector<int> stepsX,
+TessellationGrid makeTessellation(const Surface& s, std::vector<int> stepsX,
                                   std::vector<int> stepsY) {
     CAUSTIC_CHECK_EQ(stepsX.size(), std::size_t(s.nx() - 3));
     CAUSTIC_CHECK_EQ(stepsY.size(), std::size_t(s.ny() - 3));
@@ -78,7 +78,7 @@ TessellationGrid makeTessellation(const BSplineSurface& s, std::vector<int> step
     return g;
 }
 
-TessellationGrid chooseTessellation(const BSplineSurface& s, double tolMm, int minSteps,
+TessellationGrid chooseTessellation(const Surface& s, double tolMm, int minSteps,
                                     double stepsScale, long long maxCells) {
     CAUSTIC_CHECK(tolMm > 0);
     CAUSTIC_CHECK_GE(minSteps, 1);

@@ -76,7 +76,7 @@ Backend resolveBackend(Backend b, const std::string& where) {
                      "expected cpu or auto: no CUDA device (" + cudaDeviceDescription() + ")");
 }
 
-std::unique_ptr<Renderer> makeRenderer(const Scene& scene, const BSplineGrid& grid,
+std::unique_ptr<Renderer> makeRenderer(const Scene& scene, const SurfaceGrid& grid,
                                        const RenderSettings& settings, Backend backend,
                                        const BackendOptions& options) {
     Backend b = backend;

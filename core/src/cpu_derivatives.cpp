@@ -20,10 +20,9 @@ constexpr std::int64_t kReduceBlock = 8192;
 
 // The derivative of sample k of a block: the paper's model, or with the optional physics
 // (X) as traceBlockPhysics draws its random numbers.
-template <LightType L, MaterialType M, bool X>
-inline HitDerivative sampleDerivative(const TraceParams& p, const PhysicsParams& x,
-                                      const SpanPoly<float>& span, int pi, int pj, float u, float v,
-                                      std::uint32_t key, int s) {
+template <LightType L, MaterialType M, bool X, typename Span>
+inline HitDerivative sampleDerivative(const TraceParams& p, const PhysicsParams& x, const Span& span,
+                                      int pi, int pj, float u, float v, std::uint32_t key, int s) {
     if constexpr (X) {
         // The random numbers of traceBlockPhysics (cpu_renderer.cpp), drawn the same way.
         if (x.lightRadiusMm > 0)
@@ -63,14 +62,14 @@ struct DerivativeBlock {
 // cpu_renderer.cpp's traceBlock does the plain trace): the splat's scattered loads and stores
 // stay out of it. No `omp simd` here: it turns the dual numbers' aggregates into per-lane
 // arrays, which keeps GCC 12 from vectorising at all; the restrict pointers suffice.
-template <LightType L, MaterialType M, bool X>
+template <LightType L, MaterialType M, bool X, typename Span>
 [[gnu::noinline, gnu::flatten]] void traceDerivativeBlock(
-    const TraceParams& params, const PhysicsParams& physics, const SpanPoly<float>& spanPoly,
+    const TraceParams& params, const PhysicsParams& physics, const Span& spanPoly,
     int pi, int pj, std::uint32_t key, int s0, const float* __restrict u, const float* __restrict v,
     int m, DerivativeBlock& out) {
     const TraceParams p = params;
     const PhysicsParams x = physics;
-    const SpanPoly<float> span = spanPoly;
+    const Span span = spanPoly;
     float* __restrict fx = out.fx;
     float* __restrict fy = out.fy;
     float* __restrict fl = out.fl;
@@ -109,8 +108,8 @@ void CpuRenderer::samplePoints(int patch, int s0, int m, float* us, float* vs, c
     *v = vs;
 }
 
-template <LightType L, MaterialType M, bool X>
-void CpuRenderer::tangentChunk(Chunk& c, const double* heights, const double* dir) const {
+template <PatchShape Sh, LightType L, MaterialType M, bool X>
+void CpuRenderer::tangentChunk(Chunk& c, const double* windows, const double* dir) const {
     const int n = settings_.samplesPerPatch;
     const int spansX = grid_.spansX();
     const int width = params_.width, height = params_.height;
@@ -126,11 +125,12 @@ void CpuRenderer::tangentChunk(Chunk& c, const double* heights, const double* di
     };
     for (int patch = c.patchBegin; patch < c.patchEnd; ++patch) {
         const int pi = patch % spansX, pj = patch / spansX;
-        const std::int64_t first = std::int64_t(pj) * grid_.nx + pi;
-        SpanPoly<float> span, tangent;
-        makeSpanPoly(heights + first, grid_.nx, p.zFrameMm, span);
-        // (dz, dzu, dzv) along dir is linear in dir's 16 heights: its own power form, frame 0.
-        makeSpanPoly(dir + first, grid_.nx, 0.0, tangent);
+        const std::int64_t first = windowStart(p, pi, pj);
+        PatchForm<Sh> span, tangent;
+        makePatchForm<Sh, float>(p, windows + first, p.zFrameMm, span);
+        // (dz, dzu, dzv) along dir is linear in dir's 16 window heights: its own patch form,
+        // frame 0.
+        makePatchForm<Sh, float>(p, dir + first, 0.0, tangent);
         const std::uint32_t key = physicsKey(sampler_.seed, patch);
         for (int s0 = 0; s0 < n; s0 += kBlock) {
             const int m = std::min(kBlock, n - s0);
@@ -156,8 +156,8 @@ void CpuRenderer::tangentChunk(Chunk& c, const double* heights, const double* di
     c.hi = hi;
 }
 
-template <LightType L, MaterialType M, bool X>
-void CpuRenderer::adjointPatch(int patch, const double* heights, const double* w,
+template <PatchShape Sh, LightType L, MaterialType M, bool X>
+void CpuRenderer::adjointPatch(int patch, const double* windows, const double* w,
                                double* out16) const {
     const int n = settings_.samplesPerPatch;
     const int spansX = grid_.spansX();
@@ -165,8 +165,9 @@ void CpuRenderer::adjointPatch(int patch, const double* heights, const double* w
     const int pi = patch % spansX, pj = patch / spansX;
     alignas(64) float us[kBlock], vs[kBlock];
     DerivativeBlock block;
-    SpanPoly<float> span;
-    makeSpanPoly(heights + std::int64_t(pj) * grid_.nx + pi, grid_.nx, params_.zFrameMm, span);
+    PatchForm<Sh> span;
+    makePatchForm<Sh, float>(params_, windows + windowStart(params_, pi, pj), params_.zFrameMm,
+                             span);
     const std::uint32_t key = physicsKey(sampler_.seed, patch);
     // Per block in float (256 samples), across blocks in double.
     for (int k = 0; k < 16; ++k) out16[k] = 0.0;
@@ -196,20 +197,23 @@ void CpuRenderer::adjointPatch(int patch, const double* heights, const double* w
                 landed ? a.afx * dfx[3 * k + 2] + a.afy * dfy[3 * k + 2] + a.afluxW * dfl[3 * k + 2]
                        : 0.0f;
         }
-        // ... and onto the span's 16 heights, vectorised: the reduction's order is fixed by
+        // ... and onto the window's 16 heights, vectorised: the reduction's order is fixed by
         // the code, the same on every run and for any thread count.
         float acc[16] = {};
+        const TraceParams& p = params_;
 #pragma omp simd reduction(+ : acc[:16])
         for (int k = 0; k < m; ++k) {
             const float aLoc[3] = {a0[k], a1[k], a2[k]};
-            scatterToSpan(spanBasis(u[k], v[k]), aLoc, acc);
+            scatterToWindow<Sh>(p, u[k], v[k], aLoc, acc);
         }
         for (int k = 0; k < 16; ++k) out16[k] += static_cast<double>(acc[k]);
     }
 }
 
-void CpuRenderer::jacobianVector(const double* heights, const double* dir, double* jv) {
+void CpuRenderer::jacobianVector(const double* heights, const double* direction, double* jv) {
     CAUSTIC_CHECK(differentiable());
+    const double* windows = windowsOf(heights, windows_);
+    const double* dir = windowsOf(direction, dirWindows_);
     const int nChunks = static_cast<int>(chunks_.size());
     const bool x = physics_.any();
     // The tangent image sums in double, whatever the render's accumulation.
@@ -217,13 +221,16 @@ void CpuRenderer::jacobianVector(const double* heights, const double* dir, doubl
         if (ch.fluxW.empty()) ch.fluxW.assign(scene_.receiver.pixelCount(), 0.0);
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads_)
     for (int c = 0; c < nChunks; ++c) {
-        withSceneFeatures(scene_.light.type, scene_.material.type, SplatKind::Bilinear,
-                          [&](auto l, auto m, auto) {
-                              constexpr LightType L = decltype(l)::value;
-                              constexpr MaterialType M = decltype(m)::value;
-                              x ? tangentChunk<L, M, true>(chunks_[c], heights, dir)
-                                : tangentChunk<L, M, false>(chunks_[c], heights, dir);
-                          });
+        withPatchShape(grid_.shape(), [&](auto sh) {
+            constexpr PatchShape Sh = decltype(sh)::value;
+            withSceneFeatures(scene_.light.type, scene_.material.type, SplatKind::Bilinear,
+                              [&](auto l, auto m, auto) {
+                                  constexpr LightType L = decltype(l)::value;
+                                  constexpr MaterialType M = decltype(m)::value;
+                                  x ? tangentChunk<Sh, L, M, true>(chunks_[c], windows, dir)
+                                    : tangentChunk<Sh, L, M, false>(chunks_[c], windows, dir);
+                              });
+        });
     }
     const std::int64_t pixels = scene_.receiver.pixelCount();
     const double invArea = 1.0 / scene_.receiver.pixelAreaMm2();
@@ -248,27 +255,38 @@ void CpuRenderer::jacobianTransposeVector(const double* heights, const double* w
     CAUSTIC_CHECK(differentiable());
     const int patches = grid_.patchCount(), spansX = grid_.spansX();
     const bool x = physics_.any();
+    const double* windows = windowsOf(heights, windows_);
     std::vector<double> perPatch(std::size_t(patches) * 16);
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads_)
     for (int patch = 0; patch < patches; ++patch) {
         double* out = perPatch.data() + std::size_t(patch) * 16;
-        withSceneFeatures(scene_.light.type, scene_.material.type, SplatKind::Bilinear,
-                          [&](auto l, auto m, auto) {
-                              constexpr LightType L = decltype(l)::value;
-                              constexpr MaterialType M = decltype(m)::value;
-                              x ? adjointPatch<L, M, true>(patch, heights, w, out)
-                                : adjointPatch<L, M, false>(patch, heights, w, out);
-                          });
+        withPatchShape(grid_.shape(), [&](auto sh) {
+            constexpr PatchShape Sh = decltype(sh)::value;
+            withSceneFeatures(scene_.light.type, scene_.material.type, SplatKind::Bilinear,
+                              [&](auto l, auto m, auto) {
+                                  constexpr LightType L = decltype(l)::value;
+                                  constexpr MaterialType M = decltype(m)::value;
+                                  x ? adjointPatch<Sh, L, M, true>(patch, windows, w, out)
+                                    : adjointPatch<Sh, L, M, false>(patch, windows, w, out);
+                              });
+        });
     }
+    // Onto the window grid in patch order (a B-spline's is its control grid), then onto the
+    // parameters.
     const double invArea = 1.0 / scene_.receiver.pixelAreaMm2();
-    const int nx = grid_.nx;
-    std::fill(jtw, jtw + std::size_t(nx) * grid_.ny, 0.0);
+    const bool bspline = grid_.kind == SurfaceKind::BSpline;
+    std::vector<double> scratch(bspline ? 0 : grid_.windowCount());
+    double* g = bspline ? jtw : scratch.data();
+    const int wx = grid_.windowNx();
+    std::fill(g, g + grid_.windowCount(), 0.0);
     for (int patch = 0; patch < patches; ++patch) {
         const int pi = patch % spansX, pj = patch / spansX;
-        const double* g = perPatch.data() + std::size_t(patch) * 16;
+        const double* gp = perPatch.data() + std::size_t(patch) * 16;
+        double* dst = g + grid_.windowStart(pi, pj);
         for (int b = 0; b < 4; ++b)
-            for (int a = 0; a < 4; ++a) jtw[(pj + b) * nx + pi + a] += g[4 * b + a] * invArea;
+            for (int a = 0; a < 4; ++a) dst[b * wx + a] += gp[4 * b + a] * invArea;
     }
+    if (!bspline) foldWindows(grid_, g, jtw);
 }
 
 }  // namespace caustic

@@ -35,7 +35,7 @@ std::int64_t CpuRenderer::bytesFor(int patches, std::int64_t pixels) {
     return (chunkCountFor(patches, pixels) + 2) * pixels * std::int64_t(sizeof(double));
 }
 
-CpuRenderer::CpuRenderer(const Scene& scene, const BSplineGrid& grid,
+CpuRenderer::CpuRenderer(const Scene& scene, const SurfaceGrid& grid,
                          const RenderSettings& settings, int threads)
     : scene_(scene),
       grid_(grid),
@@ -83,15 +83,15 @@ namespace {
 // The vectorised trace of one block of samples, apart from the splat and the accumulator:
 // inlined into renderChunk, GCC 12 vectorised it in some of the splat and accumulation
 // specialisations and not in others (bilinear ran 5 times slower than it should).
-template <LightType L, MaterialType M>
-[[gnu::noinline, gnu::flatten]] void traceBlock(const TraceParams& params,
-                                                const SpanPoly<float>& spanPoly, int pi, int pj,
+template <LightType L, MaterialType M, typename Span>
+[[gnu::noinline, gnu::flatten]] void traceBlock(const TraceParams& params, const Span& spanPoly,
+                                                int pi, int pj,
                                                 const float* __restrict u,
                                                 const float* __restrict v, int m,
                                                 float* __restrict fx, float* __restrict fy,
                                                 float* __restrict fl) {
     const TraceParams p = params;
-    const SpanPoly<float> span = spanPoly;
+    const Span span = spanPoly;
 #pragma omp simd
     for (int k = 0; k < m; ++k) {
         const Hit h = tracePolySample<L, M>(p, span, pi, pj, u[k], v[k]);
@@ -104,9 +104,9 @@ template <LightType L, MaterialType M>
 // The same with the optional physics, in a function of its own for the same reason. Without an
 // extended source the samples trace without library calls and the loop vectorises; with one
 // (cbrt, sin, cos per sample) it stays scalar. The absorption's exp follows in a loop of its own.
-template <LightType L, MaterialType M, bool Source>
-inline void tracePhysicsLoop(const TraceParams& p, const PhysicsParams& x,
-                             const SpanPoly<float>& span, int pi, int pj, std::uint32_t key, int s0,
+template <LightType L, MaterialType M, bool Source, typename Span>
+inline void tracePhysicsLoop(const TraceParams& p, const PhysicsParams& x, const Span& span, int pi,
+                             int pj, std::uint32_t key, int s0,
                              const float* __restrict u, const float* __restrict v, int m,
                              float* __restrict fx, float* __restrict fy, float* __restrict fl,
                              float* __restrict path) {
@@ -125,15 +125,15 @@ inline void tracePhysicsLoop(const TraceParams& p, const PhysicsParams& x,
     }
 }
 
-template <LightType L, MaterialType M>
+template <LightType L, MaterialType M, typename Span>
 [[gnu::noinline, gnu::flatten]] void traceBlockPhysics(
-    const TraceParams& params, const PhysicsParams& physics, const SpanPoly<float>& spanPoly,
+    const TraceParams& params, const PhysicsParams& physics, const Span& spanPoly,
     int pi, int pj, std::uint32_t seed, int patch, int s0, const float* __restrict u,
     const float* __restrict v, int m, float* __restrict fx, float* __restrict fy,
     float* __restrict fl) {
     const TraceParams p = params;
     const PhysicsParams x = physics;
-    const SpanPoly<float> span = spanPoly;
+    const Span span = spanPoly;
     const std::uint32_t key = physicsKey(seed, patch);
     alignas(64) float path[kBlock];
     if (x.lightRadiusMm > 0)
@@ -146,8 +146,8 @@ template <LightType L, MaterialType M>
 
 }  // namespace
 
-template <LightType L, MaterialType M, SplatKind S, typename A, bool X>
-void CpuRenderer::renderChunk(Chunk& c, const double* heights) const {
+template <PatchShape Sh, LightType L, MaterialType M, SplatKind S, typename A, bool X>
+void CpuRenderer::renderChunk(Chunk& c, const double* windows) const {
     const int n = settings_.samplesPerPatch;
     const int spansX = grid_.spansX();
     const int width = params_.width, height = params_.height;
@@ -167,9 +167,9 @@ void CpuRenderer::renderChunk(Chunk& c, const double* heights) const {
     };
     for (int patch = c.patchBegin; patch < c.patchEnd; ++patch) {
         const int pi = patch % spansX, pj = patch / spansX;
-        // The span in power form, once per patch (the CUDA kernel builds the same per block).
-        SpanPoly<float> span;
-        makeSpanPoly(heights + std::int64_t(pj) * grid_.nx + pi, grid_.nx, p.zFrameMm, span);
+        // The patch form, once per patch (the CUDA kernel builds the same per block).
+        PatchForm<Sh> span;
+        makePatchForm<Sh, float>(p, windows + windowStart(p, pi, pj), p.zFrameMm, span);
         for (int s0 = 0; s0 < n; s0 += kBlock) {
             const int m = std::min(kBlock, n - s0);
             const float* u = us;
@@ -214,16 +214,25 @@ void CpuRenderer::renderChunk(Chunk& c, const double* heights) const {
 }
 
 template <typename A, bool X>
-void CpuRenderer::renderChunkFor(Chunk& c, const double* heights) const {
-    withSceneFeatures(
-        scene_.light.type, scene_.material.type, settings_.splat, [&](auto l, auto m, auto s) {
-            renderChunk<decltype(l)::value, decltype(m)::value, decltype(s)::value, A, X>(c,
-                                                                                          heights);
-        });
+void CpuRenderer::renderChunkFor(Chunk& c, const double* windows) const {
+    withPatchShape(grid_.shape(), [&](auto sh) {
+        withSceneFeatures(scene_.light.type, scene_.material.type, settings_.splat,
+                          [&](auto l, auto m, auto s) {
+                              renderChunk<decltype(sh)::value, decltype(l)::value,
+                                          decltype(m)::value, decltype(s)::value, A, X>(c, windows);
+                          });
+    });
+}
+
+const double* CpuRenderer::windowsOf(const double* params, std::vector<double>& scratch) const {
+    if (grid_.kind == SurfaceKind::BSpline) return params;
+    scratch.resize(grid_.windowCount());
+    expandWindows(grid_, params, scratch.data());
+    return scratch.data();
 }
 
 void CpuRenderer::renderFlux(const double* heights, double* fluxW) {
-    const double* h = heights;
+    const double* h = windowsOf(heights, windows_);
     const int nChunks = static_cast<int>(chunks_.size());
 
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads_)
@@ -267,7 +276,7 @@ void CpuRenderer::renderFlux(const double* heights, double* fluxW) {
 void CpuRenderer::render(const double* heights, int batch, double* irradiance) {
     const std::int64_t pixels = scene_.receiver.pixelCount();
     const double invArea = 1.0 / scene_.receiver.pixelAreaMm2();
-    const std::size_t nc = std::size_t(grid_.nx) * grid_.ny;
+    const std::size_t nc = grid_.parameterCount();
     for (int b = 0; b < batch; ++b) {
         double* out = irradiance + b * pixels;
         renderFlux(heights + b * nc, out);
@@ -275,7 +284,8 @@ void CpuRenderer::render(const double* heights, int batch, double* irradiance) {
     }
 }
 
-Image CpuRenderer::render(const BSplineSurface& s) {
+Image CpuRenderer::render(const Surface& s) {
+    CAUSTIC_CHECK(s.kind() == grid_.kind);
     CAUSTIC_CHECK_EQ(s.nx(), grid_.nx);
     CAUSTIC_CHECK_EQ(s.ny(), grid_.ny);
     Image img(scene_.receiver.width, scene_.receiver.height);
@@ -286,7 +296,7 @@ Image CpuRenderer::render(const BSplineSurface& s) {
 void CpuRenderer::mse(const double* heights, int batch, const double* target, double* mseOut) {
     const std::int64_t pixels = scene_.receiver.pixelCount();
     std::vector<double> img(pixels);
-    const std::size_t nc = std::size_t(grid_.nx) * grid_.ny;
+    const std::size_t nc = grid_.parameterCount();
     for (int b = 0; b < batch; ++b) {
         render(heights + b * nc, 1, img.data());
         double acc = 0;
@@ -302,22 +312,28 @@ double CpuRenderer::incidentFluxW(const double* heights) const {
     const int patches = grid_.patchCount(), spansX = grid_.spansX();
     const int n = settings_.samplesPerPatch;
     std::vector<double> perPatch(patches);  // summed in order below: deterministic
+    std::vector<double> scratch;
+    const double* windows = windowsOf(heights, scratch);
+    withPatchShape(grid_.shape(), [&](auto sh) {
+        constexpr PatchShape Sh = decltype(sh)::value;
 #pragma omp parallel for schedule(static) num_threads(threads_)
-    for (int patch = 0; patch < patches; ++patch) {
-        const int pi = patch % spansX, pj = patch / spansX;
-        SpanPoly<float> span;
-        makeSpanPoly(heights + std::int64_t(pj) * grid_.nx + pi, grid_.nx, params_.zFrameMm, span);
-        double acc = 0;
-        for (int k = 0; k < n; ++k) {
-            const SamplePoint sp = samplePoint(sampler_, patch, k);
-            const Incidence in =
-                scene_.light.type == LightType::Point
-                    ? illuminatePoly<LightType::Point>(params_, span, pi, pj, sp.u, sp.v)
-                    : illuminatePoly<LightType::Directional>(params_, span, pi, pj, sp.u, sp.v);
-            acc += in.fluxW;
+        for (int patch = 0; patch < patches; ++patch) {
+            const int pi = patch % spansX, pj = patch / spansX;
+            PatchForm<Sh> span;
+            makePatchForm<Sh, float>(params_, windows + windowStart(params_, pi, pj),
+                                     params_.zFrameMm, span);
+            double acc = 0;
+            for (int k = 0; k < n; ++k) {
+                const SamplePoint sp = samplePoint(sampler_, patch, k);
+                const Incidence in =
+                    scene_.light.type == LightType::Point
+                        ? illuminatePoly<LightType::Point>(params_, span, pi, pj, sp.u, sp.v)
+                        : illuminatePoly<LightType::Directional>(params_, span, pi, pj, sp.u, sp.v);
+                acc += in.fluxW;
+            }
+            perPatch[patch] = acc;
         }
-        perPatch[patch] = acc;
-    }
+    });
     double total = 0;
     for (double v : perPatch) total += v;
     return total;

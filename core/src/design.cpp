@@ -406,7 +406,7 @@ std::vector<DesignStage> automaticStages(const Scene& scene, int nx, int ny) {
     return stages;
 }
 
-int plannedIterations(const Scene& scene, const BSplineSurface& initial, const DesignConfig& c) {
+int plannedIterations(const Scene& scene, const Surface& initial, const DesignConfig& c) {
     const MethodChoice m = chooseMethod(scene, c);
     if (m.method == OptimizerMethod::Spsa)
         return c.spsa.iterations * (c.spsa.restartMse > 0 ? 1 + c.spsa.maxRestarts : 1);
@@ -425,7 +425,7 @@ int plannedIterations(const Scene& scene, const BSplineSurface& initial, const D
     return total;
 }
 
-DesignOutcome runDesign(const Scene& scene, const BSplineSurface& initial,
+DesignOutcome runDesign(const Scene& scene, const Surface& initial,
                         const Image& relativeTarget, Renderer& renderer, const DesignConfig& config,
                         const OptimizerCallbacks& callbacks, const RendererFactory& factory,
                         EvaluationTape* tape) {
@@ -479,7 +479,7 @@ DesignOutcome runDesign(const Scene& scene, const BSplineSurface& initial,
     else
         runGradientDesign(scene, initial, renderer, config, choice, callbacks, factory, tape, out);
     out.best =
-        BSplineSurface(initial.aperture(), initial.nx(), initial.ny(), out.result.bestHeights);
+        initial.withParameters(out.result.bestHeights);
 
     // The verdict, so that a run that went nowhere says so.
     const double gain = out.initialMse > 0 ? 1.0 - out.result.bestMse / out.initialMse : 0.0;

@@ -50,7 +50,7 @@ int stageIterations(const DesignStage& d, int surfaceGrid, OptimizerMethod m,
     return lbfgs ? (coarse ? 60 : 100) : (coarse ? 20 : 25);
 }
 
-void runGradientDesign(const Scene& scene, const BSplineSurface& initial, Renderer& renderer,
+void runGradientDesign(const Scene& scene, const Surface& initial, Renderer& renderer,
                        const DesignConfig& config, const MethodChoice& choice,
                        const OptimizerCallbacks& callbacks, const RendererFactory& factory,
                        EvaluationTape* tape, DesignOutcome& out) {
@@ -95,7 +95,7 @@ void runGradientDesign(const Scene& scene, const BSplineSurface& initial, Render
     const bool givenIterations = std::find(config.givenKeys.begin(), config.givenKeys.end(),
                                            "iterations") != config.givenKeys.end();
     const std::vector<double> meanWeights =
-        config.fixMeanHeight ? meanHeightWeights(nx, ny) : std::vector<double>{};
+        config.fixMeanHeight ? meanHeightWeights(initial.grid()) : std::vector<double>{};
     const double budget = config.gradient.maxSeconds;
 
     std::int64_t evaluations = 0;  // renders and derivative passes of finished stages
@@ -111,7 +111,11 @@ void runGradientDesign(const Scene& scene, const BSplineSurface& initial, Render
         fit.setTape(tape);
         std::shared_ptr<CoarseSubspace> subspace;
         const int grid = d.grid > 0 ? d.grid : std::min(nx, ny);
-        if (grid < std::min(nx, ny)) {
+        // Coarse stages move a B-spline's control heights or a mesh's vertices by a coarser
+        // B-spline (subspace.h; for a mesh, sampled at the vertex indices as at Greville
+        // abscissae: still the smooth, coarse deformations). A facet grid's stages only blur.
+        const bool subspaceFits = initial.kind() != SurfaceKind::Facets && std::min(nx, ny) >= 4;
+        if (subspaceFits && grid < std::min(nx, ny)) {
             const auto [mx, my] = coarseGrid(grid, nx, ny);
             subspace = std::make_shared<CoarseSubspace>(nx, ny, mx, my);
         }

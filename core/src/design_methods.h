@@ -8,14 +8,14 @@ namespace caustic {
 // SPSA or annealing on the heights (or their multi-resolution or Gauss-Newton coordinates),
 // as the paper does (design_sampling.cpp). Fills out.result, initialMse, calibration, records,
 // scales.
-void runSamplingDesign(const Scene& scene, const BSplineSurface& initial, Renderer& renderer,
+void runSamplingDesign(const Scene& scene, const Surface& initial, Renderer& renderer,
                        const DesignConfig& config, OptimizerMethod method,
                        const OptimizerCallbacks& callbacks, EvaluationTape* tape,
                        DesignOutcome& out);
 
 // Gauss-Newton, L-BFGS or the hybrid on the exact derivatives, coarse to fine
 // (design_gradient.cpp). Fills the same, and out.method's render settings and stages.
-void runGradientDesign(const Scene& scene, const BSplineSurface& initial, Renderer& renderer,
+void runGradientDesign(const Scene& scene, const Surface& initial, Renderer& renderer,
                        const DesignConfig& config, const MethodChoice& choice,
                        const OptimizerCallbacks& callbacks, const RendererFactory& factory,
                        EvaluationTape* tape, DesignOutcome& out);

@@ -11,7 +11,7 @@
 
 namespace caustic {
 
-void runSamplingDesign(const Scene& scene, const BSplineSurface& initial, Renderer& renderer,
+void runSamplingDesign(const Scene& scene, const Surface& initial, Renderer& renderer,
                        const DesignConfig& config, OptimizerMethod method,
                        const OptimizerCallbacks& callbacks, EvaluationTape* tape,
                        DesignOutcome& out) {
@@ -49,13 +49,17 @@ void runSamplingDesign(const Scene& scene, const BSplineSurface& initial, Render
             std::vector<double> scales;
             if (config.diagonalMaxScale > 0)
                 out.scales = scales = diagonalScales(f, at, 1e-2 * pitch, config.diagonalMaxScale);
-            param = std::make_unique<MultiresParametrization>(initial.nx(), initial.ny(),
-                                                              config.multires, scales);
+            // A facet grid's three blocks (heights, rises) are no image to spread levels over:
+            // the diagonal scales alone.
+            const bool facets = initial.kind() == SurfaceKind::Facets;
+            param = std::make_unique<MultiresParametrization>(
+                initial.nx(), facets ? 3 * initial.ny() : initial.ny(),
+                facets ? std::vector<MultiresLevel>{} : config.multires, scales);
         } else {
             param.reset();
         }
-        if (config.fixMeanHeight)
-            param = std::make_unique<MeanPreservingParametrization>(initial.nx(), initial.ny(),
+        if (config.fixMeanHeight && initial.kind() != SurfaceKind::Facets)
+            param = std::make_unique<MeanPreservingParametrization>(initial.grid(),
                                                                     std::move(param));
         base = at;
     };

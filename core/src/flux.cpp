@@ -31,7 +31,7 @@ double flatApertureFluxW(const Scene& scene, double zMm) {
     return scene.light.irradianceWPerMm2 * std::fabs(scene.light.direction.z) * a.areaMm2();
 }
 
-double referenceFluxW(const Scene& scene, const BSplineGrid& grid) {
+double referenceFluxW(const Scene& scene, const SurfaceGrid& grid) {
     const double r = scene.material.type == MaterialType::Reflective
                          ? std::max(1.0, scene.material.reflectance)
                          : 1.0;

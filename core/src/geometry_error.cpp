@@ -6,7 +6,7 @@
 
 namespace caustic {
 
-GeometryError geometryError(const BSplineSurface& a, const BSplineSurface& b, int n) {
+GeometryError geometryError(const Surface& a, const Surface& b, int n) {
     CAUSTIC_CHECK_GE(n, 1);
     const Aperture& ap = a.aperture();
     std::vector<double> xs(n), ys(n);

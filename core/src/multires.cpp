@@ -89,10 +89,30 @@ std::vector<double> meanHeightWeights(int nx, int ny) {
     return w;
 }
 
-MeanPreservingParametrization::MeanPreservingParametrization(int nx, int ny,
+std::vector<double> meanHeightWeights(const SurfaceGrid& g) {
+    const int nx = g.nx, ny = g.ny;
+    if (g.kind == SurfaceKind::BSpline) return meanHeightWeights(nx, ny);
+    if (g.kind == SurfaceKind::Facets) return {};
+    // A mesh quad's mean is (h00 + 2 h10 + 2 h01 + h11) / 6: its two triangles' vertex means.
+    std::vector<double> w(std::size_t(nx) * ny, 0.0);
+    const double quads = double(nx - 1) * (ny - 1);
+    for (int j = 0; j + 1 < ny; ++j) {
+        for (int i = 0; i + 1 < nx; ++i) {
+            const std::size_t k = std::size_t(j) * nx + i;
+            w[k] += 1.0 / (6 * quads);
+            w[k + 1] += 2.0 / (6 * quads);
+            w[k + nx] += 2.0 / (6 * quads);
+            w[k + nx + 1] += 1.0 / (6 * quads);
+        }
+    }
+    return w;
+}
+
+MeanPreservingParametrization::MeanPreservingParametrization(const SurfaceGrid& g,
                                                              std::unique_ptr<Parametrization> inner)
-    : w_(meanHeightWeights(nx, ny)), inner_(std::move(inner)) {
-    CAUSTIC_CHECK(!inner_ || inner_->fineCount() == nx * ny);
+    : w_(meanHeightWeights(g)), inner_(std::move(inner)) {
+    CAUSTIC_CHECK(!w_.empty());
+    CAUSTIC_CHECK(!inner_ || inner_->fineCount() == static_cast<int>(w_.size()));
 }
 
 void MeanPreservingParametrization::apply(const double* theta0, const double* u,

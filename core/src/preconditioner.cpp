@@ -28,7 +28,7 @@ DenseParametrization gaussNewtonPreconditioner(Renderer& renderer, const std::ve
                                                double hMm, double regularization,
                                                GaussNewtonInfo* info) {
     const int p = static_cast<int>(theta.size());
-    CAUSTIC_CHECK_EQ(p, renderer.grid().nx * renderer.grid().ny);
+    CAUSTIC_CHECK_EQ(p, renderer.grid().parameterCount());
     using Clock = std::chrono::steady_clock;
     const auto t0 = Clock::now();
     Eigen::MatrixXd h(p, p);

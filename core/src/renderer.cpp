@@ -18,7 +18,7 @@ void centralDifferenceProbes(const double* theta, int p, int i0, int n, double h
 }
 
 void Renderer::jacobianGram(const double* theta, double hMm, double* jtj) {
-    const int p = grid().nx * grid().ny;
+    const int p = grid().parameterCount();
     const std::int64_t pixels = scene().receiver.pixelCount();
     // A few control points per batch (memory: 2 * chunk images of 8 bytes a pixel, 64 MiB).
     const int chunk = std::max(

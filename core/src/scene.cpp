@@ -5,15 +5,16 @@
 
 namespace caustic {
 
-BSplineSurface makeInitialSurface(const SurfaceSpec& spec) {
-    BSplineSurface s(spec.aperture, spec.nx, spec.ny, {});
+Surface makeInitialSurface(const SurfaceSpec& spec) {
+    Surface s(spec.kind, spec.shading, spec.aperture, spec.nx, spec.ny, {});
     const SurfaceInit& in = spec.init;
     switch (in.kind) {
         case SurfaceInitKind::Plane:
             s.fitFunction([&](double, double) { return in.zMm; });
             break;
         case SurfaceInitKind::Paraboloid: {
-            // Quadratic per axis, so the quasi-interpolant reproduces it exactly.
+            // Quadratic per axis, so a B-spline's quasi-interpolant reproduces it exactly (a
+            // mesh's vertices and a facet's centre lie on it).
             const double k = 1.0 / (4.0 * in.focalLengthMm);
             s.fitFunction([&](double x, double y) {
                 const double dx = x - in.vertexXMm, dy = y - in.vertexYMm;
@@ -41,7 +42,7 @@ Vec3d Receiver::pointMm(double uMm, double vMm) const {
             a.originMm.z + uMm * a.u.z + vMm * a.v.z};
 }
 
-TraceParams makeTraceParams(const Scene& scene, const BSplineGrid& grid, int samplesPerPatch) {
+TraceParams makeTraceParams(const Scene& scene, const SurfaceGrid& grid, int samplesPerPatch) {
     TraceParams p;
     // The local frame (trace.h): every position is taken relative to it here, in double.
     const double extent = std::max(grid.x1Mm() - grid.x0Mm, grid.y1Mm() - grid.y0Mm);
@@ -59,8 +60,11 @@ TraceParams makeTraceParams(const Scene& scene, const BSplineGrid& grid, int sam
     p.y0Mm = static_cast<float>(grid.y0Mm - frame.y);
     p.hxMm = static_cast<float>(grid.hxMm);
     p.hyMm = static_cast<float>(grid.hyMm);
-    p.nx = grid.nx;
-    p.ny = grid.ny;
+    p.nx = grid.windowNx();
+    p.ny = grid.windowNy();
+    p.windowStep = grid.windowStep();
+    p.kind = grid.kind;
+    p.smoothShading = grid.smooth();
     const Receiver& r = scene.receiver;
     const ReceiverAxes ax = r.axes();
     // The corner in double, then in the frame: a "z" plane's is (x0, y1, z) exactly.

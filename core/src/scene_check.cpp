@@ -11,13 +11,17 @@
 
 namespace caustic {
 
-std::int64_t cpuRendererBytes(const Scene& scene, const BSplineGrid& grid) {
+std::int64_t cpuRendererBytes(const Scene& scene, const SurfaceGrid& grid) {
     return CpuRenderer::bytesFor(grid.patchCount(), scene.receiver.pixelCount());
 }
 
 void checkSampleBudget(const Scene& scene, int samplesPerPatch, const std::string& file,
                        const std::string& pointer) {
-    const std::int64_t patches = std::int64_t(scene.surface.nx - 3) * (scene.surface.ny - 3);
+    SurfaceGrid grid;
+    grid.kind = scene.surface.kind;
+    grid.nx = scene.surface.nx;
+    grid.ny = scene.surface.ny;
+    const std::int64_t patches = std::int64_t(grid.spansX()) * grid.spansY();
     const std::int64_t samples = patches * samplesPerPatch;
     if (samples > kMaxSamplesPerEvaluation)
         throw InputError(file, pointer,
@@ -27,12 +31,12 @@ void checkSampleBudget(const Scene& scene, int samplesPerPatch, const std::strin
                              " = " + std::to_string(samples));
 }
 
-double minimumLightDistanceMm(const Scene& scene, const BSplineGrid& grid, int samplesPerPatch) {
+double minimumLightDistanceMm(const Scene& scene, const SurfaceGrid& grid, int samplesPerPatch) {
     if (scene.light.type != LightType::Point) return 0.0;
     return kLightDistanceInSpacings * std::sqrt(grid.hxMm * grid.hyMm / samplesPerPatch);
 }
 
-double lightToSurfaceDistanceMm(const Scene& scene, const BSplineSurface& surface) {
+double lightToSurfaceDistanceMm(const Scene& scene, const Surface& surface) {
     const Vec3d L = scene.light.positionMm;
     const Aperture& a = surface.aperture();
     const auto& h = surface.heightsMm();
@@ -46,7 +50,7 @@ double lightToSurfaceDistanceMm(const Scene& scene, const BSplineSurface& surfac
     return std::fabs(L.z - surface.heightAt(L.x, L.y));
 }
 
-void checkSceneWithSurface(const Scene& scene, const BSplineSurface& surface) {
+void checkSceneWithSurface(const Scene& scene, const Surface& surface) {
     const auto& h = surface.heightsMm();
     const auto [lo, hi] = std::minmax_element(h.begin(), h.end());
     const Receiver& rc = scene.receiver;

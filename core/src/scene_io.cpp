@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 #include <sstream>
+#include <tuple>
 
 #include "caustic/error.h"
 #include "caustic/file_util.h"
@@ -36,12 +37,63 @@ Aperture parseAperture(const JsonView& a) {
     return {x.first, x.second, y.first, y.second};
 }
 
-std::pair<int, int> parseControlPoints(const JsonView& v) {
+std::pair<int, int> parseGridSize(const JsonView& v, int lo) {
     if (!v.json().is_array() || v.json().size() != 2)
-        v.fail("expected [nx, ny], two integers in [4, " + std::to_string(kMaxControlPoints) +
-               "], got " + v.describe());
-    return {static_cast<int>(v.at(std::size_t{0}).integer(4, kMaxControlPoints)),
-            static_cast<int>(v.at(std::size_t{1}).integer(4, kMaxControlPoints))};
+        v.fail("expected [nx, ny], two integers in [" + std::to_string(lo) + ", " +
+               std::to_string(kMaxControlPoints) + "], got " + v.describe());
+    return {static_cast<int>(v.at(std::size_t{0}).integer(lo, kMaxControlPoints)),
+            static_cast<int>(v.at(std::size_t{1}).integer(lo, kMaxControlPoints))};
+}
+
+std::pair<int, int> parseControlPoints(const JsonView& v) {
+    return parseGridSize(v, 4);
+}
+
+// The kind of a surface object (scene or file) and its grid: "control_points" of a B-spline,
+// "vertices" (and "shading") of a mesh, "facets" of a facet grid. `keys`: the object's other
+// keys.
+struct SurfaceLayout {
+    SurfaceKind kind = SurfaceKind::BSpline;
+    Shading shading = Shading::Flat;
+    int nx = 0, ny = 0;
+};
+
+SurfaceLayout parseSurfaceLayout(const JsonView& s, std::vector<std::string> keys) {
+    SurfaceLayout l;
+    const std::string t =
+        s.at("type", "\"bspline\", \"mesh\" or \"facets\"").oneOf({"bspline", "mesh", "facets"});
+    keys.push_back("type");
+    if (t == "bspline") {
+        keys.push_back("control_points");
+        s.onlyKeys(keys);
+        std::tie(l.nx, l.ny) = parseControlPoints(s.at("control_points", "[nx, ny]"));
+    } else if (t == "mesh") {
+        keys.insert(keys.end(), {"vertices", "shading"});
+        s.onlyKeys(keys);
+        l.kind = SurfaceKind::Mesh;
+        std::tie(l.nx, l.ny) = parseGridSize(s.at("vertices", "[nx, ny] vertices"),
+                                             minimumGridPoints(SurfaceKind::Mesh));
+        if (s.has("shading") && s.at("shading").oneOf({"flat", "smooth"}) == "smooth")
+            l.shading = Shading::Smooth;
+    } else {
+        keys.push_back("facets");
+        s.onlyKeys(keys);
+        l.kind = SurfaceKind::Facets;
+        std::tie(l.nx, l.ny) = parseGridSize(s.at("facets", "[nx, ny] facets"),
+                                             minimumGridPoints(SurfaceKind::Facets));
+    }
+    return l;
+}
+
+// The grid keys of surfaceToJson and the scene.
+void layoutToJson(const SurfaceGrid& g, nlohmann::json& j) {
+    j["type"] = surfaceKindName(g.kind);
+    if (g.kind == SurfaceKind::BSpline) j["control_points"] = {g.nx, g.ny};
+    if (g.kind == SurfaceKind::Mesh) {
+        j["vertices"] = {g.nx, g.ny};
+        j["shading"] = shadingName(g.shading);
+    }
+    if (g.kind == SurfaceKind::Facets) j["facets"] = {g.nx, g.ny};
 }
 
 Light parseLight(const JsonView& l) {
@@ -71,13 +123,13 @@ Light parseLight(const JsonView& l) {
 }
 
 SurfaceSpec parseSurfaceSpec(const JsonView& s, const std::string& scenePath) {
-    s.onlyKeys({"type", "aperture", "control_points", "init"});
-    s.at("type", "\"bspline\"").oneOf({"bspline"});
+    const SurfaceLayout layout = parseSurfaceLayout(s, {"aperture", "init"});
     SurfaceSpec spec;
+    spec.kind = layout.kind;
+    spec.shading = layout.shading;
     spec.aperture = parseAperture(s.at("aperture", "{\"x\":[x0,x1],\"y\":[y0,y1]}"));
-    const auto [nx, ny] = parseControlPoints(s.at("control_points", "[nx, ny]"));
-    spec.nx = nx;
-    spec.ny = ny;
+    spec.nx = layout.nx;
+    spec.ny = layout.ny;
     if (s.has("init")) {
         const JsonView in = s.at("init");
         const std::string t = in.at("type", "\"plane\", \"paraboloid\" or \"file\"")
@@ -284,55 +336,85 @@ LoadedScene parseScene(const nlohmann::json& j, const std::string& path) {
     if (root.has("target")) s.target = parseTarget(root.at("target"), path);
     if (root.has("render")) s.render = parseRender(root.at("render"));
     checkSampleBudget(s, s.render.samplesPerPatch, path,
-                      root.has("render") ? "/render/samples_per_patch" : "/surface/control_points");
+                      root.has("render") ? "/render/samples_per_patch"
+                                         : std::string("/surface/") + gridKeyName(s.surface.kind));
     if (root.has("optimizer")) root.at("optimizer").requireObject();
     out.raw = j;
     return out;
 }
 
-BSplineSurface parseSurface(const nlohmann::json& j, const std::string& path) {
+Surface parseSurface(const nlohmann::json& j, const std::string& path) {
     JsonView root(j, path);
-    root.onlyKeys({"type", "version", "units", "aperture", "control_points", "heights"});
-    root.at("type", "\"bspline\"").oneOf({"bspline"});
+    std::vector<std::string> keys = {"version", "units", "aperture", "heights"};
+    const bool facets = root.has("type") && root.at("type").json() == "facets";
+    if (facets) keys.insert(keys.end(), {"rise_x", "rise_y"});
+    const SurfaceLayout l = parseSurfaceLayout(root, keys);
     if (root.has("units")) root.at("units").oneOf({"mm"});
     if (root.has("version")) root.at("version").integer(1, 1);
     const Aperture ap = parseAperture(root.at("aperture", "{\"x\":[x0,x1],\"y\":[y0,y1]}"));
-    const auto [nx, ny] = parseControlPoints(root.at("control_points", "[nx, ny]"));
-    const JsonView h = root.at("heights", "nx*ny heights in mm");
-    const std::size_t n = static_cast<std::size_t>(nx) * ny;
-    if (!h.json().is_array() || h.json().size() != n)
-        h.fail("expected an array of nx*ny = " + std::to_string(n) + " heights in mm, got " +
-               (h.json().is_array() ? std::to_string(h.json().size()) + " values" : h.describe()));
-    std::vector<double> heights(n);
-    for (std::size_t i = 0; i < n; ++i)
-        heights[i] = h.at(i).number(-1e300, 1e300, "a finite height in mm");
-    return BSplineSurface(ap, nx, ny, std::move(heights));
+    const std::size_t n = static_cast<std::size_t>(l.nx) * l.ny;
+    std::vector<double> params;
+    params.reserve(facets ? 3 * n : n);
+    // nx*ny finite values in mm: the heights, and a facet grid's rises.
+    auto block = [&](const char* key, const char* what) {
+        const JsonView h = root.at(key, std::string("nx*ny ") + what + " in mm");
+        if (!h.json().is_array() || h.json().size() != n)
+            h.fail("expected an array of nx*ny = " + std::to_string(n) + " " + what +
+                   " in mm, got " +
+                   (h.json().is_array() ? std::to_string(h.json().size()) + " values"
+                                        : h.describe()));
+        for (std::size_t i = 0; i < n; ++i)
+            params.push_back(h.at(i).number(-1e300, 1e300, "a finite value in mm"));
+    };
+    block("heights", "heights");
+    if (facets) {
+        block("rise_x", "rises along x");
+        block("rise_y", "rises along y");
+    }
+    return Surface(l.kind, l.shading, ap, l.nx, l.ny, std::move(params));
 }
 
-BSplineSurface loadSurface(const std::string& path) {
+Surface loadSurface(const std::string& path) {
     return parseSurface(readJsonFile(path), path);
 }
 
-nlohmann::json surfaceToJson(const BSplineSurface& s) {
+nlohmann::json surfaceToJson(const Surface& s) {
     nlohmann::json j;
-    j["type"] = "bspline";
+    layoutToJson(s.grid(), j);
     j["version"] = 1;
     j["units"] = "mm";
     j["aperture"] = {{"x", {s.aperture().x0Mm, s.aperture().x1Mm}},
                      {"y", {s.aperture().y0Mm, s.aperture().y1Mm}}};
-    j["control_points"] = {s.nx(), s.ny()};
-    j["heights"] = s.heightsMm();
+    const std::vector<double>& p = s.heightsMm();
+    if (s.kind() == SurfaceKind::Facets) {
+        const auto n = static_cast<std::ptrdiff_t>(s.nx()) * s.ny();
+        j["heights"] = std::vector<double>(p.begin(), p.begin() + n);
+        j["rise_x"] = std::vector<double>(p.begin() + n, p.begin() + 2 * n);
+        j["rise_y"] = std::vector<double>(p.begin() + 2 * n, p.end());
+    } else {
+        j["heights"] = p;
+    }
     return j;
 }
 
-void saveSurface(const BSplineSurface& s, const std::string& path) {
+void saveSurface(const Surface& s, const std::string& path) {
     for (double h : s.heightsMm())
         if (!std::isfinite(h))
             throw InputError(path, "/heights", "refusing to write non-finite heights");
     writeFileAtomic(path, surfaceToJson(s).dump(1) + "\n");
 }
 
-void checkSurfaceFitsScene(const BSplineSurface& s, const Scene& scene, const std::string& path) {
+void checkSurfaceFitsScene(const Surface& s, const Scene& scene, const std::string& path) {
+    const SurfaceSpec& spec = scene.surface;
+    if (s.kind() != spec.kind || (spec.kind == SurfaceKind::Mesh && s.grid().shading != spec.shading)) {
+        std::ostringstream os;
+        os << "expected a surface of the scene's type \"" << surfaceKindName(spec.kind) << "\"";
+        if (spec.kind == SurfaceKind::Mesh) os << " with " << shadingName(spec.shading) << " shading";
+        os << ", got \"" << surfaceKindName(s.kind()) << "\"";
+        if (s.kind() == SurfaceKind::Mesh) os << " with " << shadingName(s.grid().shading) << " shading";
+        os << " (scene " << scene.path << ")";
+        throw InputError(path, s.kind() != spec.kind ? "/type" : "/shading", os.str());
+    }
     const Aperture& a = s.aperture();
     const Aperture& b = scene.surface.aperture;
     auto close = [](double x, double y) {
@@ -346,21 +428,22 @@ void checkSurfaceFitsScene(const BSplineSurface& s, const Scene& scene, const st
            << ", " << a.y1Mm << "] (scene " << scene.path << ")";
         throw InputError(path, "/aperture", os.str());
     }
-    if (s.nx() != scene.surface.nx || s.ny() != scene.surface.ny) {
+    if (s.nx() != spec.nx || s.ny() != spec.ny) {
+        const char* key = gridKeyName(spec.kind);
         std::ostringstream os;
-        os << "expected the scene's control grid [" << scene.surface.nx << ", " << scene.surface.ny
-           << "], got [" << s.nx() << ", " << s.ny() << "] (scene " << scene.path << ")";
-        throw InputError(path, "/control_points", os.str());
+        os << "expected the scene's " << key << " [" << spec.nx << ", " << spec.ny << "], got ["
+           << s.nx() << ", " << s.ny() << "] (scene " << scene.path << ")";
+        throw InputError(path, std::string("/") + key, os.str());
     }
 }
 
-BSplineSurface initialSurface(const Scene& scene) {
+Surface initialSurface(const Scene& scene) {
     if (scene.surface.init.kind == SurfaceInitKind::File) {
         std::error_code ec;
         if (!fs::is_regular_file(scene.surface.init.path, ec))
             throw InputError(scene.path, "/surface/init/path",
                              "expected an existing surface file, got " + scene.surface.init.path);
-        BSplineSurface s = loadSurface(scene.surface.init.path);
+        Surface s = loadSurface(scene.surface.init.path);
         checkSurfaceFitsScene(s, scene, scene.surface.init.path);
         return s;
     }

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "caustic/bspline.h"
+#include "caustic/surface.h"
 #include "caustic/error.h"
 
 namespace caustic {

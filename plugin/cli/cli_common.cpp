@@ -61,7 +61,7 @@ RenderSettings applyRenderFlags(const Scene& scene, const RenderFlags& flags, Sc
     return RenderSettings::fromScene(adjusted->render);
 }
 
-std::unique_ptr<Renderer> makeRenderer(const Scene& scene, const BSplineGrid& grid,
+std::unique_ptr<Renderer> makeRenderer(const Scene& scene, const SurfaceGrid& grid,
                                        const RenderSettings& settings, const RenderFlags& flags) {
     BackendOptions o;
     o.cpuThreads = flags.threads;

@@ -5,7 +5,7 @@
 #include <memory>
 #include <string>
 
-#include "caustic/bspline.h"
+#include "caustic/surface.h"
 #include "caustic/image.h"
 #include "caustic/renderer.h"
 #include "caustic/scene.h"
@@ -15,7 +15,7 @@ namespace caustic::cli {
 
 struct SceneAndSurface {
     LoadedScene loaded;
-    BSplineSurface surface;
+    Surface surface;
 };
 
 // Loads the scene and either the surface file (checked to fit) or the scene's initial
@@ -40,7 +40,7 @@ void addRenderFlags(CLI::App* cmd, RenderFlags* flags);
 RenderSettings applyRenderFlags(const Scene& scene, const RenderFlags& flags, Scene* adjusted);
 
 // The renderer for a backend name ("cpu", "cuda", "auto").
-std::unique_ptr<Renderer> makeRenderer(const Scene& scene, const BSplineGrid& grid,
+std::unique_ptr<Renderer> makeRenderer(const Scene& scene, const SurfaceGrid& grid,
                                        const RenderSettings& settings, const RenderFlags& flags);
 
 // "out.exr" or "out.png" -> {"out.exr", "out.png"}; anything else is an InputError.

@@ -86,8 +86,8 @@ nlohmann::json benchDerivatives(const Config& c, Backend backend, const BackendO
     Scene scene = c.scene;
     scene.render.splat = SplatKind::Bilinear;
     const RenderSettings rs = RenderSettings::fromScene(scene.render);
-    const BSplineSurface ref = bench::wavySurface(scene, c.amplitudeMm, 7);
-    const BSplineSurface at = bench::wavySurface(scene, c.amplitudeMm, 1000u);
+    const Surface ref = bench::wavySurface(scene, c.amplitudeMm, 7);
+    const Surface at = bench::wavySurface(scene, c.amplitudeMm, 1000u);
     auto r = makeRenderer(scene, ref.grid(), rs, backend, bo);
     Image target(scene.receiver.width, scene.receiver.height);
     r->render(ref.heightsMm().data(), 1, target.pixels.data());
@@ -140,7 +140,7 @@ void runBench(const BenchArgs& a) {
         for (const std::string& cname : a.configs) {
             const Config c = makeConfig(cname);
             const RenderSettings rs = RenderSettings::fromScene(c.scene.render);
-            const BSplineSurface ref = bench::wavySurface(c.scene, c.amplitudeMm, 7);
+            const Surface ref = bench::wavySurface(c.scene, c.amplitudeMm, 7);
             BackendOptions bo;
             bo.cpuThreads = a.threads;
             auto renderer = makeRenderer(c.scene, ref.grid(), rs, backend, bo);
@@ -157,7 +157,7 @@ void runBench(const BenchArgs& a) {
                 }
                 std::vector<double> heights;
                 for (int b = 0; b < batch; ++b) {
-                    const BSplineSurface s = bench::wavySurface(c.scene, c.amplitudeMm,
+                    const Surface s = bench::wavySurface(c.scene, c.amplitudeMm,
                                                                 1000u + static_cast<unsigned>(b));
                     heights.insert(heights.end(), s.heightsMm().begin(), s.heightsMm().end());
                 }

@@ -92,9 +92,9 @@ void runDesignCommand(const DesignArgs& a) {
     applyOverrides(a, &config);
     const LoadedTarget target = loadTarget(scene);
     const Image& relative = target.image;
-    std::unique_ptr<BSplineSurface> reference;
+    std::unique_ptr<Surface> reference;
     if (!a.reference.empty()) {
-        reference = std::make_unique<BSplineSurface>(loadSurface(a.reference));
+        reference = std::make_unique<Surface>(loadSurface(a.reference));
         const Aperture& ra = reference->aperture();
         const Aperture& sa = in.surface.aperture();
         if (ra.x0Mm != sa.x0Mm || ra.x1Mm != sa.x1Mm || ra.y0Mm != sa.y0Mm || ra.y1Mm != sa.y1Mm)
@@ -156,7 +156,7 @@ void runDesignCommand(const DesignArgs& a) {
         GeometryError g;
         if (reference) {
             g = geometryError(
-                BSplineSurface(in.surface.aperture(), in.surface.nx(), in.surface.ny(), h),
+                in.surface.withParameters(h),
                 *reference);
         }
         csv += convergenceCsvRow(r, reference ? &g : nullptr);

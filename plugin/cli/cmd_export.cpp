@@ -30,7 +30,7 @@ void runExport(const ExportArgs& a) {
                          "expected at least one output: --step, --iges, --stl, --obj, --ply "
                          "or --report");
     const LoadedScene scene = loadScene(a.scene);
-    const BSplineSurface surface = loadSurface(a.surface);
+    const Surface surface = loadSurface(a.surface);
     checkSurfaceFitsScene(surface, scene.scene, a.surface);
     checkExportableSurface(surface, a.surface);
     const ExportOptions options = exportOptionsFor(scene, a.flags, a.surface);

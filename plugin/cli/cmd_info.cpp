@@ -36,8 +36,8 @@ void runInfo(const InfoArgs& a) {
     const SceneAndSurface in = loadSceneAndSurface(a.scene, a.surface);
     Scene scene;
     const RenderSettings settings = applyRenderFlags(in.loaded.scene, a.flags, &scene);
-    const BSplineSurface& s = in.surface;
-    const BSplineGrid& g = s.grid();
+    const Surface& s = in.surface;
+    const SurfaceGrid& g = s.grid();
     const auto renderer = makeRenderer(scene, g, settings, a.flags);
     Image img(scene.receiver.width, scene.receiver.height);
     renderer->render(s.heightsMm().data(), 1, img.pixels.data());

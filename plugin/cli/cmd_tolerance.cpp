@@ -221,7 +221,7 @@ void runTolerance(const ToleranceArgs& a) {
     const double reportS =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-    const BSplineGrid& g = design.surface.grid();
+    const SurfaceGrid& g = design.surface.grid();
     const MetricValues& n = r.nominalValues;
     std::printf("tolerance study of %s: %d x %d control points, %s errors, seed %llu\n",
                 design.scenePath.c_str(), g.nx, g.ny, errorModelName(o.model.kind),

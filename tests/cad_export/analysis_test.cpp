@@ -19,7 +19,7 @@ TEST(CadAnalysis, CurvaturesOfAParaboloidMatchItsClosedForm) {
     // z = r^2 / (4f), a surface of revolution: meridian curvature z'' / (1 + z'^2)^(3/2),
     // parallel curvature z' / (r (1 + z'^2)^(1/2)), with z' = r / (2f), z'' = 1 / (2f).
     const double f = 30;
-    const BSplineSurface s = test::paraboloid(40, 12, f, 0);
+    const Surface s = test::paraboloid(40, 12, f, 0);
     for (const auto& [x, y] : {std::pair{0.0, 0.0}, {10.0, 0.0}, {-7.0, 21.0}, {33.0, -35.0}}) {
         const double r = std::hypot(x, y), zr = r / (2 * f), w2 = 1 + zr * zr;
         const double meridian = 1 / (2 * f) / std::pow(w2, 1.5);
@@ -36,7 +36,7 @@ TEST(CadAnalysis, TessellationBoundHoldsAndIsNotVacuous) {
     // bound, the bound within the tolerance, and the bound is no more than 4x the worst
     // sample (so the grid is not needlessly fine).
     for (const double tol : {1e-3, 1e-2}) {
-        const BSplineSurface s = test::waterSurface();
+        const Surface s = test::waterSurface();
         const TessellationGrid g = chooseTessellation(s, tol);
         ASSERT_LE(g.boundMm, tol);
         std::mt19937 rng(7);
@@ -64,7 +64,7 @@ TEST(CadAnalysis, TessellationBoundHoldsAndIsNotVacuous) {
 TEST(CadAnalysis, HeightIntegralIsExactForBicubicPolynomials) {
     // The quasi-interpolant reproduces polynomials of degree <= 3 per axis exactly, and two
     // Gauss points per span and axis integrate them exactly.
-    BSplineSurface s({-3, 5, -2, 4}, 9, 7, {});
+    Surface s({-3, 5, -2, 4}, 9, 7, {});
     auto f = [](double x, double y) {
         return 1 + 0.1 * x - 0.2 * y + 0.01 * x * y + 0.003 * x * x - 0.002 * y * y * y +
                0.0004 * x * x * x * y * y;
@@ -83,7 +83,7 @@ TEST(CadAnalysis, HeightIntegralIsExactForBicubicPolynomials) {
 }
 
 TEST(CadAnalysis, ShellVolumeOfATiltedPlaneIsThicknessTimesItsArea) {
-    BSplineSurface s({-10, 30, 0, 20}, 8, 6, {});
+    Surface s({-10, 30, 0, 20}, 8, 6, {});
     s.fitFunction([](double x, double y) { return 0.1 * x + 0.05 * y; });
     const double area = 40 * 20 * std::sqrt(1 + 0.01 + 0.0025);
     for (const int side : {-1, 1})
@@ -93,7 +93,7 @@ TEST(CadAnalysis, ShellVolumeOfATiltedPlaneIsThicknessTimesItsArea) {
 TEST(CadAnalysis, ShellVolumeFollowsSteinersFormulaForAParaboloid) {
     // Offsetting a bowl downwards (the material below) swells it, upwards shrinks it: the
     // t^2 term is +-t^2 * integral of H dA. The two sides differ by exactly twice that.
-    const BSplineSurface s = test::paraboloid(20, 12, 25, 0);
+    const Surface s = test::paraboloid(20, 12, 25, 0);
     const double t = 2;
     const double below = shellVolumeMm3(s, t, -1), above = shellVolumeMm3(s, t, 1);
     EXPECT_GT(below, above);
@@ -121,7 +121,7 @@ Scene sceneWith(MaterialType m, double ior, double iorOutside, double lightZ, do
 }
 
 TEST(CadPart, MaterialLiesInTheDenserMediumOrBehindTheMirror) {
-    const BSplineSurface s = test::waterSurface();
+    const Surface s = test::waterSurface();
     const SurfaceAnalysis a = analyseSurface(s, 1e-2);
     using MT = MaterialType;
     // Water below the surface, light above: the blank is the water.
@@ -139,7 +139,7 @@ TEST(CadPart, MaterialLiesInTheDenserMediumOrBehindTheMirror) {
 }
 
 TEST(CadPart, FlatBackInsideTheHeightRangeIsRefused) {
-    const BSplineSurface s = test::waterSurface();
+    const Surface s = test::waterSurface();
     const SurfaceAnalysis a = analyseSurface(s, 1e-3);
     const Scene sc = test::waterScene().scene;
     const double range = a.zMax.value - a.zMin.value;
@@ -167,7 +167,7 @@ TEST(CadPart, ShellThickerThanTheRadiusOnTheMaterialSideIsRefused) {
     // A dome z = -r^2 / (4f) lit from above: a mirror whose material lies below, where the
     // dome's centre of curvature is; the radius there is smallest at the apex, 2f.
     const double f = 10;
-    const BSplineSurface s = test::paraboloid(10, 11, -f, 0);
+    const Surface s = test::paraboloid(10, 11, -f, 0);
     const SurfaceAnalysis a = analyseSurface(s, 1e-4);
     EXPECT_NEAR(1 / a.maxCurvatureDown.value, 2 * f, 1e-9);
     Scene sc = sceneWith(MaterialType::Reflective, 1, 1, 200, 300);
@@ -187,7 +187,7 @@ TEST(CadManufacturability, ConcaveRadiusSlopeAndToolWarnings) {
     // A bowl milled from above: its smallest concave radius is the apex's 2f; its steepest
     // slope is at the corners, atan(a sqrt(2) / (2f)).
     const double f = 25, half = 20;
-    const BSplineSurface s = test::paraboloid(half, 11, f, 0);  // 8 spans: x = 0 is a border
+    const Surface s = test::paraboloid(half, 11, f, 0);  // 8 spans: x = 0 is a border
     const SurfaceAnalysis a = analyseSurface(s, 1e-3);
     const Scene sc = sceneWith(MaterialType::Refractive, 1.5, 1.0, 200, -100);
     ExportOptions o;

@@ -68,7 +68,7 @@ struct Fit {
 };
 
 // projections: how many of the points are also projected onto the surface (slow).
-Fit compare(const Handle(Geom_BSplineSurface) & b, const BSplineSurface& s, int projections) {
+Fit compare(const Handle(Geom_BSplineSurface) & b, const Surface& s, int projections) {
     std::mt19937 rng(5);
     const Aperture& ap = s.aperture();
     std::uniform_real_distribution<double> ux(ap.x0Mm, ap.x1Mm), uy(ap.y0Mm, ap.y1Mm);
@@ -101,7 +101,7 @@ int count(const TopoDS_Shape& shape, TopAbs_ShapeEnum what) {
 
 struct Export {
     const char* name;
-    BSplineSurface surface;
+    Surface surface;
     Scene scene;
     bool solid;
     std::optional<BackKind> back;
@@ -110,7 +110,7 @@ struct Export {
 };
 
 std::vector<Export> exports() {
-    const BSplineSurface big = loadSurface(test::sourcePath("samples/water/ripple64_surface.json"));
+    const Surface big = loadSurface(test::sourcePath("samples/water/ripple64_surface.json"));
     const Scene big64 = loadScene(test::sourcePath("samples/water/scene64.json")).scene;
     Scene above = test::waterScene().scene;
     above.material.ior = 1.0;
@@ -146,7 +146,7 @@ std::vector<Export> exports() {
 
 TEST(CadBrep, ConversionToOcctIsExactAndClamped) {
     for (const Export& x : exports()) {
-        const BSplineSurface& s = x.surface;
+        const Surface& s = x.surface;
         const Handle(Geom_BSplineSurface) b = toOcctSurface(s);
         EXPECT_EQ(b->NbUPoles(), s.nx()) << x.name;
         EXPECT_EQ(b->NbVPoles(), s.ny()) << x.name;

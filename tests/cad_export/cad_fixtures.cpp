@@ -19,18 +19,18 @@ std::string sourcePath(const std::string& relative) {
 LoadedScene waterScene() {
     return loadScene(sourcePath("samples/water/scene.json"));
 }
-BSplineSurface waterSurface() {
+Surface waterSurface() {
     return loadSurface(sourcePath("samples/water/ripple_surface.json"));
 }
 LoadedScene reflectorScene() {
     return loadScene(sourcePath("samples/reflector/scene.json"));
 }
-BSplineSurface reflectorSurface() {
+Surface reflectorSurface() {
     return loadSurface(sourcePath("samples/reflector/surface.json"));
 }
 
-BSplineSurface paraboloid(double a, int n, double focalMm, double z0Mm) {
-    BSplineSurface s({-a, a, -a, a}, n, n, {});
+Surface paraboloid(double a, int n, double focalMm, double z0Mm) {
+    Surface s({-a, a, -a, a}, n, n, {});
     s.fitFunction([&](double x, double y) { return z0Mm + (x * x + y * y) / (4 * focalMm); });
     return s;
 }

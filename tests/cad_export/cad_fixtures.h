@@ -5,7 +5,7 @@
 #include <filesystem>
 #include <string>
 
-#include "caustic/bspline.h"
+#include "caustic/surface.h"
 #include "caustic/scene_io.h"
 
 namespace caustic::test {
@@ -14,12 +14,12 @@ std::string sourcePath(const std::string& relative);
 
 // samples/water (refractor, 12 x 12, ripple) and samples/reflector (mirror, 12 x 12).
 LoadedScene waterScene();
-BSplineSurface waterSurface();
+Surface waterSurface();
 LoadedScene reflectorScene();
-BSplineSurface reflectorSurface();
+Surface reflectorSurface();
 
 // z = z0 + (x^2 + y^2) / (4 f) over [-a, a]^2 with n x n control points (exact in the spline).
-BSplineSurface paraboloid(double a, int n, double focalMm, double z0Mm);
+Surface paraboloid(double a, int n, double focalMm, double z0Mm);
 
 // A fresh, empty folder under the system's temporary folder, named after the running test.
 std::filesystem::path freshDir();

@@ -20,7 +20,7 @@ TEST(CadFreeCad, ImportsOurStepAndIgesAsValidSolids) {
         << "freecadcmd not found: install freecad (scripts/install-deps.sh)";
     const fs::path dir = test::freshDir();
     json cases = json::array();
-    auto add = [&](const char* stem, const BSplineSurface& s, const Scene& scene, bool solid,
+    auto add = [&](const char* stem, const Surface& s, const Scene& scene, bool solid,
                    double thickness, StepSchema schema) {
         ExportOptions o;
         o.solid = solid;

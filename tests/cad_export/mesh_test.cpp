@@ -18,7 +18,7 @@ namespace {
 
 struct Case {
     const char* name;
-    BSplineSurface surface;
+    Surface surface;
     Scene scene;
     std::optional<BackKind> back;
     double thicknessMm;
@@ -55,7 +55,7 @@ Built buildCase(const Case& c, double tolMm) {
 
 // Largest |mesh - surface| over random points of the face, found independently of the
 // mesher's own samples: locate the grid cell, interpolate its triangle, compare with z.
-double faceDeviation(const BSplineSurface& s, const PartMesh& m, int samples) {
+double faceDeviation(const Surface& s, const PartMesh& m, int samples) {
     const auto& xs = m.grid.xsMm;
     const auto& ys = m.grid.ysMm;
     const std::size_t nx = xs.size();

@@ -1,4 +1,4 @@
-#include "caustic/bspline.h"
+#include "caustic/surface.h"
 
 #include <gtest/gtest.h>
 
@@ -8,12 +8,12 @@
 namespace caustic {
 namespace {
 
-BSplineSurface randomSurface(int nx, int ny, unsigned seed) {
+Surface randomSurface(int nx, int ny, unsigned seed) {
     std::mt19937 rng(seed);
     std::normal_distribution<double> n(0.0, 2.0);
     std::vector<double> h(std::size_t(nx) * ny);
     for (double& v : h) v = n(rng);
-    return BSplineSurface({-30, 50, -20, 40}, nx, ny, h);
+    return Surface({-30, 50, -20, 40}, nx, ny, h);
 }
 
 TEST(BSpline, PartitionOfUnity) {
@@ -44,7 +44,7 @@ TEST(BSpline, BasisDerivativesMatchFiniteDifferences) {
 }
 
 TEST(BSpline, SurfaceDerivativesMatchFiniteDifferences) {
-    const BSplineSurface s = randomSurface(9, 7, 3);
+    const Surface s = randomSurface(9, 7, 3);
     std::mt19937 rng(5);
     std::uniform_real_distribution<double> ux(-29, 49), uy(-19, 39);
     const double e = 1e-5;
@@ -62,8 +62,8 @@ TEST(BSpline, SurfaceDerivativesMatchFiniteDifferences) {
 }
 
 TEST(BSpline, SecondDerivativesContinuousAcrossSpans) {
-    const BSplineSurface s = randomSurface(10, 10, 11);
-    const BSplineGrid& g = s.grid();
+    const Surface s = randomSurface(10, 10, 11);
+    const SurfaceGrid& g = s.grid();
     const double e = 1e-9;
     for (int i = 1; i < g.spansX(); ++i) {
         const double x = g.x0Mm + i * g.hxMm;
@@ -77,8 +77,8 @@ TEST(BSpline, SecondDerivativesContinuousAcrossSpans) {
 }
 
 TEST(BSpline, SpanEvaluationMatchesSurfaceEvaluation) {
-    const BSplineSurface s = randomSurface(8, 6, 2);
-    const BSplineGrid& g = s.grid();
+    const Surface s = randomSurface(8, 6, 2);
+    const SurfaceGrid& g = s.grid();
     for (int pj = 0; pj < g.spansY(); ++pj)
         for (int pi = 0; pi < g.spansX(); ++pi)
             for (double u : {0.1, 0.5, 0.93})
@@ -96,7 +96,7 @@ TEST(BSpline, SpanEvaluationMatchesSurfaceEvaluation) {
 TEST(BSpline, GridEvaluationMatchesPointEvaluation) {
     // Irregular coordinates, span borders and points beyond the aperture (the border spans'
     // polynomials continued, as heightAt does).
-    const BSplineSurface s = randomSurface(9, 7, 3);
+    const Surface s = randomSurface(9, 7, 3);
     const std::vector<double> xs{-35, -30, -12.3, 0, 10, 19.99, 20, 41.7, 50, 55};
     const std::vector<double> ys{-20, -25, -3.3, 0, 13.3, 26.7, 40, 44};
     const std::vector<double> z = s.heightsOnGrid(xs, ys);
@@ -113,9 +113,9 @@ TEST(BSpline, PowerFormMatchesBasisForm) {
     // (heights relative to zFrameMm) as well as without one.
     for (const double offsetMm : {0.0, 250.0})
         for (const double frameMm : {0.0, 256.0}) {
-            BSplineSurface s = randomSurface(7, 9, 4);
+            Surface s = randomSurface(7, 9, 4);
             for (double& h : s.heightsMm()) h += offsetMm;
-            const BSplineGrid& g = s.grid();
+            const SurfaceGrid& g = s.grid();
             for (int pj = 0; pj < g.spansY(); ++pj)
                 for (int pi = 0; pi < g.spansX(); ++pi) {
                     const double* c = s.heightsMm().data() + pj * g.nx + pi;
@@ -137,9 +137,9 @@ TEST(BSpline, FloatPowerFormInTheFrameKeepsItsResolutionFarFromZero) {
     // 100 m above the origin a float height resolves 8e-3 mm. Taken into the frame in double
     // before the coefficients are rounded, the float power form resolves the surface as it
     // would near z = 0 (~1e-6 mm for heights of tens of mm).
-    BSplineSurface s = randomSurface(7, 9, 5);
+    Surface s = randomSurface(7, 9, 5);
     for (double& h : s.heightsMm()) h += 1e5;
-    const BSplineGrid& g = s.grid();
+    const SurfaceGrid& g = s.grid();
     const double frameMm = frameCoordinateMm(1e5, 80.0);
     ASSERT_LT(std::fabs(1e5 - frameMm), 100.0);
     for (int pj = 0; pj < g.spansY(); ++pj)
@@ -159,7 +159,7 @@ TEST(BSpline, FloatPowerFormInTheFrameKeepsItsResolutionFarFromZero) {
 }
 
 TEST(BSpline, QuasiInterpolantReproducesCubics) {
-    BSplineSurface s({-10, 10, 0, 30}, 9, 11, {});
+    Surface s({-10, 10, 0, 30}, 9, 11, {});
     auto f = [](double x, double y) {
         return 0.3 + 0.01 * x - 0.002 * x * x + 1e-4 * x * x * x + 0.02 * y * y - 3e-4 * y * y * y +
                1e-4 * x * y;
@@ -171,7 +171,7 @@ TEST(BSpline, QuasiInterpolantReproducesCubics) {
 
 TEST(BSpline, GrevillePlacementMakesXLinear) {
     // A surface whose control heights equal their x coordinate is the plane z = x.
-    BSplineSurface s({2, 7, -1, 1}, 12, 5, {});
+    Surface s({2, 7, -1, 1}, 12, 5, {});
     for (int j = 0; j < 5; ++j)
         for (int i = 0; i < 12; ++i) s.heightsMm()[j * 12 + i] = s.grid().controlXMm(i);
     for (double x = 2; x <= 7; x += 0.1) {

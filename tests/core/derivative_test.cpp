@@ -118,6 +118,33 @@ std::vector<Case> cases() {
         k.scene.light.radiusMm = 5;
         c.push_back(k);
     }
+    // The other surfaces (surface.h): a triangle mesh, flat and smoothly shaded, and facets, on
+    // both materials and lights; the noise makes the mesh's kinks and the facets' steps real.
+    auto kind = [](Case k, const std::string& name, SurfaceKind sk, Shading shading, int n) {
+        k.name = name;
+        k.scene.surface.kind = sk;
+        k.scene.surface.shading = shading;
+        k.scene.surface.nx = k.scene.surface.ny = n;
+        return k;
+    };
+    c.push_back(kind({"", refractor(LightType::Point)}, "mesh_flat_refractor", SurfaceKind::Mesh,
+                     Shading::Flat, 6));
+    c.push_back(kind({"", reflector(LightType::Directional)}, "mesh_flat_reflector",
+                     SurfaceKind::Mesh, Shading::Flat, 5));
+    c.push_back(kind({"", refractor(LightType::Directional)}, "mesh_smooth_refractor",
+                     SurfaceKind::Mesh, Shading::Smooth, 6));
+    c.push_back(kind({"", reflector(LightType::Point)}, "mesh_smooth_reflector", SurfaceKind::Mesh,
+                     Shading::Smooth, 5));
+    c.push_back(kind({"", refractor(LightType::Point), 0.2}, "facets_refractor",
+                     SurfaceKind::Facets, Shading::Flat, 4));
+    c.push_back(kind({"", reflector(LightType::Directional), 0.2}, "facets_reflector",
+                     SurfaceKind::Facets, Shading::Flat, 3));
+    {
+        Case k = kind({"", refractor(LightType::Point)}, "mesh_smooth_absorption",
+                      SurfaceKind::Mesh, Shading::Smooth, 5);
+        k.scene.material.absorptionPerMm = 0.01;
+        c.push_back(k);
+    }
     return c;
 }
 
@@ -128,7 +155,7 @@ void PrintTo(const Case& c, std::ostream* os) {
 // The caustic in double precision throughout, the finite differences' reference: the
 // renderers' sample function with T = double on spans in double, the renderer's sample points
 // and physics random numbers, and the bilinear splat (trace.h's footprint) in double. W/mm^2.
-std::vector<double> referenceImage(const Scene& scene, const BSplineGrid& grid,
+std::vector<double> referenceImage(const Scene& scene, const SurfaceGrid& grid,
                                    const std::vector<double>& h) {
     const RenderSettings rs = RenderSettings::fromScene(scene.render);
     const TraceParams p = makeTraceParams(scene, grid, rs.samplesPerPatch);
@@ -146,10 +173,14 @@ std::vector<double> referenceImage(const Scene& scene, const BSplineGrid& grid,
             if (cx >= 0 && cx < w && cy >= 0 && cy < ht) img[cy * w + cx] += hit.fluxW * wt[k];
         }
     };
+    std::vector<double> windows(grid.windowCount());
+    expandWindows(grid, h.data(), windows.data());
+    withPatchShape(grid.shape(), [&](auto sh) {
+    constexpr PatchShape Sh = decltype(sh)::value;
     for (int patch = 0; patch < grid.patchCount(); ++patch) {
         const int pi = patch % grid.spansX(), pj = patch / grid.spansX();
-        SpanPoly<double> span;
-        makeSpanPoly(h.data() + pj * grid.nx + pi, grid.nx, p.zFrameMm, span);
+        PatchForm<Sh, double> span;
+        makePatchForm<Sh, double>(p, windows.data() + windowStart(p, pi, pj), p.zFrameMm, span);
         const std::uint32_t key = physicsKey(rs.sampler.seed, patch);
         for (int i = 0; i < rs.samplesPerPatch; ++i) {
             const SamplePoint sp = samplePoint(rs.sampler, patch, i);
@@ -177,12 +208,13 @@ std::vector<double> referenceImage(const Scene& scene, const BSplineGrid& grid,
                 });
         }
     }
+    });
     for (double& v : img) v /= scene.receiver.pixelAreaMm2();
     return img;
 }
 
 // ImageFit's objective on the reference caustic.
-double referenceFit(const Scene& scene, const BSplineGrid& grid, const std::vector<double>& h,
+double referenceFit(const Scene& scene, const SurfaceGrid& grid, const std::vector<double>& h,
                     const Image& target, double blurSigmaPx = 0) {
     std::vector<double> img = referenceImage(scene, grid, h);
     for (std::size_t k = 0; k < img.size(); ++k) img[k] -= target.pixels[k];
@@ -197,10 +229,10 @@ class DerivativeCase : public ::testing::TestWithParam<Case> {};
 
 TEST_P(DerivativeCase, GradientMatchesCentralDifferences) {
     const Case& c = GetParam();
-    const BSplineSurface s = test::wavy(c.scene, c.amplitudeMm, 3);
+    const Surface s = test::wavy(c.scene, c.amplitudeMm, 3);
     CpuRenderer r(c.scene, s.grid(), RenderSettings::fromScene(c.scene.render));
     // A target some way from the surface's caustic: the caustic of other heights.
-    const BSplineSurface other = test::wavy(c.scene, 0.5, 11);
+    const Surface other = test::wavy(c.scene, 0.5, 11);
     const Image target = r.render(other);
     ImageFit fit(r, target);
     const int p = fit.dimension();
@@ -232,7 +264,7 @@ TEST_P(DerivativeCase, GradientMatchesCentralDifferences) {
 TEST_P(DerivativeCase, TransposeIsTheAdjointOfTheTangent) {
     // <w, J v> = <J^T w, v> for any v, w: the two passes are the same linear map.
     const Case& c = GetParam();
-    const BSplineSurface s = test::wavy(c.scene, c.amplitudeMm, 5);
+    const Surface s = test::wavy(c.scene, c.amplitudeMm, 5);
     CpuRenderer r(c.scene, s.grid(), RenderSettings::fromScene(c.scene.render));
     const int p = s.controlCount();
     const std::int64_t px = c.scene.receiver.pixelCount();
@@ -247,7 +279,7 @@ TEST_P(DerivativeCase, TransposeIsTheAdjointOfTheTangent) {
 
 TEST_P(DerivativeCase, TangentImageMatchesCentralDifferences) {
     const Case& c = GetParam();
-    const BSplineSurface s = test::wavy(c.scene, c.amplitudeMm, 9);
+    const Surface s = test::wavy(c.scene, c.amplitudeMm, 9);
     CpuRenderer r(c.scene, s.grid(), RenderSettings::fromScene(c.scene.render));
     const int p = s.controlCount();
     const std::int64_t px = c.scene.receiver.pixelCount();
@@ -276,8 +308,9 @@ TEST(Derivative, DualValuesAreTheTracesBits) {
     std::uniform_real_distribution<double> h(-2.0, 2.0);
     std::uniform_real_distribution<float> uv(0.0f, 1.0f);
     for (const Case& c : cases()) {
-        if (!optionalPhysics(c.scene).empty()) continue;
-        const BSplineSurface s = test::wavy(c.scene, 1.0, 4);
+        if (!optionalPhysics(c.scene).empty() || c.scene.surface.kind != SurfaceKind::BSpline)
+            continue;
+        const Surface s = test::wavy(c.scene, 1.0, 4);
         const TraceParams p = makeTraceParams(c.scene, s.grid(), 64);
         for (int t = 0; t < 200; ++t) {
             const int pi = t % s.grid().spansX(), pj = (t / 7) % s.grid().spansY();
@@ -299,7 +332,7 @@ TEST(Derivative, DualValuesAreTheTracesBits) {
 
 TEST(Derivative, SameBitsForAnyThreadCount) {
     const Scene scene = refractor(LightType::Point);
-    const BSplineSurface s = test::wavy(scene, 0.5, 2);
+    const Surface s = test::wavy(scene, 0.5, 2);
     const int p = s.controlCount();
     const std::int64_t px = scene.receiver.pixelCount();
     const std::vector<double> v = randomVector(p, 3), w = randomVector(static_cast<int>(px), 4);
@@ -317,7 +350,7 @@ TEST(Derivative, SameBitsForAnyThreadCount) {
 TEST(Derivative, BlurredFitGradientMatchesCentralDifferences) {
     // f = |B (I - T)|^2 / N: the adjoint runs the residual through the same (symmetric) blur.
     const Scene scene = refractor(LightType::Point);
-    const BSplineSurface s = test::wavy(scene, 0.5, 6);
+    const Surface s = test::wavy(scene, 0.5, 6);
     CpuRenderer r(scene, s.grid(), RenderSettings::fromScene(scene.render));
     // A target unlike the caustic (a uniform glow at half its mean), so that the residual is
     // of the caustic's own size and the float and double caustics' 1e-7 difference stays

@@ -22,7 +22,7 @@ namespace {
 
 struct Case {
     Scene scene;
-    BSplineSurface start;
+    Surface start;
     Image target;
 };
 
@@ -37,7 +37,7 @@ const Case& reconstruction() {
         k.scene.render.samplesPerPatch = 256;
         k.scene.render.splat = SplatKind::Bilinear;
         k.start = makeInitialSurface(k.scene.surface);
-        BSplineSurface truth = k.start;
+        Surface truth = k.start;
         truth.fitFunction([](double x, double y) {
             return 0.8 * std::sin(0.08 * x + 0.3) * std::cos(0.06 * y - 0.2);
         });

@@ -19,7 +19,7 @@ namespace {
 
 struct Case {
     Scene scene;
-    BSplineSurface truth, flat;
+    Surface truth, flat;
     Image target;
 };
 

@@ -25,7 +25,7 @@ struct Rendered {
     bool finite = true;
 };
 
-Rendered renderFlux(const Scene& scene, const BSplineSurface& s, int samples = 2048,
+Rendered renderFlux(const Scene& scene, const Surface& s, int samples = 2048,
                     SplatKind splat = SplatKind::Bilinear) {
     RenderSettings rs;
     rs.sampler = makeSamplerParams(Sampler::Hammersley, samples, 0);
@@ -42,7 +42,7 @@ Rendered renderFlux(const Scene& scene, const BSplineSurface& s, int samples = 2
     return out;
 }
 
-double incidentW(const Scene& scene, const BSplineSurface& s, int samples = 2048) {
+double incidentW(const Scene& scene, const Surface& s, int samples = 2048) {
     RenderSettings rs;
     rs.sampler = makeSamplerParams(Sampler::Hammersley, samples, 0);
     rs.samplesPerPatch = samples;
@@ -62,7 +62,7 @@ TEST(Extremes, GrazingDirectionalLightConservesFlux) {
         Scene scene = test::flatScene(m, LightType::Directional, 10, 8, 0, zr, r, 64);
         const double theta = (90.0 - 0.1) * kPi / 180.0;
         scene.light.direction = {std::sin(theta), 0, -std::cos(theta)};
-        const BSplineSurface s = makeInitialSurface(scene.surface);
+        const Surface s = makeInitialSurface(scene.surface);
         const Rendered img = renderFlux(scene, s);
         const double expected = flatApertureFluxW(scene, 0.0) *
                                 (m == MaterialType::Reflective ? scene.material.reflectance : 1.0);
@@ -78,7 +78,7 @@ TEST(Extremes, GrazingPointLightMatchesTheSolidAngle) {
         test::flatScene(MaterialType::Refractive, LightType::Point, 10, 8, 2, -20, 200, 64);
     scene.light.positionMm = {-4000, 0, 2};
     scene.light.intensityWPerSr = 1e6;
-    const BSplineSurface s = makeInitialSurface(scene.surface);
+    const Surface s = makeInitialSurface(scene.surface);
     const Rendered img = renderFlux(scene, s);
     EXPECT_TRUE(img.finite);
     EXPECT_NEAR(img.totalW / flatApertureFluxW(scene, 0.0), 1.0, 1e-3);
@@ -88,7 +88,7 @@ TEST(Extremes, LightParallelToTheSurfaceIsAnInputError) {
     Scene scene =
         test::flatScene(MaterialType::Refractive, LightType::Directional, 10, 8, 0, -20, 200, 64);
     scene.light.direction = {1, 0, 0};
-    const BSplineSurface s = makeInitialSurface(scene.surface);
+    const Surface s = makeInitialSurface(scene.surface);
     const Rendered img = renderFlux(scene, s);
     EXPECT_TRUE(img.finite);
     EXPECT_EQ(img.totalW, 0.0);
@@ -104,7 +104,7 @@ TEST(Extremes, TotalInternalReflectionKeepsTheCriticalCone) {
         test::flatScene(MaterialType::Refractive, LightType::Point, 50, 12, 10, -1, 1e5, 256);
     scene.material.ior = 1.0;
     scene.material.iorOutside = 1.5;
-    const BSplineSurface s = makeInitialSurface(scene.surface);
+    const Surface s = makeInitialSurface(scene.surface);
     const Rendered img = renderFlux(scene, s, 16384);
     const double cosC = std::cos(criticalAngleRad(1.5, 1.0));
     const double expected = scene.light.intensityWPerSr * 2 * kPi * (1 - cosC);
@@ -121,7 +121,7 @@ TEST(Extremes, LightBeyondTheCriticalAngleEverywhereIsAnInputError) {
     scene.material.iorOutside = 1.5;
     const double theta = 60.0 * kPi / 180.0;  // > 41.8 degrees
     scene.light.direction = {std::sin(theta), 0, -std::cos(theta)};
-    const BSplineSurface s = makeInitialSurface(scene.surface);
+    const Surface s = makeInitialSurface(scene.surface);
     const Rendered img = renderFlux(scene, s);
     EXPECT_TRUE(img.finite);
     EXPECT_EQ(img.totalW, 0.0);
@@ -135,7 +135,7 @@ TEST(Extremes, LightAlmostTouchingTheSurfaceIsAnInputError) {
     // sample spacing, so no sampling of the patch resolves it.
     Scene scene =
         test::flatScene(MaterialType::Refractive, LightType::Point, 50, 12, 1e-4, -100, 400, 64);
-    const BSplineSurface s = makeInitialSurface(scene.surface);
+    const Surface s = makeInitialSurface(scene.surface);
     try {
         checkSceneWithSurface(scene, s);
         ADD_FAILURE() << "expected an InputError";
@@ -151,7 +151,7 @@ TEST(Extremes, LightJustFarEnoughMatchesTheClosedForm) {
     // (the light right above a sample is the worst case: 0.5%).
     Scene scene =
         test::flatScene(MaterialType::Refractive, LightType::Point, 50, 12, 1, -100, 1e4, 64);
-    const BSplineSurface s = makeInitialSurface(scene.surface);
+    const Surface s = makeInitialSurface(scene.surface);
     const double minDistance = minimumLightDistanceMm(scene, s.grid(), 2048);
     scene.light.positionMm.z = minDistance * 1.0001;
     EXPECT_NO_THROW(checkSceneWithSurface(scene, s));
@@ -168,12 +168,12 @@ TEST(Extremes, FarPointLightActsAsADirectionalOne) {
     Scene dir = point;
     dir.light.type = LightType::Directional;
     dir.light.irradianceWPerMm2 = 1.0;
-    const BSplineSurface s = wavy(point, 0.5, 3);
+    const Surface s = wavy(point, 0.5, 3);
     const Rendered a = renderFlux(point, s), b = renderFlux(dir, s);
     EXPECT_TRUE(a.finite);
     EXPECT_NEAR(a.totalW / b.totalW, 1.0, 1e-5);
     EXPECT_LT(test::relativeL2(a.fluxW, b.fluxW), 1e-4);
-    const BSplineSurface flat = makeInitialSurface(point.surface);
+    const Surface flat = makeInitialSurface(point.surface);
     EXPECT_NEAR(incidentW(point, flat) / flatApertureFluxW(point, 0.0), 1.0, 1e-5);
 }
 
@@ -183,7 +183,7 @@ TEST(Extremes, ReferenceFluxBoundsAFarLightWithoutDwarfingIt) {
     // it (4 pi I would be 1e13 times too large and round every splat to zero).
     Scene scene =
         test::flatScene(MaterialType::Refractive, LightType::Point, 50, 12, 1e8, -100, 75, 64);
-    const BSplineSurface s = makeInitialSurface(scene.surface);
+    const Surface s = makeInitialSurface(scene.surface);
     const double through = flatApertureFluxW(scene, 0.0);
     const double ref = referenceFluxW(scene, s.grid());
     EXPECT_GE(ref, through);
@@ -201,7 +201,7 @@ TEST(Extremes, ReceiverAlmostTouchingTheSurfaceShowsTheAperture) {
     // 72 x 72 pixels: 8 x 8 per patch, dyadic cells that hold exactly N/64 Hammersley points.
     Scene scene =
         test::flatScene(MaterialType::Refractive, LightType::Directional, 50, 12, 0, -1e-4, 50, 72);
-    const BSplineSurface s = makeInitialSurface(scene.surface);
+    const Surface s = makeInitialSurface(scene.surface);
     EXPECT_NO_THROW(checkSceneWithSurface(scene, s));
     const Rendered img = renderFlux(scene, s, 2048, SplatKind::Nearest);
     EXPECT_TRUE(img.finite);
@@ -220,7 +220,7 @@ TEST(Extremes, FarReceiverConservesFlux) {
     for (MaterialType m : {MaterialType::Refractive, MaterialType::Reflective}) {
         const double zr = m == MaterialType::Refractive ? -1e8 : 1e8;
         Scene scene = test::flatScene(m, LightType::Point, 50, 12, 200, zr, 1e8, 64);
-        const BSplineSurface s = wavy(scene, 0.2, 5);
+        const Surface s = wavy(scene, 0.2, 5);
         const Rendered img = renderFlux(scene, s);
         EXPECT_TRUE(img.finite);
         const double through = incidentW(scene, s) *
@@ -236,12 +236,12 @@ TEST(Extremes, ApertureScaleDoesNotChangeTheCaustic) {
     // (irradiance times 1/k^2).
     const Scene base =
         test::flatScene(MaterialType::Refractive, LightType::Point, 50, 12, 200, -100, 75, 64);
-    const BSplineSurface s0 = wavy(base, 0.5, 7);
+    const Surface s0 = wavy(base, 0.5, 7);
     const Rendered ref = renderFlux(base, s0);
     for (double k : {0.01, 100.0}) {  // 1 mm and 10 m apertures
         Scene sc = test::flatScene(MaterialType::Refractive, LightType::Point, 50 * k, 12, 200 * k,
                                    -100 * k, 75 * k, 64);
-        BSplineSurface s(sc.surface.aperture, 12, 12, {});
+        Surface s(sc.surface.aperture, 12, 12, {});
         for (std::size_t i = 0; i < s.heightsMm().size(); ++i)
             s.heightsMm()[i] = s0.heightsMm()[i] * k;
         const Rendered img = renderFlux(sc, s);
@@ -255,7 +255,7 @@ TEST(Extremes, ApertureFarFromTheOriginKeepsItsPrecision) {
     // The same 100 mm scene moved 10 m sideways: the image must not change.
     const Scene base =
         test::flatScene(MaterialType::Refractive, LightType::Point, 50, 12, 200, -100, 75, 64);
-    const BSplineSurface s0 = wavy(base, 0.5, 7);
+    const Surface s0 = wavy(base, 0.5, 7);
     const Rendered ref = renderFlux(base, s0);
     Scene moved = base;
     const double dx = 1e4, dy = -7e3;
@@ -265,7 +265,7 @@ TEST(Extremes, ApertureFarFromTheOriginKeepsItsPrecision) {
     moved.receiver.x1Mm += dx;
     moved.receiver.y0Mm += dy;
     moved.receiver.y1Mm += dy;
-    const BSplineSurface s(moved.surface.aperture, 12, 12, s0.heightsMm());
+    const Surface s(moved.surface.aperture, 12, 12, s0.heightsMm());
     const Rendered img = renderFlux(moved, s);
     EXPECT_TRUE(img.finite);
     EXPECT_LT(test::relativeL2(img.fluxW, ref.fluxW), 1e-4);
@@ -286,7 +286,7 @@ TEST(Extremes, HeightReliefFromMicrometresToKilometres) {
         scene.surface.init.focalLengthMm = (w / 2) * (w / 2) / (4 * sag);  // sag at the edge
         scene.surface.init.vertexZMm = 0;
         scene.receiver.zMm = 4 * sag + 10 * w;
-        const BSplineSurface s = makeInitialSurface(scene.surface);
+        const Surface s = makeInitialSurface(scene.surface);
         EXPECT_NEAR(incidentW(scene, s) / flatApertureFluxW(scene, 0.0), 1.0, 1e-5) << sagWidths;
         const Rendered img = renderFlux(scene, s);
         EXPECT_TRUE(img.finite) << sagWidths;
@@ -304,7 +304,7 @@ TEST(Extremes, SurfaceFarAboveTheOriginKeepsItsPrecision) {
     // float arithmetic runs in a frame near the surface, so the image does not change.
     const Scene base =
         test::flatScene(MaterialType::Refractive, LightType::Point, 50, 12, 200, -100, 75, 64);
-    const BSplineSurface s0 = wavy(base, 0.5, 9);
+    const Surface s0 = wavy(base, 0.5, 9);
     const Rendered ref = renderFlux(base, s0);
     const double dz = 1e5;
     Scene lifted = base;
@@ -312,7 +312,7 @@ TEST(Extremes, SurfaceFarAboveTheOriginKeepsItsPrecision) {
     lifted.receiver.zMm += dz;
     std::vector<double> h = s0.heightsMm();
     for (double& z : h) z += dz;
-    const BSplineSurface s(lifted.surface.aperture, 12, 12, h);
+    const Surface s(lifted.surface.aperture, 12, 12, h);
     const Rendered img = renderFlux(lifted, s);
     EXPECT_TRUE(img.finite);
     EXPECT_NEAR(img.totalW / ref.totalW, 1.0, 1e-6);
@@ -325,7 +325,7 @@ TEST(Extremes, ControlGridsFrom4To256ConserveFlux) {
     for (int n : {4, 256}) {
         Scene scene =
             test::flatScene(MaterialType::Refractive, LightType::Point, 40, n, 60, -80, 400, 128);
-        const BSplineSurface s = makeInitialSurface(scene.surface);
+        const Surface s = makeInitialSurface(scene.surface);
         const int samples = n == 4 ? 65536 : 64;  // about 4 million samples either way
         const Rendered img = renderFlux(scene, s, samples);
         EXPECT_TRUE(img.finite);
@@ -342,7 +342,7 @@ TEST(Extremes, ControlGridDoesNotChangeAParaboloidsCaustic) {
             test::flatScene(MaterialType::Reflective, LightType::Point, 40, n, 60, 150, 200, 32);
         scene.surface.init.kind = SurfaceInitKind::Paraboloid;
         scene.surface.init.focalLengthMm = 200;
-        const BSplineSurface s = makeInitialSurface(scene.surface);
+        const Surface s = makeInitialSurface(scene.surface);
         const Rendered img = renderFlux(scene, s, n == 4 ? 65536 : 64);
         EXPECT_TRUE(img.finite);
         if (ref.empty())
@@ -362,7 +362,7 @@ TEST(Extremes, ReceiversFromOnePixelTo4096SquaredConserveFlux) {
     for (int res : {1, 4096}) {
         Scene scene =
             test::flatScene(MaterialType::Refractive, LightType::Point, 40, 4, 60, -80, 400, res);
-        const BSplineSurface s = makeInitialSurface(scene.surface);
+        const Surface s = makeInitialSurface(scene.surface);
         for (SplatKind splat : {SplatKind::Nearest, SplatKind::Bilinear}) {
             if (res == 1 && splat == SplatKind::Bilinear) continue;
             const Rendered img = renderFlux(scene, s, 65536, splat);
@@ -378,7 +378,7 @@ TEST(Extremes, ReceiversFromOnePixelTo4096SquaredConserveFlux) {
 TEST(Extremes, AllZeroTargetIsAnInputError) {
     Scene scene =
         test::flatScene(MaterialType::Refractive, LightType::Point, 50, 8, 200, -100, 75, 32);
-    const BSplineSurface s = wavy(scene, 0.5, 1);
+    const Surface s = wavy(scene, 0.5, 1);
     CpuRenderer r(scene, s.grid(), RenderSettings::fromScene(scene.render));
     DesignConfig config;
     config.spsa.iterations = 2;
@@ -394,7 +394,7 @@ TEST(Extremes, SingleBrightPixelTargetGivesFiniteDesign) {
         test::flatScene(MaterialType::Refractive, LightType::Point, 50, 8, 200, -100, 75, 32);
     scene.render.samplesPerPatch = 256;
     scene.render.splat = SplatKind::Bilinear;
-    const BSplineSurface s = makeInitialSurface(scene.surface);
+    const Surface s = makeInitialSurface(scene.surface);
     CpuRenderer r(scene, s.grid(), RenderSettings::fromScene(scene.render));
     DesignConfig config;
     config.spsa.iterations = 20;

@@ -13,7 +13,7 @@ namespace caustic {
 namespace {
 
 double receiverFluxW(const Scene& scene, SplatKind splat) {
-    const BSplineSurface s = makeInitialSurface(scene.surface);
+    const Surface s = makeInitialSurface(scene.surface);
     RenderSettings rs = RenderSettings::fromScene(scene.render);
     rs.splat = splat;
     CpuRenderer r(scene, s.grid(), rs);
@@ -62,7 +62,7 @@ TEST(Flux, IncidentFluxMatchesTheClosedForm) {
     Scene scene =
         test::flatScene(MaterialType::Refractive, LightType::Point, 25, 8, 30, -50, 300, 64);
     scene.light.positionMm = {7, -4, 30};  // off-centre
-    const BSplineSurface s = makeInitialSurface(scene.surface);
+    const Surface s = makeInitialSurface(scene.surface);
     CpuRenderer r(scene, s.grid(), RenderSettings::fromScene(scene.render));
     EXPECT_NEAR(r.incidentFluxW(s.heightsMm().data()) / flatApertureFluxW(scene, 0.0), 1.0, 1e-4);
 }

@@ -8,7 +8,7 @@
 #include <functional>
 #include <random>
 
-#include "caustic/bspline.h"
+#include "caustic/surface.h"
 #include "caustic/lbfgs.h"
 #include "caustic/subspace.h"
 #include "test_vectors.h"
@@ -36,13 +36,13 @@ TEST(Subspace, FineSurfaceFollowsTheCoarseOne) {
     // exactly for a plane (the quasi-interpolant reproduces it), closely for a smooth bump.
     const Aperture ap{-40, 40, -30, 30};
     const int n = 34, m = 8;
-    BSplineSurface coarse(ap, m, m, std::vector<double>(m * m, 0.0));
+    Surface coarse(ap, m, m, std::vector<double>(m * m, 0.0));
     const CoarseSubspace q(n, n, m, m);
     auto check = [&](auto f, double tol) {
         coarse.fitFunction(f);
         std::vector<double> h(n * n);
         q.apply(coarse.heightsMm().data(), h.data());
-        const BSplineSurface fine(ap, n, n, h);
+        const Surface fine(ap, n, n, h);
         double worst = 0, scale = 0;
         for (double x = -40; x <= 40; x += 2.5)
             for (double y = -30; y <= 30; y += 2.5) {

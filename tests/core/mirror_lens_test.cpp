@@ -20,7 +20,7 @@ TEST(Mirror, ParaboloidWithLightAtFocusCollimates) {
     scene.surface.init.kind = SurfaceInitKind::Paraboloid;
     scene.surface.init.vertexZMm = 0;
     scene.surface.init.focalLengthMm = f;
-    const BSplineSurface s = makeInitialSurface(scene.surface);
+    const Surface s = makeInitialSurface(scene.surface);
     CpuRenderer r(scene, s.grid(), RenderSettings::fromScene(scene.render));
     const Image img = r.render(s);
     const double px = 2 * half / res;
@@ -59,8 +59,8 @@ Scene tiltedPlane(double n1, double n2, double zr, double half, int res) {
     return scene;
 }
 
-BSplineSurface tiltedSurface(const Scene& scene, double alphaRad) {
-    BSplineSurface s = makeInitialSurface(scene.surface);
+Surface tiltedSurface(const Scene& scene, double alphaRad) {
+    Surface s = makeInitialSurface(scene.surface);
     s.fitFunction([&](double x, double) { return x * std::tan(alphaRad); });
     return s;
 }
@@ -70,7 +70,7 @@ TEST(Lens, TiltedFlatRefractorDeflectsAsSnellSays) {
         const double alpha = alphaDeg * kPi / 180, n1 = 1.0, n2 = 1.5, zr = -60, half = 60;
         const int res = 480;  // 0.25 mm pixels
         const Scene scene = tiltedPlane(n1, n2, zr, half, res);
-        const BSplineSurface s = tiltedSurface(scene, alpha);
+        const Surface s = tiltedSurface(scene, alpha);
         CpuRenderer r(scene, s.grid(), RenderSettings::fromScene(scene.render));
         const Image img = r.render(s);
         const double delta = alpha - std::asin(n1 * std::sin(alpha) / n2);
@@ -106,7 +106,7 @@ TEST(Lens, NothingArrivesBeyondTheCriticalAngle) {
     for (double offset : {-0.02, 0.02}) {
         const double alpha = crit + offset;
         const Scene scene = tiltedPlane(n1, n2, -40, 2000, 200);
-        const BSplineSurface s = tiltedSurface(scene, alpha);
+        const Surface s = tiltedSurface(scene, alpha);
         CpuRenderer r(scene, s.grid(), RenderSettings::fromScene(scene.render));
         const double received = r.render(s).sum() * scene.receiver.pixelAreaMm2();
         const double incident = r.incidentFluxW(s.heightsMm().data());

@@ -62,15 +62,15 @@ TEST(Multires, MeanPreservingKeepsTheApertureMeanHeight) {
     double sum = 0;
     for (double v : w) sum += v;
     EXPECT_NEAR(sum, 1.0, 1e-12);
+    const Aperture ap{-10, 30, 0, 20};
     const MeanPreservingParametrization p(
-        nx, ny,
+        Surface(ap, nx, ny, {}).grid(),
         std::make_unique<MultiresParametrization>(nx, ny, std::vector<MultiresLevel>{{3, 2.0}}));
     std::vector<double> theta0(nx * ny), u(p.dimension());
     for (int i = 0; i < nx * ny; ++i) theta0[i] = 0.2 * std::sin(0.9 * i);
     for (int i = 0; i < p.dimension(); ++i) u[i] = std::cos(1.7 * i) + 0.5;  // not zero-mean
-    const Aperture ap{-10, 30, 0, 20};
-    const BSplineSurface start(ap, nx, ny, theta0), moved(ap, nx, ny, p.apply(theta0, u));
-    const BSplineSurface flat(ap, nx, ny, {});
+    const Surface start(ap, nx, ny, theta0), moved(ap, nx, ny, p.apply(theta0, u));
+    const Surface flat(ap, nx, ny, {});
     // The mean over the aperture (100 x 100 cell centres, so up to quadrature error) stays.
     EXPECT_NEAR(geometryError(moved, flat, 400).meanOffsetMm,
                 geometryError(start, flat, 400).meanOffsetMm, 1e-5);
@@ -117,7 +117,7 @@ TEST(Spsa, ResamplingAveragesASamplingBiasOut) {
 TEST(Renderer, ReseededPatternsKeepTheFluxAndTheBasePatternReturns) {
     Scene scene =
         test::flatScene(MaterialType::Refractive, LightType::Point, 30, 8, 100, -60, 300, 64);
-    const BSplineSurface s = makeInitialSurface(scene.surface);
+    const Surface s = makeInitialSurface(scene.surface);
     CpuRenderer r(scene, s.grid(), RenderSettings::fromScene(scene.render));
     const Image base = r.render(s);
     r.setSampleSeed(12345);

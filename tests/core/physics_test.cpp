@@ -16,7 +16,7 @@
 namespace caustic {
 namespace {
 
-std::vector<double> renderFlux(const Scene& scene, const BSplineSurface& s, int samples = 1024,
+std::vector<double> renderFlux(const Scene& scene, const Surface& s, int samples = 1024,
                                SplatKind splat = SplatKind::Bilinear) {
     RenderSettings rs;
     rs.sampler = makeSamplerParams(Sampler::Hammersley, samples, 0);
@@ -67,7 +67,7 @@ TEST(Physics, NeutralPhysicsReproducesThePapersModel) {
     Scene scene =
         test::flatScene(MaterialType::Refractive, LightType::Point, 50, 12, 200, -100, 75, 64);
     scene.material.ior = scene.material.iorOutside;
-    const BSplineSurface s = wavy(scene, 0.5, 3);
+    const Surface s = wavy(scene, 0.5, 3);
     const std::vector<double> paper = renderFlux(scene, s);
     scene.material.fresnel = true;
     ASSERT_TRUE(makePhysicsParams(scene).any());
@@ -78,7 +78,7 @@ TEST(Physics, FresnelAtNormalIncidenceTransmitsTheClosedForm) {
     // A refractor transmits 1 - ((n1 - n2) / (n1 + n2))^2, a bare dielectric reflects the rest.
     Scene scene = obliqueBeam(0, 20);
     scene.material.fresnel = true;
-    const BSplineSurface s = makeInitialSurface(scene.surface);
+    const Surface s = makeInitialSurface(scene.surface);
     const double r0 = std::pow((1.0 - 1.5) / (1.0 + 1.5), 2);
     const double through = flatApertureFluxW(scene, 0.0);
     EXPECT_NEAR(total(renderFlux(scene, s)) / through, 1 - r0, 1e-5);
@@ -92,7 +92,7 @@ TEST(Physics, FresnelAtNormalIncidenceTransmitsTheClosedForm) {
 TEST(Physics, FresnelAtSixtyDegreesTransmitsTheClosedForm) {
     Scene scene = obliqueBeam(60, 20);
     scene.material.fresnel = true;
-    const BSplineSurface s = makeInitialSurface(scene.surface);
+    const Surface s = makeInitialSurface(scene.surface);
     const double ti = 60 * kPi / 180, tt = std::asin(std::sin(ti) / 1.5);
     const double rs = std::pow(std::sin(ti - tt) / std::sin(ti + tt), 2);
     const double rp = std::pow(std::tan(ti - tt) / std::tan(ti + tt), 2);
@@ -105,7 +105,7 @@ TEST(Physics, AbsorptionFollowsBeerLambertOverThePath) {
     const double alpha = 0.004, depth = 100;
     Scene scene = obliqueBeam(40, depth);
     scene.material.absorptionPerMm = alpha;
-    const BSplineSurface s = makeInitialSurface(scene.surface);
+    const Surface s = makeInitialSurface(scene.surface);
     const double tt = std::asin(std::sin(40 * kPi / 180) / 1.5);
     const double expected = std::exp(-alpha * depth / std::cos(tt));  // 0.63
     EXPECT_NEAR(total(renderFlux(scene, s)) / flatApertureFluxW(scene, 0.0), expected, 1e-5);
@@ -115,7 +115,7 @@ TEST(Physics, OneWavelengthIsTheCauchyIndex) {
     // Dispersion with a single wavelength renders as the scene with n(lambda) as its index.
     Scene scene =
         test::flatScene(MaterialType::Refractive, LightType::Point, 50, 12, 200, -100, 75, 64);
-    const BSplineSurface s = wavy(scene, 0.5, 5);
+    const Surface s = wavy(scene, 0.5, 5);
     Scene blue = scene;
     blue.material.cauchyBUm2 = 0.0042;
     blue.material.wavelengthsNm = {450};
@@ -134,7 +134,7 @@ TEST(Physics, WavelengthsShareTheFluxEqually) {
     Scene scene =
         test::flatScene(MaterialType::Refractive, LightType::Point, 50, 8, 200, -100, 75, 32);
     scene.material.cauchyBUm2 = 0.1;  // strong, so that the two images differ clearly
-    const BSplineSurface s = wavy(scene, 3.0, 7);
+    const Surface s = wavy(scene, 3.0, 7);
     std::vector<std::vector<double>> mono;
     for (double nm : {450.0, 650.0}) {
         Scene m = scene;
@@ -166,7 +166,7 @@ TEST(Physics, VectorisedAndScalarPhysicsLoopsGiveTheSameImage) {
                 scene.material.cauchyBUm2 = 0.0042;
                 scene.material.wavelengthsNm = {450, 550, 650};
             }
-            const BSplineSurface s = wavy(scene, 0.5, 5);
+            const Surface s = wavy(scene, 0.5, 5);
             Scene scalar = scene;
             scalar.light.radiusMm = 1e-30;
             const std::vector<double> a = renderFlux(scene, s), b = renderFlux(scalar, s);
@@ -189,7 +189,7 @@ TEST(Physics, ExtendedSourceKeepsTheFluxAndBlursTheShadow) {
     Scene scene =
         test::flatScene(MaterialType::Refractive, LightType::Point, 50, 12, 25, -20, 300, 120);
     scene.material.ior = scene.material.iorOutside;
-    const BSplineSurface s = makeInitialSurface(scene.surface);
+    const Surface s = makeInitialSurface(scene.surface);
     auto outside = [&](const std::vector<double>& f) {  // flux beyond [-90, 90]^2 (pixel edges)
         double o = 0;
         for (int y = 0; y < 120; ++y)

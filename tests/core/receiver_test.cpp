@@ -16,7 +16,7 @@
 namespace caustic {
 namespace {
 
-std::vector<double> renderOf(const Scene& scene, const BSplineSurface& s) {
+std::vector<double> renderOf(const Scene& scene, const Surface& s) {
     CpuRenderer r(scene, s.grid(), RenderSettings::fromScene(scene.render));
     return r.render(s).pixels;
 }
@@ -59,7 +59,7 @@ TEST(Receiver, ZPlaneAsAnOrientedPlaneRendersTheSameBits) {
         o.receiver.oriented = true;
         o.receiver.plane.originMm = {0, 0, z.receiver.zMm};
         o.receiver.zMm = 12345;  // unused by an oriented plane
-        const BSplineSurface s = test::wavy(z, 0.5, 3);
+        const Surface s = test::wavy(z, 0.5, 3);
         const std::vector<double> a = renderOf(z, s), b = renderOf(o, s);
         ASSERT_GT(sum(a), 0);
         EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(double)), 0)
@@ -75,7 +75,7 @@ TEST(Receiver, ShiftedOriginAndFlippedNormalGiveTheSameImage) {
         for (MaterialType m : {MaterialType::Refractive, MaterialType::Reflective}) {
             const Scene z = sceneFor(l, m, SplatKind::Bilinear);
             const Receiver& rz = z.receiver;
-            const BSplineSurface s = test::wavy(z, 0.5, 3);
+            const Surface s = test::wavy(z, 0.5, 3);
             const std::vector<double> ref = renderOf(z, s);
 
             Scene shifted = z;
@@ -120,7 +120,7 @@ TEST(Receiver, LargeTiltedPlaneCatchesAllTheFlux) {
         t.receiver = test::tiltedReceiver({0, 0, c.zPlane}, 40, 2000, 256);
         for (SplatKind splat : {SplatKind::Nearest, SplatKind::Bilinear}) {
             z.render.splat = t.render.splat = splat;
-            const BSplineSurface s = makeInitialSurface(z.surface);
+            const Surface s = makeInitialSurface(z.surface);
             const double onZ = sum(renderOf(z, s)) * z.receiver.pixelAreaMm2();
             const double onTilted = sum(renderOf(t, s)) * t.receiver.pixelAreaMm2();
             const double expected =
@@ -143,7 +143,7 @@ TEST(Receiver, TiltedIrradianceIsTheMirrorImageSourcesCosineLaw) {
     scene.receiver = test::tiltedReceiver({0, 0, 150}, 40, 60, 48);
     scene.render.samplesPerPatch = 65536;
     scene.render.splat = SplatKind::Bilinear;
-    const BSplineSurface s = makeInitialSurface(scene.surface);
+    const Surface s = makeInitialSurface(scene.surface);
     const std::vector<double> img = renderOf(scene, s);
     const Receiver& rc = scene.receiver;
     const ReceiverAxes ax = rc.axes();

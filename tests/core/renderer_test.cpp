@@ -26,7 +26,7 @@ TEST(Renderer, ThreadCountDoesNotChangeTheImage) {
     for (SplatKind splat : {SplatKind::Nearest, SplatKind::Bilinear}) {
         Scene scene = waterLike();
         scene.render.splat = splat;
-        const BSplineSurface s = wavy(scene, 1.0, 4);
+        const Surface s = wavy(scene, 1.0, 4);
         const RenderSettings rs = RenderSettings::fromScene(scene.render);
         CpuRenderer one(scene, s.grid(), rs, 1);
         const Image ref = one.render(s);
@@ -51,7 +51,7 @@ TEST(Renderer, SameSeedSameImageOtherSeedOtherImage) {
     Scene scene = waterLike();
     scene.render.sampler = Sampler::Random;
     scene.render.samplesPerPatch = 512;
-    const BSplineSurface s = wavy(scene, 1.0, 4);
+    const Surface s = wavy(scene, 1.0, 4);
     auto renderWith = [&](unsigned seed) {
         scene.render.seed = seed;
         CpuRenderer r(scene, s.grid(), RenderSettings::fromScene(scene.render));
@@ -63,7 +63,7 @@ TEST(Renderer, SameSeedSameImageOtherSeedOtherImage) {
 
 TEST(Renderer, BatchEqualsOneByOne) {
     const Scene scene = waterLike();
-    const BSplineSurface a = wavy(scene, 1.0, 1), b = wavy(scene, 1.0, 2);
+    const Surface a = wavy(scene, 1.0, 1), b = wavy(scene, 1.0, 2);
     CpuRenderer r(scene, a.grid(), RenderSettings::fromScene(scene.render));
     std::vector<double> both(a.heightsMm());
     both.insert(both.end(), b.heightsMm().begin(), b.heightsMm().end());
@@ -84,11 +84,11 @@ TEST(Renderer, BilinearImageIsContinuousInTheHeights) {
     // the nearest splat it is a sum of whole-sample jumps.
     Scene scene = waterLike();
     scene.render.splat = SplatKind::Bilinear;
-    BSplineSurface s = wavy(scene, 1.0, 8);
+    Surface s = wavy(scene, 1.0, 8);
     CpuRenderer r(scene, s.grid(), RenderSettings::fromScene(scene.render));
     const Image base = r.render(s);
     auto changePerMm = [&](double dh) {
-        BSplineSurface t = s;
+        Surface t = s;
         t.heightsMm()[5 * 12 + 6] += dh;
         const Image img = r.render(t);
         double l1 = 0;
@@ -104,7 +104,7 @@ TEST(Renderer, BilinearImageIsContinuousInTheHeights) {
 TEST(Renderer, NonFlatSurfaceConservesFluxOnALargeReceiver) {
     Scene scene = waterLike();
     scene.receiver = {-100, -2000, 2000, -2000, 2000, 256, 256};
-    const BSplineSurface s = wavy(scene, 2.0, 9);
+    const Surface s = wavy(scene, 2.0, 9);
     CpuRenderer r(scene, s.grid(), RenderSettings::fromScene(scene.render));
     const double received = r.render(s).sum() * scene.receiver.pixelAreaMm2();
     EXPECT_NEAR(received / r.incidentFluxW(s.heightsMm().data()), 1.0, 1e-6);
@@ -116,7 +116,7 @@ TEST(Renderer, JacobianGramIsTheProductOfRenderedCentralDifferences) {
     Scene scene =
         test::flatScene(MaterialType::Refractive, LightType::Point, 10, 7, 40, -20, 15, 32);
     scene.render.samplesPerPatch = 256;
-    const BSplineSurface s = wavy(scene, 0.3, 5);
+    const Surface s = wavy(scene, 0.3, 5);
     CpuRenderer r(scene, s.grid(), RenderSettings::fromScene(scene.render), 1);
     const int p = s.controlCount();
     const double h = 1e-3;

@@ -249,12 +249,12 @@ TEST(SceneIo, SurfaceFileRoundTripsExactly) {
         fs::temp_directory_path() / ("caustic_scene_io_test_" + std::to_string(::getpid()));
     fs::create_directories(dir);
     const LoadedScene ls = parseScene(validScene(), "scene.json");
-    BSplineSurface s = initialSurface(ls.scene);
+    Surface s = initialSurface(ls.scene);
     for (std::size_t i = 0; i < s.heightsMm().size(); ++i)
         s.heightsMm()[i] = std::sin(0.37 * double(i)) / 3.0;
     const std::string path = (dir / "surface.json").string();
     saveSurface(s, path);
-    const BSplineSurface t = loadSurface(path);
+    const Surface t = loadSurface(path);
     EXPECT_EQ(t.heightsMm(), s.heightsMm());  // bit for bit: JSON keeps 17 digits
     EXPECT_EQ(t.nx(), 12);
     checkSurfaceFitsScene(t, ls.scene, path);
@@ -262,8 +262,8 @@ TEST(SceneIo, SurfaceFileRoundTripsExactly) {
 
 TEST(SceneIo, SurfaceThatDoesNotFitTheSceneIsRejected) {
     const LoadedScene ls = parseScene(validScene(), "scene.json");
-    BSplineSurface wrongGrid({-50, 50, -50, 50}, 10, 12, {});
-    BSplineSurface wrongAperture({-50, 40, -50, 50}, 12, 12, {});
+    Surface wrongGrid({-50, 50, -50, 50}, 10, 12, {});
+    Surface wrongAperture({-50, 40, -50, 50}, 12, 12, {});
     try {
         checkSurfaceFitsScene(wrongGrid, ls.scene, "s.json");
         FAIL();

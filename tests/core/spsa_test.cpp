@@ -107,7 +107,7 @@ TEST(Spsa, AveragedGradientMatchesFiniteDifferencesOfTheCausticObjective) {
         test::flatScene(MaterialType::Refractive, LightType::Point, 20, 6, 80, -40, 40, 32);
     scene.render.splat = SplatKind::Bilinear;
     scene.render.samplesPerPatch = 1024;
-    BSplineSurface truth = makeInitialSurface(scene.surface);
+    Surface truth = makeInitialSurface(scene.surface);
     for (std::size_t i = 0; i < truth.heightsMm().size(); ++i)
         truth.heightsMm()[i] = 0.4 * std::sin(1.7 * double(i));
     CpuRenderer r(scene, truth.grid(), RenderSettings::fromScene(scene.render), 2);

@@ -43,7 +43,7 @@ TEST(Backend, AutoIsCudaExactlyWhenADeviceIsUsable) {
 TEST(Backend, FactoryBuildsTheRendererItNames) {
     const Scene scene =
         test::flatScene(MaterialType::Refractive, LightType::Point, 10, 6, 50, -20, 20, 16);
-    const BSplineSurface s = makeInitialSurface(scene.surface);
+    const Surface s = makeInitialSurface(scene.surface);
     const RenderSettings rs = RenderSettings::fromScene(scene.render);
     EXPECT_EQ(makeRenderer(scene, s.grid(), rs, Backend::Cpu)->name(), "cpu");
     auto autoRenderer = makeRenderer(scene, s.grid(), rs, Backend::Auto);
@@ -59,7 +59,7 @@ TEST(Backend, CudaRefusesOptionalPhysicsAndAutoPicksTheCpu) {
     Scene scene =
         test::flatScene(MaterialType::Refractive, LightType::Point, 50, 8, 200, -100, 75, 16);
     scene.material.absorptionPerMm = 0.01;
-    const BSplineSurface s = makeInitialSurface(scene.surface);
+    const Surface s = makeInitialSurface(scene.surface);
     const RenderSettings rs = RenderSettings::fromScene(scene.render);
     try {
         makeRenderer(scene, s.grid(), rs, Backend::Cuda);

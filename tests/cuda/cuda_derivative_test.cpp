@@ -60,7 +60,7 @@ class CudaDerivative : public ::testing::TestWithParam<DerivativeCase> {};
 TEST_P(CudaDerivative, ProductsMatchTheCpu) {
     SKIP_WITHOUT_GPU();
     const Scene& scene = GetParam().scene;
-    const BSplineSurface s = test::wavy(scene, 0.5, 4);
+    const Surface s = test::wavy(scene, 0.5, 4);
     const RenderSettings rs = RenderSettings::fromScene(scene.render);
     CpuRenderer cpu(scene, s.grid(), rs);
     CudaRenderer gpu(scene, s.grid(), rs);
@@ -84,7 +84,7 @@ TEST_P(CudaDerivative, ProductsMatchTheCpu) {
 TEST_P(CudaDerivative, SameBitsOnEveryRun) {
     SKIP_WITHOUT_GPU();
     const Scene& scene = GetParam().scene;
-    const BSplineSurface s = test::wavy(scene, 0.5, 5);
+    const Surface s = test::wavy(scene, 0.5, 5);
     CudaRenderer gpu(scene, s.grid(), RenderSettings::fromScene(scene.render));
     const std::size_t p = s.controlCount(), px = scene.receiver.pixelCount();
     const std::vector<double> v = randomVector(p, 3), w = randomVector(px, 4);

@@ -19,7 +19,7 @@ namespace {
 
 using caustic::test::wavy;
 
-void expectParity(const Scene& scene, const BSplineSurface& s, double tol) {
+void expectParity(const Scene& scene, const Surface& s, double tol) {
     RenderSettings rs = RenderSettings::fromScene(scene.render);
     CpuRenderer cpu(scene, s.grid(), rs);
     CudaRenderer gpu(scene, s.grid(), rs);

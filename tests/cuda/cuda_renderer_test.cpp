@@ -38,9 +38,9 @@ Scene sceneFor(LightType light, MaterialType material) {
     return s;
 }
 
-std::vector<double> concat(const std::vector<BSplineSurface>& ss) {
+std::vector<double> concat(const std::vector<Surface>& ss) {
     std::vector<double> h;
-    for (const BSplineSurface& s : ss)
+    for (const Surface& s : ss)
         h.insert(h.end(), s.heightsMm().begin(), s.heightsMm().end());
     return h;
 }
@@ -71,7 +71,7 @@ TEST_P(CudaParity, ImageMatchesTheCpuRenderer) {
     scene.render.samplesPerPatch = 1024;
     scene.render.seed = 17;
     const RenderSettings rs = RenderSettings::fromScene(scene.render);
-    const BSplineSurface s = wavy(scene, 0.5, 3);
+    const Surface s = wavy(scene, 0.5, 3);
     CpuRenderer cpu(scene, s.grid(), rs);
     CudaRenderer gpu(scene, s.grid(), rs);
     const std::int64_t px = scene.receiver.pixelCount();
@@ -116,7 +116,7 @@ TEST(CudaRenderer, TiltedReceiverMatchesTheCpuRenderer) {
                 scene.render.splat = splat;
                 scene.render.samplesPerPatch = 1024;
                 const RenderSettings rs = RenderSettings::fromScene(scene.render);
-                const BSplineSurface s = wavy(scene, 0.5, 3);
+                const Surface s = wavy(scene, 0.5, 3);
                 CpuRenderer cpu(scene, s.grid(), rs);
                 CudaRenderer gpu(scene, s.grid(), rs);
                 const std::int64_t px = scene.receiver.pixelCount();
@@ -140,7 +140,7 @@ TEST(CudaRenderer, ReseededPatternMatchesTheCpuAndResetsToTheBase) {
         scene.render.samplesPerPatch = 512;
         scene.render.splat = SplatKind::Bilinear;
         const RenderSettings rs = RenderSettings::fromScene(scene.render);
-        const BSplineSurface s = wavy(scene, 0.5, 5);
+        const Surface s = wavy(scene, 0.5, 5);
         CpuRenderer cpu(scene, s.grid(), rs);
         CudaRenderer gpu(scene, s.grid(), rs);
         const std::int64_t px = scene.receiver.pixelCount();
@@ -163,7 +163,7 @@ TEST(CudaRenderer, BatchedEqualsOneByOneBitForBit) {
     Scene scene = sceneFor(LightType::Point, MaterialType::Refractive);
     scene.render.splat = SplatKind::Bilinear;
     const RenderSettings rs = RenderSettings::fromScene(scene.render);
-    std::vector<BSplineSurface> ss;
+    std::vector<Surface> ss;
     for (unsigned i = 0; i < 7; ++i) ss.push_back(wavy(scene, 0.3 + 0.1 * i, 100 + i));
     const std::int64_t px = scene.receiver.pixelCount();
     CudaRenderer gpu(scene, ss[0].grid(), rs);
@@ -185,7 +185,7 @@ void expectAllPathsAgree(Scene scene, int samplesPerPatch) {
         scene.render.splat = splat;
         scene.render.samplesPerPatch = samplesPerPatch;
         const RenderSettings rs = RenderSettings::fromScene(scene.render);
-        const BSplineSurface s = wavy(scene, 1.0, 9);
+        const Surface s = wavy(scene, 1.0, 9);
         const std::int64_t px = scene.receiver.pixelCount();
         std::vector<double> ref(px);
         CudaRendererOptions plain;
@@ -237,7 +237,7 @@ TEST(CudaRenderer, TraceLaunchShapeCountsTheBlocksItLaunches) {
     Scene scene = sceneFor(LightType::Point, MaterialType::Refractive);
     scene.render.samplesPerPatch = 3000;
     const RenderSettings rs = RenderSettings::fromScene(scene.render);
-    const BSplineSurface s = wavy(scene, 1.0, 9);
+    const Surface s = wavy(scene, 1.0, 9);
     const long long patches = s.grid().patchCount();
     for (int tile : {256, 512, 2048}) {
         CudaRendererOptions o;
@@ -278,7 +278,7 @@ TEST(CudaRenderer, SameInputSameBitsAcrossCallsAndRenderers) {
     Scene scene = sceneFor(LightType::Directional, MaterialType::Refractive);
     scene.render.sampler = Sampler::Random;
     const RenderSettings rs = RenderSettings::fromScene(scene.render);
-    const BSplineSurface s = wavy(scene, 0.8, 4);
+    const Surface s = wavy(scene, 0.8, 4);
     const std::int64_t px = scene.receiver.pixelCount();
     CudaRenderer a(scene, s.grid(), rs), b(scene, s.grid(), rs);
     std::vector<double> x(px), y(px), z(px);
@@ -296,8 +296,8 @@ TEST(CudaRenderer, MseMatchesTheCpuRendererForEveryCandidate) {
         scene.render.splat = splat;
         scene.render.samplesPerPatch = 512;
         const RenderSettings rs = RenderSettings::fromScene(scene.render);
-        const BSplineSurface t = wavy(scene, 0.5, 1);
-        std::vector<BSplineSurface> ss;
+        const Surface t = wavy(scene, 0.5, 1);
+        std::vector<Surface> ss;
         for (unsigned i = 0; i < 5; ++i) ss.push_back(wavy(scene, 0.5, 200 + i));
         ss.push_back(t);  // the target's own surface
         CpuRenderer cpu(scene, t.grid(), rs);
@@ -331,7 +331,7 @@ TEST(CudaRenderer, ConservesFluxLikeTheCpuOnALargeReceiver) {
     Scene scene = sceneFor(LightType::Point, MaterialType::Refractive);
     scene.receiver = {-100, -2000, 2000, -2000, 2000, 256, 256};
     const RenderSettings rs = RenderSettings::fromScene(scene.render);
-    const BSplineSurface s = wavy(scene, 2.0, 9);
+    const Surface s = wavy(scene, 2.0, 9);
     CpuRenderer cpu(scene, s.grid(), rs);
     CudaRenderer gpu(scene, s.grid(), rs);
     std::vector<double> img(scene.receiver.pixelCount());
@@ -370,7 +370,7 @@ TEST(CudaRenderer, DeviceSideMseEqualsHostMse) {
     SKIP_WITHOUT_GPU();
     const Scene scene = sceneFor(LightType::Point, MaterialType::Refractive);
     const RenderSettings rs = RenderSettings::fromScene(scene.render);
-    const BSplineSurface t = wavy(scene, 0.5, 1), c = wavy(scene, 0.5, 2);
+    const Surface t = wavy(scene, 0.5, 1), c = wavy(scene, 0.5, 2);
     CudaRenderer gpu(scene, t.grid(), rs);
     std::vector<double> target(scene.receiver.pixelCount());
     gpu.render(t.heightsMm().data(), 1, target.data());
@@ -390,7 +390,7 @@ TEST(CudaRenderer, JacobianGramEqualsTheHostProductOfItsImages) {
     Scene scene =
         test::flatScene(MaterialType::Refractive, LightType::Point, 10, 6, 40, -20, 15, 1024);
     scene.render.samplesPerPatch = 4096;
-    const BSplineSurface s = wavy(scene, 0.3, 6);
+    const Surface s = wavy(scene, 0.3, 6);
     CudaRenderer r(scene, s.grid(), RenderSettings::fromScene(scene.render));
     const int p = s.controlCount();
     std::vector<double> device(std::size_t(p) * p), host(device.size());

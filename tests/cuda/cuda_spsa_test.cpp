@@ -25,7 +25,7 @@ using caustic::test::wavy;
 struct Problem {
     Scene scene;
     RenderSettings settings;
-    BSplineSurface truth, start;
+    Surface truth, start;
     Image target;
 };
 

@@ -24,8 +24,8 @@ struct BoundStats {
 };
 
 template <LightType L, MaterialType M>
-BoundStats checkBound(const Scene& scene, const BSplineSurface& s, int n) {
-    const BSplineGrid& g = s.grid();
+BoundStats checkBound(const Scene& scene, const Surface& s, int n) {
+    const SurfaceGrid& g = s.grid();
     const TraceParams p = makeTraceParams(scene, g, n);
     const SamplerParams sp = makeSamplerParams(Sampler::Random, n, 5);
     std::vector<float> h(s.heightsMm().begin(), s.heightsMm().end());
@@ -85,7 +85,7 @@ TEST(FluxQuantum, SampleBoundHoldsForEverySampleOfEveryPatch) {
 TEST(FluxQuantum, BoundIsInfiniteWhenThePointLightTouchesThePatch) {
     Scene scene =
         test::flatScene(MaterialType::Reflective, LightType::Point, 10, 6, 0.0, 100, 50, 16);
-    const BSplineSurface s = makeInitialSurface(scene.surface);  // z = 0, light at z = 0
+    const Surface s = makeInitialSurface(scene.surface);  // z = 0, light at z = 0
     const TraceParams p = makeTraceParams(scene, s.grid(), 64);
     std::vector<float> h(s.heightsMm().begin(), s.heightsMm().end());
     // The light at the origin lies on the middle patch (1, 1); patch (0, 0) is 4.7 mm away.

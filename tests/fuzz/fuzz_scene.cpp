@@ -23,7 +23,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const caustic::Scene& s = ls.scene;
         const long long patches = (s.surface.nx - 3ll) * (s.surface.ny - 3ll);
         if (patches <= 1024 && s.receiver.pixelCount() <= (1 << 16)) {
-            const caustic::BSplineSurface surface = caustic::initialSurface(s);
+            const caustic::Surface surface = caustic::initialSurface(s);
             caustic::checkSceneWithSurface(s, surface);
         }
     } catch (const caustic::InputError&) {

@@ -14,9 +14,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const std::string text(reinterpret_cast<const char*>(data), size);
     try {
         const nlohmann::json j = caustic::parseJsonText(text, "surface.json");
-        const caustic::BSplineSurface s = caustic::parseSurface(j, "surface.json");
+        const caustic::Surface s = caustic::parseSurface(j, "surface.json");
         const std::string again = caustic::surfaceToJson(s).dump(1);
-        const caustic::BSplineSurface t =
+        const caustic::Surface t =
             caustic::parseSurface(caustic::parseJsonText(again, "again.json"), "again.json");
         const auto& a = s.heightsMm();
         const auto& b = t.heightsMm();

@@ -5,8 +5,8 @@
 
 namespace caustic::test {
 
-BSplineSurface wavy(const Scene& scene, double amp, unsigned seed, double lift) {
-    BSplineSurface s = makeInitialSurface(scene.surface);
+Surface wavy(const Scene& scene, double amp, unsigned seed, double lift) {
+    Surface s = makeInitialSurface(scene.surface);
     std::mt19937 rng(seed);
     std::uniform_real_distribution<double> u(-amp, amp);
     for (double& h : s.heightsMm()) h += u(rng) + lift;

@@ -1,7 +1,7 @@
 // Scenes built in code for the physics tests.
 #pragma once
 
-#include "caustic/bspline.h"
+#include "caustic/surface.h"
 #include "caustic/scene.h"
 
 namespace caustic::test {
@@ -18,7 +18,7 @@ Receiver tiltedReceiver(Vec3d originMm, double tiltDeg, double r, int res);
 
 // The scene's initial surface plus seeded uniform noise in [-amp, amp] mm on every control
 // height, and `lift` mm on all of them.
-BSplineSurface wavy(const Scene& scene, double amp, unsigned seed, double lift = 0);
+Surface wavy(const Scene& scene, double amp, unsigned seed, double lift = 0);
 
 // Relative L2 distance ||a - b|| / ||b||.
 double relativeL2(const std::vector<double>& a, const std::vector<double>& b);

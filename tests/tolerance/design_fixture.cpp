@@ -35,7 +35,7 @@ DesignFolder makeDesign(const json& sceneJson, double bumpMm) {
     j["target"] = {{"image", "target.exr"}};
     d.loaded = parseScene(j, d.scenePath);
     const Scene& scene = d.loaded.scene;
-    const BSplineSurface start = makeInitialSurface(scene.surface);
+    const Surface start = makeInitialSurface(scene.surface);
     d.surface = start;
     // Fixed bumps (a deterministic pattern, not random: the fixture never changes).
     const double bx[4] = {-15, 12, 5, -8}, by[4] = {10, 14, -16, -5};

@@ -9,8 +9,8 @@
 namespace caustic {
 namespace {
 
-BSplineGrid grid(int nx, int ny, double hx, double hy) {
-    BSplineGrid g;
+SurfaceGrid grid(int nx, int ny, double hx, double hy) {
+    SurfaceGrid g;
     g.nx = nx;
     g.ny = ny;
     g.x0Mm = 0;
@@ -25,7 +25,7 @@ struct Moments {
 };
 
 Moments moments(const ErrorFieldSampler& s, int trials) {
-    const BSplineGrid& g = s.grid();
+    const SurfaceGrid& g = s.grid();
     const std::size_t n = std::size_t(g.nx) * g.ny;
     std::vector<double> e(n);
     double sum = 0, sum2 = 0, lag = 0;
@@ -67,7 +67,7 @@ TEST(ErrorModel, UniformErrorsStayWithinThePrecisionWithVarianceOneThird) {
 
 TEST(ErrorModel, GaussianErrorsHaveUnitVarianceAndNormalTails) {
     const ErrorFieldSampler s(grid(32, 32, 2, 2), {ErrorModelKind::Gaussian, 10}, 3);
-    const BSplineGrid& g = s.grid();
+    const SurfaceGrid& g = s.grid();
     std::vector<double> e(std::size_t(g.nx) * g.ny);
     double sum2 = 0, beyond2 = 0;
     std::size_t n = 0;
@@ -91,7 +91,7 @@ TEST(ErrorModel, CorrelatedSampleCorrelationMatchesItsLength) {
     const double hx = 2.0, hy = 3.0;
     for (double lengthMm : {6.0, 3.0}) {
         const ErrorFieldSampler s(grid(40, 40, hx, hy), {ErrorModelKind::Correlated, lengthMm}, 11);
-        const BSplineGrid& g = s.grid();
+        const SurfaceGrid& g = s.grid();
         std::vector<double> e(std::size_t(g.nx) * g.ny);
         constexpr int kLags = 6;
         double cx[kLags + 1] = {}, cy[kLags + 1] = {};
@@ -125,7 +125,7 @@ TEST(ErrorModel, CorrelatedSampleCorrelationMatchesItsLength) {
 TEST(ErrorModel, ATrialsFieldDependsOnlyOnSeedAndTrial) {
     for (ErrorModelKind kind :
          {ErrorModelKind::Uniform, ErrorModelKind::Gaussian, ErrorModelKind::Correlated}) {
-        const BSplineGrid g = grid(12, 10, 2, 2);
+        const SurfaceGrid g = grid(12, 10, 2, 2);
         const ErrorFieldSampler a(g, {kind, 5}, 42), b(g, {kind, 5}, 42), c(g, {kind, 5}, 43);
         std::vector<double> x(120), y(120), z(120), w(120);
         b.unitField(6, w.data());  // draw order must not matter
@@ -140,7 +140,7 @@ TEST(ErrorModel, ATrialsFieldDependsOnlyOnSeedAndTrial) {
 
 // Partition of unity: a constant control error c moves the surface by exactly c.
 TEST(ErrorModel, SurfaceErrorOfAConstantFieldIsThatConstant) {
-    const BSplineGrid g = grid(10, 9, 2, 3);
+    const SurfaceGrid g = grid(10, 9, 2, 3);
     std::vector<double> e(90, -0.03);
     const SurfaceError se = surfaceError(g, e.data());
     EXPECT_NEAR(se.rmsMm, 0.03, 1e-15);
@@ -150,7 +150,7 @@ TEST(ErrorModel, SurfaceErrorOfAConstantFieldIsThatConstant) {
 // For independent control errors of variance s^2 the surface error has variance
 // s^2 sum_a B_a(u)^2 sum_b B_b(v)^2 (cubic basis): averaged over the evaluation points.
 TEST(ErrorModel, SurfaceErrorOfIndependentErrorsFollowsTheBasis) {
-    const BSplineGrid g = grid(24, 24, 2, 2);
+    const SurfaceGrid g = grid(24, 24, 2, 2);
     const ErrorFieldSampler s(g, {ErrorModelKind::Gaussian, 10}, 5);
     double expected = 0;
     for (int b = 0; b < 4; ++b)

@@ -41,7 +41,7 @@ ToleranceOptions studyOptions() {
 // The CPU renderer, counting the images it renders.
 class CountingRenderer final : public Renderer {
   public:
-    CountingRenderer(const Scene& s, const BSplineGrid& g)
+    CountingRenderer(const Scene& s, const SurfaceGrid& g)
         : cpu_(s, g, RenderSettings::fromScene(s.render), 2) {}
     void render(const double* h, int batch, double* out) override {
         images += batch;
@@ -59,7 +59,7 @@ class CountingRenderer final : public Renderer {
     }
     std::string name() const override { return cpu_.name(); }
     const Scene& scene() const override { return cpu_.scene(); }
-    const BSplineGrid& grid() const override { return cpu_.grid(); }
+    const SurfaceGrid& grid() const override { return cpu_.grid(); }
     const RenderSettings& settings() const override { return cpu_.settings(); }
     long long images = 0;
 

@@ -45,7 +45,7 @@ TEST(EReflectorSample, DesignFolderLoadsWithItsToleranceSettings) {
     ASSERT_EQ(o.specs.size(), 1u);
     EXPECT_EQ(o.specs[0].text, "relrms_nominal<=0.1");
     // The design is not the parabolic start: its heights moved.
-    const BSplineSurface start = makeInitialSurface(d.loaded.scene.surface);
+    const Surface start = makeInitialSurface(d.loaded.scene.surface);
     double moved = 0;
     for (std::size_t i = 0; i < start.heightsMm().size(); ++i)
         moved = std::max(moved, std::fabs(start.heightsMm()[i] - d.surface.heightsMm()[i]));

@@ -161,7 +161,7 @@ TEST(Tolerance, SensitivityIsZeroWhereTheLightMissesTheReceiver) {
     const SensitivityMap& m = r.studies[0].sensitivity;
     ASSERT_EQ(m.regionsX, 4);
     ASSERT_EQ(m.regionsY, 4);
-    const BSplineGrid& g = d.surface.grid();
+    const SurfaceGrid& g = d.surface.grid();
     for (int b = 0; b < m.regionsY; ++b)
         for (int a = 0; a < m.regionsX; ++a) {
             const double v = m.mseNominal[b * m.regionsX + a];
@@ -222,8 +222,8 @@ TEST(Tolerance, SceneSectionSetsOptionsAndRejectsUnknownKeys) {
     }
 }
 
-BSplineGrid test16Grid() {
-    BSplineGrid g;
+SurfaceGrid test16Grid() {
+    SurfaceGrid g;
     g.nx = g.ny = 16;
     return g;
 }
@@ -257,7 +257,7 @@ TEST(Tolerance, ListsAndRenderCountAreBoundedNamingTheKeyAndTheLimit) {
     scene["tolerance"] = {{"trials", 1000000}, {"precision_mm", std::vector<double>(16, 0.01)}};
     ToleranceOptions o;
     readToleranceSection(scene, "scene.json", &o);
-    const BSplineGrid grid = test16Grid();
+    const SurfaceGrid grid = test16Grid();
     EXPECT_GT(studyRenderCount(o, grid), kMaxStudyRenders);
     try {
         checkStudyBounds(o, grid, "scene.json");

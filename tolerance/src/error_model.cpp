@@ -81,7 +81,7 @@ SplitMix64 trialStream(std::uint64_t seed, std::uint64_t trial) {
     return SplitMix64{mix64(mix64(seed + 0x632BE59BD9B4E019ull) ^ (trial * 0xD1B54A32D192ED03ull))};
 }
 
-ErrorFieldSampler::ErrorFieldSampler(const BSplineGrid& grid, const ErrorModel& model,
+ErrorFieldSampler::ErrorFieldSampler(const SurfaceGrid& grid, const ErrorModel& model,
                                      std::uint64_t seed)
     : grid_(grid), model_(model), seed_(seed) {
     if (model_.kind == ErrorModelKind::Correlated) {
@@ -115,7 +115,7 @@ void ErrorFieldSampler::unitField(std::uint64_t trial, double* out) const {
     }
 }
 
-SurfaceError surfaceError(const BSplineGrid& grid, const double* errorMm) {
+SurfaceError surfaceError(const SurfaceGrid& grid, const double* errorMm) {
     constexpr int kPerAxis = 4;
     double sum2 = 0, maxAbs = 0;
     for (int pj = 0; pj < grid.spansY(); ++pj)

@@ -123,7 +123,7 @@ std::string toleranceReportScript() {
 
 std::string toleranceReportJson(const ToleranceResult& r, const DesignFolder& d) {
     const Scene& sc = d.loaded.scene;
-    const BSplineGrid& g = d.surface.grid();
+    const SurfaceGrid& g = d.surface.grid();
     const ToleranceOptions& o = r.options;
     json j;
     j["format"] = "caustic tolerance report";
@@ -297,9 +297,9 @@ void writeToleranceReport(const ToleranceResult& r, const DesignFolder& d,
         const std::string label = precisionLabel(st.precisionMm);
         image(label + "_typical", st.typical);
         image(label + "_worst", st.worst);
-        saveSurface(BSplineSurface(ap, nx, ny, st.typicalHeightsMm),
+        saveSurface(Surface(ap, nx, ny, st.typicalHeightsMm),
                     (dir / "surfaces" / (label + "_typical.json")).string());
-        saveSurface(BSplineSurface(ap, nx, ny, st.worstHeightsMm),
+        saveSurface(Surface(ap, nx, ny, st.worstHeightsMm),
                     (dir / "surfaces" / (label + "_worst.json")).string());
     }
 

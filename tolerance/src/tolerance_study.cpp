@@ -47,7 +47,7 @@ class TrialRunner {
           timing_(timing),
           control_(control),
           journal_(journal) {
-        const BSplineGrid& g = renderer.grid();
+        const SurfaceGrid& g = renderer.grid();
         nc_ = std::size_t(g.nx) * g.ny;
         pixels_ = std::size_t(renderer.scene().receiver.pixelCount());
         threads_ = opt.threads > 0 ? opt.threads : omp_get_max_threads();
@@ -65,7 +65,7 @@ class TrialRunner {
     // height error on the surface.
     void perturbed(double precisionMm, int trial, const Region& region, double* heights,
                    double* error, SurfaceError* se) const {
-        const BSplineGrid& g = sampler_.grid();
+        const SurfaceGrid& g = sampler_.grid();
         sampler_.unitField(std::uint64_t(trial), error);
         for (int j = 0; j < g.ny; ++j)
             for (int i = 0; i < g.nx; ++i) {
@@ -197,7 +197,7 @@ void summarisePrecision(PrecisionResult* pr, const std::vector<Spec>& specs,
     for (int k : pr->passes) pr->yields.push_back(wilsonInterval(k, n));
 }
 
-SensitivityMap sensitivityLayout(const BSplineGrid& g, int regions) {
+SensitivityMap sensitivityLayout(const SurfaceGrid& g, int regions) {
     SensitivityMap m;
     m.regionsX = std::min(regions, g.nx);
     m.regionsY = std::min(regions, g.ny);
@@ -294,7 +294,7 @@ void readToleranceSection(const nlohmann::json& scene, const std::string& file,
         o->samplesPerPatch = static_cast<int>(t.at("samples_per_patch").integer(1, 1 << 24));
 }
 
-long long studyRenderCount(const ToleranceOptions& opt, const BSplineGrid& grid) {
+long long studyRenderCount(const ToleranceOptions& opt, const SurfaceGrid& grid) {
     const long long regionsX =
         opt.sensitivityRegions > 0 ? std::min(opt.sensitivityRegions, grid.nx) : 0;
     const long long regionsY =
@@ -311,7 +311,7 @@ long long studyRenderCount(const ToleranceOptions& opt, const BSplineGrid& grid)
     return total;
 }
 
-void checkStudyBounds(const ToleranceOptions& opt, const BSplineGrid& grid,
+void checkStudyBounds(const ToleranceOptions& opt, const SurfaceGrid& grid,
                       const std::string& file) {
     const long long n = studyRenderCount(opt, grid);
     if (n > kMaxStudyRenders)
@@ -334,7 +334,7 @@ ToleranceResult runStudy(Renderer& renderer, const DesignFolder& design,
                          const StudyControl& control) {
     const auto tStart = Clock::now();
     const Scene& scene = renderer.scene();
-    const BSplineGrid& grid = renderer.grid();
+    const SurfaceGrid& grid = renderer.grid();
     CAUSTIC_CHECK_EQ(grid.nx, design.surface.nx());
     CAUSTIC_CHECK_EQ(grid.ny, design.surface.ny());
     CAUSTIC_CHECK_GE(opt.trials, 1);

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <string>
 
-#include "caustic/bspline.h"
+#include "caustic/surface.h"
 #include "caustic/export_options.h"
 #include "caustic/part.h"
 
@@ -25,10 +25,10 @@ struct BrepSummary {
 // Builds the part (occt_part.h) once and writes options.outputs.step and .iges (when not
 // empty). STEP: options.stepSchema (AP214IS or AP242DIS), unit MM, product `productName`.
 // IGES: unit MM, trimmed faces or a manifold B-rep solid (options.igesMode).
-BrepSummary writeBrepFiles(const BSplineSurface& surface, const PartSpec& part,
+BrepSummary writeBrepFiles(const Surface& surface, const PartSpec& part,
                            const ExportOptions& options, const std::string& productName);
 
 // Measures a part without writing it (for the report when no B-rep file is asked for).
-BrepSummary summarizeBrep(const BSplineSurface& surface, const PartSpec& part);
+BrepSummary summarizeBrep(const Surface& surface, const PartSpec& part);
 
 }  // namespace caustic

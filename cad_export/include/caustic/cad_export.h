@@ -5,7 +5,7 @@
 
 #include <string>
 
-#include "caustic/bspline.h"
+#include "caustic/surface.h"
 #include "caustic/export_options.h"
 #include "caustic/manufacturability.h"
 #include "caustic/scene.h"
@@ -18,14 +18,14 @@ inline constexpr double kMaxExportHeightMm = 1e6;
 
 // Raises InputError (naming `file` and "/heights/k") unless every control height is finite
 // and within +-kMaxExportHeightMm.
-void checkExportableSurface(const BSplineSurface& surface, const std::string& file);
+void checkExportableSurface(const Surface& surface, const std::string& file);
 
 // Checks everything first (the surface fits the scene and is finite, the options are in
 // range, the thickness does not cut through the surface, the mesh is not too fine, every
 // output path can be written, no path is given twice) and raises InputError before any
 // file is touched. Then writes options.outputs, each atomically, and returns the report
 // (also written as JSON to options.outputs.report when set).
-ManufacturabilityReport exportSurface(const BSplineSurface& surface, const Scene& scene,
+ManufacturabilityReport exportSurface(const Surface& surface, const Scene& scene,
                                       const ExportOptions& options);
 
 }  // namespace caustic

@@ -54,7 +54,7 @@ struct ManufacturabilityReport {
 };
 
 // The surface and part checks (everything but the files): concave radii, limits, warnings.
-ManufacturabilityReport assessPart(const BSplineSurface& surface, const SurfaceAnalysis& analysis,
+ManufacturabilityReport assessPart(const Surface& surface, const SurfaceAnalysis& analysis,
                                    const PartSpec& part, const ExportOptions& options);
 
 // Adds the warnings that depend on the files (mesh deviation, B-rep validity).

@@ -15,22 +15,22 @@
 #include <TopoDS_Face.hxx>
 #include <TopoDS_Shape.hxx>
 
-#include "caustic/bspline.h"
+#include "caustic/surface.h"
 #include "caustic/part.h"
 
 namespace caustic {
 
 // The clamped, exact OCCT form of the surface.
-Handle(Geom_BSplineSurface) toOcctSurface(const BSplineSurface& surface);
+Handle(Geom_BSplineSurface) toOcctSurface(const Surface& surface);
 
 // The face spanning the aperture, its normal pointing up (+z).
-TopoDS_Face makeFreeformFace(const BSplineSurface& surface);
+TopoDS_Face makeFreeformFace(const Surface& surface);
 
 // The part: the face alone unless part.solidInBrep; else the closed, valid solid
 //  - Flat: the face, planar side walls (the face's boundary curves lie in the planes
 //    x = x0, x1, y = y0, y1) and the back plane, sewn, then oriented outward;
 //  - Shell: BRepOffsetAPI_MakeThickSolid's simple offset of the face towards the material.
-TopoDS_Shape makePartShape(const BSplineSurface& surface, const PartSpec& part);
+TopoDS_Shape makePartShape(const Surface& surface, const PartSpec& part);
 
 // Removes OCCT's console printer (it prints transfer statistics to stdout).
 void silenceOcct();

@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "caustic/bspline.h"
+#include "caustic/surface.h"
 #include "caustic/part.h"
 #include "caustic/tessellation.h"
 #include "caustic/vec.h"
@@ -38,7 +38,7 @@ long long partMeshTriangles(const TessellationGrid& grid, BackKind back, int wal
 // Builds the mesh within tolMm of the exact part. A shell's back and walls are measured and
 // the grid refined until they too are within tolMm. Raises InputError (naming
 // "chord_tolerance") when the mesh would exceed maxTriangles.
-PartMesh buildPartMesh(const BSplineSurface& surface, const PartSpec& part, double tolMm,
+PartMesh buildPartMesh(const Surface& surface, const PartSpec& part, double tolMm,
                        long long maxTriangles);
 
 // Signed volume sum p0 . (p1 x p2) / 6 of a closed mesh.

@@ -1,5 +1,5 @@
 // The manufacturability math of a height field z(x, y): slopes, principal curvatures and
-// integrals, from BSplineSurface::evaluate (gradient and Hessian). No CAD library needed.
+// integrals, from Surface::evaluate (gradient and Hessian). No CAD library needed.
 //
 // Curvatures are those of the graph with the upward normal n = (-z_x, -z_y, 1) / w,
 // w = sqrt(1 + z_x^2 + z_y^2): the eigenvalues of the shape operator I^-1 II, with
@@ -10,7 +10,7 @@
 
 #include <cstdint>
 
-#include "caustic/bspline.h"
+#include "caustic/surface.h"
 #include "caustic/tessellation.h"
 
 namespace caustic {
@@ -44,14 +44,14 @@ struct SurfaceAnalysis {
 // Samples z, slope and curvature on the tessellation grid for tolMm with at least 8 steps
 // per span (so the height range is exact to tolMm), and integrates z exactly (Gauss-Legendre,
 // 2 points per span and axis: z is bicubic on each span). The area uses 6 points.
-SurfaceAnalysis analyseSurface(const BSplineSurface& surface, double tolMm);
+SurfaceAnalysis analyseSurface(const Surface& surface, double tolMm);
 
 // Exact integral of z over the aperture (mm^3).
-double heightIntegralMm3(const BSplineSurface& surface);
+double heightIntegralMm3(const Surface& surface);
 
 // Volume swept by the face moved along its normal by 0..t towards `side` (-1: below, +1:
 // above): the integral over the face of t + (t^2/2) 2H' + (t^3/3) K, where H' is the mean
 // curvature seen from the free side (Steiner's formula); 8-point Gauss-Legendre per span.
-double shellVolumeMm3(const BSplineSurface& surface, double thicknessMm, int side);
+double shellVolumeMm3(const Surface& surface, double thicknessMm, int side);
 
 }  // namespace caustic

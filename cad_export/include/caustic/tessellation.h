@@ -17,7 +17,7 @@
 
 #include <vector>
 
-#include "caustic/bspline.h"
+#include "caustic/surface.h"
 
 namespace caustic {
 
@@ -33,16 +33,16 @@ struct TessellationGrid {
 
 // Per-span bound on the spectral norm of the Hessian of z (1/mm); nx-3 by ny-3 values,
 // x fastest.
-std::vector<double> hessianBounds(const BSplineSurface& surface);
+std::vector<double> hessianBounds(const Surface& surface);
 
 // The coarsest grid of the form above whose bound is <= tolMm, with at least minSteps
 // steps per span and axis; stepsScale >= 1 multiplies the steps (refinement beyond the
 // bound). Grid lines are filled only when cells() <= maxCells.
-TessellationGrid chooseTessellation(const BSplineSurface& surface, double tolMm, int minSteps = 1,
+TessellationGrid chooseTessellation(const Surface& surface, double tolMm, int minSteps = 1,
                                     double stepsScale = 1.0, long long maxCells = 1ll << 40);
 
 // The grid with explicit steps per span column and row.
-TessellationGrid makeTessellation(const BSplineSurface& surface, std::vector<int> stepsX,
+TessellationGrid makeTessellation(const Surface& surface, std::vector<int> stepsX,
                                   std::vector<int> stepsY);
 
 }  // namespace caustic

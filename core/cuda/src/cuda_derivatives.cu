@@ -2,6 +2,7 @@
 // derivative_kernels.cuh, with the scene's features as template arguments.
 #include <cmath>
 #include <cstring>
+#include <vector>
 
 #include "derivative_kernels.cuh"
 #include "renderer_impl.cuh"
@@ -50,10 +51,20 @@ cuda::DerivativeLaunch derivativeLaunch(const Impl& m) {
     return a;
 }
 
-template <class F>
-void withLightAndMaterial(const Scene& s, F&& f) {
-    withSceneFeatures(s.light.type, s.material.type, SplatKind::Bilinear,
-                      [&](auto l, auto m, auto) { f(l, m); });
+template <class Impl, class F>
+void withShapeLightAndMaterial(const Impl& m, F&& f) {
+    withPatchShape(m.grid.shape(), [&](auto sh) {
+        withSceneFeatures(m.scene.light.type, m.scene.material.type, SplatKind::Bilinear,
+                          [&](auto l, auto mat, auto) { f(sh, l, mat); });
+    });
+}
+
+// The window grid of one candidate's parameters (surface.h): what the kernels read.
+template <class Impl>
+std::vector<double> windowsOf(const Impl& m, const double* params) {
+    std::vector<double> w(m.controls);
+    expandWindows(m.grid, params, w.data());
+    return w;
 }
 
 }  // namespace
@@ -64,10 +75,11 @@ void CudaRenderer::jacobianVector(const double* heights, const double* v, double
     CUDA_CHECK(cudaSetDevice(m.options.device));
     reserveDerivatives(m, true);
     const std::size_t controlBytes = std::size_t(m.controls) * sizeof(double);
+    const std::vector<double> hw = windowsOf(m, heights), vw = windowsOf(m, v);
+    CUDA_CHECK(cudaMemcpyAsync(m.dDerivHeights, hw.data(), controlBytes, cudaMemcpyHostToDevice,
+                               m.stream));
     CUDA_CHECK(
-        cudaMemcpyAsync(m.dDerivHeights, heights, controlBytes, cudaMemcpyHostToDevice, m.stream));
-    CUDA_CHECK(
-        cudaMemcpyAsync(m.dDerivControls, v, controlBytes, cudaMemcpyHostToDevice, m.stream));
+        cudaMemcpyAsync(m.dDerivControls, vw.data(), controlBytes, cudaMemcpyHostToDevice, m.stream));
     CUDA_CHECK(cudaMemsetAsync(m.dDerivMax, 0, sizeof(unsigned int), m.stream));
     cuda::DerivativeLaunch a = derivativeLaunch(m);
     a.dir = m.dDerivControls;
@@ -75,8 +87,8 @@ void CudaRenderer::jacobianVector(const double* heights, const double* v, double
     a.counts = m.dDerivCounts;
     const dim3 grid(static_cast<unsigned>(m.grid.spansX() * a.tilesPerPatch),
                     static_cast<unsigned>(m.grid.spansY()));
-    withLightAndMaterial(m.scene, [&](auto l, auto mat) {
-        cuda::tangentSamples<decltype(l)::value, decltype(mat)::value, false>
+    withShapeLightAndMaterial(m, [&](auto sh, auto l, auto mat) {
+        cuda::tangentSamples<decltype(sh)::value, decltype(l)::value, decltype(mat)::value, false>
             <<<grid, cuda::kDerivBlock, 0, m.stream>>>(a);
     });
     CUDA_CHECK_LAUNCH();
@@ -96,8 +108,8 @@ void CudaRenderer::jacobianVector(const double* heights, const double* v, double
     const double samples = static_cast<double>(m.grid.patchCount()) * m.settings.samplesPerPatch;
     const double unit = static_cast<double>(largest) * samples * std::ldexp(1.0, -62);
     a.invUnit = 1.0 / unit;
-    withLightAndMaterial(m.scene, [&](auto l, auto mat) {
-        cuda::tangentSamples<decltype(l)::value, decltype(mat)::value, true>
+    withShapeLightAndMaterial(m, [&](auto sh, auto l, auto mat) {
+        cuda::tangentSamples<decltype(sh)::value, decltype(l)::value, decltype(mat)::value, true>
             <<<grid, cuda::kDerivBlock, 0, m.stream>>>(a);
     });
     CUDA_CHECK_LAUNCH();
@@ -114,7 +126,8 @@ void CudaRenderer::jacobianTransposeVector(const double* heights, const double* 
     CAUSTIC_CHECK(differentiable());
     CUDA_CHECK(cudaSetDevice(m.options.device));
     reserveDerivatives(m, false);
-    CUDA_CHECK(cudaMemcpyAsync(m.dDerivHeights, heights, std::size_t(m.controls) * sizeof(double),
+    const std::vector<double> hw = windowsOf(m, heights);
+    CUDA_CHECK(cudaMemcpyAsync(m.dDerivHeights, hw.data(), std::size_t(m.controls) * sizeof(double),
                                cudaMemcpyHostToDevice, m.stream));
     CUDA_CHECK(cudaMemcpyAsync(m.dDerivPixels, w, std::size_t(m.pixels) * sizeof(double),
                                cudaMemcpyHostToDevice, m.stream));
@@ -123,18 +136,24 @@ void CudaRenderer::jacobianTransposeVector(const double* heights, const double* 
     a.partial = m.dDerivPartial;
     const dim3 grid(static_cast<unsigned>(m.grid.spansX() * a.tilesPerPatch),
                     static_cast<unsigned>(m.grid.spansY()));
-    withLightAndMaterial(m.scene, [&](auto l, auto mat) {
-        cuda::adjointSamples<decltype(l)::value, decltype(mat)::value>
+    withShapeLightAndMaterial(m, [&](auto sh, auto l, auto mat) {
+        cuda::adjointSamples<decltype(sh)::value, decltype(l)::value, decltype(mat)::value>
             <<<grid, cuda::kDerivBlock, 0, m.stream>>>(a);
     });
     CUDA_CHECK_LAUNCH();
     cuda::adjointToHeights<<<(m.controls + 127) / 128, 128, 0, m.stream>>>(
-        m.dDerivPartial, m.grid.nx, m.grid.ny, a.tilesPerPatch,
-        1.0 / m.scene.receiver.pixelAreaMm2(), m.dDerivControls);
+        m.dDerivPartial, m.grid.windowNx(), m.grid.windowNy(), m.grid.windowStep(),
+        m.grid.spansX(), m.grid.spansY(), a.tilesPerPatch, 1.0 / m.scene.receiver.pixelAreaMm2(),
+        m.dDerivControls);
     CUDA_CHECK_LAUNCH();
-    CUDA_CHECK(cudaMemcpyAsync(jtw, m.dDerivControls, std::size_t(m.controls) * sizeof(double),
-                               cudaMemcpyDeviceToHost, m.stream));
+    // Onto the parameters from their window grid (a B-spline's is its control grid).
+    const bool bspline = m.grid.kind == SurfaceKind::BSpline;
+    std::vector<double> onWindows(bspline ? 0 : m.controls);
+    CUDA_CHECK(cudaMemcpyAsync(bspline ? jtw : onWindows.data(), m.dDerivControls,
+                               std::size_t(m.controls) * sizeof(double), cudaMemcpyDeviceToHost,
+                               m.stream));
     CUDA_CHECK(cudaStreamSynchronize(m.stream));
+    if (!bspline) foldWindows(m.grid, onWindows.data(), jtw);
 }
 
 }  // namespace caustic

@@ -5,7 +5,7 @@
 
 namespace caustic {
 
-CudaRenderer::CudaRenderer(const Scene& scene, const BSplineGrid& grid,
+CudaRenderer::CudaRenderer(const Scene& scene, const SurfaceGrid& grid,
                            const RenderSettings& settings, const CudaRendererOptions& options)
     : impl_(std::make_unique<Impl>()) {
     Impl& m = *impl_;
@@ -24,7 +24,8 @@ CudaRenderer::CudaRenderer(const Scene& scene, const BSplineGrid& grid,
     m.params = makeTraceParams(scene, grid, settings.samplesPerPatch);
     m.sampler = settings.sampler;
     m.pixels = scene.receiver.pixelCount();
-    m.controls = grid.nx * grid.ny;
+    m.controls = grid.windowCount();
+    m.parameters = grid.parameterCount();
     m.chunks = static_cast<int>((m.pixels + cuda::kChunkPixels - 1) / cuda::kChunkPixels);
     m.globalExp = caustic::globalFluxExponent(referenceFluxW(scene, grid));
     m.maxShift = maxPatchShift(grid.patchCount());
@@ -56,7 +57,7 @@ CudaRenderer::~CudaRenderer() = default;
 const Scene& CudaRenderer::scene() const {
     return impl_->scene;
 }
-const BSplineGrid& CudaRenderer::grid() const {
+const SurfaceGrid& CudaRenderer::grid() const {
     return impl_->grid;
 }
 const RenderSettings& CudaRenderer::settings() const {
@@ -93,7 +94,7 @@ void CudaRenderer::render(const double* heights, int batch, double* irradiance) 
         const int nb = std::min(kMaxLaunchBatch, batch - b0);
         m.reserve(nb);
         m.reserveIrradiance(nb);
-        m.uploadHeights(heights + std::size_t(b0) * m.controls, nb);
+        m.uploadHeights(heights + std::size_t(b0) * m.parameters, nb);
         m.enqueue(m.dHeights, nb, nullptr, m.dIrradiance, nullptr);
         CUDA_CHECK(cudaMemcpyAsync(irradiance + std::size_t(b0) * m.pixels, m.dIrradiance,
                                    std::size_t(nb) * m.pixels * sizeof(double),
@@ -109,7 +110,7 @@ void CudaRenderer::mse(const double* heights, int batch, const double* target, d
     for (int b0 = 0; b0 < batch; b0 += kMaxLaunchBatch) {
         const int nb = std::min(kMaxLaunchBatch, batch - b0);
         m.reserve(nb);
-        m.uploadHeights(heights + std::size_t(b0) * m.controls, nb);
+        m.uploadHeights(heights + std::size_t(b0) * m.parameters, nb);
         m.enqueue(m.dHeights, nb, m.dTarget, nullptr, m.dMse);
         CUDA_CHECK(cudaMemcpyAsync(m.hMse, m.dMse, std::size_t(nb) * sizeof(double),
                                    cudaMemcpyDeviceToHost, m.stream));
@@ -121,7 +122,7 @@ void CudaRenderer::mse(const double* heights, int batch, const double* target, d
 void CudaRenderer::jacobianGram(const double* theta, double hMm, double* jtj) {
     Impl& m = *impl_;
     CUDA_CHECK(cudaSetDevice(m.options.device));
-    const int p = m.controls;
+    const int p = m.parameters;
     const long long pixels = m.pixels;
     // Control points per launch: 2 renders each, their images at most 256 MiB.
     const int chunk = static_cast<int>(

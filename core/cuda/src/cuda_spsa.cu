@@ -62,6 +62,9 @@ struct CudaSpsa::State {
     State(CudaRenderer& r, const std::vector<double>& t, const SpsaSettings& settings)
         : renderer(r), m(*r.impl_), target(t), s(settings) {
         CAUSTIC_CHECK(supports(s));
+        // The loop perturbs the heights on the device as the kernels read them: a B-spline's
+        // control grid is its window grid, a mesh's or a facet grid's is not.
+        CAUSTIC_CHECK(m.grid.kind == SurfaceKind::BSpline);
         CAUSTIC_CHECK_EQ(static_cast<std::int64_t>(target.size()), m.pixels);
         p = m.controls;
         q = s.q;

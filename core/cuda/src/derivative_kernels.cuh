@@ -23,8 +23,8 @@ struct DerivativeLaunch {
     TraceParams p;
     SamplerParams sampler;
     const float2* uv;            // samplePoint for every patch (Hammersley), or null
-    const double* heights;       // controls, x fastest
-    const double* dir;           // J v: controls
+    const double* heights;       // the window grid (SurfaceGrid::windowCount), x fastest
+    const double* dir;           // J v: the direction's window grid
     const double* weights;       // J^T w: pixels
     double* partial;             // J^T w: patches * tilesPerPatch * 16
     unsigned int* maxBits;       // J v pass 1: the largest |contribution| (float bits)
@@ -35,9 +35,9 @@ struct DerivativeLaunch {
     int tilesPerPatch;
 };
 
-// The sample this thread traces, with the patch's power forms in shared memory. Returns false
+// The sample this thread traces, with the patch's forms in shared memory. Returns false
 // for threads past the patch's samples.
-template <LightType L, MaterialType M>
+template <PatchShape Sh, LightType L, MaterialType M>
 __device__ inline bool deriveSample(const DerivativeLaunch& a, const float* sPoly, int patch,
                                     int pi, int pj, int i, HitDerivative& h, float2& uv) {
     if (i >= a.samplesPerPatch) return false;
@@ -47,31 +47,30 @@ __device__ inline bool deriveSample(const DerivativeLaunch& a, const float* sPol
         const SamplePoint sp = samplePoint(a.sampler, patch, i);
         uv = make_float2(sp.u, sp.v);
     }
-    SpanPoly<float> span;
-#pragma unroll
-    for (int t = 0; t < 16; ++t) span.a[t] = sPoly[t];
-#pragma unroll
-    for (int t = 0; t < 12; ++t) span.du[t] = sPoly[16 + t];
+    PatchForm<Sh> span;
+    patchFormFromCoefficients<Sh>(sPoly, span);
     h = traceSampleDerivative<L, M>(a.p, span, pi, pj, uv.x, uv.y);
     return true;
 }
 
-// Block (x: span column * tiles + tile, y: span row). The first 28 threads build the heights'
-// power form, the next 28 the direction's (J v only).
+// Block (x: span column * tiles + tile, y: span row). The first K threads build the heights'
+// patch form (K coefficients: 28 for a span, 18 for a mesh patch), the next K the direction's
+// (J v only).
+template <PatchShape Sh>
 __device__ inline void loadPowerForms(const DerivativeLaunch& a, int pi, int pj, bool tangent,
                                       float* sPoly, float* sTangent) {
-    const int first = pj * a.p.nx + pi;
+    constexpr int K = kPatchCoefficients<Sh>;
+    const int first = windowStart(a.p, pi, pj);
     const int t = static_cast<int>(threadIdx.x);
-    if (t < kSpanPolyCoefficients)
-        sPoly[t] = spanPolyCoefficient<float>(a.heights + first, a.p.nx, a.p.zFrameMm, t);
-    else if (tangent && t < 2 * kSpanPolyCoefficients)
-        sTangent[t - kSpanPolyCoefficients] =
-            spanPolyCoefficient<float>(a.dir + first, a.p.nx, 0.0, t - kSpanPolyCoefficients);
+    if (t < K)
+        sPoly[t] = patchCoefficient<Sh, float>(a.p, a.heights + first, a.p.zFrameMm, t);
+    else if (tangent && t < 2 * K)
+        sTangent[t - K] = patchCoefficient<Sh, float>(a.p, a.dir + first, 0.0, t - K);
     __syncthreads();
 }
 
 // J v. Pass 1 (Accumulate false): the largest |contribution| into *maxBits. Pass 2: the counts.
-template <LightType L, MaterialType M, bool Accumulate>
+template <PatchShape Sh, LightType L, MaterialType M, bool Accumulate>
 __global__ void __launch_bounds__(kDerivBlock) tangentSamples(const DerivativeLaunch a) {
     __shared__ float sPoly[kSpanPolyCoefficients];
     __shared__ float sTangent[kSpanPolyCoefficients];
@@ -80,17 +79,14 @@ __global__ void __launch_bounds__(kDerivBlock) tangentSamples(const DerivativeLa
     const int pi = static_cast<int>(blockIdx.x) / a.tilesPerPatch;
     const int tile = static_cast<int>(blockIdx.x) - pi * a.tilesPerPatch;
     const int patch = pj * a.spansX + pi;
-    loadPowerForms(a, pi, pj, true, sPoly, sTangent);
+    loadPowerForms<Sh>(a, pi, pj, true, sPoly, sTangent);
     HitDerivative h;
     float2 uv;
     float largest = 0.0f;
     const int width = a.p.width, height = a.p.height;
-    if (deriveSample<L, M>(a, sPoly, patch, pi, pj, tile * kDerivBlock + threadIdx.x, h, uv)) {
-        SpanPoly<float> tangent;
-#pragma unroll
-        for (int t = 0; t < 16; ++t) tangent.a[t] = sTangent[t];
-#pragma unroll
-        for (int t = 0; t < 12; ++t) tangent.du[t] = sTangent[16 + t];
+    if (deriveSample<Sh, L, M>(a, sPoly, patch, pi, pj, tile * kDerivBlock + threadIdx.x, h, uv)) {
+        PatchForm<Sh> tangent;
+        patchFormFromCoefficients<Sh>(sTangent, tangent);
         const SpanSample<float> d = evalSpanPoly(tangent, uv.x, uv.y);
         const float dloc[3] = {d.z, d.zu, d.zv};
         const Footprint f = footprint<SplatKind::Bilinear>(hitValue(h), width, height);
@@ -129,8 +125,8 @@ __global__ void tangentImage(unsigned long long* counts, long long pixels, doubl
     }
 }
 
-// J^T w: each block's 16 span values, reduced in a fixed tree, into its slot of a.partial.
-template <LightType L, MaterialType M>
+// J^T w: each block's 16 window values, reduced in a fixed tree, into its slot of a.partial.
+template <PatchShape Sh, LightType L, MaterialType M>
 __global__ void __launch_bounds__(kDerivBlock) adjointSamples(const DerivativeLaunch a) {
     __shared__ float sPoly[kSpanPolyCoefficients];
     __shared__ float sAcc[16][kDerivBlock / 32];
@@ -138,19 +134,19 @@ __global__ void __launch_bounds__(kDerivBlock) adjointSamples(const DerivativeLa
     const int pi = static_cast<int>(blockIdx.x) / a.tilesPerPatch;
     const int tile = static_cast<int>(blockIdx.x) - pi * a.tilesPerPatch;
     const int patch = pj * a.spansX + pi;
-    loadPowerForms(a, pi, pj, false, sPoly, nullptr);
+    loadPowerForms<Sh>(a, pi, pj, false, sPoly, nullptr);
     float acc[16] = {};
     HitDerivative h;
     float2 uv;
     const int width = a.p.width, height = a.p.height;
-    if (deriveSample<L, M>(a, sPoly, patch, pi, pj, tile * kDerivBlock + threadIdx.x, h, uv) &&
+    if (deriveSample<Sh, L, M>(a, sPoly, patch, pi, pj, tile * kDerivBlock + threadIdx.x, h, uv) &&
         h.fluxW.v > 0.0f) {  // a dropped sample pulls nothing back (its derivatives may be inf)
         const Footprint f = footprint<SplatKind::Bilinear>(hitValue(h), width, height);
         const HitAdjoint adj =
             gatherFootprintAdjoint(f, width, height, [&](int idx) { return a.weights[idx]; });
         float aLoc[3];
         localAdjoint(h, adj, aLoc);
-        scatterToSpan(spanBasis(uv.x, uv.y), aLoc, acc);
+        scatterToWindow<Sh>(a.p, uv.x, uv.y, aLoc, acc);
     }
 #pragma unroll
     for (int k = 0; k < 16; ++k) {
@@ -168,18 +164,23 @@ __global__ void __launch_bounds__(kDerivBlock) adjointSamples(const DerivativeLa
     }
 }
 
-// jtw[(j, i)] = scale * sum over the spans (pi, pj) that hold control (i, j), in patch order,
-// of their tiles' slots in tile order.
-__global__ void adjointToHeights(const double* partial, int nx, int ny, int tilesPerPatch,
-                                 double scale, double* jtw) {
+// The first patch index p whose window (step * p .. step * p + 3) holds window cell c >= 0.
+__device__ inline int firstWindowOver(int c, int step) {
+    return c > 3 ? (c - 3 + step - 1) / step : 0;
+}
+
+// jtw[(j, i)] = scale * sum over the patches (pi, pj) whose window holds cell (i, j) of the
+// window grid (nx x ny, patch windows `step` apart: SurfaceGrid), in patch order, of their
+// tiles' slots in tile order. A B-spline's window grid is its control grid.
+__global__ void adjointToHeights(const double* partial, int nx, int ny, int step, int spansX,
+                                 int spansY, int tilesPerPatch, double scale, double* jtw) {
     const int c = blockIdx.x * blockDim.x + threadIdx.x;
     if (c >= nx * ny) return;
     const int i = c % nx, j = c / nx;
-    const int spansX = nx - 3, spansY = ny - 3;
     double s = 0.0;
-    for (int pj = max(0, j - 3); pj <= min(spansY - 1, j); ++pj)
-        for (int pi = max(0, i - 3); pi <= min(spansX - 1, i); ++pi) {
-            const int slot = 4 * (j - pj) + (i - pi);
+    for (int pj = firstWindowOver(j, step); pj <= min(spansY - 1, j / step); ++pj)
+        for (int pi = firstWindowOver(i, step); pi <= min(spansX - 1, i / step); ++pi) {
+            const int slot = 4 * (j - step * pj) + (i - step * pi);
             const long long patch = static_cast<long long>(pj) * spansX + pi;
             for (int t = 0; t < tilesPerPatch; ++t)
                 s += partial[(patch * tilesPerPatch + t) * 16 + slot];

@@ -67,7 +67,7 @@ void deviceFree(T*& p) {
 
 struct CudaRenderer::Impl {
     Scene scene;
-    BSplineGrid grid;
+    SurfaceGrid grid;
     RenderSettings settings;
     CudaRendererOptions options;
     TraceParams params;
@@ -78,7 +78,8 @@ struct CudaRenderer::Impl {
     int globalExp = 0;
     int maxShift = 0;
     long long pixels = 0;
-    int controls = 0;
+    int controls = 0;  // heights a candidate takes on the device: its window grid (surface.h)
+    int parameters = 0;  // the surface's parameters, what the host calls take per candidate
     int chunks = 1;
 
     int capacity = 0;    // candidates the buffers hold
@@ -225,16 +226,19 @@ struct CudaRenderer::Impl {
         const MaterialType M = scene.material.type;
         const SplatKind S = settings.splat;
         auto sized = [&](auto block, auto k) {
-            // Eight specialisations: a feature the scene lacks costs nothing (habit 2).
-            withSceneFeatures(L, M, S, [&](auto l, auto m, auto s) {
-                auto kernel =
-                    cuda::traceTiles<decltype(l)::value, decltype(m)::value, decltype(s)::value,
-                                     decltype(block)::value, decltype(k)::value>;
-                if (sharedBytes > 48 * 1024)
-                    CUDA_CHECK(cudaFuncSetAttribute(kernel,
-                                                    cudaFuncAttributeMaxDynamicSharedMemorySize,
-                                                    static_cast<int>(sharedBytes)));
-                f(kernel, block);
+            // Eight specialisations per patch shape: a feature the scene lacks costs nothing
+            // (habit 2).
+            withPatchShape(grid.shape(), [&](auto sh) {
+                withSceneFeatures(L, M, S, [&](auto l, auto m, auto s) {
+                    auto kernel = cuda::traceTiles<decltype(sh)::value, decltype(l)::value,
+                                                   decltype(m)::value, decltype(s)::value,
+                                                   decltype(block)::value, decltype(k)::value>;
+                    if (sharedBytes > 48 * 1024)
+                        CUDA_CHECK(cudaFuncSetAttribute(
+                            kernel, cudaFuncAttributeMaxDynamicSharedMemorySize,
+                            static_cast<int>(sharedBytes)));
+                    f(kernel, block);
+                });
             });
         };
         using std::integral_constant;
@@ -337,9 +341,15 @@ struct CudaRenderer::Impl {
                      cuda::kFinishBlock, 0, stream, overlap, f, step);
     }
 
+    // `batch` candidates' parameters, as their window grids (a B-spline's: the heights as given).
     void uploadHeights(const double* heights, int batch) {
         const std::size_t bytes = std::size_t(batch) * controls * sizeof(double);
-        std::memcpy(hHeights, heights, bytes);
+        if (grid.kind == SurfaceKind::BSpline)
+            std::memcpy(hHeights, heights, bytes);
+        else
+            for (int b = 0; b < batch; ++b)
+                expandWindows(grid, heights + std::size_t(b) * parameters,
+                              hHeights + std::size_t(b) * controls);
         CUDA_CHECK(cudaMemcpyAsync(dHeights, hHeights, bytes, cudaMemcpyHostToDevice, stream));
     }
 

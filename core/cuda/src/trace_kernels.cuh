@@ -24,11 +24,11 @@ struct TraceLaunch {
     SamplerParams sampler;
     const float2* uv;           // samplePoint(sampler, *, i) for i < N when it does not depend
                                 // on the patch (Hammersley), else null
-    const double* heights;      // batch * controls, x fastest
+    const double* heights;      // batch * controls: window grids (surface.h), x fastest
     unsigned long long* image;  // batch * pixels counts of 2^-G W
     unsigned int* status;       // batch
     long long pixels;
-    int controls;  // nx * ny
+    int controls;  // SurfaceGrid::windowCount
     int spansX;
     int samplesPerPatch;
     int tilesPerPatch;
@@ -104,7 +104,7 @@ struct KeptSample<SplatKind::Nearest> {
 // the pixel box they splat into; phase 2 adds their counts to a shared window over that box
 // (trace.h, PixelBox; straight into the image when it does not fit) and adds the window's
 // non-zero counts to the image.
-template <LightType L, MaterialType M, SplatKind S, int BLOCK, int K>
+template <PatchShape Sh, LightType L, MaterialType M, SplatKind S, int BLOCK, int K>
 __global__ void __launch_bounds__(BLOCK) traceTiles(const TraceLaunch a) {
     static_assert(BLOCK >= 64, "the second warp works out the patch's unit");
     extern __shared__ unsigned int window[];
@@ -144,9 +144,11 @@ __global__ void __launch_bounds__(BLOCK) traceTiles(const TraceLaunch a) {
     // Warp 0: the power form, from the heights in the frame (trace.h). Warp 1 meanwhile: the
     // patch's unit, from the extent of the same 16 heights reduced across the warp (lanes 16-31
     // repeat lanes 0-15), so that no thread works it out alone after its samples.
-    const double* c = a.heights + static_cast<long long>(b) * a.controls + pj * a.p.nx + pi;
-    if (threadIdx.x < kSpanPolyCoefficients) {
-        sPoly[threadIdx.x] = spanPolyCoefficient<float>(c, a.p.nx, a.p.zFrameMm, threadIdx.x);
+    const double* c =
+        a.heights + static_cast<long long>(b) * a.controls + windowStart(a.p, pi, pj);
+    if (threadIdx.x < kPatchCoefficients<Sh>) {
+        sPoly[threadIdx.x] =
+            patchCoefficient<Sh, float>(a.p, c, a.p.zFrameMm, static_cast<int>(threadIdx.x));
     } else if (threadIdx.x >= 32 && threadIdx.x < 64) {
         const int col = threadIdx.x & 3, row = (threadIdx.x >> 2) & 3;
         const float h = heightInFrame(a.p, c[row * a.p.nx + col]);
@@ -167,11 +169,8 @@ __global__ void __launch_bounds__(BLOCK) traceTiles(const TraceLaunch a) {
         }
     }
     __syncthreads();
-    SpanPoly<float> span;
-#pragma unroll
-    for (int t = 0; t < 16; ++t) span.a[t] = sPoly[t];
-#pragma unroll
-    for (int t = 0; t < 12; ++t) span.du[t] = sPoly[16 + t];
+    PatchForm<Sh> span;
+    patchFormFromCoefficients<Sh>(sPoly, span);
 
     const int width = a.p.width, height = a.p.height;
     KeptSample<S> kept[K];

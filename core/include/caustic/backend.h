@@ -33,7 +33,7 @@ struct BackendOptions {
     int cudaDevice = 0;
 };
 
-std::unique_ptr<Renderer> makeRenderer(const Scene& scene, const BSplineGrid& grid,
+std::unique_ptr<Renderer> makeRenderer(const Scene& scene, const SurfaceGrid& grid,
                                        const RenderSettings& settings, Backend backend,
                                        const BackendOptions& options = {});
 

@@ -18,7 +18,7 @@ namespace caustic {
 class CpuRenderer final : public Renderer {
   public:
     // threads: 0 = all cores (OpenMP's default).
-    CpuRenderer(const Scene& scene, const BSplineGrid& grid, const RenderSettings& settings,
+    CpuRenderer(const Scene& scene, const SurfaceGrid& grid, const RenderSettings& settings,
                 int threads = 0);
 
     void render(const double* heights, int batch, double* irradiance) override;
@@ -28,10 +28,10 @@ class CpuRenderer final : public Renderer {
     void jacobianTransposeVector(const double* heights, const double* w, double* jtw) override;
     std::string name() const override { return "cpu"; }
     const Scene& scene() const override { return scene_; }
-    const BSplineGrid& grid() const override { return grid_; }
+    const SurfaceGrid& grid() const override { return grid_; }
     const RenderSettings& settings() const override { return settings_; }
 
-    Image render(const BSplineSurface& s);
+    Image render(const Surface& s);
     // Flux in W each pixel receives (not divided by the pixel area).
     void renderFlux(const double* heights, double* fluxW);
     // Total flux the samples carry onto the surface, before reflection or refraction: the
@@ -52,17 +52,21 @@ class CpuRenderer final : public Renderer {
         std::int64_t lo = 0, hi = -1;  // pixel index range touched by the last render
     };
     // X: the scene asks for optional physics (physics.h); false runs the paper's model only.
-    // `heights`: the nx*ny control heights in scene coordinates (mm).
-    template <LightType L, MaterialType M, SplatKind S, typename A, bool X>
-    void renderChunk(Chunk& c, const double* heights) const;
+    // Sh: the patches' shape (surface.h). `windows`: the window grid of the surface's
+    // parameters (expandWindows; a B-spline's control heights themselves), scene coordinates.
+    template <PatchShape Sh, LightType L, MaterialType M, SplatKind S, typename A, bool X>
+    void renderChunk(Chunk& c, const double* windows) const;
     template <typename A, bool X>
-    void renderChunkFor(Chunk& c, const double* heights) const;
-    // The derivative passes (cpu_derivatives.cpp): J v into the chunk's buffer, and J^T w of the
-    // patches [patchBegin, patchEnd) into perPatch (16 values a patch, in the span's order).
-    template <LightType L, MaterialType M, bool X>
-    void tangentChunk(Chunk& c, const double* heights, const double* v) const;
-    template <LightType L, MaterialType M, bool X>
-    void adjointPatch(int patch, const double* heights, const double* w, double* out16) const;
+    void renderChunkFor(Chunk& c, const double* windows) const;
+    // The window grid of `params` (the surface's parameters): params itself for a B-spline,
+    // else expanded into `scratch`.
+    const double* windowsOf(const double* params, std::vector<double>& scratch) const;
+    // The derivative passes (cpu_derivatives.cpp): J v into the chunk's buffer, and J^T w of one
+    // patch onto its window (16 values, in the window's order). Windows as for renderChunk.
+    template <PatchShape Sh, LightType L, MaterialType M, bool X>
+    void tangentChunk(Chunk& c, const double* windows, const double* v) const;
+    template <PatchShape Sh, LightType L, MaterialType M, bool X>
+    void adjointPatch(int patch, const double* windows, const double* w, double* out16) const;
     // The sample points of patch `patch`, samples s0 .. s0+m-1, into u, v (or pointers to the
     // shared Hammersley table).
     void samplePoints(int patch, int s0, int m, float* us, float* vs, const float** u,
@@ -70,7 +74,7 @@ class CpuRenderer final : public Renderer {
     void prepareSamples();
 
     Scene scene_;
-    BSplineGrid grid_;
+    SurfaceGrid grid_;
     RenderSettings settings_;
     SamplerParams sampler_;  // the pattern in use: settings_.sampler, possibly reseeded
     TraceParams params_;
@@ -78,6 +82,7 @@ class CpuRenderer final : public Renderer {
     int threads_;
     std::vector<Chunk> chunks_;
     std::vector<float> tableU_, tableV_;  // Hammersley points, shared by every patch
+    std::vector<double> windows_, dirWindows_;  // window grids of meshes and facets
 };
 
 }  // namespace caustic

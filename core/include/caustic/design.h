@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "caustic/annealing.h"
-#include "caustic/bspline.h"
+#include "caustic/surface.h"
 #include "caustic/evaluation_tape.h"
 #include "caustic/gauss_newton.h"
 #include "caustic/image.h"
@@ -101,7 +101,7 @@ MethodChoice chooseMethod(const Scene& scene, const DesignConfig& config);
 std::vector<DesignStage> automaticStages(const Scene& scene, int nx, int ny);
 
 // The iterations the progress bar counts (all runs of SPSA's restarts, all stages).
-int plannedIterations(const Scene& scene, const BSplineSurface& initial, const DesignConfig& c);
+int plannedIterations(const Scene& scene, const Surface& initial, const DesignConfig& c);
 
 // Makes a renderer of the scene's grid with other settings (the gradient methods' bilinear
 // splat, a stage's samples); null: CpuRenderer on all cores.
@@ -109,7 +109,7 @@ using RendererFactory = std::function<std::unique_ptr<Renderer>(const RenderSett
 
 struct DesignOutcome {
     OptimizerResult result;
-    BSplineSurface best;     // the best surface found
+    Surface best;     // the best surface found
     Image target;            // the target as the objective used it, W/mm^2
     double targetFluxW = 0;  // its total flux: what the starting surface sends onto the receiver
     double initialMse = 0;
@@ -137,7 +137,7 @@ struct DesignOutcome {
 // for bit (docs/checkpoint.md). Taken whenever callbacks.cancelled is polled, tape->data() is
 // a complete record to resume from. Not bit for bit with a time budget (max_seconds), whose
 // checks read the clock.
-DesignOutcome runDesign(const Scene& scene, const BSplineSurface& initial,
+DesignOutcome runDesign(const Scene& scene, const Surface& initial,
                         const Image& relativeTarget, Renderer& renderer, const DesignConfig& config,
                         const OptimizerCallbacks& callbacks, const RendererFactory& factory = {},
                         EvaluationTape* tape = nullptr);

@@ -2,7 +2,7 @@
 // `caustic info`.
 #pragma once
 
-#include "caustic/bspline.h"
+#include "caustic/surface.h"
 #include "caustic/scene.h"
 
 namespace caustic {
@@ -24,6 +24,6 @@ double flatApertureFluxW(const Scene& scene, double zMm);
 // units of its own size, not of 4 pi I; a surface that leaves the ball raises the renderer's
 // out-of-range status (never a silent loss). Times the reflectance for a mirror.
 inline constexpr double kReferenceHeightWidths = 8.0;
-double referenceFluxW(const Scene& scene, const BSplineGrid& grid);
+double referenceFluxW(const Scene& scene, const SurfaceGrid& grid);
 
 }  // namespace caustic

@@ -2,7 +2,7 @@
 // at n x n fixed locations (the centres of an n x n grid of cells; the paper used 100 x 100).
 #pragma once
 
-#include "caustic/bspline.h"
+#include "caustic/surface.h"
 
 namespace caustic {
 
@@ -14,6 +14,6 @@ struct GeometryError {
 };
 
 // a and b must share the aperture (their control grids may differ).
-GeometryError geometryError(const BSplineSurface& a, const BSplineSurface& b, int n = 100);
+GeometryError geometryError(const Surface& a, const Surface& b, int n = 100);
 
 }  // namespace caustic

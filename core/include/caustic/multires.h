@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "caustic/objective.h"
+#include "caustic/surface.h"
 
 namespace caustic {
 
@@ -69,7 +70,8 @@ class MultiresParametrization final : public Parametrization {
 // refractor's reconstruction (a height offset that a deformation nearly compensates).
 class MeanPreservingParametrization final : public Parametrization {
   public:
-    MeanPreservingParametrization(int nx, int ny, std::unique_ptr<Parametrization> inner);
+    // g: a B-spline or a mesh (a facet grid has no mean height that a deformation compensates).
+    MeanPreservingParametrization(const SurfaceGrid& g, std::unique_ptr<Parametrization> inner);
     int fineCount() const override { return static_cast<int>(w_.size()); }
     int dimension() const override { return inner_ ? inner_->dimension() : fineCount(); }
     bool identity() const override { return false; }
@@ -86,6 +88,10 @@ class MeanPreservingParametrization final : public Parametrization {
 // w_ij = a_i b_j with a_i = (1 / (nx-3)) * sum over the spans s touching i of the integral of
 // basis function i - s over the span (1/24, 11/24, 11/24, 1/24).
 std::vector<double> meanHeightWeights(int nx, int ny);
+// The same for any surface: a B-spline's as above, a mesh's from its triangles (each quad's
+// mean is (h00 + 2 h10 + 2 h01 + h11) / 6); empty for facets, whose heights are independent
+// pieces (nothing to keep).
+std::vector<double> meanHeightWeights(const SurfaceGrid& g);
 
 // Jacobi scaling from the objective's curvature along each height: s_i = sqrt(median(d) / d_i)
 // with d_i = y(th + h e_i) + y(th - h e_i) - 2 y(th) (central second differences, 2 * p

@@ -109,9 +109,10 @@ CAUSTIC_CPU_GPU inline HitT<T> leavePhysicsSample(const TraceParams& p, const Ph
 // a library call, stays out of the loop that traces). Source = false ignores an extended
 // source; then there is no library call and no branch, and a loop of samples around it
 // vectorises.
-template <LightType L, MaterialType M, bool Source = true, typename T = float, typename S = float>
+template <LightType L, MaterialType M, bool Source = true, typename T = float, typename S = float,
+          typename Span = SpanPoly<S>>
 CAUSTIC_CPU_GPU inline HitT<T> traceSamplePhysics(const TraceParams& p, const PhysicsParams& x,
-                                                  const SpanPoly<S>& span, int pi, int pj, S u, S v,
+                                                  const Span& span, int pi, int pj, S u, S v,
                                                   PhysicsRandom r, T& pathMm) {
     // The wavelength's index by a select per wavelength rather than an indexed load.
     int k = static_cast<int>(r.w * static_cast<float>(x.wavelengths));

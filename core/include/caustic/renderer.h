@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "caustic/bspline.h"
+#include "caustic/surface.h"
 #include "caustic/sampling.h"
 #include "caustic/scene.h"
 #include "caustic/trace.h"
@@ -75,7 +75,7 @@ class Renderer {
 
     virtual std::string name() const = 0;
     virtual const Scene& scene() const = 0;
-    virtual const BSplineGrid& grid() const = 0;
+    virtual const SurfaceGrid& grid() const = 0;
     virtual const RenderSettings& settings() const = 0;
 
     std::int64_t samplesPerEvaluation() const {

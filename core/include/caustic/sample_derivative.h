@@ -20,7 +20,7 @@
 // the hit position (the image is piecewise constant in it): derivatives need the bilinear one.
 #pragma once
 
-#include "caustic/bspline.h"
+#include "caustic/surface.h"
 #include "caustic/config.h"
 #include "caustic/dual.h"
 #include "caustic/physics.h"
@@ -32,20 +32,19 @@ namespace caustic {
 using HitDerivative = HitT<Dual3f>;
 
 // tracePolySample with derivatives; the values are tracePolySample's bit for bit.
-template <LightType L, MaterialType M>
-CAUSTIC_CPU_GPU inline HitDerivative traceSampleDerivative(const TraceParams& p,
-                                                           const SpanPoly<float>& span, int pi,
-                                                           int pj, float u, float v) {
+template <LightType L, MaterialType M, typename Span = SpanPoly<float>>
+CAUSTIC_CPU_GPU inline HitDerivative traceSampleDerivative(const TraceParams& p, const Span& span,
+                                                           int pi, int pj, float u, float v) {
     return tracePolySample<L, M, Dual3f>(p, span, pi, pj, u, v);
 }
 
 // traceSamplePhysics with derivatives, absorption applied (absorbed): every optional effect
 // of physics.h is a smooth function of the heights but where total internal reflection cuts
 // a sample off. The values are those of traceSamplePhysics and absorbed, bit for bit.
-template <LightType L, MaterialType M, bool Source>
+template <LightType L, MaterialType M, bool Source, typename Span = SpanPoly<float>>
 CAUSTIC_CPU_GPU inline HitDerivative traceSamplePhysicsDerivative(const TraceParams& p,
                                                                   const PhysicsParams& x,
-                                                                  const SpanPoly<float>& span,
+                                                                  const Span& span,
                                                                   int pi, int pj, float u, float v,
                                                                   PhysicsRandom r) {
     Dual3f pathMm;
@@ -148,6 +147,17 @@ CAUSTIC_CPU_GPU inline void scatterToSpan(const SpanBasis& s, const float aLoc[3
         const float rowU = aLoc[1] * s.bv[b];
         for (int a = 0; a < 4; ++a) out[4 * b + a] += rowZ * s.bu[a] + rowU * s.dbu[a];
     }
+}
+
+// The same for a patch of either shape (its window's 16 heights, SurfaceGrid): a B-spline span or a
+// facet through the span's basis, a mesh patch through its triangles.
+template <PatchShape Sh, typename Acc>
+CAUSTIC_CPU_GPU inline void scatterToWindow(const TraceParams& p, float u, float v,
+                                            const float aLoc[3], Acc out[16]) {
+    if constexpr (Sh == PatchShape::Triangles)
+        scatterToMeshWindow(p.smoothShading, u, v, aLoc, out);
+    else
+        scatterToSpan(spanBasis(u, v), aLoc, out);
 }
 
 }  // namespace caustic

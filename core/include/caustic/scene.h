@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "caustic/bspline.h"
+#include "caustic/surface.h"
 #include "caustic/image_encoding.h"
 #include "caustic/physics.h"
 #include "caustic/sampling.h"
@@ -37,8 +37,10 @@ struct SurfaceInit {
 };
 
 struct SurfaceSpec {
+    SurfaceKind kind = SurfaceKind::BSpline;
+    Shading shading = Shading::Flat;  // mesh
     Aperture aperture;
-    int nx = 12, ny = 12;  // control points per axis
+    int nx = 12, ny = 12;  // control points, vertices or facets per axis (surface.h)
     SurfaceInit init;
 };
 
@@ -118,10 +120,10 @@ struct Scene {
 };
 
 // The surface the scene's `init` describes (plane, paraboloid; a file is read by scene_io).
-BSplineSurface makeInitialSurface(const SurfaceSpec& spec);
+Surface makeInitialSurface(const SurfaceSpec& spec);
 
 // The plain-data parameters of a scene's samples.
-TraceParams makeTraceParams(const Scene& scene, const BSplineGrid& grid, int samplesPerPatch);
+TraceParams makeTraceParams(const Scene& scene, const SurfaceGrid& grid, int samplesPerPatch);
 
 // The scene's optional physics (physics.h) as plain data; any() is false when it asks for none.
 PhysicsParams makePhysicsParams(const Scene& scene);

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <string>
 
-#include "caustic/bspline.h"
+#include "caustic/surface.h"
 #include "caustic/renderer.h"
 #include "caustic/scene.h"
 
@@ -22,7 +22,7 @@ void checkSampleBudget(const Scene& scene, int samplesPerPatch, const std::strin
                        const std::string& pointer);
 
 // Bytes the CPU renderer holds for this scene (chunk buffers and one image).
-std::int64_t cpuRendererBytes(const Scene& scene, const BSplineGrid& grid);
+std::int64_t cpuRendererBytes(const Scene& scene, const SurfaceGrid& grid);
 
 // The closest a point light may come to the surface for `samplesPerPatch` samples per patch
 // on `grid`, in mm: kLightDistanceInSpacings sample spacings sqrt(hx hy / N). Closer, the
@@ -31,16 +31,16 @@ std::int64_t cpuRendererBytes(const Scene& scene, const BSplineGrid& grid);
 // positions, the flux estimate is off by 8% at one spacing and by 0.5% at two (0.08% at
 // three); tests/core/extremes_test.cpp checks 1% at the limit. 0 for a directional light.
 inline constexpr double kLightDistanceInSpacings = 2.0;
-double minimumLightDistanceMm(const Scene& scene, const BSplineGrid& grid, int samplesPerPatch);
+double minimumLightDistanceMm(const Scene& scene, const SurfaceGrid& grid, int samplesPerPatch);
 
 // Distance from a point light to the surface, in mm: to the box of the aperture and the
 // control heights when the light is outside it, else to the surface straight below or above.
-double lightToSurfaceDistanceMm(const Scene& scene, const BSplineSurface& surface);
+double lightToSurfaceDistanceMm(const Scene& scene, const Surface& surface);
 
 // - the receiver plane lies clear of the surface (the control heights bound the surface);
 // - a point light is at least minimumLightDistanceMm from the surface at the scene's samples;
 // - the receiver fits in memory;
 // - light reaches the receiver: a quick render (16 samples per patch) lands some flux on it.
-void checkSceneWithSurface(const Scene& scene, const BSplineSurface& surface);
+void checkSceneWithSurface(const Scene& scene, const Surface& surface);
 
 }  // namespace caustic

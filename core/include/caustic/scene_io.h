@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "caustic/bspline.h"
+#include "caustic/surface.h"
 #include "caustic/json_file.h"  // readJsonFile
 #include "caustic/scene.h"
 
@@ -26,17 +26,17 @@ LoadedScene parseScene(const nlohmann::json& j, const std::string& path);
 
 // The surface the scene starts from: its `init`, or the surface file it names (checked to
 // fit the scene's aperture and control grid).
-BSplineSurface initialSurface(const Scene& scene);
+Surface initialSurface(const Scene& scene);
 
 // Surface files: {"type":"bspline","aperture":{"x":[..],"y":[..]},"control_points":[nx,ny],
 // "heights":[nx*ny values in mm, x fastest]}.
-BSplineSurface loadSurface(const std::string& path);
-BSplineSurface parseSurface(const nlohmann::json& j, const std::string& path);
-nlohmann::json surfaceToJson(const BSplineSurface& s);
-void saveSurface(const BSplineSurface& s, const std::string& path);
+Surface loadSurface(const std::string& path);
+Surface parseSurface(const nlohmann::json& j, const std::string& path);
+nlohmann::json surfaceToJson(const Surface& s);
+void saveSurface(const Surface& s, const std::string& path);
 
 // Checks that a surface fits a scene (same aperture and control grid); `path` names the
 // surface file in the error.
-void checkSurfaceFitsScene(const BSplineSurface& s, const Scene& scene, const std::string& path);
+void checkSurfaceFitsScene(const Surface& s, const Scene& scene, const std::string& path);
 
 }  // namespace caustic

@@ -3,7 +3,7 @@
 //   h = h0 + Q u
 //
 // u: the mx x my control heights of a coarser uniform cubic B-spline over the same aperture
-// (mm, x fastest); Q: the fine grid's quasi-interpolant of that spline (BSplineSurface::
+// (mm, x fastest); Q: the fine grid's quasi-interpolant of that spline (Surface::
 // fitFunction's rule at the fine Greville abscissae, the coarse polynomials continued outside
 // the aperture as evaluate() does). The surface h0 + Q u is then the fine spline closest to
 // "h0 plus a coarse deformation": an optimizer in u moves whole regions at once and cannot fold

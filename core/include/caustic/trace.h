@@ -13,10 +13,11 @@
 #include <cmath>
 #include <type_traits>
 
-#include "caustic/bspline.h"
+#include "caustic/surface.h"
 #include "caustic/config.h"
 #include "caustic/dual.h"
 #include "caustic/optics.h"
+#include "caustic/surface.h"
 #include "caustic/vec.h"
 
 namespace caustic {
@@ -43,9 +44,13 @@ struct TraceParams {
     // material
     float eta = 1;          // ior_outside / ior (refractive)
     float reflectance = 1;  // reflective
-    // surface layout
+    // surface layout: the patches' corner and pitch, the window grid the patches read their
+    // heights from (surface.h's SurfaceGrid::windowNx, windowNy, windowStep) and what it holds
     float x0Mm = 0, y0Mm = 0, hxMm = 1, hyMm = 1;
     int nx = 4, ny = 4;
+    int windowStep = 1;
+    SurfaceKind kind = SurfaceKind::BSpline;
+    bool smoothShading = false;
     // receiver: the plane through receiverCornerMm with unit normal receiverNormal; pixel
     // (col, row) counts columns along the unit axis receiverU and rows against receiverV from
     // the corner, the rectangle's -u, +v corner (scene.h's Receiver). A "z" scene's plane has
@@ -59,6 +64,59 @@ struct TraceParams {
     float invSamples = 1;  // 1 / samples per patch
     double zFrameMm = 0;   // the frame's height in scene coordinates
 };
+
+// The first window height of patch (pi, pj) (SurfaceGrid::windowStart).
+CAUSTIC_CPU_GPU inline int windowStart(const TraceParams& p, int pi, int pj) {
+    return p.windowStep * (pj * p.nx + pi);
+}
+
+// Coefficient k of patch form of the window starting at w[0] (stride p.nx): the span's power form
+// (kSpanPolyCoefficients of them) or the mesh patch's (kMeshPatchCoefficients), heights in the
+// frame zFrameMm. One thread each in the CUDA kernels.
+template <PatchShape Sh, typename T, typename H>
+CAUSTIC_CPU_GPU inline T patchCoefficient(const TraceParams& p, const H* w, double zFrameMm, int k) {
+    if constexpr (Sh == PatchShape::Triangles)
+        return meshPatchCoefficient<T>(w, p.nx, zFrameMm, p.smoothShading, k);
+    else
+        return spanPolyCoefficient<T>(w, p.nx, zFrameMm, k);
+}
+template <PatchShape Sh>
+inline constexpr int kPatchCoefficients =
+    Sh == PatchShape::Triangles ? kMeshPatchCoefficients : kSpanPolyCoefficients;
+
+// The patch form a shape is evaluated in: SpanPoly or TrianglePair (evalSpanPoly takes both).
+template <PatchShape Sh, typename T>
+struct PatchFormOf {
+    using type = SpanPoly<T>;
+};
+template <typename T>
+struct PatchFormOf<PatchShape::Triangles, T> {
+    using type = TrianglePair<T>;
+};
+template <PatchShape Sh, typename T = float>
+using PatchForm = typename PatchFormOf<Sh, T>::type;
+
+// The patch form of the window at w (stride p.nx), heights in the frame zFrameMm.
+template <PatchShape Sh, typename T, typename H>
+CAUSTIC_CPU_GPU inline void makePatchForm(const TraceParams& p, const H* w, double zFrameMm,
+                                          PatchForm<Sh, T>& out) {
+    if constexpr (Sh == PatchShape::Triangles)
+        makeMeshPatch(w, p.nx, zFrameMm, p.smoothShading, out);
+    else
+        makeSpanPoly(w, p.nx, zFrameMm, out);
+}
+
+// The patch form from its coefficients in patchCoefficient's order (the CUDA kernels keep them in
+// shared memory).
+template <PatchShape Sh>
+CAUSTIC_CPU_GPU inline void patchFormFromCoefficients(const float* s, PatchForm<Sh>& out) {
+    if constexpr (Sh == PatchShape::Triangles) {
+        for (int t = 0; t < kMeshPatchCoefficients; ++t) out.c[t] = s[t];
+    } else {
+        for (int t = 0; t < 16; ++t) out.a[t] = s[t];
+        for (int t = 0; t < 12; ++t) out.du[t] = s[16 + t];
+    }
+}
 
 // A control height (mm, scene coordinates) in the frame, as the float arithmetic takes it.
 CAUSTIC_CPU_GPU inline float heightInFrame(const TraceParams& p, double heightMm) {
@@ -124,9 +182,10 @@ CAUSTIC_CPU_GPU inline IncidenceT<T> illuminateAt(const TraceParams& p, Vec3<T> 
 // height z, zu and zv (variables 0, 1, 2), which depend linearly on the span's 16 control
 // heights (sample_derivative.h). S: the span's and the sample point's precision (float in the
 // renderers; double for reference computations, T = double).
-template <LightType L, typename T = float, typename S = float>
-CAUSTIC_CPU_GPU inline IncidenceT<T> illuminatePoly(const TraceParams& p, const SpanPoly<S>& span,
-                                                    int pi, int pj, S u, S v) {
+// `span` is a SpanPoly<S> or a TrianglePair<S> (a mesh patch): whatever evalSpanPoly takes.
+template <LightType L, typename T = float, typename S = float, typename Span = SpanPoly<S>>
+CAUSTIC_CPU_GPU inline IncidenceT<T> illuminatePoly(const TraceParams& p, const Span& span, int pi,
+                                                    int pj, S u, S v) {
     const SpanSample<S> s = evalSpanPoly(span, u, v);
     const S x = mulAdd(static_cast<S>(pi) + u, static_cast<S>(p.hxMm), static_cast<S>(p.x0Mm));
     const S y = mulAdd(static_cast<S>(pj) + v, static_cast<S>(p.hyMm), static_cast<S>(p.y0Mm));
@@ -163,9 +222,10 @@ CAUSTIC_CPU_GPU inline HitT<T> receiverHit(const TraceParams& p, Vec3<T> pointMm
 }
 
 // Traces sample (u, v) of patch (pi, pj) to the receiver; `span` and T as for illuminatePoly.
-template <LightType L, MaterialType M, typename T = float, typename S = float>
-CAUSTIC_CPU_GPU inline HitT<T> tracePolySample(const TraceParams& p, const SpanPoly<S>& span,
-                                               int pi, int pj, S u, S v) {
+template <LightType L, MaterialType M, typename T = float, typename S = float,
+          typename Span = SpanPoly<S>>
+CAUSTIC_CPU_GPU inline HitT<T> tracePolySample(const TraceParams& p, const Span& span, int pi,
+                                               int pj, S u, S v) {
     IncidenceT<T> in = illuminatePoly<L, T, S>(p, span, pi, pj, u, v);
     T flux = in.fluxW;
     Vec3<T> out;  // along the outgoing ray, any length
@@ -237,6 +297,15 @@ inline void withSceneFeatures(LightType l, MaterialType m, SplatKind s, F&& f) {
         material(std::integral_constant<LightType, LightType::Point>{});
     else
         material(std::integral_constant<LightType, LightType::Directional>{});
+}
+
+// Calls f(shape) with the patch shape as a compile-time constant, as withSceneFeatures does.
+template <typename F>
+inline void withPatchShape(PatchShape sh, F&& f) {
+    if (sh == PatchShape::Triangles)
+        f(std::integral_constant<PatchShape, PatchShape::Triangles>{});
+    else
+        f(std::integral_constant<PatchShape, PatchShape::Bicubic>{});
 }
 
 // Where a hit's flux goes on the receiver. Nearest (the paper): pixel (ix, iy). Bilinear: a

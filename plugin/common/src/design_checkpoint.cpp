@@ -19,9 +19,9 @@ std::string fingerprint(const std::vector<T>& v) {
 
 }  // namespace
 
-nlohmann::json designCheckpointInputs(const nlohmann::json& rawScene, const BSplineSurface& start,
+nlohmann::json designCheckpointInputs(const nlohmann::json& rawScene, const Surface& start,
                                       const Image& relativeTarget, const DesignConfig& config,
-                                      const Renderer& renderer, const BSplineSurface* reference) {
+                                      const Renderer& renderer, const Surface* reference) {
     const std::string scene = rawScene.dump();
     nlohmann::json optimizer = designConfigToJson(config);
     optimizer["given_keys"] = config.givenKeys;

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "caustic/bspline.h"
+#include "caustic/surface.h"
 #include "caustic/image.h"
 #include "caustic/renderer.h"
 #include "caustic/scene.h"
@@ -38,13 +38,13 @@ py::array_t<double> heightsToArray(const std::vector<double>& heightsMm, int nx,
 
 // The surface a call was given (a Surface, or None for the scene's initial surface), checked
 // to fit the scene; `what` names it in errors.
-BSplineSurface surfaceFor(const LoadedScene& scene, py::handle surface, const std::string& what);
+Surface surfaceFor(const LoadedScene& scene, py::handle surface, const std::string& what);
 
 // The scene with the render overrides a call was given (samples <= 0, splat "": the scene's).
 Scene withRenderOverrides(const Scene& scene, int samplesPerPatch, const std::string& splat);
 
 // The renderer of a call (backend.h): backend "cpu", "cuda" or "auto"; threads for the CPU.
-std::unique_ptr<Renderer> makeRenderer(const Scene& scene, const BSplineGrid& grid,
+std::unique_ptr<Renderer> makeRenderer(const Scene& scene, const SurfaceGrid& grid,
                                        const RenderSettings& settings, int threads,
                                        const std::string& backend);
 

@@ -81,9 +81,9 @@ py::array_t<double> heightsToArray(const std::vector<double>& h, int nx, int ny)
     return a;
 }
 
-BSplineSurface surfaceFor(const LoadedScene& scene, py::handle surface, const std::string& what) {
+Surface surfaceFor(const LoadedScene& scene, py::handle surface, const std::string& what) {
     if (surface.is_none()) return initialSurface(scene.scene);
-    const auto& s = surface.cast<const BSplineSurface&>();
+    const auto& s = surface.cast<const Surface&>();
     checkSurfaceFitsScene(s, scene.scene, what);
     return s;
 }
@@ -105,7 +105,7 @@ Scene withRenderOverrides(const Scene& scene, int samplesPerPatch, const std::st
     return s;
 }
 
-std::unique_ptr<Renderer> makeRenderer(const Scene& scene, const BSplineGrid& grid,
+std::unique_ptr<Renderer> makeRenderer(const Scene& scene, const SurfaceGrid& grid,
                                        const RenderSettings& settings, int threads,
                                        const std::string& backend) {
     if (threads < 0 || threads > 4096) throw InputError("", "threads", "expected 0 to 4096");
@@ -191,7 +191,7 @@ receiver, target and render settings. Made by load_scene or parse_scene.)")
         .def(
             "initial_surface",
             [](const LoadedScene& s) {
-                BSplineSurface b = initialSurface(s.scene);
+                Surface b = initialSurface(s.scene);
                 return b;
             },
             "the surface the scene starts from (its surface.init)")
@@ -227,7 +227,7 @@ receiver, target and render settings. Made by load_scene or parse_scene.)")
         "A scene from a dict (or JSON text). `path` is where it is said to live: relative paths "
         "in it (target image, surface file) resolve against that file's folder.");
 
-    py::class_<BSplineSurface>(m, "Surface", R"(A uniform cubic B-spline height field z(x, y) in mm
+    py::class_<Surface>(m, "Surface", R"(A uniform cubic B-spline height field z(x, y) in mm
 (core/include/caustic/bspline.h): nx * ny control heights on a fixed grid over the aperture.
 Control point (i, j) sits at (control_x[i], control_y[j]); the knots are uniform and unclamped,
 knots_x[k] = x0 + (k - 3) * pitch_x, and the aperture is the parametric domain
@@ -251,21 +251,21 @@ knots_x[k] = x0 + (k - 3) * pitch_x, and the aperture is the parametric domain
             py::arg("aperture"), py::arg("heights"),
             "aperture (x0, x1, y0, y1) in mm; heights a (ny, nx) array in mm, [j, i] the "
             "height of control point (i, j)")
-        .def_property_readonly("nx", &BSplineSurface::nx)
-        .def_property_readonly("ny", &BSplineSurface::ny)
+        .def_property_readonly("nx", &Surface::nx)
+        .def_property_readonly("ny", &Surface::ny)
         .def_property_readonly("aperture",
-                               [](const BSplineSurface& s) {
+                               [](const Surface& s) {
                                    const Aperture& a = s.aperture();
                                    return py::make_tuple(a.x0Mm, a.x1Mm, a.y0Mm, a.y1Mm);
                                })
         .def_property_readonly(
             "pitch",
-            [](const BSplineSurface& s) { return py::make_tuple(s.grid().hxMm, s.grid().hyMm); },
+            [](const Surface& s) { return py::make_tuple(s.grid().hxMm, s.grid().hyMm); },
             "(pitch_x, pitch_y) in mm")
         .def_property(
             "heights",
-            [](const BSplineSurface& s) { return heightsToArray(s.heightsMm(), s.nx(), s.ny()); },
-            [](BSplineSurface& s, py::handle heights) {
+            [](const Surface& s) { return heightsToArray(s.heightsMm(), s.nx(), s.ny()); },
+            [](Surface& s, py::handle heights) {
                 const auto h =
                     py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(heights);
                 if (!h || h.ndim() != 2 || h.shape(0) != s.ny() || h.shape(1) != s.nx())
@@ -280,7 +280,7 @@ knots_x[k] = x0 + (k - 3) * pitch_x, and the aperture is the parametric domain
             "control heights, a (ny, nx) array in mm (a copy; assign to change them)")
         .def_property_readonly(
             "control_x",
-            [](const BSplineSurface& s) {
+            [](const Surface& s) {
                 std::vector<double> x(s.nx());
                 for (int i = 0; i < s.nx(); ++i) x[i] = s.grid().controlXMm(i);
                 return py::array_t<double>(py::ssize_t(x.size()), x.data());
@@ -288,7 +288,7 @@ knots_x[k] = x0 + (k - 3) * pitch_x, and the aperture is the parametric domain
             "x of each control column (Greville abscissae), mm")
         .def_property_readonly(
             "control_y",
-            [](const BSplineSurface& s) {
+            [](const Surface& s) {
                 std::vector<double> y(s.ny());
                 for (int j = 0; j < s.ny(); ++j) y[j] = s.grid().controlYMm(j);
                 return py::array_t<double>(py::ssize_t(y.size()), y.data());
@@ -296,7 +296,7 @@ knots_x[k] = x0 + (k - 3) * pitch_x, and the aperture is the parametric domain
             "y of each control row (Greville abscissae), mm")
         .def_property_readonly(
             "knots_x",
-            [](const BSplineSurface& s) {
+            [](const Surface& s) {
                 std::vector<double> k(s.nx() + 4);
                 for (int i = 0; i < int(k.size()); ++i)
                     k[i] = s.grid().x0Mm + (i - 3) * s.grid().hxMm;
@@ -305,7 +305,7 @@ knots_x[k] = x0 + (k - 3) * pitch_x, and the aperture is the parametric domain
             "the nx + 4 uniform unclamped knots along x, mm (each of multiplicity 1)")
         .def_property_readonly(
             "knots_y",
-            [](const BSplineSurface& s) {
+            [](const Surface& s) {
                 std::vector<double> k(s.ny() + 4);
                 for (int i = 0; i < int(k.size()); ++i)
                     k[i] = s.grid().y0Mm + (i - 3) * s.grid().hyMm;
@@ -314,7 +314,7 @@ knots_x[k] = x0 + (k - 3) * pitch_x, and the aperture is the parametric domain
             "the ny + 4 uniform unclamped knots along y, mm (each of multiplicity 1)")
         .def(
             "evaluate",
-            [](const BSplineSurface& s, py::array_t<double> x, py::array_t<double> y) {
+            [](const Surface& s, py::array_t<double> x, py::array_t<double> y) {
                 auto f = [&s](double xv, double yv) { return s.heightAt(xv, yv); };
                 return py::vectorize(f)(x, y);
             },
@@ -323,17 +323,17 @@ knots_x[k] = x0 + (k - 3) * pitch_x, and the aperture is the parametric domain
             "spans are continued")
         .def(
             "gradient",
-            [](const BSplineSurface& s, double x, double y) {
+            [](const Surface& s, double x, double y) {
                 const HeightDerivatives d = s.evaluate(x, y);
                 return py::make_tuple(d.zx, d.zy);
             },
             py::arg("x"), py::arg("y"), "(dz/dx, dz/dy) at one point")
         .def(
-            "save", [](const BSplineSurface& s, py::handle path) { saveSurface(s, pathArg(path)); },
+            "save", [](const Surface& s, py::handle path) { saveSurface(s, pathArg(path)); },
             py::arg("path"), "writes a surface file (atomically)")
-        .def("to_dict", [](const BSplineSurface& s) { return fromJson(surfaceToJson(s)); })
-        .def("copy", [](const BSplineSurface& s) { return s; })
-        .def("__repr__", [](const BSplineSurface& s) {
+        .def("to_dict", [](const Surface& s) { return fromJson(surfaceToJson(s)); })
+        .def("copy", [](const Surface& s) { return s; })
+        .def("__repr__", [](const Surface& s) {
             return "<caustic.Surface " + std::to_string(s.nx()) + " x " + std::to_string(s.ny()) +
                    " control points>";
         });
@@ -346,7 +346,7 @@ knots_x[k] = x0 + (k - 3) * pitch_x, and the aperture is the parametric domain
         "render",
         [](const LoadedScene& scene, py::handle surface, int samples, const std::string& splat,
            int threads, const std::string& backend) {
-            const BSplineSurface s = surfaceFor(scene, surface, "surface");
+            const Surface s = surfaceFor(scene, surface, "surface");
             const Scene sc = withRenderOverrides(scene.scene, samples, splat);
             checkSceneWithSurface(sc, s);
             auto renderer =

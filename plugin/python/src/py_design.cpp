@@ -20,7 +20,7 @@ namespace {
 
 // What design() returns.
 struct DesignResult {
-    BSplineSurface surface;
+    Surface surface;
     double bestMse = 0, initialMse = 0, finalMse = 0, targetFluxW = 0, seconds = 0;
     long long evaluations = 0;
     int iterations = 0, runs = 1;
@@ -78,7 +78,7 @@ DesignResult design(const LoadedScene& loaded, py::handle outputDir, py::handle 
     const DesignConfig config = parseDesignConfig(raw, scenePath);
     const Scene scene = withRenderOverrides(loaded.scene, samples, splat);
     const RenderSettings rs = RenderSettings::fromScene(scene.render);
-    const BSplineSurface start = surfaceFor(loaded, surface, "surface");
+    const Surface start = surfaceFor(loaded, surface, "surface");
     checkSceneWithSurface(scene, start);
     const std::string out = pathArg(outputDir);
     if (out.empty() && resume)

@@ -13,7 +13,7 @@ namespace caustic::python {
 
 namespace {
 
-py::object exportSurfaceFn(const BSplineSurface& surface, const LoadedScene& scene,
+py::object exportSurfaceFn(const Surface& surface, const LoadedScene& scene,
                            const py::kwargs& kwargs) {
     ExportOptions o;
     if (scene.raw.contains("export")) parseExportSection(scene.raw["export"], scene.scene.path, &o);

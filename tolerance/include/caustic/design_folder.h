@@ -12,7 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "caustic/bspline.h"
+#include "caustic/surface.h"
 #include "caustic/image.h"
 #include "caustic/scene_io.h"
 
@@ -22,7 +22,7 @@ struct DesignFolder {
     std::string folder;     // as given
     std::string scenePath;  // folder/scene.json, or the file given
     LoadedScene loaded;
-    BSplineSurface surface;
+    Surface surface;
     Image target;            // W/mm^2, receiver resolution
     nlohmann::json summary;  // null when there is no summary.json
 };

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "caustic/bspline.h"
+#include "caustic/surface.h"
 
 namespace caustic {
 
@@ -47,16 +47,16 @@ SplitMix64 trialStream(std::uint64_t seed, std::uint64_t trial);
 class ErrorFieldSampler {
   public:
     // Raises nothing; model.correlationLengthMm must be > 0 for the correlated model.
-    ErrorFieldSampler(const BSplineGrid& grid, const ErrorModel& model, std::uint64_t seed);
+    ErrorFieldSampler(const SurfaceGrid& grid, const ErrorModel& model, std::uint64_t seed);
 
     // Writes the unit error field of `trial` (nx*ny values, x fastest, dimensionless).
     void unitField(std::uint64_t trial, double* out) const;
 
-    const BSplineGrid& grid() const { return grid_; }
+    const SurfaceGrid& grid() const { return grid_; }
     const ErrorModel& model() const { return model_; }
 
   private:
-    BSplineGrid grid_;
+    SurfaceGrid grid_;
     ErrorModel model_;
     std::uint64_t seed_;
     // Correlated: symmetric square roots of the per-axis correlation matrices (n x n,
@@ -70,6 +70,6 @@ class ErrorFieldSampler {
 struct SurfaceError {
     double rmsMm = 0, maxMm = 0;
 };
-SurfaceError surfaceError(const BSplineGrid& grid, const double* errorMm);
+SurfaceError surfaceError(const SurfaceGrid& grid, const double* errorMm);
 
 }  // namespace caustic

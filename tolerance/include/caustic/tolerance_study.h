@@ -64,11 +64,11 @@ inline constexpr long long kMaxStudyRenders = 10'000'000;
 // The renders a study of these options makes on `grid`: the nominal, then per precision its
 // trials, the typical and worst trials and the sensitivity map, then the sweep's trials
 // beyond those a study already made.
-long long studyRenderCount(const ToleranceOptions& options, const BSplineGrid& grid);
+long long studyRenderCount(const ToleranceOptions& options, const SurfaceGrid& grid);
 
 // Raises InputError(file, "/tolerance", ...) naming the limit when studyRenderCount exceeds
 // kMaxStudyRenders (the list lengths are checked where they are read).
-void checkStudyBounds(const ToleranceOptions& options, const BSplineGrid& grid,
+void checkStudyBounds(const ToleranceOptions& options, const SurfaceGrid& grid,
                       const std::string& file);
 
 // Reads the scene's optional "tolerance" section into `options` (keys: precision_mm,

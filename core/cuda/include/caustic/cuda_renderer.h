@@ -64,7 +64,7 @@ struct CudaTraceLaunchShape {
 class CudaRenderer final : public Renderer {
   public:
     // Throws CudaError (a std::runtime_error) when the device cannot be used.
-    CudaRenderer(const Scene& scene, const BSplineGrid& grid, const RenderSettings& settings,
+    CudaRenderer(const Scene& scene, const SurfaceGrid& grid, const RenderSettings& settings,
                  const CudaRendererOptions& options = {});
     ~CudaRenderer() override;
     CudaRenderer(const CudaRenderer&) = delete;
@@ -81,7 +81,7 @@ class CudaRenderer final : public Renderer {
     void jacobianTransposeVector(const double* heights, const double* w, double* jtw) override;
     std::string name() const override { return "cuda"; }
     const Scene& scene() const override;
-    const BSplineGrid& grid() const override;
+    const SurfaceGrid& grid() const override;
     const RenderSettings& settings() const override;
 
     std::string deviceName() const;

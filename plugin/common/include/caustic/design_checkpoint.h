@@ -16,7 +16,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "caustic/bspline.h"
+#include "caustic/surface.h"
 #include "caustic/checkpoint.h"
 #include "caustic/design.h"
 #include "caustic/evaluation_tape.h"
@@ -29,10 +29,10 @@ inline constexpr const char* kDesignCheckpointFile = "checkpoint.bin";
 
 // What the run's numbers depend on (threads do not count: they change no number). reference:
 // the surface the convergence record's geometry columns compare against, or null.
-nlohmann::json designCheckpointInputs(const nlohmann::json& rawScene, const BSplineSurface& start,
+nlohmann::json designCheckpointInputs(const nlohmann::json& rawScene, const Surface& start,
                                       const Image& relativeTarget, const DesignConfig& config,
                                       const Renderer& renderer,
-                                      const BSplineSurface* reference = nullptr);
+                                      const Surface* reference = nullptr);
 
 // How far the front end got. The replayed run sends its progress records again, exactly as
 // recorded (their seconds too), so convergence.csv is rebuilt from them; the first `records`
