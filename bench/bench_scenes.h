@@ -6,8 +6,8 @@
 
 #include <cstdint>
 
-#include "caustic/surface.h"
 #include "caustic/scene.h"
+#include "caustic/surface.h"
 
 namespace caustic::bench {
 

@@ -69,8 +69,7 @@ int run(const Args& a) {
     std::string csv = convergenceCsvHeader(true);
     OptimizerCallbacks cb;
     cb.progress = [&](const ProgressRecord& r, const std::vector<double>& h) {
-        const GeometryError g =
-            geometryError(start.withParameters(h), truth);
+        const GeometryError g = geometryError(start.withParameters(h), truth);
         csv += convergenceCsvRow(r, &g);
     };
     const RendererFactory factory = [&](const RenderSettings& rs) {

@@ -122,8 +122,7 @@ struct Args {
 
 void runRender(const Args& a) {
     const LoadedScene loaded = loadScene(a.scene);
-    const Surface s =
-        a.surface.empty() ? initialSurface(loaded.scene) : loadSurface(a.surface);
+    const Surface s = a.surface.empty() ? initialSurface(loaded.scene) : loadSurface(a.surface);
     const SplatKind splat = a.splat == "nearest" ? SplatKind::Nearest : SplatKind::Bilinear;
     BackendOptions bo;
     bo.cpuThreads = a.threads;
@@ -261,8 +260,7 @@ void runDesignMode(const Args& a) {
 // it is, with each effect alone, and with all of them, on the CPU renderer.
 void runPhysics(const Args& a) {
     const LoadedScene loaded = loadScene(a.scene);
-    const Surface s =
-        a.surface.empty() ? initialSurface(loaded.scene) : loadSurface(a.surface);
+    const Surface s = a.surface.empty() ? initialSurface(loaded.scene) : loadSurface(a.surface);
     const SplatKind splat = a.splat == "nearest" ? SplatKind::Nearest : SplatKind::Bilinear;
     const std::vector<std::string> names{"none",       "fresnel", "absorption",
                                          "dispersion", "radius",  "all"};

@@ -20,6 +20,7 @@ The machine and its load at the time go into the README: design times depend on 
 import argparse
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -40,7 +41,63 @@ SAMPLES = [
     ("eccv_v", "samples/eccv/scene_v.json", "parabolic reflector, letter V (Fig. 1)", 3),
     ("e_reflector", "samples/e_reflector/scene.json",
      "parabolic reflector, letter E on a 500 mm wall (Fig. 1, 7)", 3),
+    ("microfacets_facets", "samples/microfacets/scene_facets.json",
+     "almost planar mirror of 32 x 32 disconnected facets, a smiley of directions (Fig. 5)", 1),
+    ("microfacets_mesh", "samples/microfacets/scene_mesh.json",
+     "almost planar mirror as a connected 33 x 33-vertex triangle mesh, the same smiley (Fig. 5)",
+     1),
 ]
+
+# admesh's counts that a clean, closed mesh has at zero.
+ADMESH_ZERO = ["Facets with 1 disconnected edge", "Facets with 2 disconnected edges",
+               "Facets with 3 disconnected edges", "Total disconnected facets",
+               "Degenerate facets", "Edges fixed", "Facets removed", "Facets added",
+               "Facets reversed", "Backwards edges"]
+
+# Run by freecadcmd: reads the STEP file named by CAUSTIC_PART and exits 0 when it is one valid,
+# closed solid (freecadcmd exits 0 when a script raises: the code is set here).
+FREECAD_CHECK = """import json, os, sys
+try:
+    import Part
+    s = Part.read(os.environ["CAUSTIC_PART"])
+    r = {"valid": s.isValid(), "closed": s.isClosed(), "solids": len(s.Solids),
+         "volume_mm3": s.Volume if s.Solids else None}
+except Exception as e:
+    r = {"error": str(e)}
+with open(os.environ["CAUSTIC_PART_RESULT"], "w") as f:
+    json.dump(r, f)
+sys.exit(0 if r.get("valid") and r.get("closed") and r.get("solids") == 1 else 1)
+"""
+
+
+def admesh_clean(stl, log):
+    """True when admesh reports one part and none of ADMESH_ZERO; None without admesh."""
+    exe = shutil.which("admesh")
+    if not exe:
+        return None
+    r = subprocess.run([exe, stl], capture_output=True, text=True)
+    with open(log, "w") as f:
+        f.write(r.stdout + r.stderr)
+    if r.returncode != 0:
+        return False
+
+    def value(label):
+        m = re.search(re.escape(label) + r"\s*:\s*(-?[0-9.]+)", r.stdout)
+        return float(m.group(1)) if m else None
+    return value("Number of parts") == 1 and all(value(z) == 0 for z in ADMESH_ZERO)
+
+
+def freecad_solid(step, work):
+    """True when FreeCAD reads the STEP file as one valid closed solid; None without FreeCAD."""
+    exe = shutil.which("freecadcmd")
+    if not exe:
+        return None
+    script = os.path.join(work, "freecad_part_check.py")
+    with open(script, "w") as f:
+        f.write(FREECAD_CHECK)
+    env = dict(os.environ, CAUSTIC_PART=step, CAUSTIC_PART_RESULT=step + ".freecad.json")
+    r = subprocess.run([exe, script], capture_output=True, text=True, env=env)
+    return r.returncode == 0
 
 
 def run(cmd, log):
@@ -107,6 +164,11 @@ def main():
                       os.path.join(d, "scene.json"), "--solid", "--thickness", str(thickness),
                       "--step", os.path.join(a.work, step), "--stl", os.path.join(a.work, stl)],
                      os.path.join(a.work, name + "_export.log"))
+        checks = {}
+        if erc == 0:
+            checks["admesh"] = admesh_clean(os.path.join(a.work, stl),
+                                            os.path.join(a.work, name + "_admesh.log"))
+            checks["freecad"] = freecad_solid(os.path.join(a.work, step), a.work)
         g = os.path.join(ROOT, "samples", "gallery", name)
         os.makedirs(g, exist_ok=True)
         for view in ("target.png", "caustic.png", "difference.png"):
@@ -120,12 +182,22 @@ def main():
             "seconds": s["seconds"], "load": before,
             "parts": [p for p in (step, stl) if erc == 0 and
                       os.path.exists(os.path.join(a.work, p))],
+            "checks": checks,
         })
         print("%-12s relative RMS %.3f (blurred %.3f), MSE /%.0f, %.0f s" %
               (name, rows[-1]["raw"], rows[-1]["blurred"], s["initial_mse"] / s["best_mse"],
                s["seconds"]))
     write_readme(rows, a)
     return 0
+
+
+def part_checks(c):
+    """The part checks' words for the table: admesh on the STL, FreeCAD on the STEP."""
+    words = {True: "clean", False: "NOT clean", None: "not run"}
+    solid = {True: "valid solid", False: "NOT a valid solid", None: "not run"}
+    if not c:
+        return ""
+    return "; admesh %s, FreeCAD %s" % (words[c.get("admesh")], solid[c.get("freecad")])
 
 
 def write_readme(rows, a):
@@ -137,7 +209,9 @@ def write_readme(rows, a):
            "DIR/surface.json --scene DIR/scene.json --solid --step ... --stl ...`; "
            "`python3 scripts/gallery.py` does it all again and rewrites this page. The parts (a "
            "solid mirror shell, STEP and STL) are written to the script's work folder "
-           "(build/gallery/ by default), not kept in the repository.", "",
+           "(build/gallery/ by default), not kept in the repository. Each part is checked as it "
+           "is written: `admesh` on the STL (one part, no open, degenerate or reversed facets, "
+           "nothing fixed) and FreeCAD (`freecadcmd`) on the STEP (one valid, closed solid).", "",
            "Relative RMS: ‖caustic − target‖ / ‖target‖ over the receiver, raw and with both "
            "blurred by 1.5 px and binned 2 × 2 (summary.json's `relative_rms_to_target`). MSE "
            "reduction: the start's MSE over the best. Views: target, caustic, difference (red: "
@@ -160,7 +234,8 @@ def write_readme(rows, a):
                     img("target.png"), img("caustic.png"), img("difference.png"), r["raw"],
                     r["blurred"], r["initial_mse"] / r["best_mse"], r["initial_mse"],
                     r["best_mse"], r["seconds"], r["load"],
-                    ", ".join("`%s`" % p for p in r["parts"]) or "none"))
+                    (", ".join("`%s`" % p for p in r["parts"]) or "none") +
+                    part_checks(r.get("checks", {}))))
     out += ["", "Sample folders: `headlamp/` and `eccv/` have their own README with their "
             "acceptance figures; `e_reflector/` keeps its design folder, the one its tolerance study reads (docs/tolerance.md); `reconstruction/` "
             "holds the paper's water reconstruction cases (docs/reconstruction.md); "

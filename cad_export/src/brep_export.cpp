@@ -105,8 +105,8 @@ void writeIges(const TopoDS_Shape& shape, bool brep, const std::string& name,
 
 }  // namespace
 
-BrepSummary writeBrepFiles(const Surface& surface, const PartSpec& part,
-                           const ExportOptions& o, const std::string& productName) {
+BrepSummary writeBrepFiles(const Surface& surface, const PartSpec& part, const ExportOptions& o,
+                           const std::string& productName) {
     silenceOcct();
     auto t0 = std::chrono::steady_clock::now();
     const TopoDS_Shape shape = makePartShape(surface, part);

@@ -36,8 +36,8 @@ const char* sideName(int side) {
 
 }  // namespace
 
-ManufacturabilityReport assessPart(const Surface& s, const SurfaceAnalysis& a,
-                                   const PartSpec& part, const ExportOptions& o) {
+ManufacturabilityReport assessPart(const Surface& s, const SurfaceAnalysis& a, const PartSpec& part,
+                                   const ExportOptions& o) {
     ManufacturabilityReport r;
     r.nx = s.nx();
     r.ny = s.ny();

@@ -100,8 +100,7 @@ Deviation measureDeviation(const Surface& s, const PartSpec& part, const Builder
 
 // wallRows: rows of triangles across a shell's wall (its rulings follow the normals, which
 // turn along the boundary; the twist of each quad shrinks with the row height).
-Builder build(const Surface& s, const PartSpec& part, const TessellationGrid& g,
-              int wallRows) {
+Builder build(const Surface& s, const PartSpec& part, const TessellationGrid& g, int wallRows) {
     const int nx = static_cast<int>(g.xsMm.size()), ny = static_cast<int>(g.ysMm.size());
     const bool shell = part.back == BackKind::Shell;
     Builder b;

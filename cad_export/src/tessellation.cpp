@@ -49,8 +49,8 @@ std::vector<double> gridLines(double lo, double hi, const std::vector<int>& step
     return xs;
 }
 
-double gridBound(const Surface& s, const std::vector<double>& m,
-                 const std::vector<int>& stepsX, const std::vector<int>& stepsY) {
+double gridBound(const Surface& s, const std::vector<double>& m, const std::vector<int>& stepsX,
+                 const std::vector<int>& stepsY) {
     const int sx = s.nx() - 3, sy = s.ny() - 3;
     double bound = 0;
     for (int j = 0; j < sy; ++j)
@@ -78,8 +78,8 @@ TessellationGrid makeTessellation(const Surface& s, std::vector<int> stepsX,
     return g;
 }
 
-TessellationGrid chooseTessellation(const Surface& s, double tolMm, int minSteps,
-                                    double stepsScale, long long maxCells) {
+TessellationGrid chooseTessellation(const Surface& s, double tolMm, int minSteps, double stepsScale,
+                                    long long maxCells) {
     CAUSTIC_CHECK(tolMm > 0);
     CAUSTIC_CHECK_GE(minSteps, 1);
     CAUSTIC_CHECK(stepsScale >= 1);

@@ -21,8 +21,9 @@ constexpr std::int64_t kReduceBlock = 8192;
 // The derivative of sample k of a block: the paper's model, or with the optional physics
 // (X) as traceBlockPhysics draws its random numbers.
 template <LightType L, MaterialType M, bool X, typename Span>
-inline HitDerivative sampleDerivative(const TraceParams& p, const PhysicsParams& x, const Span& span,
-                                      int pi, int pj, float u, float v, std::uint32_t key, int s) {
+inline HitDerivative sampleDerivative(const TraceParams& p, const PhysicsParams& x,
+                                      const Span& span, int pi, int pj, float u, float v,
+                                      std::uint32_t key, int s) {
     if constexpr (X) {
         // The random numbers of traceBlockPhysics (cpu_renderer.cpp), drawn the same way.
         if (x.lightRadiusMm > 0)
@@ -64,9 +65,9 @@ struct DerivativeBlock {
 // arrays, which keeps GCC 12 from vectorising at all; the restrict pointers suffice.
 template <LightType L, MaterialType M, bool X, typename Span>
 [[gnu::noinline, gnu::flatten]] void traceDerivativeBlock(
-    const TraceParams& params, const PhysicsParams& physics, const Span& spanPoly,
-    int pi, int pj, std::uint32_t key, int s0, const float* __restrict u, const float* __restrict v,
-    int m, DerivativeBlock& out) {
+    const TraceParams& params, const PhysicsParams& physics, const Span& spanPoly, int pi, int pj,
+    std::uint32_t key, int s0, const float* __restrict u, const float* __restrict v, int m,
+    DerivativeBlock& out) {
     const TraceParams p = params;
     const PhysicsParams x = physics;
     const Span span = spanPoly;

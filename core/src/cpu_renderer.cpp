@@ -85,8 +85,7 @@ namespace {
 // specialisations and not in others (bilinear ran 5 times slower than it should).
 template <LightType L, MaterialType M, typename Span>
 [[gnu::noinline, gnu::flatten]] void traceBlock(const TraceParams& params, const Span& spanPoly,
-                                                int pi, int pj,
-                                                const float* __restrict u,
+                                                int pi, int pj, const float* __restrict u,
                                                 const float* __restrict v, int m,
                                                 float* __restrict fx, float* __restrict fy,
                                                 float* __restrict fl) {
@@ -106,10 +105,9 @@ template <LightType L, MaterialType M, typename Span>
 // (cbrt, sin, cos per sample) it stays scalar. The absorption's exp follows in a loop of its own.
 template <LightType L, MaterialType M, bool Source, typename Span>
 inline void tracePhysicsLoop(const TraceParams& p, const PhysicsParams& x, const Span& span, int pi,
-                             int pj, std::uint32_t key, int s0,
-                             const float* __restrict u, const float* __restrict v, int m,
-                             float* __restrict fx, float* __restrict fy, float* __restrict fl,
-                             float* __restrict path) {
+                             int pj, std::uint32_t key, int s0, const float* __restrict u,
+                             const float* __restrict v, int m, float* __restrict fx,
+                             float* __restrict fy, float* __restrict fl, float* __restrict path) {
     // Source: called only for an extended source. Without one the wavelength's number is drawn
     // either way (no branch).
     const bool wavelength = !Source || x.wavelengths > 0;
@@ -127,10 +125,9 @@ inline void tracePhysicsLoop(const TraceParams& p, const PhysicsParams& x, const
 
 template <LightType L, MaterialType M, typename Span>
 [[gnu::noinline, gnu::flatten]] void traceBlockPhysics(
-    const TraceParams& params, const PhysicsParams& physics, const Span& spanPoly,
-    int pi, int pj, std::uint32_t seed, int patch, int s0, const float* __restrict u,
-    const float* __restrict v, int m, float* __restrict fx, float* __restrict fy,
-    float* __restrict fl) {
+    const TraceParams& params, const PhysicsParams& physics, const Span& spanPoly, int pi, int pj,
+    std::uint32_t seed, int patch, int s0, const float* __restrict u, const float* __restrict v,
+    int m, float* __restrict fx, float* __restrict fy, float* __restrict fl) {
     const TraceParams p = params;
     const PhysicsParams x = physics;
     const Span span = spanPoly;

@@ -425,8 +425,8 @@ int plannedIterations(const Scene& scene, const Surface& initial, const DesignCo
     return total;
 }
 
-DesignOutcome runDesign(const Scene& scene, const Surface& initial,
-                        const Image& relativeTarget, Renderer& renderer, const DesignConfig& config,
+DesignOutcome runDesign(const Scene& scene, const Surface& initial, const Image& relativeTarget,
+                        Renderer& renderer, const DesignConfig& config,
                         const OptimizerCallbacks& callbacks, const RendererFactory& factory,
                         EvaluationTape* tape) {
     DesignOutcome out;
@@ -478,8 +478,7 @@ DesignOutcome runDesign(const Scene& scene, const Surface& initial,
         runSamplingDesign(scene, initial, renderer, config, choice.method, callbacks, tape, out);
     else
         runGradientDesign(scene, initial, renderer, config, choice, callbacks, factory, tape, out);
-    out.best =
-        initial.withParameters(out.result.bestHeights);
+    out.best = initial.withParameters(out.result.bestHeights);
 
     // The verdict, so that a run that went nowhere says so.
     const double gain = out.initialMse > 0 ? 1.0 - out.result.bestMse / out.initialMse : 0.0;

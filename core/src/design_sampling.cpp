@@ -59,8 +59,8 @@ void runSamplingDesign(const Scene& scene, const Surface& initial, Renderer& ren
             param.reset();
         }
         if (config.fixMeanHeight && initial.kind() != SurfaceKind::Facets)
-            param = std::make_unique<MeanPreservingParametrization>(initial.grid(),
-                                                                    std::move(param));
+            param =
+                std::make_unique<MeanPreservingParametrization>(initial.grid(), std::move(param));
         base = at;
     };
     auto toHeights = [&](const std::vector<double>& u) {

@@ -359,10 +359,9 @@ Surface parseSurface(const nlohmann::json& j, const std::string& path) {
     auto block = [&](const char* key, const char* what) {
         const JsonView h = root.at(key, std::string("nx*ny ") + what + " in mm");
         if (!h.json().is_array() || h.json().size() != n)
-            h.fail("expected an array of nx*ny = " + std::to_string(n) + " " + what +
-                   " in mm, got " +
-                   (h.json().is_array() ? std::to_string(h.json().size()) + " values"
-                                        : h.describe()));
+            h.fail(
+                "expected an array of nx*ny = " + std::to_string(n) + " " + what + " in mm, got " +
+                (h.json().is_array() ? std::to_string(h.json().size()) + " values" : h.describe()));
         for (std::size_t i = 0; i < n; ++i)
             params.push_back(h.at(i).number(-1e300, 1e300, "a finite value in mm"));
     };
@@ -406,12 +405,15 @@ void saveSurface(const Surface& s, const std::string& path) {
 
 void checkSurfaceFitsScene(const Surface& s, const Scene& scene, const std::string& path) {
     const SurfaceSpec& spec = scene.surface;
-    if (s.kind() != spec.kind || (spec.kind == SurfaceKind::Mesh && s.grid().shading != spec.shading)) {
+    if (s.kind() != spec.kind ||
+        (spec.kind == SurfaceKind::Mesh && s.grid().shading != spec.shading)) {
         std::ostringstream os;
         os << "expected a surface of the scene's type \"" << surfaceKindName(spec.kind) << "\"";
-        if (spec.kind == SurfaceKind::Mesh) os << " with " << shadingName(spec.shading) << " shading";
+        if (spec.kind == SurfaceKind::Mesh)
+            os << " with " << shadingName(spec.shading) << " shading";
         os << ", got \"" << surfaceKindName(s.kind()) << "\"";
-        if (s.kind() == SurfaceKind::Mesh) os << " with " << shadingName(s.grid().shading) << " shading";
+        if (s.kind() == SurfaceKind::Mesh)
+            os << " with " << shadingName(s.grid().shading) << " shading";
         os << " (scene " << scene.path << ")";
         throw InputError(path, s.kind() != spec.kind ? "/type" : "/shading", os.str());
     }

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "caustic/surface.h"
 #include "caustic/error.h"
+#include "caustic/surface.h"
 
 namespace caustic {
 

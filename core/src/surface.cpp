@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "caustic/error.h"
 
@@ -42,6 +43,14 @@ const char* gridKeyName(SurfaceKind kind) {
     return kind == SurfaceKind::BSpline ? "control_points"
            : kind == SurfaceKind::Mesh  ? "vertices"
                                         : "facets";
+}
+
+std::string gridDescription(const SurfaceGrid& g) {
+    const std::string size = std::to_string(g.nx) + " x " + std::to_string(g.ny);
+    if (g.kind == SurfaceKind::BSpline) return "B-spline " + size + " control points";
+    if (g.kind == SurfaceKind::Mesh)
+        return std::string(shadingName(g.shading)) + "-shaded mesh " + size + " vertices";
+    return size + " facets";
 }
 
 const char* shadingName(Shading shading) {
@@ -187,7 +196,7 @@ void GridRows::row(double yMm, double* out) const {
 }
 
 std::vector<double> Surface::heightsOnGrid(const std::vector<double>& xsMm,
-                                                  const std::vector<double>& ysMm) const {
+                                           const std::vector<double>& ysMm) const {
     std::vector<double> z(ysMm.size() * xsMm.size());
     if (grid_.kind != SurfaceKind::BSpline) {
         for (std::size_t r = 0; r < ysMm.size(); ++r)

@@ -5,11 +5,11 @@
 #include <memory>
 #include <string>
 
-#include "caustic/surface.h"
 #include "caustic/image.h"
 #include "caustic/renderer.h"
 #include "caustic/scene.h"
 #include "caustic/scene_io.h"
+#include "caustic/surface.h"
 
 namespace caustic::cli {
 

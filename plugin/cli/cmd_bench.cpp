@@ -158,7 +158,7 @@ void runBench(const BenchArgs& a) {
                 std::vector<double> heights;
                 for (int b = 0; b < batch; ++b) {
                     const Surface s = bench::wavySurface(c.scene, c.amplitudeMm,
-                                                                1000u + static_cast<unsigned>(b));
+                                                         1000u + static_cast<unsigned>(b));
                     heights.insert(heights.end(), s.heightsMm().begin(), s.heightsMm().end());
                 }
                 std::vector<double> mse(batch);

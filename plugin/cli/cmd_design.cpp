@@ -120,10 +120,10 @@ void runDesignCommand(const DesignArgs& a) {
     const bool sampling =
         choice.method == OptimizerMethod::Spsa || choice.method == OptimizerMethod::Annealing;
     std::printf(
-        "design: %s (%s), %s %d, seed %u, %d x %d control points, %lld samples per "
+        "design: %s (%s), %s %d, seed %u, %s, %lld samples per "
         "evaluation, %s renderer\n",
         methodName(choice.method), choice.reason.c_str(), sampling ? "iterations" : "steps at most",
-        planned, config.seed(), in.surface.nx(), in.surface.ny(),
+        planned, config.seed(), gridDescription(in.surface.grid()).c_str(),
         static_cast<long long>(renderer->samplesPerEvaluation()), renderer->name().c_str());
     std::fflush(stdout);
 
@@ -155,9 +155,7 @@ void runDesignCommand(const DesignArgs& a) {
     cb.progress = [&](const ProgressRecord& r, const std::vector<double>& h) {
         GeometryError g;
         if (reference) {
-            g = geometryError(
-                in.surface.withParameters(h),
-                *reference);
+            g = geometryError(in.surface.withParameters(h), *reference);
         }
         csv += convergenceCsvRow(r, reference ? &g : nullptr);
         if (++now.records <= saved.records) return;

@@ -69,13 +69,16 @@ void runInfo(const InfoArgs& a) {
                          {"ior_outside", scene.material.iorOutside}};
     else
         j["material"] = {{"type", "reflective"}, {"reflectance", scene.material.reflectance}};
-    j["surface"] = {{"control_points", {g.nx, g.ny}},
+    j["surface"] = {{"type", surfaceKindName(g.kind)},
+                    {gridKeyName(g.kind), {g.nx, g.ny}},
+                    {"parameters", g.parameterCount()},
                     {"patches", g.patchCount()},
                     {"pitch_mm", {g.hxMm, g.hyMm}},
                     {"aperture_mm",
                      {{"x", {s.aperture().x0Mm, s.aperture().x1Mm}},
                       {"y", {s.aperture().y0Mm, s.aperture().y1Mm}}}},
                     {"height_range_mm", {*lo, *hi}}};
+    if (g.kind == SurfaceKind::Mesh) j["surface"]["shading"] = shadingName(g.shading);
     const Receiver& rc = scene.receiver;
     const ReceiverAxes ax = rc.axes();
     auto vec = [](const Vec3d& v) { return nlohmann::json{v.x, v.y, v.z}; };
@@ -147,8 +150,8 @@ void runInfo(const InfoArgs& a) {
                     scene.material.ior, scene.material.iorOutside);
     else
         std::printf("material     reflective, reflectance %g\n", scene.material.reflectance);
-    std::printf("surface      B-spline %d x %d control points, %d patches, pitch %g x %g mm\n",
-                g.nx, g.ny, g.patchCount(), g.hxMm, g.hyMm);
+    std::printf("surface      %s, %d patches, pitch %g x %g mm\n", gridDescription(g).c_str(),
+                g.patchCount(), g.hxMm, g.hyMm);
     std::printf("aperture     x [%g, %g] mm, y [%g, %g] mm; heights [%g, %g] mm\n",
                 s.aperture().x0Mm, s.aperture().x1Mm, s.aperture().y0Mm, s.aperture().y1Mm, *lo,
                 *hi);

@@ -223,8 +223,8 @@ void runTolerance(const ToleranceArgs& a) {
 
     const SurfaceGrid& g = design.surface.grid();
     const MetricValues& n = r.nominalValues;
-    std::printf("tolerance study of %s: %d x %d control points, %s errors, seed %llu\n",
-                design.scenePath.c_str(), g.nx, g.ny, errorModelName(o.model.kind),
+    std::printf("tolerance study of %s: %s, %s errors, seed %llu\n", design.scenePath.c_str(),
+                gridDescription(g).c_str(), errorModelName(o.model.kind),
                 static_cast<unsigned long long>(o.seed));
     std::printf("nominal: relrms_target %.4g, ssim_target %.4g, efficiency %.4g\n",
                 n[int(Metric::RelRmsTarget)], n[int(Metric::SsimTarget)],

@@ -1,9 +1,9 @@
-#include "caustic/surface.h"
-
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
+
+#include "caustic/surface.h"
 
 namespace caustic {
 namespace {

@@ -8,9 +8,9 @@
 #include <functional>
 #include <random>
 
-#include "caustic/surface.h"
 #include "caustic/lbfgs.h"
 #include "caustic/subspace.h"
+#include "caustic/surface.h"
 #include "test_vectors.h"
 
 namespace caustic {

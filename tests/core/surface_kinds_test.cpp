@@ -76,8 +76,8 @@ TEST(SurfaceKinds, PatchFormsAreTheSurfaceAtEverySample) {
     for (SurfaceKind kind : {SurfaceKind::Mesh, SurfaceKind::Facets}) {
         const Surface s = surfaceOf(kind, Shading::Flat, 5, 4, 9);
         const SurfaceGrid& g = s.grid();
-        Scene scene = test::flatScene(MaterialType::Reflective, LightType::Directional, 1, 4, 1,
-                                      50, 10, 8);
+        Scene scene =
+            test::flatScene(MaterialType::Reflective, LightType::Directional, 1, 4, 1, 50, 10, 8);
         const TraceParams p = makeTraceParams(scene, g, 16);
         std::vector<double> w(g.windowCount());
         expandWindows(g, s.heightsMm().data(), w.data());
@@ -125,14 +125,15 @@ TEST(SurfaceKinds, PatchFormsAreTheSurfaceAtEverySample) {
 // A scene whose surface is the plane z = 0.3 x - 0.2 y + 1 as the given kind, with n patches per
 // axis: every kind then has the same patches, the same sample points and the same geometry.
 Scene planeScene(SurfaceKind kind, Shading shading, int n) {
-    Scene scene = test::flatScene(MaterialType::Reflective, LightType::Point, 20, 4, 150, 90, 90,
-                                  48);
+    Scene scene =
+        test::flatScene(MaterialType::Reflective, LightType::Point, 20, 4, 150, 90, 90, 48);
     scene.render.samplesPerPatch = 256;
     scene.render.splat = SplatKind::Bilinear;
     scene.surface.kind = kind;
     scene.surface.shading = shading;
-    scene.surface.nx = scene.surface.ny =
-        kind == SurfaceKind::BSpline ? n + 3 : kind == SurfaceKind::Mesh ? n + 1 : n;
+    scene.surface.nx = scene.surface.ny = kind == SurfaceKind::BSpline ? n + 3
+                                          : kind == SurfaceKind::Mesh  ? n + 1
+                                                                       : n;
     return scene;
 }
 
@@ -159,8 +160,8 @@ TEST(SurfaceKinds, TiltedFacetsReflectWhereTheMirrorLawSays) {
     // Two facets under light straight down, tilted by +-a about y: each sends its light along
     // r = d - 2 (d.n) n; the centroid of its spot on z = H is its centre plus (H - z_c) r / r.z
     // (the facet is planar, so the hits' mean is the centre's hit).
-    Scene scene = test::flatScene(MaterialType::Reflective, LightType::Directional, 10, 2, 0, 100,
-                                  80, 160);
+    Scene scene =
+        test::flatScene(MaterialType::Reflective, LightType::Directional, 10, 2, 0, 100, 80, 160);
     scene.surface.kind = SurfaceKind::Facets;
     scene.surface.nx = 2;
     scene.surface.ny = 1;
@@ -242,7 +243,8 @@ TEST(SurfaceKinds, SceneReadsEachKindAndRefusesAMismatchedFile) {
     };
     const std::string ap = R"("aperture": {"x": [-10, 10], "y": [-10, 10]})";
     const LoadedScene mesh = parseScene(
-        scene(R"({"type": "mesh", "vertices": [5, 4], "shading": "smooth", )" + ap + "}"), "s.json");
+        scene(R"({"type": "mesh", "vertices": [5, 4], "shading": "smooth", )" + ap + "}"),
+        "s.json");
     EXPECT_EQ(mesh.scene.surface.kind, SurfaceKind::Mesh);
     EXPECT_EQ(mesh.scene.surface.shading, Shading::Smooth);
     EXPECT_EQ(mesh.scene.surface.nx, 5);

@@ -48,6 +48,18 @@ std::vector<DerivativeCase> cases() {
     t.name = "directional_refractive_tilted";
     t.scene.receiver = test::tiltedReceiver({0, 0, -60}, -50, 60, 48);
     c.push_back(t);
+    // The mesh (flat and smooth) and the facets (surface.h): other patch forms, other windows.
+    auto kind = [&](int base, const char* name, SurfaceKind k, Shading sh, int n) {
+        DerivativeCase d = c[base];
+        d.name = name;
+        d.scene.surface.kind = k;
+        d.scene.surface.shading = sh;
+        d.scene.surface.nx = d.scene.surface.ny = n;
+        c.push_back(d);
+    };
+    kind(0, "mesh_flat_point_refractive", SurfaceKind::Mesh, Shading::Flat, 8);
+    kind(3, "mesh_smooth_directional_reflective", SurfaceKind::Mesh, Shading::Smooth, 7);
+    kind(1, "facets_point_reflective", SurfaceKind::Facets, Shading::Flat, 6);
     return c;
 }
 

@@ -40,8 +40,7 @@ Scene sceneFor(LightType light, MaterialType material) {
 
 std::vector<double> concat(const std::vector<Surface>& ss) {
     std::vector<double> h;
-    for (const Surface& s : ss)
-        h.insert(h.end(), s.heightsMm().begin(), s.heightsMm().end());
+    for (const Surface& s : ss) h.insert(h.end(), s.heightsMm().begin(), s.heightsMm().end());
     return h;
 }
 
@@ -129,6 +128,44 @@ TEST(CudaRenderer, TiltedReceiverMatchesTheCpuRenderer) {
                 // As ImageMatchesTheCpuRenderer: only the rounding of the integer counts.
                 EXPECT_LE(test::relativeL2(b, a), 2e-6)
                     << int(light) << int(material) << int(splat);
+            }
+}
+
+TEST(CudaRenderer, MeshAndFacetsMatchTheCpuRenderer) {
+    // The other surfaces (surface.h): the mesh's triangle pairs and window ghosts, the facets'
+    // windows four apart, for both materials and splats; renders and MSE batches.
+    SKIP_WITHOUT_GPU();
+    for (auto [kind, shading, n] : {std::tuple{SurfaceKind::Mesh, Shading::Flat, 10},
+                                    std::tuple{SurfaceKind::Mesh, Shading::Smooth, 9},
+                                    std::tuple{SurfaceKind::Facets, Shading::Flat, 8}})
+        for (MaterialType material : {MaterialType::Refractive, MaterialType::Reflective})
+            for (SplatKind splat : {SplatKind::Nearest, SplatKind::Bilinear}) {
+                Scene scene = sceneFor(LightType::Point, material);
+                scene.surface.kind = kind;
+                scene.surface.shading = shading;
+                scene.surface.nx = scene.surface.ny = n;
+                scene.render.splat = splat;
+                scene.render.samplesPerPatch = 1024;
+                const RenderSettings rs = RenderSettings::fromScene(scene.render);
+                const Surface s = wavy(scene, 0.5, 3), t = wavy(scene, 0.5, 4);
+                CpuRenderer cpu(scene, s.grid(), rs);
+                CudaRenderer gpu(scene, s.grid(), rs);
+                const std::int64_t px = scene.receiver.pixelCount();
+                std::vector<double> a(px), b(px);
+                cpu.render(s.heightsMm().data(), 1, a.data());
+                gpu.render(s.heightsMm().data(), 1, b.data());
+                double sumA = 0;
+                for (double v : a) sumA += v;
+                ASSERT_GT(sumA, 0.0) << "the scene must put light on the receiver";
+                const std::string what = std::string(surfaceKindName(kind)) + " " +
+                                         shadingName(shading) + " " + std::to_string(int(splat));
+                EXPECT_LE(test::relativeL2(b, a), 2e-6) << what;
+                const std::vector<double> both = concat({s, t});
+                std::vector<double> mc(2), mg(2);
+                cpu.mse(both.data(), 2, a.data(), mc.data());
+                gpu.mse(both.data(), 2, a.data(), mg.data());
+                EXPECT_LE(mg[0], 1e-10 * mc[1]) << what;
+                EXPECT_NEAR(mg[1], mc[1], 1e-4 * mc[1]) << what;
             }
 }
 

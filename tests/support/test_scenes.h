@@ -1,8 +1,8 @@
 // Scenes built in code for the physics tests.
 #pragma once
 
-#include "caustic/surface.h"
 #include "caustic/scene.h"
+#include "caustic/surface.h"
 
 namespace caustic::test {
 

@@ -77,10 +77,8 @@ TEST_F(ToleranceCli, WritesTheReportFolder) {
     const std::string csv = slurp(a / "trials.csv");
     EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 1 + 80 + 24);
     // The worst trial's surface is the nominal plus errors within +-0.02 mm.
-    const caustic::Surface nominal =
-        caustic::loadSurface((root_ / "design/surface.json").string());
-    const caustic::Surface worst =
-        caustic::loadSurface((a / "surfaces/p0.02_worst.json").string());
+    const caustic::Surface nominal = caustic::loadSurface((root_ / "design/surface.json").string());
+    const caustic::Surface worst = caustic::loadSurface((a / "surfaces/p0.02_worst.json").string());
     double largest = 0;
     for (std::size_t i = 0; i < worst.heightsMm().size(); ++i)
         largest = std::max(largest, std::fabs(worst.heightsMm()[i] - nominal.heightsMm()[i]));

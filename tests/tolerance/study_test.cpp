@@ -92,6 +92,41 @@ TEST(Tolerance, DegradationGrowsWithPrecision) {
     }
 }
 
+TEST(Tolerance, MeshAndFacetDesignsDegradeWithPrecisionToo) {
+    // The study on the other surfaces (surface.h): a mesh's vertices and a facet grid's planes
+    // (each following the error field at its corners) take the errors; at zero precision the
+    // nominal comes back exactly, and the caustic and the surface error grow with the precision.
+    for (const char* kind : {"mesh", "facets"}) {
+        json scene = test::smallMirrorScene();
+        scene["surface"].erase("control_points");
+        scene["surface"]["type"] = kind;
+        scene["surface"][std::string(kind) == "mesh" ? "vertices" : "facets"] = {16, 16};
+        const DesignFolder d = test::makeDesign(scene);
+        ASSERT_EQ(d.surface.kind(),
+                  std::string(kind) == "mesh" ? SurfaceKind::Mesh : SurfaceKind::Facets);
+        for (ErrorModelKind model : {ErrorModelKind::Gaussian, ErrorModelKind::Correlated}) {
+            ToleranceOptions o = quickOptions();
+            o.model = {model, 15.0};
+            o.precisionsMm = {0.0, 0.002, 0.006};
+            o.trials = 12;
+            const ToleranceResult r = run(d, o);
+            ASSERT_EQ(r.studies.size(), 3u);
+            for (const TrialRecord& t : r.studies[0].trials)
+                EXPECT_TRUE(sameBits(t.values[int(Metric::MseNominal)], 0.0)) << kind;
+            const auto& a = r.studies[1].summaries;
+            const auto& b = r.studies[2].summaries;
+            EXPECT_GT(a[int(Metric::RelRmsNominal)].mean, 0.0) << kind;
+            EXPECT_GT(b[int(Metric::RelRmsNominal)].mean, a[int(Metric::RelRmsNominal)].mean)
+                << kind;
+            EXPECT_GT(b[int(Metric::SurfaceRmsError)].mean, a[int(Metric::SurfaceRmsError)].mean)
+                << kind;
+            // The surface error is the precision's order: the field's RMS on the surface.
+            EXPECT_GT(a[int(Metric::SurfaceRmsError)].mean, 0.2 * 0.002) << kind;
+            EXPECT_LT(a[int(Metric::SurfaceRmsError)].mean, 3 * 0.002) << kind;
+        }
+    }
+}
+
 TEST(Tolerance, SameSeedSameNumbersWhateverTheThreads) {
     const DesignFolder d = test::makeDesign(test::smallMirrorScene());
     ToleranceOptions o = quickOptions();

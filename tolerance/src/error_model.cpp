@@ -11,6 +11,7 @@
 
 #include "caustic/config.h"
 #include "caustic/error.h"
+#include "caustic/surface.h"
 
 namespace caustic {
 
@@ -84,15 +85,39 @@ SplitMix64 trialStream(std::uint64_t seed, std::uint64_t trial) {
 ErrorFieldSampler::ErrorFieldSampler(const SurfaceGrid& grid, const ErrorModel& model,
                                      std::uint64_t seed)
     : grid_(grid), model_(model), seed_(seed) {
+    // A facet grid's field lives on its (nx+1) x (ny+1) corners (unitField).
+    const int extra = grid_.kind == SurfaceKind::Facets ? 1 : 0;
     if (model_.kind == ErrorModelKind::Correlated) {
         CAUSTIC_CHECK_GT(model_.correlationLengthMm, 0.0);
-        sqrtX_ = correlationSqrt(grid_.nx, grid_.hxMm, model_.correlationLengthMm);
-        sqrtY_ = correlationSqrt(grid_.ny, grid_.hyMm, model_.correlationLengthMm);
+        sqrtX_ = correlationSqrt(grid_.nx + extra, grid_.hxMm, model_.correlationLengthMm);
+        sqrtY_ = correlationSqrt(grid_.ny + extra, grid_.hyMm, model_.correlationLengthMm);
     }
 }
 
 void ErrorFieldSampler::unitField(std::uint64_t trial, double* out) const {
-    const int nx = grid_.nx, ny = grid_.ny;
+    if (grid_.kind != SurfaceKind::Facets) {
+        pointField(trial, grid_.nx, grid_.ny, out);
+        return;
+    }
+    // Facets follow the field at their four corners: the least-squares plane through them,
+    // centre height the corners' mean, rises the differences of the sides' means.
+    const int nx = grid_.nx, ny = grid_.ny, cx = nx + 1;
+    std::vector<double> c(std::size_t(cx) * (ny + 1));
+    pointField(trial, cx, ny + 1, c.data());
+    const std::size_t n = std::size_t(nx) * ny;
+    for (int j = 0; j < ny; ++j)
+        for (int i = 0; i < nx; ++i) {
+            const double e00 = c[std::size_t(j) * cx + i], e10 = c[std::size_t(j) * cx + i + 1];
+            const double e01 = c[std::size_t(j + 1) * cx + i];
+            const double e11 = c[std::size_t(j + 1) * cx + i + 1];
+            const std::size_t f = std::size_t(j) * nx + i;
+            out[f] = 0.25 * (e00 + e10 + e01 + e11);
+            out[n + f] = 0.5 * (e10 + e11 - e00 - e01);
+            out[2 * n + f] = 0.5 * (e01 + e11 - e00 - e10);
+        }
+}
+
+void ErrorFieldSampler::pointField(std::uint64_t trial, int nx, int ny, double* out) const {
     const std::size_t n = std::size_t(nx) * ny;
     SplitMix64 rng = trialStream(seed_, trial);
     switch (model_.kind) {
@@ -118,13 +143,25 @@ void ErrorFieldSampler::unitField(std::uint64_t trial, double* out) const {
 SurfaceError surfaceError(const SurfaceGrid& grid, const double* errorMm) {
     constexpr int kPerAxis = 4;
     double sum2 = 0, maxAbs = 0;
+    // A mesh's or a facet grid's error is its own kind of surface, evaluated as such.
+    const Surface piecewise =
+        grid.kind == SurfaceKind::BSpline
+            ? Surface()
+            : Surface(grid.kind, grid.shading,
+                      Aperture{grid.x0Mm, grid.x1Mm(), grid.y0Mm, grid.y1Mm()}, grid.nx, grid.ny,
+                      std::vector<double>(errorMm, errorMm + grid.parameterCount()));
     for (int pj = 0; pj < grid.spansY(); ++pj)
         for (int pi = 0; pi < grid.spansX(); ++pi) {
             const double* c = errorMm + std::size_t(pj) * grid.nx + pi;
             for (int b = 0; b < kPerAxis; ++b)
                 for (int a = 0; a < kPerAxis; ++a) {
                     const double u = (a + 0.5) / kPerAxis, v = (b + 0.5) / kPerAxis;
-                    const double z = evalSpan<double>(c, grid.nx, u, v).z;
+                    const double z = grid.kind == SurfaceKind::BSpline
+                                         ? evalSpan<double>(c, grid.nx, u, v).z
+                                         : piecewise
+                                               .evaluate(grid.x0Mm + (pi + u) * grid.hxMm,
+                                                         grid.y0Mm + (pj + v) * grid.hyMm)
+                                               .z;
                     sum2 += z * z;
                     maxAbs = std::max(maxAbs, std::fabs(z));
                 }

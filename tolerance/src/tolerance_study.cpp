@@ -48,7 +48,7 @@ class TrialRunner {
           control_(control),
           journal_(journal) {
         const SurfaceGrid& g = renderer.grid();
-        nc_ = std::size_t(g.nx) * g.ny;
+        nc_ = std::size_t(g.parameterCount());
         pixels_ = std::size_t(renderer.scene().receiver.pixelCount());
         threads_ = opt.threads > 0 ? opt.threads : omp_get_max_threads();
         const std::size_t imageBytes = pixels_ * sizeof(double);
@@ -67,12 +67,13 @@ class TrialRunner {
                    double* error, SurfaceError* se) const {
         const SurfaceGrid& g = sampler_.grid();
         sampler_.unitField(std::uint64_t(trial), error);
-        for (int j = 0; j < g.ny; ++j)
-            for (int i = 0; i < g.nx; ++i) {
-                const std::size_t k = std::size_t(j) * g.nx + i;
-                error[k] = region.contains(i, j) ? precisionMm * error[k] : 0.0;
-                heights[k] = nominal_[k] + error[k];
-            }
+        // Every parameter of point (i, j): a facet's height and rises, else the one height.
+        const std::size_t n = std::size_t(g.nx) * g.ny;
+        for (std::size_t k = 0; k < nc_; ++k) {
+            const int i = static_cast<int>(k % n % g.nx), j = static_cast<int>(k % n / g.nx);
+            error[k] = region.contains(i, j) ? precisionMm * error[k] : 0.0;
+            heights[k] = nominal_[k] + error[k];
+        }
         *se = surfaceError(g, error);
     }
 

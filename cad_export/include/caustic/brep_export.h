@@ -5,9 +5,9 @@
 #include <cmath>
 #include <string>
 
-#include "caustic/surface.h"
 #include "caustic/export_options.h"
 #include "caustic/part.h"
+#include "caustic/surface.h"
 
 namespace caustic {
 

@@ -5,10 +5,10 @@
 
 #include <string>
 
-#include "caustic/surface.h"
 #include "caustic/export_options.h"
 #include "caustic/manufacturability.h"
 #include "caustic/scene.h"
+#include "caustic/surface.h"
 
 namespace caustic {
 

@@ -15,8 +15,8 @@
 #include <TopoDS_Face.hxx>
 #include <TopoDS_Shape.hxx>
 
-#include "caustic/surface.h"
 #include "caustic/part.h"
+#include "caustic/surface.h"
 
 namespace caustic {
 

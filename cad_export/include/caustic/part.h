@@ -5,9 +5,9 @@
 //  - reflector: the material lies behind the mirror, on the side away from the light.
 #pragma once
 
-#include "caustic/surface.h"
 #include "caustic/export_options.h"
 #include "caustic/scene.h"
+#include "caustic/surface.h"
 #include "caustic/surface_analysis.h"
 
 namespace caustic {
@@ -36,7 +36,6 @@ PartSpec resolvePart(const Scene& scene, const SurfaceAnalysis& analysis,
 
 // Exact volume of the part (mm^3): the height integral for a flat back, Steiner's formula
 // for a shell.
-double partVolumeMm3(const Surface& surface, const SurfaceAnalysis& analysis,
-                     const PartSpec& part);
+double partVolumeMm3(const Surface& surface, const SurfaceAnalysis& analysis, const PartSpec& part);
 
 }  // namespace caustic

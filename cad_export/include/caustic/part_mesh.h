@@ -9,8 +9,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "caustic/surface.h"
 #include "caustic/part.h"
+#include "caustic/surface.h"
 #include "caustic/tessellation.h"
 #include "caustic/vec.h"
 

@@ -78,8 +78,8 @@ void CudaRenderer::jacobianVector(const double* heights, const double* v, double
     const std::vector<double> hw = windowsOf(m, heights), vw = windowsOf(m, v);
     CUDA_CHECK(cudaMemcpyAsync(m.dDerivHeights, hw.data(), controlBytes, cudaMemcpyHostToDevice,
                                m.stream));
-    CUDA_CHECK(
-        cudaMemcpyAsync(m.dDerivControls, vw.data(), controlBytes, cudaMemcpyHostToDevice, m.stream));
+    CUDA_CHECK(cudaMemcpyAsync(m.dDerivControls, vw.data(), controlBytes, cudaMemcpyHostToDevice,
+                               m.stream));
     CUDA_CHECK(cudaMemsetAsync(m.dDerivMax, 0, sizeof(unsigned int), m.stream));
     cuda::DerivativeLaunch a = derivativeLaunch(m);
     a.dir = m.dDerivControls;
@@ -142,9 +142,8 @@ void CudaRenderer::jacobianTransposeVector(const double* heights, const double* 
     });
     CUDA_CHECK_LAUNCH();
     cuda::adjointToHeights<<<(m.controls + 127) / 128, 128, 0, m.stream>>>(
-        m.dDerivPartial, m.grid.windowNx(), m.grid.windowNy(), m.grid.windowStep(),
-        m.grid.spansX(), m.grid.spansY(), a.tilesPerPatch, 1.0 / m.scene.receiver.pixelAreaMm2(),
-        m.dDerivControls);
+        m.dDerivPartial, m.grid.windowNx(), m.grid.windowNy(), m.grid.windowStep(), m.grid.spansX(),
+        m.grid.spansY(), a.tilesPerPatch, 1.0 / m.scene.receiver.pixelAreaMm2(), m.dDerivControls);
     CUDA_CHECK_LAUNCH();
     // Onto the parameters from their window grid (a B-spline's is its control grid).
     const bool bspline = m.grid.kind == SurfaceKind::BSpline;

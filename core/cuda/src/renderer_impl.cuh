@@ -78,7 +78,7 @@ struct CudaRenderer::Impl {
     int globalExp = 0;
     int maxShift = 0;
     long long pixels = 0;
-    int controls = 0;  // heights a candidate takes on the device: its window grid (surface.h)
+    int controls = 0;    // heights a candidate takes on the device: its window grid (surface.h)
     int parameters = 0;  // the surface's parameters, what the host calls take per candidate
     int chunks = 1;
 
@@ -234,9 +234,9 @@ struct CudaRenderer::Impl {
                                                    decltype(m)::value, decltype(s)::value,
                                                    decltype(block)::value, decltype(k)::value>;
                     if (sharedBytes > 48 * 1024)
-                        CUDA_CHECK(cudaFuncSetAttribute(
-                            kernel, cudaFuncAttributeMaxDynamicSharedMemorySize,
-                            static_cast<int>(sharedBytes)));
+                        CUDA_CHECK(cudaFuncSetAttribute(kernel,
+                                                        cudaFuncAttributeMaxDynamicSharedMemorySize,
+                                                        static_cast<int>(sharedBytes)));
                     f(kernel, block);
                 });
             });

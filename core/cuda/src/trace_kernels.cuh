@@ -144,8 +144,7 @@ __global__ void __launch_bounds__(BLOCK) traceTiles(const TraceLaunch a) {
     // Warp 0: the power form, from the heights in the frame (trace.h). Warp 1 meanwhile: the
     // patch's unit, from the extent of the same 16 heights reduced across the warp (lanes 16-31
     // repeat lanes 0-15), so that no thread works it out alone after its samples.
-    const double* c =
-        a.heights + static_cast<long long>(b) * a.controls + windowStart(a.p, pi, pj);
+    const double* c = a.heights + static_cast<long long>(b) * a.controls + windowStart(a.p, pi, pj);
     if (threadIdx.x < kPatchCoefficients<Sh>) {
         sPoly[threadIdx.x] =
             patchCoefficient<Sh, float>(a.p, c, a.p.zFrameMm, static_cast<int>(threadIdx.x));

@@ -81,7 +81,7 @@ class CpuRenderer final : public Renderer {
     PhysicsParams physics_;
     int threads_;
     std::vector<Chunk> chunks_;
-    std::vector<float> tableU_, tableV_;  // Hammersley points, shared by every patch
+    std::vector<float> tableU_, tableV_;        // Hammersley points, shared by every patch
     std::vector<double> windows_, dirWindows_;  // window grids of meshes and facets
 };
 

@@ -12,7 +12,6 @@
 #include <vector>
 
 #include "caustic/annealing.h"
-#include "caustic/surface.h"
 #include "caustic/evaluation_tape.h"
 #include "caustic/gauss_newton.h"
 #include "caustic/image.h"
@@ -22,6 +21,7 @@
 #include "caustic/renderer.h"
 #include "caustic/scene.h"
 #include "caustic/spsa.h"
+#include "caustic/surface.h"
 
 namespace caustic {
 
@@ -109,7 +109,7 @@ using RendererFactory = std::function<std::unique_ptr<Renderer>(const RenderSett
 
 struct DesignOutcome {
     OptimizerResult result;
-    Surface best;     // the best surface found
+    Surface best;            // the best surface found
     Image target;            // the target as the objective used it, W/mm^2
     double targetFluxW = 0;  // its total flux: what the starting surface sends onto the receiver
     double initialMse = 0;
@@ -137,8 +137,8 @@ struct DesignOutcome {
 // for bit (docs/checkpoint.md). Taken whenever callbacks.cancelled is polled, tape->data() is
 // a complete record to resume from. Not bit for bit with a time budget (max_seconds), whose
 // checks read the clock.
-DesignOutcome runDesign(const Scene& scene, const Surface& initial,
-                        const Image& relativeTarget, Renderer& renderer, const DesignConfig& config,
+DesignOutcome runDesign(const Scene& scene, const Surface& initial, const Image& relativeTarget,
+                        Renderer& renderer, const DesignConfig& config,
                         const OptimizerCallbacks& callbacks, const RendererFactory& factory = {},
                         EvaluationTape* tape = nullptr);
 

@@ -2,8 +2,8 @@
 // `caustic info`.
 #pragma once
 
-#include "caustic/surface.h"
 #include "caustic/scene.h"
+#include "caustic/surface.h"
 
 namespace caustic {
 

@@ -32,7 +32,7 @@ class ImageFit {
     // target: W/mm^2 at the receiver resolution.
     ImageFit(Renderer& renderer, const Image& target, double blurSigmaPx = 0);
 
-    int dimension() const { return renderer_.grid().nx * renderer_.grid().ny; }
+    int dimension() const { return renderer_.grid().parameterCount(); }
     std::int64_t residualCount() const { return pixels_; }
     double blurSigmaPx() const { return blur_.sigmaPx(); }
     Renderer& renderer() { return renderer_; }

@@ -63,7 +63,7 @@ class Objective final : public BatchFunction {
     // target: W/mm^2 at the receiver resolution (already scaled).
     Objective(Renderer& renderer, Image target);
 
-    int dimension() const override { return renderer_.grid().nx * renderer_.grid().ny; }
+    int dimension() const override { return renderer_.grid().parameterCount(); }
     void setSampleSeed(std::uint32_t seed) override { renderer_.setSampleSeed(seed); }
     Renderer& renderer() { return renderer_; }
     const Image& target() const { return target_; }

@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "caustic/surface.h"
 #include "caustic/sampling.h"
 #include "caustic/scene.h"
+#include "caustic/surface.h"
 #include "caustic/trace.h"
 
 namespace caustic {

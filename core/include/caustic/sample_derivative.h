@@ -20,10 +20,10 @@
 // the hit position (the image is piecewise constant in it): derivatives need the bilinear one.
 #pragma once
 
-#include "caustic/surface.h"
 #include "caustic/config.h"
 #include "caustic/dual.h"
 #include "caustic/physics.h"
+#include "caustic/surface.h"
 #include "caustic/trace.h"
 
 namespace caustic {
@@ -44,8 +44,8 @@ CAUSTIC_CPU_GPU inline HitDerivative traceSampleDerivative(const TraceParams& p,
 template <LightType L, MaterialType M, bool Source, typename Span = SpanPoly<float>>
 CAUSTIC_CPU_GPU inline HitDerivative traceSamplePhysicsDerivative(const TraceParams& p,
                                                                   const PhysicsParams& x,
-                                                                  const Span& span,
-                                                                  int pi, int pj, float u, float v,
+                                                                  const Span& span, int pi, int pj,
+                                                                  float u, float v,
                                                                   PhysicsRandom r) {
     Dual3f pathMm;
     HitDerivative h = traceSamplePhysics<L, M, Source, Dual3f>(p, x, span, pi, pj, u, v, r, pathMm);

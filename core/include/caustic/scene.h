@@ -7,10 +7,10 @@
 #include <string>
 #include <vector>
 
-#include "caustic/surface.h"
 #include "caustic/image_encoding.h"
 #include "caustic/physics.h"
 #include "caustic/sampling.h"
+#include "caustic/surface.h"
 #include "caustic/trace.h"
 #include "caustic/vec.h"
 

@@ -5,9 +5,9 @@
 #include <cstdint>
 #include <string>
 
-#include "caustic/surface.h"
 #include "caustic/renderer.h"
 #include "caustic/scene.h"
+#include "caustic/surface.h"
 
 namespace caustic {
 

@@ -6,9 +6,9 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "caustic/surface.h"
 #include "caustic/json_file.h"  // readJsonFile
 #include "caustic/scene.h"
+#include "caustic/surface.h"
 
 namespace caustic {
 

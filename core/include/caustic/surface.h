@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cmath>
+#include <string>
 #include <vector>
 
 #include "caustic/bspline.h"
@@ -47,9 +48,9 @@ enum class PatchShape : int { Bicubic = 0, Triangles = 1 };
 struct SurfaceGrid {
     SurfaceKind kind = SurfaceKind::BSpline;
     Shading shading = Shading::Flat;  // mesh only
-    int nx = 4, ny = 4;          // control points, vertices or facets per axis
-    double x0Mm = 0, y0Mm = 0;   // aperture corner (minimum x, minimum y)
-    double hxMm = 1, hyMm = 1;   // patch pitch
+    int nx = 4, ny = 4;               // control points, vertices or facets per axis
+    double x0Mm = 0, y0Mm = 0;        // aperture corner (minimum x, minimum y)
+    double hxMm = 1, hyMm = 1;        // patch pitch
     // The height of the local frame the renderers' float arithmetic runs in (trace.h): heights,
     // light and receiver are taken relative to it, in double, before they become floats.
     // frameHeightMm below: 0 unless the surface sits more than half an aperture away from z = 0.
@@ -97,6 +98,8 @@ int minimumGridPoints(SurfaceKind kind);
 // "bspline", "mesh", "facets"; "flat", "smooth".
 const char* surfaceKindName(SurfaceKind kind);
 const char* shadingName(Shading shading);
+// "B-spline 12 x 12 control points", "flat-shaded mesh 9 x 9 vertices", "32 x 32 facets".
+std::string gridDescription(const SurfaceGrid& g);
 // The scene and surface files' key of the grid size: "control_points", "vertices", "facets".
 const char* gridKeyName(SurfaceKind kind);
 

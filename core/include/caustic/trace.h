@@ -13,7 +13,6 @@
 #include <cmath>
 #include <type_traits>
 
-#include "caustic/surface.h"
 #include "caustic/config.h"
 #include "caustic/dual.h"
 #include "caustic/optics.h"
@@ -74,7 +73,8 @@ CAUSTIC_CPU_GPU inline int windowStart(const TraceParams& p, int pi, int pj) {
 // (kSpanPolyCoefficients of them) or the mesh patch's (kMeshPatchCoefficients), heights in the
 // frame zFrameMm. One thread each in the CUDA kernels.
 template <PatchShape Sh, typename T, typename H>
-CAUSTIC_CPU_GPU inline T patchCoefficient(const TraceParams& p, const H* w, double zFrameMm, int k) {
+CAUSTIC_CPU_GPU inline T patchCoefficient(const TraceParams& p, const H* w, double zFrameMm,
+                                          int k) {
     if constexpr (Sh == PatchShape::Triangles)
         return meshPatchCoefficient<T>(w, p.nx, zFrameMm, p.smoothShading, k);
     else

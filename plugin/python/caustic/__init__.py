@@ -51,6 +51,9 @@ def bspline_poles(surface):
     """
     import numpy as np
 
+    if surface.kind != "bspline":
+        raise ValueError("a %s surface has no B-spline poles: its part is faceted (caustic.export "
+                         "writes it)" % surface.kind)
     x, y = surface.control_x, surface.control_y
     poles = np.empty((surface.nx, surface.ny, 3))
     poles[:, :, 0] = x[:, None]

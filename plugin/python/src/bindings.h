@@ -9,11 +9,11 @@
 #include <string>
 #include <vector>
 
-#include "caustic/surface.h"
 #include "caustic/image.h"
 #include "caustic/renderer.h"
 #include "caustic/scene.h"
 #include "caustic/scene_io.h"
+#include "caustic/surface.h"
 
 namespace caustic::python {
 

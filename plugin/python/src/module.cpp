@@ -81,6 +81,14 @@ py::array_t<double> heightsToArray(const std::vector<double>& h, int nx, int ny)
     return a;
 }
 
+// A surface's parameters as an array: (ny, nx), or (3, ny, nx) for facets (heights, rises).
+py::array_t<double> parametersToArray(const Surface& s) {
+    if (s.kind() != SurfaceKind::Facets) return heightsToArray(s.heightsMm(), s.nx(), s.ny());
+    py::array_t<double> a({py::ssize_t(3), py::ssize_t(s.ny()), py::ssize_t(s.nx())});
+    std::copy(s.heightsMm().begin(), s.heightsMm().end(), a.mutable_data());
+    return a;
+}
+
 Surface surfaceFor(const LoadedScene& scene, py::handle surface, const std::string& what) {
     if (surface.is_none()) return initialSurface(scene.scene);
     const auto& s = surface.cast<const Surface&>();
@@ -227,8 +235,11 @@ receiver, target and render settings. Made by load_scene or parse_scene.)")
         "A scene from a dict (or JSON text). `path` is where it is said to live: relative paths "
         "in it (target image, surface file) resolve against that file's folder.");
 
-    py::class_<Surface>(m, "Surface", R"(A uniform cubic B-spline height field z(x, y) in mm
-(core/include/caustic/bspline.h): nx * ny control heights on a fixed grid over the aperture.
+    py::class_<Surface>(m, "Surface",
+                        R"(A height field z(x, y) in mm (core/include/caustic/surface.h):
+a uniform cubic B-spline (the constructor's kind), a triangle mesh over a vertex grid or a grid
+of planar facets (read from files or designed from scenes of those kinds; `kind` says which).
+A B-spline has nx * ny control heights on a fixed grid over the aperture.
 Control point (i, j) sits at (control_x[i], control_y[j]); the knots are uniform and unclamped,
 knots_x[k] = x0 + (k - 3) * pitch_x, and the aperture is the parametric domain
 [knots_x[3], knots_x[nx]].)")
@@ -259,25 +270,33 @@ knots_x[k] = x0 + (k - 3) * pitch_x, and the aperture is the parametric domain
                                    return py::make_tuple(a.x0Mm, a.x1Mm, a.y0Mm, a.y1Mm);
                                })
         .def_property_readonly(
-            "pitch",
-            [](const Surface& s) { return py::make_tuple(s.grid().hxMm, s.grid().hyMm); },
+            "pitch", [](const Surface& s) { return py::make_tuple(s.grid().hxMm, s.grid().hyMm); },
             "(pitch_x, pitch_y) in mm")
         .def_property(
-            "heights",
-            [](const Surface& s) { return heightsToArray(s.heightsMm(), s.nx(), s.ny()); },
+            "heights", [](const Surface& s) { return parametersToArray(s); },
             [](Surface& s, py::handle heights) {
                 const auto h =
                     py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(heights);
-                if (!h || h.ndim() != 2 || h.shape(0) != s.ny() || h.shape(1) != s.nx())
-                    throw InputError("", "heights",
-                                     "expected a (" + std::to_string(s.ny()) + ", " +
-                                         std::to_string(s.nx()) + ") array in mm");
+                const bool facets = s.kind() == SurfaceKind::Facets;
+                const std::string shape = (facets ? "(3, " : "(") + std::to_string(s.ny()) + ", " +
+                                          std::to_string(s.nx()) + ")";
+                if (!h || h.ndim() != (facets ? 3 : 2) || h.size() != s.controlCount() ||
+                    h.shape(h.ndim() - 2) != s.ny() || h.shape(h.ndim() - 1) != s.nx())
+                    throw InputError("", "heights", "expected a " + shape + " array in mm");
                 for (py::ssize_t k = 0; k < h.size(); ++k)
                     if (!std::isfinite(h.data()[k]))
                         throw InputError("", "heights", "expected finite heights");
                 std::copy(h.data(), h.data() + h.size(), s.heightsMm().begin());
             },
-            "control heights, a (ny, nx) array in mm (a copy; assign to change them)")
+            "the parameters in mm (a copy; assign to change them): a B-spline's control heights "
+            "or a mesh's vertex heights as a (ny, nx) array; a facet grid's (3, ny, nx) array of "
+            "centre heights, rises along x and rises along y")
+        .def_property_readonly(
+            "kind", [](const Surface& s) { return std::string(surfaceKindName(s.kind())); },
+            "\"bspline\", \"mesh\" or \"facets\" (docs/scene-format.md)")
+        .def_property_readonly(
+            "shading", [](const Surface& s) { return std::string(shadingName(s.grid().shading)); },
+            "a mesh's shading, \"flat\" or \"smooth\" (\"flat\" for the other kinds)")
         .def_property_readonly(
             "control_x",
             [](const Surface& s) {
@@ -334,8 +353,7 @@ knots_x[k] = x0 + (k - 3) * pitch_x, and the aperture is the parametric domain
         .def("to_dict", [](const Surface& s) { return fromJson(surfaceToJson(s)); })
         .def("copy", [](const Surface& s) { return s; })
         .def("__repr__", [](const Surface& s) {
-            return "<caustic.Surface " + std::to_string(s.nx()) + " x " + std::to_string(s.ny()) +
-                   " control points>";
+            return "<caustic.Surface " + gridDescription(s.grid()) + ">";
         });
 
     m.def(

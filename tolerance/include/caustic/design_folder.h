@@ -12,9 +12,9 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "caustic/surface.h"
 #include "caustic/image.h"
 #include "caustic/scene_io.h"
+#include "caustic/surface.h"
 
 namespace caustic {
 

@@ -49,13 +49,18 @@ class ErrorFieldSampler {
     // Raises nothing; model.correlationLengthMm must be > 0 for the correlated model.
     ErrorFieldSampler(const SurfaceGrid& grid, const ErrorModel& model, std::uint64_t seed);
 
-    // Writes the unit error field of `trial` (nx*ny values, x fastest, dimensionless).
+    // Writes the unit error field of `trial` (the grid's parameterCount() values, dimensionless):
+    // at the control points or vertices (x fastest), or for facets the plane each facet takes
+    // through the field at its four corners (heights, then rises along x and y).
     void unitField(std::uint64_t trial, double* out) const;
 
     const SurfaceGrid& grid() const { return grid_; }
     const ErrorModel& model() const { return model_; }
 
   private:
+    // The field at an nx x ny grid of points of the grid's pitch.
+    void pointField(std::uint64_t trial, int nx, int ny, double* out) const;
+
     SurfaceGrid grid_;
     ErrorModel model_;
     std::uint64_t seed_;

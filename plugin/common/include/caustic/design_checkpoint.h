@@ -16,12 +16,12 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "caustic/surface.h"
 #include "caustic/checkpoint.h"
 #include "caustic/design.h"
 #include "caustic/evaluation_tape.h"
 #include "caustic/image.h"
 #include "caustic/renderer.h"
+#include "caustic/surface.h"
 
 namespace caustic {
 
@@ -31,8 +31,7 @@ inline constexpr const char* kDesignCheckpointFile = "checkpoint.bin";
 // the surface the convergence record's geometry columns compare against, or null.
 nlohmann::json designCheckpointInputs(const nlohmann::json& rawScene, const Surface& start,
                                       const Image& relativeTarget, const DesignConfig& config,
-                                      const Renderer& renderer,
-                                      const Surface* reference = nullptr);
+                                      const Renderer& renderer, const Surface* reference = nullptr);
 
 // How far the front end got. The replayed run sends its progress records again, exactly as
 // recorded (their seconds too), so convergence.csv is rebuilt from them; the first `records`
