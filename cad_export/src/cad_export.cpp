@@ -67,6 +67,13 @@ ManufacturabilityReport exportSurface(const Surface& surface, const Scene& scene
     const auto t0 = std::chrono::steady_clock::now();
     // 1. Everything that can be wrong with the input, before any file is touched.
     validateExportOptions(o, "");
+    // The B-spline part's geometry (NURBS faces, curvature analysis) from a mesh's or a facet
+    // grid's parameters would be another surface: refused, never written.
+    if (surface.kind() != SurfaceKind::BSpline)
+        throw InputError("surface", "/type",
+                         std::string("expected a \"bspline\" surface: the exporter does not "
+                                     "write \"") +
+                             surfaceKindName(surface.kind()) + "\" parts");
     checkExportableSurface(surface, "");
     checkSurfaceFitsScene(surface, scene, "surface");
     checkOutputs(o.outputs);
