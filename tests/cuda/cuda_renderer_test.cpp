@@ -38,10 +38,9 @@ Scene sceneFor(LightType light, MaterialType material) {
     return s;
 }
 
-std::vector<double> concat(const std::vector<BSplineSurface>& ss) {
+std::vector<double> concat(const std::vector<Surface>& ss) {
     std::vector<double> h;
-    for (const BSplineSurface& s : ss)
-        h.insert(h.end(), s.heightsMm().begin(), s.heightsMm().end());
+    for (const Surface& s : ss) h.insert(h.end(), s.heightsMm().begin(), s.heightsMm().end());
     return h;
 }
 
@@ -71,7 +70,7 @@ TEST_P(CudaParity, ImageMatchesTheCpuRenderer) {
     scene.render.samplesPerPatch = 1024;
     scene.render.seed = 17;
     const RenderSettings rs = RenderSettings::fromScene(scene.render);
-    const BSplineSurface s = wavy(scene, 0.5, 3);
+    const Surface s = wavy(scene, 0.5, 3);
     CpuRenderer cpu(scene, s.grid(), rs);
     CudaRenderer gpu(scene, s.grid(), rs);
     const std::int64_t px = scene.receiver.pixelCount();
@@ -116,7 +115,7 @@ TEST(CudaRenderer, TiltedReceiverMatchesTheCpuRenderer) {
                 scene.render.splat = splat;
                 scene.render.samplesPerPatch = 1024;
                 const RenderSettings rs = RenderSettings::fromScene(scene.render);
-                const BSplineSurface s = wavy(scene, 0.5, 3);
+                const Surface s = wavy(scene, 0.5, 3);
                 CpuRenderer cpu(scene, s.grid(), rs);
                 CudaRenderer gpu(scene, s.grid(), rs);
                 const std::int64_t px = scene.receiver.pixelCount();
@@ -132,6 +131,44 @@ TEST(CudaRenderer, TiltedReceiverMatchesTheCpuRenderer) {
             }
 }
 
+TEST(CudaRenderer, MeshAndFacetsMatchTheCpuRenderer) {
+    // The other surfaces (surface.h): the mesh's triangle pairs and window ghosts, the facets'
+    // windows four apart, for both materials and splats; renders and MSE batches.
+    SKIP_WITHOUT_GPU();
+    for (auto [kind, shading, n] : {std::tuple{SurfaceKind::Mesh, Shading::Flat, 10},
+                                    std::tuple{SurfaceKind::Mesh, Shading::Smooth, 9},
+                                    std::tuple{SurfaceKind::Facets, Shading::Flat, 8}})
+        for (MaterialType material : {MaterialType::Refractive, MaterialType::Reflective})
+            for (SplatKind splat : {SplatKind::Nearest, SplatKind::Bilinear}) {
+                Scene scene = sceneFor(LightType::Point, material);
+                scene.surface.kind = kind;
+                scene.surface.shading = shading;
+                scene.surface.nx = scene.surface.ny = n;
+                scene.render.splat = splat;
+                scene.render.samplesPerPatch = 1024;
+                const RenderSettings rs = RenderSettings::fromScene(scene.render);
+                const Surface s = wavy(scene, 0.5, 3), t = wavy(scene, 0.5, 4);
+                CpuRenderer cpu(scene, s.grid(), rs);
+                CudaRenderer gpu(scene, s.grid(), rs);
+                const std::int64_t px = scene.receiver.pixelCount();
+                std::vector<double> a(px), b(px);
+                cpu.render(s.heightsMm().data(), 1, a.data());
+                gpu.render(s.heightsMm().data(), 1, b.data());
+                double sumA = 0;
+                for (double v : a) sumA += v;
+                ASSERT_GT(sumA, 0.0) << "the scene must put light on the receiver";
+                const std::string what = std::string(surfaceKindName(kind)) + " " +
+                                         shadingName(shading) + " " + std::to_string(int(splat));
+                EXPECT_LE(test::relativeL2(b, a), 2e-6) << what;
+                const std::vector<double> both = concat({s, t});
+                std::vector<double> mc(2), mg(2);
+                cpu.mse(both.data(), 2, a.data(), mc.data());
+                gpu.mse(both.data(), 2, a.data(), mg.data());
+                EXPECT_LE(mg[0], 1e-10 * mc[1]) << what;
+                EXPECT_NEAR(mg[1], mc[1], 1e-4 * mc[1]) << what;
+            }
+}
+
 TEST(CudaRenderer, ReseededPatternMatchesTheCpuAndResetsToTheBase) {
     SKIP_WITHOUT_GPU();
     for (Sampler sampler : {Sampler::Hammersley, Sampler::Random, Sampler::Jittered}) {
@@ -140,7 +177,7 @@ TEST(CudaRenderer, ReseededPatternMatchesTheCpuAndResetsToTheBase) {
         scene.render.samplesPerPatch = 512;
         scene.render.splat = SplatKind::Bilinear;
         const RenderSettings rs = RenderSettings::fromScene(scene.render);
-        const BSplineSurface s = wavy(scene, 0.5, 5);
+        const Surface s = wavy(scene, 0.5, 5);
         CpuRenderer cpu(scene, s.grid(), rs);
         CudaRenderer gpu(scene, s.grid(), rs);
         const std::int64_t px = scene.receiver.pixelCount();
@@ -163,7 +200,7 @@ TEST(CudaRenderer, BatchedEqualsOneByOneBitForBit) {
     Scene scene = sceneFor(LightType::Point, MaterialType::Refractive);
     scene.render.splat = SplatKind::Bilinear;
     const RenderSettings rs = RenderSettings::fromScene(scene.render);
-    std::vector<BSplineSurface> ss;
+    std::vector<Surface> ss;
     for (unsigned i = 0; i < 7; ++i) ss.push_back(wavy(scene, 0.3 + 0.1 * i, 100 + i));
     const std::int64_t px = scene.receiver.pixelCount();
     CudaRenderer gpu(scene, ss[0].grid(), rs);
@@ -185,7 +222,7 @@ void expectAllPathsAgree(Scene scene, int samplesPerPatch) {
         scene.render.splat = splat;
         scene.render.samplesPerPatch = samplesPerPatch;
         const RenderSettings rs = RenderSettings::fromScene(scene.render);
-        const BSplineSurface s = wavy(scene, 1.0, 9);
+        const Surface s = wavy(scene, 1.0, 9);
         const std::int64_t px = scene.receiver.pixelCount();
         std::vector<double> ref(px);
         CudaRendererOptions plain;
@@ -237,7 +274,7 @@ TEST(CudaRenderer, TraceLaunchShapeCountsTheBlocksItLaunches) {
     Scene scene = sceneFor(LightType::Point, MaterialType::Refractive);
     scene.render.samplesPerPatch = 3000;
     const RenderSettings rs = RenderSettings::fromScene(scene.render);
-    const BSplineSurface s = wavy(scene, 1.0, 9);
+    const Surface s = wavy(scene, 1.0, 9);
     const long long patches = s.grid().patchCount();
     for (int tile : {256, 512, 2048}) {
         CudaRendererOptions o;
@@ -278,7 +315,7 @@ TEST(CudaRenderer, SameInputSameBitsAcrossCallsAndRenderers) {
     Scene scene = sceneFor(LightType::Directional, MaterialType::Refractive);
     scene.render.sampler = Sampler::Random;
     const RenderSettings rs = RenderSettings::fromScene(scene.render);
-    const BSplineSurface s = wavy(scene, 0.8, 4);
+    const Surface s = wavy(scene, 0.8, 4);
     const std::int64_t px = scene.receiver.pixelCount();
     CudaRenderer a(scene, s.grid(), rs), b(scene, s.grid(), rs);
     std::vector<double> x(px), y(px), z(px);
@@ -296,8 +333,8 @@ TEST(CudaRenderer, MseMatchesTheCpuRendererForEveryCandidate) {
         scene.render.splat = splat;
         scene.render.samplesPerPatch = 512;
         const RenderSettings rs = RenderSettings::fromScene(scene.render);
-        const BSplineSurface t = wavy(scene, 0.5, 1);
-        std::vector<BSplineSurface> ss;
+        const Surface t = wavy(scene, 0.5, 1);
+        std::vector<Surface> ss;
         for (unsigned i = 0; i < 5; ++i) ss.push_back(wavy(scene, 0.5, 200 + i));
         ss.push_back(t);  // the target's own surface
         CpuRenderer cpu(scene, t.grid(), rs);
@@ -331,7 +368,7 @@ TEST(CudaRenderer, ConservesFluxLikeTheCpuOnALargeReceiver) {
     Scene scene = sceneFor(LightType::Point, MaterialType::Refractive);
     scene.receiver = {-100, -2000, 2000, -2000, 2000, 256, 256};
     const RenderSettings rs = RenderSettings::fromScene(scene.render);
-    const BSplineSurface s = wavy(scene, 2.0, 9);
+    const Surface s = wavy(scene, 2.0, 9);
     CpuRenderer cpu(scene, s.grid(), rs);
     CudaRenderer gpu(scene, s.grid(), rs);
     std::vector<double> img(scene.receiver.pixelCount());
@@ -370,7 +407,7 @@ TEST(CudaRenderer, DeviceSideMseEqualsHostMse) {
     SKIP_WITHOUT_GPU();
     const Scene scene = sceneFor(LightType::Point, MaterialType::Refractive);
     const RenderSettings rs = RenderSettings::fromScene(scene.render);
-    const BSplineSurface t = wavy(scene, 0.5, 1), c = wavy(scene, 0.5, 2);
+    const Surface t = wavy(scene, 0.5, 1), c = wavy(scene, 0.5, 2);
     CudaRenderer gpu(scene, t.grid(), rs);
     std::vector<double> target(scene.receiver.pixelCount());
     gpu.render(t.heightsMm().data(), 1, target.data());
@@ -390,7 +427,7 @@ TEST(CudaRenderer, JacobianGramEqualsTheHostProductOfItsImages) {
     Scene scene =
         test::flatScene(MaterialType::Refractive, LightType::Point, 10, 6, 40, -20, 15, 1024);
     scene.render.samplesPerPatch = 4096;
-    const BSplineSurface s = wavy(scene, 0.3, 6);
+    const Surface s = wavy(scene, 0.3, 6);
     CudaRenderer r(scene, s.grid(), RenderSettings::fromScene(scene.render));
     const int p = s.controlCount();
     std::vector<double> device(std::size_t(p) * p), host(device.size());

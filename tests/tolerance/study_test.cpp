@@ -92,6 +92,41 @@ TEST(Tolerance, DegradationGrowsWithPrecision) {
     }
 }
 
+TEST(Tolerance, MeshAndFacetDesignsDegradeWithPrecisionToo) {
+    // The study on the other surfaces (surface.h): a mesh's vertices and a facet grid's planes
+    // (each following the error field at its corners) take the errors; at zero precision the
+    // nominal comes back exactly, and the caustic and the surface error grow with the precision.
+    for (const char* kind : {"mesh", "facets"}) {
+        json scene = test::smallMirrorScene();
+        scene["surface"].erase("control_points");
+        scene["surface"]["type"] = kind;
+        scene["surface"][std::string(kind) == "mesh" ? "vertices" : "facets"] = {16, 16};
+        const DesignFolder d = test::makeDesign(scene);
+        ASSERT_EQ(d.surface.kind(),
+                  std::string(kind) == "mesh" ? SurfaceKind::Mesh : SurfaceKind::Facets);
+        for (ErrorModelKind model : {ErrorModelKind::Gaussian, ErrorModelKind::Correlated}) {
+            ToleranceOptions o = quickOptions();
+            o.model = {model, 15.0};
+            o.precisionsMm = {0.0, 0.002, 0.006};
+            o.trials = 12;
+            const ToleranceResult r = run(d, o);
+            ASSERT_EQ(r.studies.size(), 3u);
+            for (const TrialRecord& t : r.studies[0].trials)
+                EXPECT_TRUE(sameBits(t.values[int(Metric::MseNominal)], 0.0)) << kind;
+            const auto& a = r.studies[1].summaries;
+            const auto& b = r.studies[2].summaries;
+            EXPECT_GT(a[int(Metric::RelRmsNominal)].mean, 0.0) << kind;
+            EXPECT_GT(b[int(Metric::RelRmsNominal)].mean, a[int(Metric::RelRmsNominal)].mean)
+                << kind;
+            EXPECT_GT(b[int(Metric::SurfaceRmsError)].mean, a[int(Metric::SurfaceRmsError)].mean)
+                << kind;
+            // The surface error is the precision's order: the field's RMS on the surface.
+            EXPECT_GT(a[int(Metric::SurfaceRmsError)].mean, 0.2 * 0.002) << kind;
+            EXPECT_LT(a[int(Metric::SurfaceRmsError)].mean, 3 * 0.002) << kind;
+        }
+    }
+}
+
 TEST(Tolerance, SameSeedSameNumbersWhateverTheThreads) {
     const DesignFolder d = test::makeDesign(test::smallMirrorScene());
     ToleranceOptions o = quickOptions();
@@ -161,7 +196,7 @@ TEST(Tolerance, SensitivityIsZeroWhereTheLightMissesTheReceiver) {
     const SensitivityMap& m = r.studies[0].sensitivity;
     ASSERT_EQ(m.regionsX, 4);
     ASSERT_EQ(m.regionsY, 4);
-    const BSplineGrid& g = d.surface.grid();
+    const SurfaceGrid& g = d.surface.grid();
     for (int b = 0; b < m.regionsY; ++b)
         for (int a = 0; a < m.regionsX; ++a) {
             const double v = m.mseNominal[b * m.regionsX + a];
@@ -222,8 +257,8 @@ TEST(Tolerance, SceneSectionSetsOptionsAndRejectsUnknownKeys) {
     }
 }
 
-BSplineGrid test16Grid() {
-    BSplineGrid g;
+SurfaceGrid test16Grid() {
+    SurfaceGrid g;
     g.nx = g.ny = 16;
     return g;
 }
@@ -257,7 +292,7 @@ TEST(Tolerance, ListsAndRenderCountAreBoundedNamingTheKeyAndTheLimit) {
     scene["tolerance"] = {{"trials", 1000000}, {"precision_mm", std::vector<double>(16, 0.01)}};
     ToleranceOptions o;
     readToleranceSection(scene, "scene.json", &o);
-    const BSplineGrid grid = test16Grid();
+    const SurfaceGrid grid = test16Grid();
     EXPECT_GT(studyRenderCount(o, grid), kMaxStudyRenders);
     try {
         checkStudyBounds(o, grid, "scene.json");

@@ -12,9 +12,9 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "caustic/bspline.h"
 #include "caustic/image.h"
 #include "caustic/scene_io.h"
+#include "caustic/surface.h"
 
 namespace caustic {
 
@@ -22,7 +22,7 @@ struct DesignFolder {
     std::string folder;     // as given
     std::string scenePath;  // folder/scene.json, or the file given
     LoadedScene loaded;
-    BSplineSurface surface;
+    Surface surface;
     Image target;            // W/mm^2, receiver resolution
     nlohmann::json summary;  // null when there is no summary.json
 };

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "caustic/bspline.h"
+#include "caustic/surface.h"
 
 namespace caustic {
 
@@ -47,16 +47,21 @@ SplitMix64 trialStream(std::uint64_t seed, std::uint64_t trial);
 class ErrorFieldSampler {
   public:
     // Raises nothing; model.correlationLengthMm must be > 0 for the correlated model.
-    ErrorFieldSampler(const BSplineGrid& grid, const ErrorModel& model, std::uint64_t seed);
+    ErrorFieldSampler(const SurfaceGrid& grid, const ErrorModel& model, std::uint64_t seed);
 
-    // Writes the unit error field of `trial` (nx*ny values, x fastest, dimensionless).
+    // Writes the unit error field of `trial` (the grid's parameterCount() values, dimensionless):
+    // at the control points or vertices (x fastest), or for facets the plane each facet takes
+    // through the field at its four corners (heights, then rises along x and y).
     void unitField(std::uint64_t trial, double* out) const;
 
-    const BSplineGrid& grid() const { return grid_; }
+    const SurfaceGrid& grid() const { return grid_; }
     const ErrorModel& model() const { return model_; }
 
   private:
-    BSplineGrid grid_;
+    // The field at an nx x ny grid of points of the grid's pitch.
+    void pointField(std::uint64_t trial, int nx, int ny, double* out) const;
+
+    SurfaceGrid grid_;
     ErrorModel model_;
     std::uint64_t seed_;
     // Correlated: symmetric square roots of the per-axis correlation matrices (n x n,
@@ -70,6 +75,6 @@ class ErrorFieldSampler {
 struct SurfaceError {
     double rmsMm = 0, maxMm = 0;
 };
-SurfaceError surfaceError(const BSplineGrid& grid, const double* errorMm);
+SurfaceError surfaceError(const SurfaceGrid& grid, const double* errorMm);
 
 }  // namespace caustic
