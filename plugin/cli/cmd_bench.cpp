@@ -1,4 +1,5 @@
-// caustic bench [--backend cpu|cuda|auto|all] [--config water,reflector] [--batch 1,2,64,512]
+// caustic bench [--backend cpu|cuda|auto|all] [--config water,reflector]
+//               [--surface bspline,mesh,facets] [--batch 1,2,64,512]
 //               [--min-time S] [--max-call S] [--json FILE]
 // Evaluations and samples per second of the benchmark configurations (bench/bench_scenes.h)
 // per backend and batch size, through the Renderer interface (heights and mse cross the host
@@ -30,6 +31,7 @@ namespace {
 struct BenchArgs {
     std::string backend = "auto";
     std::vector<std::string> configs{"water", "reflector"};
+    std::vector<std::string> surfaces{"bspline"};
     std::vector<int> batches{1, 2, 64, 512};
     double minSeconds = 0.5;
     double maxCallSeconds = 20.0;
@@ -43,9 +45,23 @@ struct Config {
     double amplitudeMm;
 };
 
-Config makeConfig(const std::string& name) {
-    if (name == "water") return {name, bench::waterScene(), 0.5};
-    return {name, bench::reflectorScene(), 0.05};
+// The configuration's scene with its surface as `kind` (surface.h) over the same patches: a
+// mesh of nx - 2 vertices or nx - 3 facets per axis in place of nx control points.
+Config makeConfig(const std::string& name, const std::string& kind) {
+    Config c = name == "water" ? Config{name, bench::waterScene(), 0.5}
+                               : Config{name, bench::reflectorScene(), 0.05};
+    SurfaceSpec& s = c.scene.surface;
+    if (kind == "mesh") {
+        s.kind = SurfaceKind::Mesh;
+        s.nx -= 2;
+        s.ny -= 2;
+    } else if (kind == "facets") {
+        s.kind = SurfaceKind::Facets;
+        s.nx -= 3;
+        s.ny -= 3;
+    }
+    if (kind != "bspline") c.name += "/" + kind;
+    return c;
 }
 
 std::string cpuModel() {
@@ -137,102 +153,112 @@ void runBench(const BenchArgs& a) {
                 "us/eval(call)", "evals/s", "samples/s", "us/eval(dev)");
 
     for (Backend backend : backends) {
-        for (const std::string& cname : a.configs) {
-            const Config c = makeConfig(cname);
-            const RenderSettings rs = RenderSettings::fromScene(c.scene.render);
-            const Surface ref = bench::wavySurface(c.scene, c.amplitudeMm, 7);
-            BackendOptions bo;
-            bo.cpuThreads = a.threads;
-            auto renderer = makeRenderer(c.scene, ref.grid(), rs, backend, bo);
-            const std::int64_t px = c.scene.receiver.pixelCount();
-            std::vector<double> target(px);
-            renderer->render(ref.heightsMm().data(), 1, target.data());
-            double lastPerEval = 0;  // seconds per evaluation at the previous batch size
-            for (int batch : batches) {
-                if (lastPerEval * batch > a.maxCallSeconds) {
-                    std::printf("%-8s %-10s %6d   skipped: one call would take ~%.0f s\n",
+        for (const std::string& config : a.configs)
+            for (const std::string& kind : a.surfaces) {
+                const Config c = makeConfig(config, kind);
+                const std::string& cname = c.name;
+                const RenderSettings rs = RenderSettings::fromScene(c.scene.render);
+                const Surface ref = bench::wavySurface(c.scene, c.amplitudeMm, 7);
+                BackendOptions bo;
+                bo.cpuThreads = a.threads;
+                auto renderer = makeRenderer(c.scene, ref.grid(), rs, backend, bo);
+                const std::int64_t px = c.scene.receiver.pixelCount();
+                std::vector<double> target(px);
+                renderer->render(ref.heightsMm().data(), 1, target.data());
+                double lastPerEval = 0;  // seconds per evaluation at the previous batch size
+                for (int batch : batches) {
+                    if (lastPerEval * batch > a.maxCallSeconds) {
+                        std::printf("%-8s %-10s %6d   skipped: one call would take ~%.0f s\n",
+                                    renderer->name().c_str(), cname.c_str(), batch,
+                                    lastPerEval * batch);
+                        continue;
+                    }
+                    std::vector<double> heights;
+                    for (int b = 0; b < batch; ++b) {
+                        const Surface s = bench::wavySurface(c.scene, c.amplitudeMm,
+                                                             1000u + static_cast<unsigned>(b));
+                        heights.insert(heights.end(), s.heightsMm().begin(), s.heightsMm().end());
+                    }
+                    std::vector<double> mse(batch);
+                    renderer->mse(heights.data(), batch, target.data(), mse.data());  // warm-up
+                    std::vector<double> times;
+                    double total = 0;
+                    while (times.size() < 3 || total < a.minSeconds) {
+                        const auto t0 = std::chrono::steady_clock::now();
+                        renderer->mse(heights.data(), batch, target.data(), mse.data());
+                        const double t =
+                            std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+                                .count();
+                        times.push_back(t);
+                        total += t;
+                        if (t > a.maxCallSeconds) break;
+                    }
+                    const double perCall = median(times);
+                    lastPerEval = perCall / batch;
+                    const double dev = deviceMseSeconds(*renderer, heights.data(), batch,
+                                                        target.data(), a.minSeconds);
+                    const double evalsPerS = batch / perCall;
+                    const double samplesPerS = evalsPerS * double(renderer->samplesPerEvaluation());
+                    nlohmann::json r = {
+                        {"backend", renderer->name()},
+                        {"config", cname},
+                        {"batch", batch},
+                        {"samples_per_evaluation", renderer->samplesPerEvaluation()},
+                        {"calls", times.size()},
+                        {"seconds_per_call_median", perCall},
+                        {"us_per_evaluation", 1e6 * perCall / batch},
+                        {"evaluations_per_s", evalsPerS},
+                        {"samples_per_s", samplesPerS}};
+                    char devText[32] = "-";
+                    if (dev > 0) {
+                        r["device_seconds_per_batch"] = dev;
+                        r["device_us_per_evaluation"] = 1e6 * dev / batch;
+                        r["device_samples_per_s"] =
+                            double(batch) * double(renderer->samplesPerEvaluation()) / dev;
+                        std::snprintf(devText, sizeof devText, "%.3f", 1e6 * dev / batch);
+                    }
+                    const std::string launch = traceLaunchSummary(*renderer, batch);
+                    if (!launch.empty()) r["launch"] = launch;
+                    out["results"].push_back(r);
+                    std::printf("%-8s %-10s %6d %14.3f %12.4g %14.4g %14s\n",
                                 renderer->name().c_str(), cname.c_str(), batch,
-                                lastPerEval * batch);
-                    continue;
+                                1e6 * perCall / batch, evalsPerS, samplesPerS, devText);
+                    if (!launch.empty()) std::printf("         launch: %s\n", launch.c_str());
+                    std::fflush(stdout);
                 }
-                std::vector<double> heights;
-                for (int b = 0; b < batch; ++b) {
-                    const Surface s = bench::wavySurface(c.scene, c.amplitudeMm,
-                                                         1000u + static_cast<unsigned>(b));
-                    heights.insert(heights.end(), s.heightsMm().begin(), s.heightsMm().end());
+                // One SPSA iteration (q = 1: two evaluations and the update) from the reference.
+                // The device loop perturbs a B-spline's control grid only.
+                const bool device = renderer->name() == "cuda";
+                if (device && kind != "bspline") {
+                    std::printf("%-8s %-10s spsa: the device loop takes B-splines only\n",
+                                renderer->name().c_str(), cname.c_str());
+                } else {
+                    const double it = spsaIterationSeconds(*renderer, ref.heightsMm(), target, 1,
+                                                           device ? 100 : 20);
+                    out["spsa"].push_back({{"backend", renderer->name()},
+                                           {"config", cname},
+                                           {"q", 1},
+                                           {"us_per_iteration", 1e6 * it},
+                                           {"iterations_per_s", 1.0 / it},
+                                           {"timing", device ? "device loop, CUDA events"
+                                                             : "host loop, wall clock"}});
+                    std::printf("%-8s %-10s spsa q=1 %14.3f us/iteration (%s)\n",
+                                renderer->name().c_str(), cname.c_str(), 1e6 * it,
+                                device ? "device loop" : "host loop");
                 }
-                std::vector<double> mse(batch);
-                renderer->mse(heights.data(), batch, target.data(), mse.data());  // warm-up
-                std::vector<double> times;
-                double total = 0;
-                while (times.size() < 3 || total < a.minSeconds) {
-                    const auto t0 = std::chrono::steady_clock::now();
-                    renderer->mse(heights.data(), batch, target.data(), mse.data());
-                    const double t =
-                        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
-                            .count();
-                    times.push_back(t);
-                    total += t;
-                    if (t > a.maxCallSeconds) break;
-                }
-                const double perCall = median(times);
-                lastPerEval = perCall / batch;
-                const double dev =
-                    deviceMseSeconds(*renderer, heights.data(), batch, target.data(), a.minSeconds);
-                const double evalsPerS = batch / perCall;
-                const double samplesPerS = evalsPerS * double(renderer->samplesPerEvaluation());
-                nlohmann::json r = {{"backend", renderer->name()},
-                                    {"config", cname},
-                                    {"batch", batch},
-                                    {"samples_per_evaluation", renderer->samplesPerEvaluation()},
-                                    {"calls", times.size()},
-                                    {"seconds_per_call_median", perCall},
-                                    {"us_per_evaluation", 1e6 * perCall / batch},
-                                    {"evaluations_per_s", evalsPerS},
-                                    {"samples_per_s", samplesPerS}};
-                char devText[32] = "-";
-                if (dev > 0) {
-                    r["device_seconds_per_batch"] = dev;
-                    r["device_us_per_evaluation"] = 1e6 * dev / batch;
-                    r["device_samples_per_s"] =
-                        double(batch) * double(renderer->samplesPerEvaluation()) / dev;
-                    std::snprintf(devText, sizeof devText, "%.3f", 1e6 * dev / batch);
-                }
-                const std::string launch = traceLaunchSummary(*renderer, batch);
-                if (!launch.empty()) r["launch"] = launch;
-                out["results"].push_back(r);
-                std::printf("%-8s %-10s %6d %14.3f %12.4g %14.4g %14s\n", renderer->name().c_str(),
-                            cname.c_str(), batch, 1e6 * perCall / batch, evalsPerS, samplesPerS,
-                            devText);
-                if (!launch.empty()) std::printf("         launch: %s\n", launch.c_str());
+                const nlohmann::json d = benchDerivatives(c, backend, bo, a.minSeconds);
+                out["derivatives"].push_back(d);
+                std::printf(
+                    "%-8s %-10s bilinear: render %.3f ms, MSE and gradient %.3f ms (%.2f renders), "
+                    "J v %.3f ms (%.2f), J^T w %.3f ms (%.2f)\n",
+                    renderer->name().c_str(), cname.c_str(), d["render_ms"].get<double>(),
+                    d["value_and_gradient_ms"].get<double>(),
+                    d["gradient_in_renders"].get<double>(), d["jacobian_vector_ms"].get<double>(),
+                    d["jacobian_vector_in_renders"].get<double>(),
+                    d["jacobian_transpose_vector_ms"].get<double>(),
+                    d["jacobian_transpose_vector_in_renders"].get<double>());
                 std::fflush(stdout);
             }
-            // One SPSA iteration (q = 1: two evaluations and the update) from the reference.
-            const bool device = renderer->name() == "cuda";
-            const double it =
-                spsaIterationSeconds(*renderer, ref.heightsMm(), target, 1, device ? 100 : 20);
-            out["spsa"].push_back(
-                {{"backend", renderer->name()},
-                 {"config", cname},
-                 {"q", 1},
-                 {"us_per_iteration", 1e6 * it},
-                 {"iterations_per_s", 1.0 / it},
-                 {"timing", device ? "device loop, CUDA events" : "host loop, wall clock"}});
-            std::printf("%-8s %-10s spsa q=1 %14.3f us/iteration (%s)\n", renderer->name().c_str(),
-                        cname.c_str(), 1e6 * it, device ? "device loop" : "host loop");
-            const nlohmann::json d = benchDerivatives(c, backend, bo, a.minSeconds);
-            out["derivatives"].push_back(d);
-            std::printf(
-                "%-8s %-10s bilinear: render %.3f ms, MSE and gradient %.3f ms (%.2f renders), "
-                "J v %.3f ms (%.2f), J^T w %.3f ms (%.2f)\n",
-                renderer->name().c_str(), cname.c_str(), d["render_ms"].get<double>(),
-                d["value_and_gradient_ms"].get<double>(), d["gradient_in_renders"].get<double>(),
-                d["jacobian_vector_ms"].get<double>(),
-                d["jacobian_vector_in_renders"].get<double>(),
-                d["jacobian_transpose_vector_ms"].get<double>(),
-                d["jacobian_transpose_vector_in_renders"].get<double>());
-            std::fflush(stdout);
-        }
     }
     if (!a.json.empty()) {
         writeFileAtomic(a.json, out.dump(2) + "\n");
@@ -251,6 +277,11 @@ void addBenchCommand(CLI::App& app) {
     cmd->add_option("--config", args->configs, "water, reflector (default: both)")
         ->delimiter(',')
         ->check(CLI::IsMember({"water", "reflector"}));
+    cmd->add_option("--surface", args->surfaces,
+                    "bspline, mesh, facets: the configurations' surface over the same patches "
+                    "(default: bspline)")
+        ->delimiter(',')
+        ->check(CLI::IsMember({"bspline", "mesh", "facets"}));
     cmd->add_option("--batch", args->batches, "batch sizes (default: 1,2,64,512)")
         ->delimiter(',')
         ->check(CLI::Range(1, 65535));
