@@ -102,3 +102,41 @@ def test_bad_arrays_are_input_errors_not_crashes():
     scene = caustic.parse_scene(water_scene_dict())
     with pytest.raises(caustic.InputError, match="aperture|control"):
         caustic.render(scene, s)  # another grid
+
+
+def kind_scene(surface, tmp_path):
+    """The bundled water scene with its surface replaced by `surface` (a scene surface dict)."""
+    d = water_scene_dict()
+    d["surface"] = surface
+    return caustic.parse_scene(d, tmp_path / "scene.json")
+
+
+def test_mesh_and_facet_surfaces_keep_their_kind_and_parameters(tmp_path):
+    ap = {"x": [-20, 20], "y": [-20, 20]}
+    mesh = kind_scene({"type": "mesh", "aperture": ap, "vertices": [7, 5], "shading": "smooth",
+                       "init": {"type": "plane", "z": 1.5}}, tmp_path)
+    facets = kind_scene({"type": "facets", "aperture": ap, "facets": [4, 3],
+                         "init": {"type": "plane", "z": 0}}, tmp_path)
+    m = caustic.render(mesh)  # the scene's initial surface
+    assert m.shape == (32, 32) and m.sum() > 0
+    s = caustic.load_surface(_saved(mesh, tmp_path, "mesh.json"))
+    assert (s.kind, s.shading, s.heights.shape) == ("mesh", "smooth", (5, 7))
+    np.testing.assert_allclose(s.heights, 1.5)
+    f = caustic.load_surface(_saved(facets, tmp_path, "facets.json"))
+    assert f.kind == "facets" and f.heights.shape == (3, 3, 4)  # heights, rises x, rises y
+    p = f.heights
+    p[1] = 0.25  # every facet rises 0.25 mm across its width
+    f.heights = p
+    np.testing.assert_allclose(f.gradient(1.0, 2.0), (0.25 / 10.0, 0.0), atol=1e-12)
+    with pytest.raises(caustic.InputError, match="heights"):
+        f.heights = np.zeros((3, 4))  # a facet grid's parameters are three blocks
+    with pytest.raises(ValueError, match="faceted"):
+        caustic.bspline_poles(f)
+    assert "facets" in repr(f) and "vertices" in repr(s)
+
+
+def _saved(scene, tmp_path, name):
+    """The scene's initial surface, written by Surface.save."""
+    path = tmp_path / name
+    scene.initial_surface().save(path)
+    return path
