@@ -78,5 +78,28 @@ TEST(Optics, ScaledInteractionsMatchTheUnitOnesTimesTheIncomingLength) {
     }
 }
 
+TEST(Optics, HorizontalRefractionIsSnellsThroughAFlatFace) {
+    // The same ray as refract with the normal +z, of d's length, on d's side of the face, and
+    // total internal reflection at the same angles.
+    std::mt19937 rng(4);
+    std::uniform_real_distribution<double> scale(0.01, 100.0);
+    const Vec3d up{0, 0, 1};
+    int reflected = 0;
+    for (int k = 0; k < 1000; ++k) {
+        const Vec3d d = randomUnit(rng);
+        const double a = scale(rng), eta = 0.6 + 0.1 * (k % 10);
+        bool ok, ok1;
+        const Vec3d t = refractHorizontal(a * d, eta, ok);
+        const Vec3d t1 = a * refract(d, up, eta, ok1);
+        EXPECT_EQ(ok, ok1);
+        reflected += !ok;
+        if (ok) {
+            EXPECT_NEAR(length(t - t1), 0.0, 1e-12 * a);
+            EXPECT_GT(t.z * d.z, 0.0);
+        }
+    }
+    EXPECT_GT(reflected, 50);
+}
+
 }  // namespace
 }  // namespace caustic

@@ -42,6 +42,21 @@ CAUSTIC_CPU_GPU inline Vec3<T> refractScaled(Vec3<T> d, Vec3<T> n, T dn, T invNo
     return {mulAdd(g, n.x, eta * d.x), mulAdd(g, n.y, eta * d.y), mulAdd(g, n.z, eta * d.z)};
 }
 
+// Snell refraction through a horizontal face (normal +-z), eta = n1 / n2, d of any length: the
+// components along the face scale by eta and z follows from the length, so that the result
+// has length |d| and goes on to d's side of the face; `ok` as for refractScaled. The ray of
+// refractScaled with n = (0, 0, 1), without its cancellation between eta d.z and the normal's
+// share: leaving glass of index 2 at 25 degrees inside, that z is good to some 20 ulp, this
+// one to a few (|d|^2 - eta^2 (d.x^2 + d.y^2) cancels only as far as the angles do).
+template <typename T>
+CAUSTIC_CPU_GPU inline Vec3<T> refractHorizontal(Vec3<T> d, T eta, bool& ok) {
+    const T along = mulAdd(d.x, d.x, d.y * d.y);
+    const T k = mulAdd(d.z, d.z, (T(1) - eta * eta) * along);  // (out.z)^2
+    ok = k >= T(0);
+    const T z = gsqrt(gselect(k > T(0), k, T(0)));
+    return {eta * d.x, eta * d.y, gselect(d.z < T(0), -z, z)};
+}
+
 // The same for unit d and n.
 template <typename T>
 CAUSTIC_CPU_GPU inline Vec3<T> reflect(Vec3<T> d, Vec3<T> n) {
