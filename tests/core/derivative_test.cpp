@@ -242,7 +242,12 @@ TEST_P(DerivativeCase, TransposeIsTheAdjointOfTheTangent) {
     r.jacobianTransposeVector(s.heightsMm().data(), w.data(), jtw.data());
     const double a = dotProduct(w, jv), b = dotProduct(jtw, v);
     ASSERT_GT(std::fabs(a), 0) << c.name;
-    EXPECT_NEAR(a, b, 1e-5 * std::fabs(a)) << c.name;
+    // The two passes round in float, relative to the terms they add up, and with w's random
+    // signs the sum of those can cancel to 1e-4 of their size: the tolerance is on the size,
+    // |w_k (J v)_k| summed, of which rounding leaves some 1e-7.
+    double terms = 0;
+    for (std::int64_t k = 0; k < px; ++k) terms += std::fabs(w[k] * jv[k]);
+    EXPECT_NEAR(a, b, 1e-6 * terms) << c.name;
 }
 
 TEST_P(DerivativeCase, TangentImageMatchesCentralDifferences) {
