@@ -19,18 +19,18 @@ constexpr int kBlock = 256;
 constexpr std::int64_t kReduceBlock = 8192;
 
 // The derivative of sample k of a block: the paper's model, or with the optional physics
-// (X) as traceBlockPhysics draws its random numbers.
-template <LightType L, MaterialType M, bool X>
+// (X) as traceBlockPhysics draws its random numbers; Slab as there.
+template <LightType L, MaterialType M, bool X, bool Slab>
 inline HitDerivative sampleDerivative(const TraceParams& p, const PhysicsParams& x,
                                       const SpanPoly<float>& span, int pi, int pj, float u, float v,
                                       std::uint32_t key, int s) {
     if constexpr (X) {
         // The random numbers of traceBlockPhysics (cpu_renderer.cpp), drawn the same way.
         if (x.lightRadiusMm > 0)
-            return traceSamplePhysicsDerivative<L, M, true>(
+            return traceSamplePhysicsDerivative<L, M, true, Slab>(
                 p, x, span, pi, pj, u, v, physicsRandom(key, s, true, x.wavelengths > 0));
-        return traceSamplePhysicsDerivative<L, M, false>(p, x, span, pi, pj, u, v,
-                                                         physicsRandom(key, s, false, true));
+        return traceSamplePhysicsDerivative<L, M, false, Slab>(p, x, span, pi, pj, u, v,
+                                                               physicsRandom(key, s, false, true));
     } else {
         (void)x;
         (void)key;
@@ -63,14 +63,11 @@ struct DerivativeBlock {
 // cpu_renderer.cpp's traceBlock does the plain trace): the splat's scattered loads and stores
 // stay out of it. No `omp simd` here: it turns the dual numbers' aggregates into per-lane
 // arrays, which keeps GCC 12 from vectorising at all; the restrict pointers suffice.
-template <LightType L, MaterialType M, bool X>
-[[gnu::noinline, gnu::flatten]] void traceDerivativeBlock(
-    const TraceParams& params, const PhysicsParams& physics, const SpanPoly<float>& spanPoly,
-    int pi, int pj, std::uint32_t key, int s0, const float* __restrict u, const float* __restrict v,
-    int m, DerivativeBlock& out) {
-    const TraceParams p = params;
-    const PhysicsParams x = physics;
-    const SpanPoly<float> span = spanPoly;
+template <LightType L, MaterialType M, bool X, bool Slab>
+inline void traceDerivativeLoop(const TraceParams& p, const PhysicsParams& x,
+                                const SpanPoly<float>& span, int pi, int pj, std::uint32_t key,
+                                int s0, const float* __restrict u, const float* __restrict v, int m,
+                                DerivativeBlock& out) {
     float* __restrict fx = out.fx;
     float* __restrict fy = out.fy;
     float* __restrict fl = out.fl;
@@ -79,7 +76,7 @@ template <LightType L, MaterialType M, bool X>
     float* __restrict dfl = out.dfl;
     for (int k = 0; k < m; ++k) {
         const HitDerivative h =
-            sampleDerivative<L, M, X>(p, x, span, pi, pj, u[k], v[k], key, s0 + k);
+            sampleDerivative<L, M, X, Slab>(p, x, span, pi, pj, u[k], v[k], key, s0 + k);
         fx[k] = h.fx.v;
         fy[k] = h.fy.v;
         fl[k] = h.fluxW.v;
@@ -89,6 +86,22 @@ template <LightType L, MaterialType M, bool X>
             dfl[3 * k + c] = h.fluxW.d[c];
         }
     }
+}
+
+template <LightType L, MaterialType M, bool X>
+[[gnu::noinline, gnu::flatten]] void traceDerivativeBlock(
+    const TraceParams& params, const PhysicsParams& physics, const SpanPoly<float>& spanPoly,
+    int pi, int pj, std::uint32_t key, int s0, const float* __restrict u, const float* __restrict v,
+    int m, DerivativeBlock& out) {
+    const TraceParams p = params;
+    const PhysicsParams x = physics;
+    const SpanPoly<float> span = spanPoly;
+    // A slab only on a refractor (scene_io), in a loop of its own as in traceBlockPhysics.
+    constexpr bool refractor = X && M == MaterialType::Refractive;
+    if (refractor && x.slab)
+        traceDerivativeLoop<L, M, X, refractor>(p, x, span, pi, pj, key, s0, u, v, m, out);
+    else
+        traceDerivativeLoop<L, M, X, false>(p, x, span, pi, pj, key, s0, u, v, m, out);
 }
 
 }  // namespace

@@ -44,7 +44,7 @@ CpuRenderer::CpuRenderer(const Scene& scene, const BSplineGrid& grid,
     CAUSTIC_CHECK_GE(settings_.samplesPerPatch, 1);
     CAUSTIC_CHECK_EQ(settings_.samplesPerPatch, settings_.sampler.samplesPerPatch);
     params_ = makeTraceParams(scene_, grid_, settings_.samplesPerPatch);
-    physics_ = makePhysicsParams(scene_);
+    physics_ = makePhysicsParams(scene_, grid_);
     sampler_ = settings_.sampler;
     const int patches = grid_.patchCount();
     const int n = chunkCountFor(patches, scene_.receiver.pixelCount());
@@ -104,7 +104,7 @@ template <LightType L, MaterialType M>
 // The same with the optional physics, in a function of its own for the same reason. Without an
 // extended source the samples trace without library calls and the loop vectorises; with one
 // (cbrt, sin, cos per sample) it stays scalar. The absorption's exp follows in a loop of its own.
-template <LightType L, MaterialType M, bool Source>
+template <LightType L, MaterialType M, bool Source, bool Slab>
 inline void tracePhysicsLoop(const TraceParams& p, const PhysicsParams& x,
                              const SpanPoly<float>& span, int pi, int pj, std::uint32_t key, int s0,
                              const float* __restrict u, const float* __restrict v, int m,
@@ -116,13 +116,25 @@ inline void tracePhysicsLoop(const TraceParams& p, const PhysicsParams& x,
 #pragma omp simd
     for (int k = 0; k < m; ++k) {
         float pathMm;
-        const Hit h = traceSamplePhysics<L, M, Source>(
+        const Hit h = traceSamplePhysics<L, M, Source, Slab>(
             p, x, span, pi, pj, u[k], v[k], physicsRandom(key, s0 + k, Source, wavelength), pathMm);
         path[k] = pathMm;
         fx[k] = h.fx;
         fy[k] = h.fy;
         fl[k] = h.fluxW;
     }
+}
+
+template <LightType L, MaterialType M, bool Slab>
+inline void tracePhysicsSource(const TraceParams& p, const PhysicsParams& x,
+                               const SpanPoly<float>& span, int pi, int pj, std::uint32_t key,
+                               int s0, const float* __restrict u, const float* __restrict v, int m,
+                               float* __restrict fx, float* __restrict fy, float* __restrict fl,
+                               float* __restrict path) {
+    if (x.lightRadiusMm > 0)
+        tracePhysicsLoop<L, M, true, Slab>(p, x, span, pi, pj, key, s0, u, v, m, fx, fy, fl, path);
+    else
+        tracePhysicsLoop<L, M, false, Slab>(p, x, span, pi, pj, key, s0, u, v, m, fx, fy, fl, path);
 }
 
 template <LightType L, MaterialType M>
@@ -136,10 +148,12 @@ template <LightType L, MaterialType M>
     const SpanPoly<float> span = spanPoly;
     const std::uint32_t key = physicsKey(seed, patch);
     alignas(64) float path[kBlock];
-    if (x.lightRadiusMm > 0)
-        tracePhysicsLoop<L, M, true>(p, x, span, pi, pj, key, s0, u, v, m, fx, fy, fl, path);
+    // A slab only on a refractor (scene_io): no mirror's loop traces a second face.
+    constexpr bool refractor = M == MaterialType::Refractive;
+    if (refractor && x.slab)
+        tracePhysicsSource<L, M, refractor>(p, x, span, pi, pj, key, s0, u, v, m, fx, fy, fl, path);
     else
-        tracePhysicsLoop<L, M, false>(p, x, span, pi, pj, key, s0, u, v, m, fx, fy, fl, path);
+        tracePhysicsSource<L, M, false>(p, x, span, pi, pj, key, s0, u, v, m, fx, fy, fl, path);
     if (x.absorptionPerMm > 0)
         for (int k = 0; k < m; ++k) fl[k] = absorbed(x, fl[k], path[k]);
 }

@@ -76,7 +76,7 @@ TraceParams makeTraceParams(const Scene& scene, const BSplineGrid& grid, int sam
     return p;
 }
 
-PhysicsParams makePhysicsParams(const Scene& scene) {
+PhysicsParams makePhysicsParams(const Scene& scene, const BSplineGrid& grid) {
     PhysicsParams x;
     const Material& m = scene.material;
     x.fresnel = m.fresnel;
@@ -86,8 +86,15 @@ PhysicsParams makePhysicsParams(const Scene& scene) {
         static_cast<int>(std::min<std::size_t>(m.wavelengthsNm.size(), kMaxWavelengths));
     for (int k = 0; k < x.wavelengths; ++k) {
         const double l = m.wavelengthsNm[k] * 1e-3, ld = kCauchyReferenceNm * 1e-3;  // um
-        x.etas[k] = static_cast<float>(m.iorOutside /
-                                       (m.ior + m.cauchyBUm2 * (1 / (l * l) - 1 / (ld * ld))));
+        const double n = m.ior + m.cauchyBUm2 * (1 / (l * l) - 1 / (ld * ld));
+        x.etas[k] = static_cast<float>(m.iorOutside / n);
+        x.slabEtas[k] = static_cast<float>(n / m.iorBelow);
+    }
+    if (m.type == MaterialType::Refractive && m.slab) {
+        x.slab = true;
+        // In the frame, subtracted in double, as makeTraceParams does every position.
+        x.slabBottomMm = static_cast<float>(m.slabBottomZMm - grid.zFrameMm);
+        x.slabEta = static_cast<float>(m.ior / m.iorBelow);
     }
     if (scene.light.type == LightType::Point)
         x.lightRadiusMm = static_cast<float>(scene.light.radiusMm);
@@ -101,6 +108,8 @@ std::vector<std::string> optionalPhysics(const Scene& scene) {
     if (!scene.material.wavelengthsNm.empty()) out.push_back("dispersion");
     if (scene.light.type == LightType::Point && scene.light.radiusMm > 0)
         out.push_back("extended_source");
+    if (scene.material.type == MaterialType::Refractive && scene.material.slab)
+        out.push_back("slab");
     return out;
 }
 

@@ -15,6 +15,7 @@ add_executable(caustic_core_tests
   gauss_newton_test.cpp
   extremes_test.cpp
   physics_test.cpp
+  slab_test.cpp
   derivative_test.cpp
   receiver_test.cpp
 )

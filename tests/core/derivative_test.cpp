@@ -7,6 +7,7 @@
 #include <cstring>
 #include <random>
 #include <string>
+#include <type_traits>
 
 #include "caustic/cpu_renderer.h"
 #include "caustic/image_fit.h"
@@ -118,6 +119,50 @@ std::vector<Case> cases() {
         k.scene.light.radiusMm = 5;
         c.push_back(k);
     }
+    {
+        // A glass plate 10 mm thick (the surface at z = 0, its bottom face at -10) and the
+        // receiver 50 mm below it.
+        Case k{"slab", refractor(LightType::Point)};
+        k.scene.material.slab = true;
+        k.scene.material.slabBottomZMm = -10;
+        c.push_back(k);
+    }
+    {
+        // Oblique light, both faces' Fresnel, absorption in the glass.
+        Case k{"slab_fresnel_absorption", refractor(LightType::Directional)};
+        k.scene.light.direction = normalize(Vec3d{0.3, -0.2, -1});
+        k.scene.material.slab = true;
+        k.scene.material.slabBottomZMm = -20;
+        k.scene.material.fresnel = true;
+        k.scene.material.absorptionPerMm = 0.01;
+        k.scene.receiver = {-60, -30, 70, -70, 30, 40, 40};
+        c.push_back(k);
+    }
+    {
+        // Three wavelengths, water below the glass: each wavelength's index at both faces.
+        Case k{"slab_dispersion", refractor(LightType::Point)};
+        k.scene.material.slab = true;
+        k.scene.material.slabBottomZMm = -10;
+        k.scene.material.iorBelow = 1.33;
+        k.scene.material.cauchyBUm2 = 0.0042;
+        k.scene.material.wavelengthsNm = {450, 550, 650};
+        c.push_back(k);
+    }
+    {
+        // Light at 60 degrees into a plate of index 2 (critical angle 30 degrees at its bottom,
+        // the flat top's rays at 25.7): where the surface leans by more than about 6 degrees
+        // (slopes of 0.1; up to 0.15 here) the bottom reflects the rays. The
+        // receiver takes the rays that leave at up to about 70 degrees, not the grazing ones
+        // beside the reflected (whose landing moves 10^4 mm per radian of slope). 15% are
+        // reflected on the surface of TangentImageMatchesCentralDifferences.
+        Case k{"slab_total_internal_reflection", refractor(LightType::Directional), 4.0};
+        k.scene.material.ior = 2.0;
+        k.scene.material.slab = true;
+        k.scene.material.slabBottomZMm = -10;
+        k.scene.light.direction = {std::sin(60 * kPi / 180), 0, -std::cos(60 * kPi / 180)};
+        k.scene.receiver = {-60, 40, 100, -60, 60, 48, 48};
+        c.push_back(k);
+    }
     return c;
 }
 
@@ -132,7 +177,7 @@ std::vector<double> referenceImage(const Scene& scene, const BSplineGrid& grid,
                                    const std::vector<double>& h) {
     const RenderSettings rs = RenderSettings::fromScene(scene.render);
     const TraceParams p = makeTraceParams(scene, grid, rs.samplesPerPatch);
-    const PhysicsParams x = makePhysicsParams(scene);
+    const PhysicsParams x = makePhysicsParams(scene, grid);
     const int w = scene.receiver.width, ht = scene.receiver.height;
     std::vector<double> img(std::size_t(w) * ht, 0.0);
     auto splatD = [&](const HitT<double>& hit) {
@@ -163,17 +208,24 @@ std::vector<double> referenceImage(const Scene& scene, const BSplineGrid& grid,
                         splatD(tracePolySample<L, M, double, double>(p, span, pi, pj, u, v));
                         return;
                     }
-                    double path = 0;
-                    HitT<double> hit;
-                    if (x.lightRadiusMm > 0)
-                        hit = traceSamplePhysics<L, M, true, double, double>(
-                            p, x, span, pi, pj, u, v,
-                            physicsRandom(key, i, true, x.wavelengths > 0), path);
+                    auto trace = [&](auto slab) {
+                        constexpr bool Slab = decltype(slab)::value;
+                        double path = 0;
+                        HitT<double> hit;
+                        if (x.lightRadiusMm > 0)
+                            hit = traceSamplePhysics<L, M, true, Slab, double, double>(
+                                p, x, span, pi, pj, u, v,
+                                physicsRandom(key, i, true, x.wavelengths > 0), path);
+                        else
+                            hit = traceSamplePhysics<L, M, false, Slab, double, double>(
+                                p, x, span, pi, pj, u, v, physicsRandom(key, i, false, true), path);
+                        hit.fluxW = absorbed(x, hit.fluxW, path);
+                        splatD(hit);
+                    };
+                    if (x.slab)
+                        trace(std::true_type{});
                     else
-                        hit = traceSamplePhysics<L, M, false, double, double>(
-                            p, x, span, pi, pj, u, v, physicsRandom(key, i, false, true), path);
-                    hit.fluxW = absorbed(x, hit.fluxW, path);
-                    splatD(hit);
+                        trace(std::false_type{});
                 });
         }
     }

@@ -70,7 +70,7 @@ TEST(Physics, NeutralPhysicsReproducesThePapersModel) {
     const BSplineSurface s = wavy(scene, 0.5, 3);
     const std::vector<double> paper = renderFlux(scene, s);
     scene.material.fresnel = true;
-    ASSERT_TRUE(makePhysicsParams(scene).any());
+    ASSERT_TRUE(makePhysicsParams(scene, s.grid()).any());
     EXPECT_LT(test::relativeL2(renderFlux(scene, s), paper), 1e-6);
 }
 
@@ -233,7 +233,9 @@ TEST(Physics, SceneKeysAreReadAndChecked) {
     plain["material"] = {{"type", "refractive"}, {"ior", 1.5}};
     plain["light"].erase("radius");
     EXPECT_TRUE(optionalPhysics(parseScene(plain, "scene.json").scene).empty());
-    EXPECT_FALSE(makePhysicsParams(parseScene(plain, "scene.json").scene).any());
+    const Scene plainScene = parseScene(plain, "scene.json").scene;
+    EXPECT_FALSE(
+        makePhysicsParams(plainScene, makeInitialSurface(plainScene.surface).grid()).any());
     // Absorption needs a refractor; a Fresnel reflector needs its dielectric's index.
     nlohmann::json bad = j;
     bad["material"] = {{"type", "reflective"}, {"absorption", 0.01}};

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <string>
+#include <utility>
+
 #include "caustic/error.h"
 #include "test_scenes.h"
 
@@ -54,20 +57,28 @@ TEST(Backend, FactoryBuildsTheRendererItNames) {
     }
 }
 
-// The CUDA renderer runs the paper's model only (physics.h): it refuses optional physics.
+// The CUDA renderer runs the paper's model only (physics.h): it refuses optional physics,
+// naming it.
 TEST(Backend, CudaRefusesOptionalPhysicsAndAutoPicksTheCpu) {
-    Scene scene =
+    Scene absorbing =
         test::flatScene(MaterialType::Refractive, LightType::Point, 50, 8, 200, -100, 75, 16);
-    scene.material.absorptionPerMm = 0.01;
-    const BSplineSurface s = makeInitialSurface(scene.surface);
-    const RenderSettings rs = RenderSettings::fromScene(scene.render);
-    try {
-        makeRenderer(scene, s.grid(), rs, Backend::Cuda);
-        ADD_FAILURE() << "expected an InputError";
-    } catch (const InputError& e) {
-        EXPECT_NE(std::string(e.what()).find("absorption"), std::string::npos) << e.what();
+    absorbing.material.absorptionPerMm = 0.01;
+    Scene slab = absorbing;
+    slab.material.absorptionPerMm = 0;
+    slab.material.slab = true;
+    slab.material.slabBottomZMm = -10;
+    for (const auto& [scene, name] :
+         {std::pair{absorbing, "absorption"}, std::pair{slab, "slab"}}) {
+        const BSplineSurface s = makeInitialSurface(scene.surface);
+        const RenderSettings rs = RenderSettings::fromScene(scene.render);
+        try {
+            makeRenderer(scene, s.grid(), rs, Backend::Cuda);
+            ADD_FAILURE() << "expected an InputError for " << name;
+        } catch (const InputError& e) {
+            EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+        }
+        EXPECT_EQ(makeRenderer(scene, s.grid(), rs, Backend::Auto)->name(), "cpu") << name;
     }
-    EXPECT_EQ(makeRenderer(scene, s.grid(), rs, Backend::Auto)->name(), "cpu");
 }
 
 }  // namespace

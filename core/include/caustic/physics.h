@@ -6,7 +6,11 @@
 //   dispersion   each sample carries one of K wavelengths (equal shares), with the Cauchy
 //                index n(lambda) = ior + B (1/lambda^2 - 1/lambda_d^2), lambda_d = 587.6 nm;
 //   extended     a point light becomes a uniformly glowing ball of radius R (isotropic
-//   source       emission from every point of its volume, intensity I in total).
+//   source       emission from every point of its volume, intensity I in total);
+//   slab         a refractor is a plate of glass: the designed surface is its top face and the
+//                plane z = bottom its flat bottom face, where the light refracts a second time,
+//                into the index below it, on its way to the receiver. Absorption then acts in
+//                the glass only, Fresnel at both faces.
 // The renderer is specialised on whether any of them is on (cpu_renderer.cpp): a scene that
 // asks for none runs the paper's sample loop unchanged. Written once for CPU and GPU (habit 1);
 // the CUDA renderer does not run them yet and refuses such scenes (backend.h).
@@ -32,8 +36,15 @@ struct PhysicsParams {
     float etas[kMaxWavelengths] = {};
     float lightRadiusMm = 0;  // 0: a point
     float fresnelEta = 1;     // a reflector's ior_outside / ior (fresnel only)
+    // A refractor's flat bottom face (slab): the plane z = slabBottomMm in the frame (trace.h),
+    // below the surface and above the receiver; slabEta = ior / ior_below for the scene's index,
+    // slabEtas[k] the same for wavelength k (dispersion changes the glass, not the air).
+    bool slab = false;
+    float slabBottomMm = 0;
+    float slabEta = 1;
+    float slabEtas[kMaxWavelengths] = {};
     CAUSTIC_CPU_GPU bool any() const {
-        return fresnel || absorptionPerMm > 0 || wavelengths > 0 || lightRadiusMm > 0;
+        return fresnel || absorptionPerMm > 0 || wavelengths > 0 || lightRadiusMm > 0 || slab;
     }
 };
 
@@ -77,11 +88,14 @@ CAUSTIC_CPU_GPU inline T absorbed(const PhysicsParams& x, T fluxW, T pathMm) {
 }
 
 // The part of a physics sample after its incidence `in` (illuminatePoly with `p`): the outgoing
-// ray, Fresnel, the receiver; `eta` the sample's index ratio (its wavelength's). Fresnel is
-// computed either way and selected, so that a loop around it has no branch.
-template <MaterialType M, typename T>
+// ray, Fresnel, the receiver; `eta` the sample's index ratio (its wavelength's), `etaBelow` its
+// ratio at a slab's bottom face (Slab only). Fresnel is computed either way and selected, so
+// that a loop around it has no branch. pathMm: the path in the medium of index `ior`, from the
+// surface to the receiver, or with a slab to its bottom face.
+template <MaterialType M, bool Slab, typename T>
 CAUSTIC_CPU_GPU inline HitT<T> leavePhysicsSample(const TraceParams& p, const PhysicsParams& x,
-                                                  const IncidenceT<T>& in, float eta, T& pathMm) {
+                                                  const IncidenceT<T>& in, float eta,
+                                                  float etaBelow, T& pathMm) {
     T flux = in.fluxW;
     Vec3<T> out;  // along the outgoing ray, |out| = |in.dir| (optics.h)
     const T cosi = gabs(in.nDotDir) * in.invNormDir;
@@ -96,6 +110,22 @@ CAUSTIC_CPU_GPU inline HitT<T> leavePhysicsSample(const TraceParams& p, const Ph
         flux = gselect(ok, flux, T(0.0f));
         const T fr = fresnelReflectance(cosi, T(eta));
         flux = flux * gselect(x.fresnel, 1.0f - fr, T(1.0f));
+        if constexpr (Slab) {
+            // Down to the bottom face z = b: P + s out with s = (b - P.z) / out.z, forward only
+            // (s <= 0: the ray goes up, or the surface has sunk below the face). The vectors are
+            // not const, as in trace.h: GCC keeps a loop of dual numbers scalar otherwise.
+            const T s = (T(x.slabBottomMm) - in.pointMm.z) / out.z;
+            const T outLen = gsqrt(dotFused(out, out));
+            Vec3<T> exitMm{mulAdd(s, out.x, in.pointMm.x), mulAdd(s, out.y, in.pointMm.y),
+                           T(x.slabBottomMm)};
+            bool through;
+            Vec3<T> below = refractHorizontal(out, T(etaBelow), through);  // |below| = |out|
+            const T frBelow = fresnelReflectance(gabs(out.z) / outLen, T(etaBelow));
+            flux = flux * gselect(x.fresnel, 1.0f - frBelow, T(1.0f));
+            flux = gselect(through && s > 0.0f, flux, T(0.0f));
+            pathMm = gselect(s > 0.0f, s, T(0.0f)) * outLen;
+            return receiverHit(p, exitMm, below, receiverRayParameter(p, exitMm, below), flux);
+        }
     }
     const T t = receiverRayParameter(p, in.pointMm, out);
     pathMm = gselect(t > 0.0f, t, T(0.0f)) * gsqrt(dotFused(out, out));
@@ -105,19 +135,24 @@ CAUSTIC_CPU_GPU inline HitT<T> leavePhysicsSample(const TraceParams& p, const Ph
 // tracePolySample with the optional physics of `x`; the same landing point and flux as
 // tracePolySample<L, M> when x.any() is false. `span` as for illuminatePoly; `r` picks the
 // wavelength and the source point. Absorption is left to the caller: pathMm is the sample's
-// path from the surface to the receiver and absorbed(x, hit.fluxW, pathMm) its flux (the exp,
-// a library call, stays out of the loop that traces). Source = false ignores an extended
-// source; then there is no library call and no branch, and a loop of samples around it
-// vectorises.
-template <LightType L, MaterialType M, bool Source = true, typename T = float, typename S = float>
+// path in the medium of index `ior` (leavePhysicsSample) and absorbed(x, hit.fluxW, pathMm) its
+// flux (the exp, a library call, stays out of the loop that traces). Source = false ignores an
+// extended source; then there is no library call and no branch, and a loop of samples around
+// it vectorises. Slab: x.slab, the refractor's bottom face (false ignores it).
+template <LightType L, MaterialType M, bool Source, bool Slab, typename T = float,
+          typename S = float>
 CAUSTIC_CPU_GPU inline HitT<T> traceSamplePhysics(const TraceParams& p, const PhysicsParams& x,
                                                   const SpanPoly<S>& span, int pi, int pj, S u, S v,
                                                   PhysicsRandom r, T& pathMm) {
     // The wavelength's index by a select per wavelength rather than an indexed load.
     int k = static_cast<int>(r.w * static_cast<float>(x.wavelengths));
     k = k < x.wavelengths - 1 ? k : x.wavelengths - 1;
-    float eta = p.eta;
+    float eta = p.eta, etaBelow = x.slabEta;
     for (int j = 0; j < kMaxWavelengths; ++j) eta = j == k && j < x.wavelengths ? x.etas[j] : eta;
+    if constexpr (Slab) {
+        for (int j = 0; j < kMaxWavelengths; ++j)
+            etaBelow = j == k && j < x.wavelengths ? x.slabEtas[j] : etaBelow;
+    }
     if constexpr (L == LightType::Point && Source) {
         if (x.lightRadiusMm > 0) {
             // A uniform point of the ball: radius R cbrt(a), direction from (b, c).
@@ -127,12 +162,12 @@ CAUSTIC_CPU_GPU inline HitT<T> traceSamplePhysics(const TraceParams& p, const Ph
             TraceParams q = p;
             q.lightPosMm =
                 q.lightPosMm + Vec3f{rad * sz * std::cos(phi), rad * sz * std::sin(phi), rad * cz};
-            return leavePhysicsSample<M, T>(q, x, illuminatePoly<L, T, S>(q, span, pi, pj, u, v),
-                                            eta, pathMm);
+            return leavePhysicsSample<M, Slab, T>(
+                q, x, illuminatePoly<L, T, S>(q, span, pi, pj, u, v), eta, etaBelow, pathMm);
         }
     }
-    return leavePhysicsSample<M, T>(p, x, illuminatePoly<L, T, S>(p, span, pi, pj, u, v), eta,
-                                    pathMm);
+    return leavePhysicsSample<M, Slab, T>(p, x, illuminatePoly<L, T, S>(p, span, pi, pj, u, v), eta,
+                                          etaBelow, pathMm);
 }
 
 }  // namespace caustic

@@ -41,15 +41,17 @@ CAUSTIC_CPU_GPU inline HitDerivative traceSampleDerivative(const TraceParams& p,
 
 // traceSamplePhysics with derivatives, absorption applied (absorbed): every optional effect
 // of physics.h is a smooth function of the heights but where total internal reflection cuts
-// a sample off. The values are those of traceSamplePhysics and absorbed, bit for bit.
-template <LightType L, MaterialType M, bool Source>
+// a sample off (at either face of a slab). The values are those of traceSamplePhysics and
+// absorbed, bit for bit.
+template <LightType L, MaterialType M, bool Source, bool Slab>
 CAUSTIC_CPU_GPU inline HitDerivative traceSamplePhysicsDerivative(const TraceParams& p,
                                                                   const PhysicsParams& x,
                                                                   const SpanPoly<float>& span,
                                                                   int pi, int pj, float u, float v,
                                                                   PhysicsRandom r) {
     Dual3f pathMm;
-    HitDerivative h = traceSamplePhysics<L, M, Source, Dual3f>(p, x, span, pi, pj, u, v, r, pathMm);
+    HitDerivative h =
+        traceSamplePhysics<L, M, Source, Slab, Dual3f>(p, x, span, pi, pj, u, v, r, pathMm);
     h.fluxW = absorbed(x, h.fluxW, pathMm);
     return h;
 }

@@ -52,6 +52,11 @@ struct Material {
     double absorptionPerMm = 0;         // refractive: Beer-Lambert coefficient, 1/mm
     double cauchyBUm2 = 0;              // refractive: n(l) = ior + B (1/l^2 - 1/l_d^2), um^2
     std::vector<double> wavelengthsNm;  // refractive: empty (one index) or 1..8 wavelengths
+    // refractive: a plate of index `ior` whose bottom face is the plane z = slabBottomZMm, below
+    // the surface and above the receiver, with the index iorBelow under it (default iorOutside).
+    bool slab = false;
+    double slabBottomZMm = 0;
+    double iorBelow = 1.0;
 };
 
 // A receiver plane in scene coordinates: through originMm, with unit normal `normal` and unit
@@ -123,11 +128,12 @@ BSplineSurface makeInitialSurface(const SurfaceSpec& spec);
 // The plain-data parameters of a scene's samples.
 TraceParams makeTraceParams(const Scene& scene, const BSplineGrid& grid, int samplesPerPatch);
 
-// The scene's optional physics (physics.h) as plain data; any() is false when it asks for none.
-PhysicsParams makePhysicsParams(const Scene& scene);
+// The scene's optional physics (physics.h) as plain data, positions in the frame of `grid`
+// (makeTraceParams); any() is false when it asks for none.
+PhysicsParams makePhysicsParams(const Scene& scene, const BSplineGrid& grid);
 
 // The optional physics the scene asks for, as docs/scene-format.md names them ("fresnel",
-// "absorption", "dispersion", "extended_source"); empty for the paper's model.
+// "absorption", "dispersion", "extended_source", "slab"); empty for the paper's model.
 std::vector<std::string> optionalPhysics(const Scene& scene);
 
 }  // namespace caustic
