@@ -80,6 +80,16 @@ void checkSceneWithSurface(const Scene& scene, const BSplineSurface& surface) {
             throw InputError(scene.path, "/receiver/origin", os.str());
         }
     }
+    if (scene.material.type == MaterialType::Refractive && scene.material.slab) {
+        // The control heights bound the surface: above the face, all of it is.
+        const double b = scene.material.slabBottomZMm;
+        if (!(b < *lo)) {
+            std::ostringstream os;
+            os << "expected a bottom face below the surface, whose heights span [" << *lo << ", "
+               << *hi << "] mm; got bottom_z = " << b;
+            throw InputError(scene.path, "/material/slab/bottom_z", os.str());
+        }
+    }
     if (scene.light.type == LightType::Point) {
         const double d = lightToSurfaceDistanceMm(scene, surface);
         const int n = scene.render.samplesPerPatch;

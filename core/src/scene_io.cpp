@@ -1,5 +1,6 @@
 #include "caustic/scene_io.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <sstream>
@@ -108,7 +109,7 @@ SurfaceSpec parseSurfaceSpec(const JsonView& s, const std::string& scenePath) {
     return spec;
 }
 
-// The optional physics of a refractor (physics.h): absorption and dispersion.
+// The optional physics of a refractor (physics.h): absorption, dispersion and a slab.
 void parseRefractorPhysics(const JsonView& m, Material& mat) {
     if (m.has("absorption"))
         mat.absorptionPerMm =
@@ -131,6 +132,37 @@ void parseRefractorPhysics(const JsonView& m, Material& mat) {
             mat.wavelengthsNm.push_back(l);
         }
     }
+    if (m.has("slab")) {
+        const JsonView sl = m.at("slab");
+        sl.onlyKeys({"bottom_z", "ior_below"});
+        mat.slab = true;
+        mat.slabBottomZMm = sl.at("bottom_z", "the height z in mm of the glass's flat bottom face")
+                                .number(-1e300, 1e300, "a finite height z in mm");
+        mat.iorBelow = sl.has("ior_below")
+                           ? sl.at("ior_below").positive("an index of refraction > 0")
+                           : mat.iorOutside;
+    }
+}
+
+// A slab's bottom face lies above the receiver: a "z" plane below it, an oriented one's
+// rectangle wholly below it. (That it lies below the surface is checked with the surface,
+// checkSceneWithSurface.)
+void checkSlabAboveReceiver(const Scene& s, const std::string& path) {
+    if (!s.material.slab) return;
+    const Receiver& r = s.receiver;
+    double top = r.zMm;
+    if (r.oriented) {
+        top = -1e300;
+        for (double u : {r.x0Mm, r.x1Mm})
+            for (double v : {r.y0Mm, r.y1Mm}) top = std::max(top, r.pointMm(u, v).z);
+    }
+    const double b = s.material.slabBottomZMm;
+    if (!(b > top)) {
+        std::ostringstream os;
+        os << "expected a bottom face above the receiver, whose " << (r.oriented ? "highest " : "")
+           << "z is " << top << " mm; got bottom_z = " << b;
+        throw InputError(path, "/material/slab/bottom_z", os.str());
+    }
 }
 
 Material parseMaterial(const JsonView& m) {
@@ -139,7 +171,7 @@ Material parseMaterial(const JsonView& m) {
         m.at("type", "\"refractive\" or \"reflective\"").oneOf({"refractive", "reflective"});
     if (m.has("fresnel")) mat.fresnel = m.at("fresnel").boolean();
     if (t == "refractive") {
-        m.onlyKeys({"type", "ior", "ior_outside", "fresnel", "absorption", "dispersion"});
+        m.onlyKeys({"type", "ior", "ior_outside", "fresnel", "absorption", "dispersion", "slab"});
         mat.type = MaterialType::Refractive;
         mat.ior = m.at("ior", "an index of refraction > 0").positive("an index of refraction > 0");
         mat.iorOutside =
@@ -281,6 +313,7 @@ LoadedScene parseScene(const nlohmann::json& j, const std::string& path) {
     s.surface = parseSurfaceSpec(root.at("surface", "a surface object"), path);
     s.material = parseMaterial(root.at("material", "a material object"));
     s.receiver = parseReceiver(root.at("receiver", "a receiver object"));
+    checkSlabAboveReceiver(s, path);
     if (root.has("target")) s.target = parseTarget(root.at("target"), path);
     if (root.has("render")) s.render = parseRender(root.at("render"));
     checkSampleBudget(s, s.render.samplesPerPatch, path,

@@ -105,6 +105,7 @@ void runInfo(const InfoArgs& a) {
                      {"absorption", m.absorptionPerMm > 0},
                      {"dispersion", !m.wavelengthsNm.empty()},
                      {"extended_source", point && scene.light.radiusMm > 0},
+                     {"slab", m.type == MaterialType::Refractive && m.slab},
                      {"total_internal_reflection",
                       m.type == MaterialType::Refractive ? "drops the sample" : "n/a"}};
     if (m.absorptionPerMm > 0) j["modelled"]["absorption_per_mm"] = m.absorptionPerMm;
@@ -113,6 +114,10 @@ void runInfo(const InfoArgs& a) {
         j["modelled"]["cauchy_b_um2"] = m.cauchyBUm2;
     }
     if (point && scene.light.radiusMm > 0) j["modelled"]["source_radius_mm"] = scene.light.radiusMm;
+    if (m.type == MaterialType::Refractive && m.slab) {
+        j["modelled"]["slab_bottom_z_mm"] = m.slabBottomZMm;
+        j["modelled"]["slab_ior_below"] = m.iorBelow;
+    }
     j["flux"] = {{"through_aperture_w", incidentW},
                  {"on_receiver_w", receivedW},
                  {"on_receiver_share", incidentW > 0 ? receivedW / incidentW : 0.0}};
@@ -142,7 +147,12 @@ void runInfo(const InfoArgs& a) {
         std::printf("light        directional (%g, %g, %g), %g W/mm^2\n", scene.light.direction.x,
                     scene.light.direction.y, scene.light.direction.z,
                     scene.light.irradianceWPerMm2);
-    if (scene.material.type == MaterialType::Refractive)
+    if (scene.material.type == MaterialType::Refractive && scene.material.slab)
+        std::printf(
+            "material     refractive slab, ior %g (the glass), %g (light side), %g (below "
+            "its bottom face)\n",
+            scene.material.ior, scene.material.iorOutside, scene.material.iorBelow);
+    else if (scene.material.type == MaterialType::Refractive)
         std::printf("material     refractive, ior %g (receiver side), %g (light side)\n",
                     scene.material.ior, scene.material.iorOutside);
     else
@@ -190,6 +200,9 @@ void runInfo(const InfoArgs& a) {
     modelled += point && scene.light.radiusMm > 0
                     ? ", a glowing ball of radius " + formatNumber(scene.light.radiusMm) + " mm"
                     : (point ? ", point-like source" : ", parallel beam");
+    if (m.type == MaterialType::Refractive && m.slab)
+        modelled += ", a slab: flat bottom face at z = " + formatNumber(m.slabBottomZMm) +
+                    " mm, index " + formatNumber(m.iorBelow) + " below it";
     if (m.type == MaterialType::Refractive)
         modelled += "; total internal reflection drops the sample";
     std::printf("modelled     %s\n", modelled.c_str());

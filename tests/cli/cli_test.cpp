@@ -70,7 +70,7 @@ TEST_F(Cli, InfoSaysWhatIsModelled) {
     Result r = run("info " + writeScene(plain).string() + " --json", dir_);
     ASSERT_EQ(r.code, 0) << r.err;
     json j = json::parse(r.out);
-    for (const char* k : {"fresnel", "absorption", "dispersion", "extended_source"})
+    for (const char* k : {"fresnel", "absorption", "dispersion", "extended_source", "slab"})
         EXPECT_FALSE(j["modelled"][k].get<bool>()) << k;
     const double paperW = j["flux"]["on_receiver_w"];
 
@@ -88,6 +88,27 @@ TEST_F(Cli, InfoSaysWhatIsModelled) {
     EXPECT_LT(j["flux"]["on_receiver_w"].get<double>(), 0.9 * paperW);
     r = run("info " + (dir_ / "lossy.json").string(), dir_);
     EXPECT_NE(r.out.find("Fresnel transmission, absorption 0.001 /mm"), std::string::npos) << r.out;
+
+    // A 20 mm plate of water over a flat bottom face: the CPU models it, the CUDA renderer
+    // refuses it by name.
+    json slab = water();
+    slab["material"]["slab"] = {{"bottom_z", -20}};
+    const std::string slabScene = writeScene(slab, "slab.json").string();
+    r = run("info " + slabScene + " --json", dir_);
+    ASSERT_EQ(r.code, 0) << r.err;
+    j = json::parse(r.out);
+    EXPECT_TRUE(j["modelled"]["slab"].get<bool>());
+    EXPECT_EQ(j["modelled"]["slab_bottom_z_mm"], -20);
+    EXPECT_EQ(j["modelled"]["slab_ior_below"], 1.0);
+    EXPECT_EQ(j["render"]["backend"], "cpu");
+    r = run("info " + slabScene, dir_);
+    EXPECT_NE(r.out.find("a slab: flat bottom face at z = -20 mm, index 1 below it"),
+              std::string::npos)
+        << r.out;
+    r = run("info " + slabScene + " --backend cuda", dir_);
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find("slab"), std::string::npos) << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
 }
 
 TEST_F(Cli, InfoPrintsTheTargetEncodingItApplied) {
@@ -176,6 +197,12 @@ TEST_F(Cli, BadInputExitsWith2WithOneLineAndWritesNothing) {
         {"unreachable", "/receiver/y", json::array({900, 1000}), "/receiver"},
         {"missing_surface_file", "/surface/init",
          json::parse(R"({"type":"file","path":"nope.json"})"), "nope.json"},
+        {"slab_above_surface", "/material/slab", json::parse(R"({"bottom_z":10})"),
+         "/material/slab/bottom_z"},
+        {"slab_below_receiver", "/material/slab", json::parse(R"({"bottom_z":-120})"),
+         "/material/slab/bottom_z"},
+        {"slab_not_a_number", "/material/slab", json::parse(R"({"bottom_z":"thick"})"),
+         "/material/slab/bottom_z"},
     };
     for (const Bad& c : cases) {
         json j = water();

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include "caustic/error.h"
 #include "caustic/scene_check.h"
@@ -162,10 +164,59 @@ INSTANTIATE_TEST_SUITE_P(
                 json::parse(R"({"origin":[0,0,-100],"normal":[0,0,1],"u":[1,0,0],"x":[-75,75],
                                "u_range":[-75,75],"v_range":[-75,75],"resolution":[64,64]})"),
                 false, "/receiver/x"},
+        BadCase{"slab bottom above the surface", "/material/slab", json::parse(R"({"bottom_z":5})"),
+                false, "/material/slab/bottom_z"},
+        BadCase{"slab bottom on the surface", "/material/slab", json::parse(R"({"bottom_z":0})"),
+                false, "/material/slab/bottom_z"},
+        BadCase{"slab bottom below the receiver", "/material/slab",
+                json::parse(R"({"bottom_z":-150})"), false, "/material/slab/bottom_z"},
+        BadCase{"slab bottom on the receiver", "/material/slab",
+                json::parse(R"({"bottom_z":-100})"), false, "/material/slab/bottom_z"},
+        BadCase{"slab bottom not a number", "/material/slab", json::parse(R"({"bottom_z":"deep"})"),
+                false, "/material/slab/bottom_z"},
+        BadCase{"slab without bottom", "/material/slab", json::parse(R"({"ior_below":1.33})"),
+                false, "/material/slab/bottom_z"},
+        BadCase{"slab not an object", "/material/slab", -10, false, "/material/slab"},
+        BadCase{"slab ior_below zero", "/material/slab",
+                json::parse(R"({"bottom_z":-10,"ior_below":0})"), false,
+                "/material/slab/ior_below"},
+        BadCase{"slab unknown key", "/material/slab",
+                json::parse(R"({"bottom_z":-10,"thickness":10})"), false,
+                "/material/slab/thickness"},
+        BadCase{"slab on a mirror", "/material",
+                json::parse(R"({"type":"reflective","slab":{"bottom_z":-10}})"), false,
+                "/material/slab"},
         BadCase{"oriented receiver cuts the surface", "/receiver",
                 json::parse(R"({"origin":[0,0,-10],"normal":[0,0.3,1],"u":[1,0,0],
                                "u_range":[-75,75],"v_range":[-75,75],"resolution":[64,64]})"),
                 false, "/receiver/origin"}));
+
+TEST(SceneIo, SlabIsReadWithItsIndexBelowDefaultingToTheLightsSide) {
+    json j = validScene();
+    j["material"]["ior_outside"] = 1.1;
+    j["material"]["slab"] = {{"bottom_z", -10}};
+    Scene s = parseScene(j, "scene.json").scene;
+    EXPECT_TRUE(s.material.slab);
+    EXPECT_EQ(s.material.slabBottomZMm, -10);
+    EXPECT_EQ(s.material.iorBelow, 1.1);
+    EXPECT_EQ(optionalPhysics(s), std::vector<std::string>{"slab"});
+    EXPECT_EQ(errorPointer(j), "");
+    j["material"]["slab"]["ior_below"] = 1.33;
+    EXPECT_EQ(parseScene(j, "scene.json").scene.material.iorBelow, 1.33);
+}
+
+TEST(SceneIo, SlabBottomMustLieAboveAllOfAnOrientedReceiver) {
+    // The receiver tilted by 26.6 degrees about x reaches up to z = -100 + 75 sin(26.6) = -66.5.
+    json j = validScene();
+    j["receiver"] = json::parse(R"({"origin":[0,0,-100],"normal":[0,-0.5,1],"u":[1,0,0],
+                                    "u_range":[-75,75],"v_range":[-75,75],"resolution":[64,64]})");
+    j["material"]["slab"] = {{"bottom_z", -60}};
+    EXPECT_EQ(errorPointer(j), "");
+    j["material"]["slab"]["bottom_z"] = -70;
+    std::string msg;
+    EXPECT_EQ(errorPointer(j, &msg), "/material/slab/bottom_z") << msg;
+    EXPECT_NE(msg.find("above the receiver"), std::string::npos) << msg;
+}
 
 TEST(SceneIo, OrientedReceiverHasUnitRightHandedAxes) {
     // A normal of any length is normalised, u loses its rounding error along the normal, and

@@ -38,6 +38,7 @@ double minimumLightDistanceMm(const Scene& scene, const BSplineGrid& grid, int s
 double lightToSurfaceDistanceMm(const Scene& scene, const BSplineSurface& surface);
 
 // - the receiver plane lies clear of the surface (the control heights bound the surface);
+// - a slab's bottom face lies below the surface (its control heights);
 // - a point light is at least minimumLightDistanceMm from the surface at the scene's samples;
 // - the receiver fits in memory;
 // - light reaches the receiver: a quick render (16 samples per patch) lands some flux on it.
