@@ -16,25 +16,9 @@
 namespace caustic {
 namespace {
 
-std::vector<double> renderFlux(const Scene& scene, const BSplineSurface& s, int samples = 1024,
-                               SplatKind splat = SplatKind::Bilinear) {
-    RenderSettings rs;
-    rs.sampler = makeSamplerParams(Sampler::Hammersley, samples, 0);
-    rs.samplesPerPatch = samples;
-    rs.splat = splat;
-    CpuRenderer r(scene, s.grid(), rs);
-    std::vector<double> f(scene.receiver.pixelCount());
-    r.renderFlux(s.heightsMm().data(), f.data());
-    return f;
-}
-
-double total(const std::vector<double>& f) {
-    double t = 0;
-    for (double v : f) t += v;
-    return t;
-}
-
-using caustic::test::wavy;
+using test::renderFlux;
+using test::total;
+using test::wavy;
 
 // A directional light at `thetaDeg` from the normal onto a flat 20 mm refractor; the receiver
 // `depthMm` below is wide enough for the whole refracted beam.

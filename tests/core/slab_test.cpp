@@ -15,26 +15,9 @@
 namespace caustic {
 namespace {
 
+using test::renderFlux;
+using test::total;
 using test::wavy;
-
-// Flux per pixel (W) of the scene's render with `samples` samples per patch.
-std::vector<double> renderFlux(const Scene& scene, const BSplineSurface& s, int samples = 1024,
-                               SplatKind splat = SplatKind::Nearest) {
-    RenderSettings rs;
-    rs.sampler = makeSamplerParams(Sampler::Hammersley, samples, 0);
-    rs.samplesPerPatch = samples;
-    rs.splat = splat;
-    CpuRenderer r(scene, s.grid(), rs);
-    std::vector<double> f(scene.receiver.pixelCount());
-    r.renderFlux(s.heightsMm().data(), f.data());
-    return f;
-}
-
-double total(const std::vector<double>& f) {
-    double t = 0;
-    for (double v : f) t += v;
-    return t;
-}
 
 // A flat 40 mm square at z = 0 on a plate `thicknessMm` thick, under a directional light at
 // thetaDeg from the normal and phiDeg round it; the receiver zr covers [-r, r]^2 at 1 mm pixels.
@@ -206,7 +189,7 @@ TEST(Slab, WithoutTheKeyTheSceneIsThePapersModelBitForBit) {
     EXPECT_TRUE(optionalPhysics(scene).empty());
     const BSplineSurface s = wavy(scene, 1.0, 8);
     EXPECT_FALSE(makePhysicsParams(scene, s.grid()).any());
-    const std::vector<double> image = renderFlux(scene, s, 256);
+    const std::vector<double> image = renderFlux(scene, s, 256, SplatKind::Nearest);
 
     const BSplineGrid& g = s.grid();
     const TraceParams p = makeTraceParams(scene, g, 256);

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <random>
 
+#include "caustic/cpu_renderer.h"
+
 namespace caustic::test {
 
 BSplineSurface wavy(const Scene& scene, double amp, unsigned seed, double lift) {
@@ -43,6 +45,24 @@ Receiver tiltedReceiver(Vec3d originMm, double tiltDeg, double r, int res) {
     rc.plane.u = {1, 0, 0};
     rc.plane.v = {0, c, s};
     return rc;
+}
+
+std::vector<double> renderFlux(const Scene& scene, const BSplineSurface& s, int samples,
+                               SplatKind splat) {
+    RenderSettings rs;
+    rs.sampler = makeSamplerParams(Sampler::Hammersley, samples, 0);
+    rs.samplesPerPatch = samples;
+    rs.splat = splat;
+    CpuRenderer r(scene, s.grid(), rs);
+    std::vector<double> f(scene.receiver.pixelCount());
+    r.renderFlux(s.heightsMm().data(), f.data());
+    return f;
+}
+
+double total(const std::vector<double>& f) {
+    double t = 0;
+    for (double v : f) t += v;
+    return t;
 }
 
 double relativeL2(const std::vector<double>& a, const std::vector<double>& b) {

@@ -1,6 +1,8 @@
 // Scenes built in code for the physics tests.
 #pragma once
 
+#include <vector>
+
 #include "caustic/bspline.h"
 #include "caustic/scene.h"
 
@@ -19,6 +21,14 @@ Receiver tiltedReceiver(Vec3d originMm, double tiltDeg, double r, int res);
 // The scene's initial surface plus seeded uniform noise in [-amp, amp] mm on every control
 // height, and `lift` mm on all of them.
 BSplineSurface wavy(const Scene& scene, double amp, unsigned seed, double lift = 0);
+
+// Flux per pixel (W) of the scene's CPU render of `s` with `samples` Hammersley samples per
+// patch (seed 0) and the given splat.
+std::vector<double> renderFlux(const Scene& scene, const BSplineSurface& s, int samples = 1024,
+                               SplatKind splat = SplatKind::Bilinear);
+
+// The sum of an image's values (a flux image's total flux in W).
+double total(const std::vector<double>& f);
 
 // Relative L2 distance ||a - b|| / ||b||.
 double relativeL2(const std::vector<double>& a, const std::vector<double>& b);
