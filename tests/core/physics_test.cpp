@@ -16,25 +16,9 @@
 namespace caustic {
 namespace {
 
-std::vector<double> renderFlux(const Scene& scene, const Surface& s, int samples = 1024,
-                               SplatKind splat = SplatKind::Bilinear) {
-    RenderSettings rs;
-    rs.sampler = makeSamplerParams(Sampler::Hammersley, samples, 0);
-    rs.samplesPerPatch = samples;
-    rs.splat = splat;
-    CpuRenderer r(scene, s.grid(), rs);
-    std::vector<double> f(scene.receiver.pixelCount());
-    r.renderFlux(s.heightsMm().data(), f.data());
-    return f;
-}
-
-double total(const std::vector<double>& f) {
-    double t = 0;
-    for (double v : f) t += v;
-    return t;
-}
-
-using caustic::test::wavy;
+using test::renderFlux;
+using test::total;
+using test::wavy;
 
 // A directional light at `thetaDeg` from the normal onto a flat 20 mm refractor; the receiver
 // `depthMm` below is wide enough for the whole refracted beam.
@@ -70,7 +54,7 @@ TEST(Physics, NeutralPhysicsReproducesThePapersModel) {
     const Surface s = wavy(scene, 0.5, 3);
     const std::vector<double> paper = renderFlux(scene, s);
     scene.material.fresnel = true;
-    ASSERT_TRUE(makePhysicsParams(scene).any());
+    ASSERT_TRUE(makePhysicsParams(scene, s.grid()).any());
     EXPECT_LT(test::relativeL2(renderFlux(scene, s), paper), 1e-6);
 }
 
@@ -233,7 +217,9 @@ TEST(Physics, SceneKeysAreReadAndChecked) {
     plain["material"] = {{"type", "refractive"}, {"ior", 1.5}};
     plain["light"].erase("radius");
     EXPECT_TRUE(optionalPhysics(parseScene(plain, "scene.json").scene).empty());
-    EXPECT_FALSE(makePhysicsParams(parseScene(plain, "scene.json").scene).any());
+    const Scene plainScene = parseScene(plain, "scene.json").scene;
+    EXPECT_FALSE(
+        makePhysicsParams(plainScene, makeInitialSurface(plainScene.surface).grid()).any());
     // Absorption needs a refractor; a Fresnel reflector needs its dielectric's index.
     nlohmann::json bad = j;
     bad["material"] = {{"type", "reflective"}, {"absorption", 0.01}};
