@@ -41,6 +41,8 @@ SAMPLES = [
     ("eccv_v", "samples/eccv/scene_v.json", "parabolic reflector, letter V (Fig. 1)", 3),
     ("e_reflector", "samples/e_reflector/scene.json",
      "parabolic reflector, letter E on a 500 mm wall (Fig. 1, 7)", 3),
+    ("glass_table", "samples/glass_table/scene.json",
+     "glass table top, E C C V on the floor through a flat bottom face (Fig. 1, right)", 15),
     ("microfacets_facets", "samples/microfacets/scene_facets.json",
      "almost planar mirror of 32 x 32 disconnected facets, a smiley of directions (Fig. 5)", 1),
     ("microfacets_mesh", "samples/microfacets/scene_mesh.json",
