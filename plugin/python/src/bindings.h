@@ -33,7 +33,7 @@ py::array_t<double> imageToArray(const Image& img);
 Image arrayToImage(py::handle array, const std::string& what);
 
 // Control heights as a (ny, nx) array: element [j, i] is control point (i, j), x fastest in
-// memory as in the engine.
+// memory as in the engine. Of a facet grid's parameters, the first block: its heights.
 py::array_t<double> heightsToArray(const std::vector<double>& heightsMm, int nx, int ny);
 
 // The surface a call was given (a Surface, or None for the scene's initial surface), checked

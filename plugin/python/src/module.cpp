@@ -76,8 +76,11 @@ Image arrayToImage(py::handle array, const std::string& what) {
 }
 
 py::array_t<double> heightsToArray(const std::vector<double>& h, int nx, int ny) {
+    // The first nx*ny parameters: a facet grid's rises follow its heights (surface.h).
+    const std::size_t n = std::size_t(nx) * std::size_t(ny);
+    CAUSTIC_CHECK_GE(h.size(), n);
     py::array_t<double> a({py::ssize_t(ny), py::ssize_t(nx)});
-    std::copy(h.begin(), h.end(), a.mutable_data());
+    std::copy(h.begin(), h.begin() + static_cast<std::ptrdiff_t>(n), a.mutable_data());
     return a;
 }
 

@@ -102,3 +102,22 @@ def test_bad_arrays_are_input_errors_not_crashes():
     scene = caustic.parse_scene(water_scene_dict())
     with pytest.raises(caustic.InputError, match="aperture|control"):
         caustic.render(scene, s)  # another grid
+
+
+def test_a_facet_grids_heights_are_its_first_block(tmp_path):
+    # A facet grid holds 3 nx*ny parameters (heights, then rises along x and y): heights is
+    # the (ny, nx) block of heights, read and assigned without touching the rises.
+    path = tmp_path / "facets.json"
+    n = 6 * 5
+    path.write_text(json.dumps({"type": "facets", "aperture": {"x": [-15, 15], "y": [-10, 15]},
+                                "facets": [6, 5], "heights": list(range(n)),
+                                "rise_x": [0.5] * n, "rise_y": [-0.25] * n}))
+    s = caustic.load_surface(path)
+    h = s.heights
+    assert h.shape == (5, 6)
+    np.testing.assert_array_equal(h.ravel(), np.arange(n))
+    s.heights = h + 1
+    s.save(tmp_path / "again.json")
+    again = json.loads((tmp_path / "again.json").read_text())
+    assert again["heights"] == list(range(1, n + 1))
+    assert again["rise_x"] == [0.5] * n and again["rise_y"] == [-0.25] * n
