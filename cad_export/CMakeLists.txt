@@ -6,8 +6,10 @@ add_library(caustic_cad
   src/export_options.cpp
   src/tessellation.cpp
   src/surface_analysis.cpp
+  src/piecewise_analysis.cpp
   src/part.cpp
   src/part_mesh.cpp
+  src/faceted_part.cpp
   src/manufacturability.cpp
   src/cad_export.cpp
   src/mesh_export.cpp

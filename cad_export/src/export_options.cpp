@@ -14,9 +14,12 @@ void parseExportSection(const nlohmann::json& section, const std::string& file, 
     e.onlyKeys({"solid", "back", "thickness", "min_thickness", "tool_radius", "max_slope",
                 "chord_tolerance", "step_schema", "iges", "stl", "name"});
     if (e.has("solid")) o->solid = e.at("solid").boolean();
-    if (e.has("back"))
+    if (e.has("back")) {
         o->back = e.at("back").oneOf({"flat", "shell"}) == std::string("flat") ? BackKind::Flat
                                                                                : BackKind::Shell;
+        o->backFile = file;
+        o->backKey = "/export/back";
+    }
     if (e.has("thickness")) {
         o->thicknessMm = e.at("thickness").positive("a thickness in mm > 0");
         o->thicknessFile = file;

@@ -45,14 +45,20 @@ MeshTopology topologyOf(const TriMesh& m, long long rejected) {
     return t;
 }
 
-TriMesh toOpenMesh(const PartMesh& mesh, long long* rejected) {
+// singlePrecision: the vertices rounded to float, as every file stores them, so that the
+// facet normals an STL writer computes are those of the stored triangles (a thin triangle's
+// normal moves with the rounding of its vertices; admesh would "fix" it otherwise).
+TriMesh toOpenMesh(const PartMesh& mesh, long long* rejected, bool singlePrecision = false) {
     TriMesh m;
     m.reserve(mesh.verticesMm.size(), mesh.verticesMm.size() + mesh.triangles.size(),
               mesh.triangles.size());
     std::vector<TriMesh::VertexHandle> vh;
     vh.reserve(mesh.verticesMm.size());
+    auto round = [singlePrecision](double v) {
+        return singlePrecision ? static_cast<double>(static_cast<float>(v)) : v;
+    };
     for (const Vec3d& p : mesh.verticesMm)
-        vh.push_back(m.add_vertex(TriMesh::Point(p.x, p.y, p.z)));
+        vh.push_back(m.add_vertex(TriMesh::Point(round(p.x), round(p.y), round(p.z))));
     *rejected = 0;
     for (const auto& t : mesh.triangles)
         if (!m.add_face(vh[t[0]], vh[t[1]], vh[t[2]]).is_valid()) ++*rejected;
@@ -107,7 +113,7 @@ void writeMeshFiles(const PartMesh& mesh, const std::string& stlPath, bool ascii
                     const std::string& objPath, const std::string& plyPath) {
     silenceOpenMesh();
     long long rejected = 0;
-    const TriMesh m = toOpenMesh(mesh, &rejected);
+    const TriMesh m = toOpenMesh(mesh, &rejected, /*singlePrecision=*/true);
     CAUSTIC_CHECK_EQ(rejected, 0ll);
     if (!stlPath.empty()) writeOne(m, stlPath, MeshFormat::Stl, !asciiStl);
     if (!objPath.empty()) writeOne(m, objPath, MeshFormat::Obj, false);

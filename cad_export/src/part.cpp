@@ -45,8 +45,16 @@ PartSpec resolvePart(const Scene& scene, const SurfaceAnalysis& a, const ExportO
     PartSpec p;
     p.material = scene.material.type;
     p.solidInBrep = o.solid;
-    p.back = o.back ? *o.back
-                    : (p.material == MaterialType::Refractive ? BackKind::Flat : BackKind::Shell);
+    const bool piecewise = a.kind != SurfaceKind::BSpline;
+    if (piecewise && o.back == BackKind::Shell)
+        throw InputError(o.backFile, o.backKey,
+                         std::string("expected the back \"flat\" for a ") +
+                             surfaceKindName(a.kind) +
+                             " surface (a shell, the offset of a faceted face, is not built), "
+                             "got \"shell\"");
+    p.back = o.back                                                  ? *o.back
+             : (piecewise || p.material == MaterialType::Refractive) ? BackKind::Flat
+                                                                     : BackKind::Shell;
     p.side = materialSide(scene, a);
     const double rangeMm = a.zMax.value - a.zMin.value;
     // Default: the thinnest part that keeps the minimum thickness (2 mm when that is 0).

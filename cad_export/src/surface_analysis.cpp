@@ -85,11 +85,13 @@ double slopeDeg(const HeightDerivatives& d) {
 }
 
 double heightIntegralMm3(const Surface& s) {
+    if (s.kind() != SurfaceKind::BSpline) return analysePiecewise(s).heightIntegralMm3;
     // z is a bicubic polynomial on each span: two Gauss points per axis integrate it exactly.
     return integrate(s, 2, [](const HeightDerivatives& d) { return d.z; });
 }
 
 double shellVolumeMm3(const Surface& s, double t, int side) {
+    CAUSTIC_CHECK(s.kind() == SurfaceKind::BSpline);
     CAUSTIC_CHECK(side == -1 || side == 1);
     return integrate(s, 8, [&](const HeightDerivatives& d) {
         const double w = std::sqrt(1 + d.zx * d.zx + d.zy * d.zy);
@@ -101,6 +103,7 @@ double shellVolumeMm3(const Surface& s, double t, int side) {
 }
 
 SurfaceAnalysis analyseSurface(const Surface& s, double tolMm) {
+    if (s.kind() != SurfaceKind::BSpline) return analysePiecewise(s);
     const TessellationGrid g = chooseTessellation(s, tolMm, 8);
     SurfaceAnalysis a;
     a.zMin.value = INFINITY;

@@ -8,6 +8,8 @@
 namespace caustic {
 
 std::vector<double> hessianBounds(const Surface& s) {
+    // The bound comes from the B-spline's control heights.
+    CAUSTIC_CHECK(s.kind() == SurfaceKind::BSpline);
     const int nx = s.nx(), ny = s.ny();
     const double hx = s.grid().hxMm, hy = s.grid().hyMm;
     auto c = [&](int i, int j) { return s.heightMm(i, j); };

@@ -72,7 +72,11 @@ ExportOptions exportOptionsFor(const LoadedScene& scene, const ExportFlags& f,
     ExportOptions o;
     if (scene.raw.contains("export")) parseExportSection(scene.raw["export"], scene.scene.path, &o);
     if (f.solid) o.solid = true;
-    if (!f.back.empty()) o.back = f.back == "flat" ? BackKind::Flat : BackKind::Shell;
+    if (!f.back.empty()) {
+        o.back = f.back == "flat" ? BackKind::Flat : BackKind::Shell;
+        o.backFile.clear();
+        o.backKey = "--back";
+    }
     if (f.thickness->count() > 0) {
         o.thicknessMm = f.thicknessMm;
         o.thicknessFile.clear();

@@ -18,6 +18,7 @@ add_executable(caustic_cad_tests
   cad_fixtures.cpp
   analysis_test.cpp
   mesh_test.cpp
+  faceted_test.cpp
   brep_test.cpp
   freecad_test.cpp
   cli_export_test.cpp

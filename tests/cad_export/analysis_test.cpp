@@ -214,5 +214,54 @@ TEST(CadManufacturability, ConcaveRadiusSlopeAndToolWarnings) {
     EXPECT_TRUE(toJson(r)["min_concave_radius_mm"]["value"].is_null());
 }
 
+// A mesh of 5 x 3 vertices over [-2, 2] x [0, 2] folded along x = 0: z = a |x|. Within each
+// quad both triangles lie in one plane, so the only creases are the two edges on x = 0, each
+// turning the normal by 2 atan(a): a valley seen from above.
+Surface foldedSheet(double a) {
+    Surface s(SurfaceKind::Mesh, Shading::Flat, {-2, 2, 0, 2}, 5, 3, {});
+    s.fitFunction([a](double x, double) { return a * std::fabs(x); });
+    return s;
+}
+
+TEST(CadAnalysis, MeshCreasesOfAFoldedSheet) {
+    const double a = 0.3;
+    const SurfaceAnalysis an = analyseSurface(foldedSheet(a), 1e-3);
+    EXPECT_EQ(an.kind, SurfaceKind::Mesh);
+    ASSERT_TRUE(an.creases.has_value());
+    const CreaseAnalysis& c = *an.creases;
+    EXPECT_EQ(c.edges, 4 * 2 * 3 - 4 - 2);  // three per quad, less those on the border
+    const double fold = 2 * std::atan(a) * 180 / kPi;
+    EXPECT_NEAR(c.maxDeg.value, fold, 1e-12);
+    EXPECT_NEAR(c.maxDeg.xMm, 0, 1e-12);
+    EXPECT_NEAR(c.maxValleyUpDeg.value, fold, 1e-12);
+    EXPECT_EQ(c.valleysUp, 2);
+    EXPECT_EQ(c.valleysDown, 0);
+    EXPECT_EQ(c.maxValleyDownDeg.value, 0);
+    // Planar pieces: exact height range, slope, integral and area; no curvature.
+    EXPECT_NEAR(an.zMin.value, 0, 1e-15);
+    EXPECT_NEAR(an.zMax.value, 2 * a, 1e-15);
+    EXPECT_NEAR(an.maxSlopeDeg.value, std::atan(a) * 180 / kPi, 1e-12);
+    EXPECT_NEAR(an.heightIntegralMm3, 2 * (2 * (a * 2 * 2 / 2)), 1e-12);  // 2 mm of two wedges
+    EXPECT_NEAR(an.areaMm2, 8 * std::sqrt(1 + a * a), 1e-12);
+    EXPECT_EQ(an.maxCurvatureUp.value, 0);
+    EXPECT_EQ(an.sampleBoundMm, 0);
+}
+
+TEST(CadAnalysis, FacetStepsAreTheLargestDifferenceAtAnEdgesEnd) {
+    // Two facets side by side: the left flat at 1, the right rising 0.5 along y through 0:
+    // along x = 0 the step is |1 - (-0.25)| = 1.25 at y = 0 and |1 - 0.25| = 0.75 at y = 1.
+    const Surface s(SurfaceKind::Facets, Shading::Flat, {-1, 1, 0, 1}, 2, 1, {1, 0, 0, 0, 0, 0.5});
+    const SurfaceAnalysis an = analyseSurface(s, 1e-3);
+    ASSERT_TRUE(an.steps.has_value());
+    EXPECT_EQ(an.steps->sharedEdges, 1);
+    EXPECT_NEAR(an.steps->maxStepMm.value, 1.25, 1e-15);
+    EXPECT_NEAR(an.steps->maxStepMm.xMm, 0, 1e-15);
+    EXPECT_NEAR(an.steps->maxStepMm.yMm, 0, 1e-15);
+    EXPECT_NEAR(an.zMin.value, -0.25, 1e-15);
+    EXPECT_NEAR(an.zMax.value, 1, 1e-15);
+    EXPECT_NEAR(an.heightIntegralMm3, 1 * 1 + 0 * 1, 1e-15);
+    EXPECT_NEAR(an.maxSlopeDeg.value, std::atan(0.5) * 180 / kPi, 1e-12);
+}
+
 }  // namespace
 }  // namespace caustic

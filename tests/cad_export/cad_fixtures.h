@@ -21,6 +21,19 @@ Surface reflectorSurface();
 // z = z0 + (x^2 + y^2) / (4 f) over [-a, a]^2 with n x n control points (exact in the spline).
 Surface paraboloid(double a, int n, double focalMm, double z0Mm);
 
+// A mesh of 9 x 7 vertices over [-20, 25] x [-15, 15] mm: a tilt plus seeded noise of
+// +-0.4 mm on every vertex.
+Surface noisyMesh();
+// A grid of 6 x 5 facets over [-15, 15] x [-10, 15] mm with seeded random heights (+-1 mm)
+// and rises (+-1.5 mm): steps that change sign along edges, and saddle corners.
+Surface randomFacets();
+// `base` with its surface section describing `s` (kind, shading, grid, aperture).
+Scene sceneFor(const Surface& s, Scene base);
+// The analytic volume of a mesh's or a facet grid's part with a flat back at z = backZMm,
+// the material below the face (side -1) or above (+1): for a mesh the prisms of its
+// triangles down (or up) to the back, for facets h_f times the facet's area, summed.
+double analyticVolume(const Surface& s, double backZMm, int side);
+
 // A fresh, empty folder under the system's temporary folder, named after the running test.
 std::filesystem::path freshDir();
 

@@ -38,7 +38,9 @@ struct ExportOptions {
     // The part. STEP and IGES hold the face alone unless `solid`; meshes always describe
     // the closed part (a mesh of an open face is no part a machine can make).
     bool solid = false;
-    std::optional<BackKind> back;         // default: Flat for refractors, Shell for mirrors
+    // Default: Flat for refractors, Shell for mirrors; always Flat for a mesh or a facet grid
+    // (a shell is refused for them: the offset of a faceted face is not built).
+    std::optional<BackKind> back;
     std::optional<double> thicknessMm;    // default: the thinnest part meeting minThicknessMm
     double minThicknessMm = 2.0;          // a thinner part gets a warning
     std::optional<double> toolRadiusMm;   // ball-end mill radius; checked against curvature
@@ -49,6 +51,7 @@ struct ExportOptions {
     // Where the thickness came from, for error messages: {file, JSON pointer} for the
     // scene's section, {"", "--thickness"} for the flag, {"", "thickness"} otherwise.
     std::string thicknessFile, thicknessKey = "thickness";
+    std::string backFile, backKey = "back";  // likewise for the back
 
     // Files.
     StepSchema stepSchema = StepSchema::AP214;

@@ -30,12 +30,14 @@ int materialSide(const Scene& scene, const SurfaceAnalysis& analysis);
 // Resolves the part. Raises InputError (naming options.thicknessFile/thicknessKey) when the
 // thickness would cut through the surface: a flat back closer than the face's height range,
 // or a shell thicker than the smallest radius of curvature on the material side (its back
-// would fold through itself).
+// would fold through itself); and (naming options.backFile/backKey) when a shell is asked
+// of a mesh or a facet grid.
 PartSpec resolvePart(const Scene& scene, const SurfaceAnalysis& analysis,
                      const ExportOptions& options);
 
 // Exact volume of the part (mm^3): the height integral for a flat back, Steiner's formula
-// for a shell.
+// for a shell. For a facet grid, the design's: the exported part may give up a little at
+// saddle corners (faceted_part.h, reliefVolumeMm3).
 double partVolumeMm3(const Surface& surface, const SurfaceAnalysis& analysis,
                      const PartSpec& part);
 

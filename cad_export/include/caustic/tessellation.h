@@ -31,6 +31,9 @@ struct TessellationGrid {
     long long cells() const { return columns * rows; }
 };
 
+// Everything here is of B-spline surfaces (checked); a mesh or a facet grid is its own exact
+// tessellation (faceted_part.h).
+
 // Per-span bound on the spectral norm of the Hessian of z (1/mm); nx-3 by ny-3 values,
 // x fastest.
 std::vector<double> hessianBounds(const Surface& surface);

@@ -49,6 +49,10 @@ py::object exportSurfaceFn(const Surface& surface, const LoadedScene& scene,
         o.thicknessFile.clear();
         o.thicknessKey = "thickness";
     }
+    if (section.contains("back")) {
+        o.backFile.clear();
+        o.backKey = "back";
+    }
     if (o.productName.empty() && scene.raw.contains("name") && scene.raw["name"].is_string())
         o.productName = scene.raw["name"].get<std::string>();
     if (o.productName.empty()) o.productName = "caustic surface";
