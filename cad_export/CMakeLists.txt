@@ -1,7 +1,7 @@
 # caustic_cad: STEP/IGES through OpenCASCADE, meshes through OpenMesh, and the
 # manufacturability report. OCCT and OpenMesh live in separate translation units (OCCT's
-# Handle macro breaks OpenMesh's headers): occt_part.cpp and brep_export.cpp include OCCT,
-# mesh_export.cpp includes OpenMesh, everything else includes neither.
+# Handle macro breaks OpenMesh's headers): occt_part.cpp, occt_faceted.cpp and brep_export.cpp
+# include OCCT, mesh_export.cpp includes OpenMesh, everything else includes neither.
 add_library(caustic_cad
   src/export_options.cpp
   src/tessellation.cpp
@@ -15,6 +15,7 @@ add_library(caustic_cad
   src/mesh_export.cpp
   src/occt_part.cpp
   src/brep_export.cpp
+  src/occt_faceted.cpp
 )
 add_library(caustic::cad ALIAS caustic_cad)
 target_include_directories(caustic_cad PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

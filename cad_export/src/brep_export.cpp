@@ -105,11 +105,10 @@ void writeIges(const TopoDS_Shape& shape, bool brep, const std::string& name,
 
 }  // namespace
 
-BrepSummary writeBrepFiles(const Surface& surface, const PartSpec& part,
-                           const ExportOptions& o, const std::string& productName) {
-    silenceOcct();
-    auto t0 = std::chrono::steady_clock::now();
-    const TopoDS_Shape shape = makePartShape(surface, part);
+namespace {
+
+BrepSummary writeShape(const TopoDS_Shape& shape, const PartSpec& part, const ExportOptions& o,
+                       const std::string& productName, std::chrono::steady_clock::time_point t0) {
     BrepSummary s = summarize(shape, part);
     s.secondsBuild = secondsSince(t0);
     if (!o.outputs.step.empty()) {
@@ -125,6 +124,22 @@ BrepSummary writeBrepFiles(const Surface& surface, const PartSpec& part,
         s.secondsIges = secondsSince(t0);
     }
     return s;
+}
+
+}  // namespace
+
+BrepSummary writeBrepFiles(const Surface& surface, const PartSpec& part, const ExportOptions& o,
+                           const std::string& productName) {
+    silenceOcct();
+    const auto t0 = std::chrono::steady_clock::now();
+    return writeShape(makePartShape(surface, part), part, o, productName, t0);
+}
+
+BrepSummary writeFacetedBrepFiles(const FacetedPart& faceted, const PartSpec& part,
+                                  const ExportOptions& o, const std::string& productName) {
+    silenceOcct();
+    const auto t0 = std::chrono::steady_clock::now();
+    return writeShape(makeFacetedShape(faceted, part.solidInBrep), part, o, productName, t0);
 }
 
 BrepSummary summarizeBrep(const Surface& surface, const PartSpec& part) {

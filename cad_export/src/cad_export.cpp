@@ -2,6 +2,7 @@
 // own translation unit behind an interface of plain types (brep_export.h, mesh_export.h).
 #include "caustic/cad_export.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -10,6 +11,7 @@
 
 #include "caustic/brep_export.h"
 #include "caustic/error.h"
+#include "caustic/faceted_part.h"
 #include "caustic/file_util.h"
 #include "caustic/mesh_export.h"
 #include "caustic/part_mesh.h"
@@ -50,16 +52,24 @@ void checkOutputs(const ExportOutputs& out) {
 }  // namespace
 
 void checkExportableSurface(const Surface& s, const std::string& file) {
-    for (int j = 0; j < s.ny(); ++j)
-        for (int i = 0; i < s.nx(); ++i) {
-            const double h = s.heightMm(i, j);
-            if (!(std::isfinite(h) && std::fabs(h) <= kMaxExportHeightMm)) {
-                std::ostringstream os;
-                os << "expected finite heights within +-" << kMaxExportHeightMm << " mm, got " << h
-                   << " at control point (" << i << ", " << j << ")";
-                throw InputError(file, "/heights/" + std::to_string(j * s.nx() + i), os.str());
-            }
-        }
+    // Facets: three blocks of nx*ny, the heights and the rises along x and y (scene_io.h).
+    static const char* const kBlocks[] = {"/heights/", "/rise_x/", "/rise_y/"};
+    const std::size_t n = std::size_t(s.nx()) * s.ny();
+    const std::vector<double>& p = s.heightsMm();
+    for (std::size_t k = 0; k < p.size(); ++k) {
+        const double h = p[k];
+        if (std::isfinite(h) && std::fabs(h) <= kMaxExportHeightMm) continue;
+        const std::size_t block = k / n, at = k % n;
+        const char* what = block == 0 ? "heights" : "rises";
+        const char* where = s.kind() == SurfaceKind::BSpline ? "control point"
+                            : s.kind() == SurfaceKind::Mesh  ? "vertex"
+                                                             : "facet";
+        std::ostringstream os;
+        os << "expected finite " << what << " within +-" << kMaxExportHeightMm << " mm, got " << h
+           << " at " << where << " (" << at % s.nx() << ", " << at / s.nx() << ")";
+        throw InputError(file, kBlocks[std::min<std::size_t>(block, 2)] + std::to_string(at),
+                         os.str());
+    }
 }
 
 ManufacturabilityReport exportSurface(const Surface& surface, const Scene& scene,
@@ -79,12 +89,30 @@ ManufacturabilityReport exportSurface(const Surface& surface, const Scene& scene
     report.files = o.outputs;
     report.productName = o.productName.empty() ? "caustic part" : o.productName;
 
+    // A mesh or a facet grid: its part is planar polygons, built once for every file.
+    const bool faceted = surface.kind() != SurfaceKind::BSpline;
+    FacetedPart facetedPart;
+    if (faceted) {
+        facetedPart = buildFacetedPart(surface, part);
+        addFacetedPart(&report, facetedPart);
+    }
+
     const bool wantMesh =
         !(o.outputs.stl.empty() && o.outputs.obj.empty() && o.outputs.ply.empty());
     PartMesh mesh;
     if (wantMesh) {
         t = std::chrono::steady_clock::now();
-        mesh = buildPartMesh(surface, part, o.chordToleranceMm, o.maxTriangles);
+        if (faceted) {
+            mesh = facetedPartMesh(facetedPart);
+            if (static_cast<long long>(mesh.triangles.size()) > o.maxTriangles) {
+                std::ostringstream os;
+                os << "expected a part of at most " << o.maxTriangles << " triangles; this "
+                   << surfaceKindName(surface.kind()) << " surface's has " << mesh.triangles.size();
+                throw InputError("", "max_triangles", os.str());
+            }
+        } else {
+            mesh = buildPartMesh(surface, part, o.chordToleranceMm, o.maxTriangles);
+        }
         MeshReport m;
         m.chordToleranceMm = o.chordToleranceMm;
         m.maxDeviationMm = mesh.maxDeviationMm;
@@ -102,7 +130,8 @@ ManufacturabilityReport exportSurface(const Surface& surface, const Scene& scene
 
     // 2. The files.
     if (!o.outputs.step.empty() || !o.outputs.iges.empty())
-        report.brep = writeBrepFiles(surface, part, o, report.productName);
+        report.brep = faceted ? writeFacetedBrepFiles(facetedPart, part, o, report.productName)
+                              : writeBrepFiles(surface, part, o, report.productName);
     if (wantMesh) {
         t = std::chrono::steady_clock::now();
         writeMeshFiles(mesh, o.outputs.stl, o.asciiStl, o.outputs.obj, o.outputs.ply);

@@ -98,6 +98,7 @@ void silenceOcct() {
 }
 
 Handle(Geom_BSplineSurface) toOcctSurface(const Surface& s) {
+    CAUSTIC_CHECK(s.kind() == SurfaceKind::BSpline);
     const int nx = s.nx(), ny = s.ny();
     const SurfaceGrid& g = s.grid();
     TColgp_Array2OfPnt poles(1, nx, 1, ny);

@@ -247,6 +247,37 @@ TEST(CadAnalysis, MeshCreasesOfAFoldedSheet) {
     EXPECT_EQ(an.sampleBoundMm, 0);
 }
 
+TEST(CadManufacturability, BallEndMillLeavesMaterialInAMeshsConcaveCreases) {
+    // Milled from above (material below), the fold is a concave crease: a ball of radius r
+    // touching both planes stands r (1 / cos(theta / 2) - 1) above its bottom. From below
+    // (material above) it is convex: nothing is left.
+    const double a = 0.3, r = 2;
+    const Surface s = foldedSheet(a);
+    const SurfaceAnalysis an = analyseSurface(s, 1e-3);
+    ExportOptions o;
+    o.toolRadiusMm = r;
+    o.chordToleranceMm = 1e-3;
+    const Scene below = test::sceneFor(s, sceneWith(MaterialType::Refractive, 1.5, 1.0, 200, -100));
+    ManufacturabilityReport rep = assessPart(s, an, resolvePart(below, an, o), o);
+    ASSERT_TRUE(rep.creases && rep.creases->uncutMm);
+    const double uncut = r * (std::sqrt(1 + a * a) - 1);  // 1 / cos(atan a) = sqrt(1 + a^2)
+    EXPECT_NEAR(*rep.creases->uncutMm, uncut, 1e-12);
+    EXPECT_EQ(rep.creases->concaveCreases, 2);
+    ASSERT_EQ(rep.warnings.size(), 1u);
+    EXPECT_NE(rep.warnings[0].find("concave creases"), std::string::npos) << rep.warnings[0];
+    nlohmann::json j = toJson(rep);
+    EXPECT_EQ(j["checks"], (nlohmann::json{"thickness_mm", "max_slope_deg", "creases"}));
+    EXPECT_FALSE(j["creases"]["ok"].get<bool>());
+    EXPECT_TRUE(j["min_concave_radius_mm"].is_null());
+    EXPECT_EQ(j["surface"]["kind"], "mesh");
+    const Scene above = test::sceneFor(s, sceneWith(MaterialType::Refractive, 1.0, 1.5, 200, -100));
+    rep = assessPart(s, an, resolvePart(above, an, o), o);
+    EXPECT_EQ(rep.creases->concaveCreases, 0);
+    EXPECT_EQ(*rep.creases->uncutMm, 0);
+    EXPECT_TRUE(rep.warnings.empty());
+    EXPECT_TRUE(toJson(rep)["creases"]["ok"].get<bool>());
+}
+
 TEST(CadAnalysis, FacetStepsAreTheLargestDifferenceAtAnEdgesEnd) {
     // Two facets side by side: the left flat at 1, the right rising 0.5 along y through 0:
     // along x = 0 the step is |1 - (-0.25)| = 1.25 at y = 0 and |1 - 0.25| = 0.75 at y = 1.
@@ -261,6 +292,38 @@ TEST(CadAnalysis, FacetStepsAreTheLargestDifferenceAtAnEdgesEnd) {
     EXPECT_NEAR(an.zMax.value, 1, 1e-15);
     EXPECT_NEAR(an.heightIntegralMm3, 1 * 1 + 0 * 1, 1e-15);
     EXPECT_NEAR(an.maxSlopeDeg.value, std::atan(0.5) * 180 / kPi, 1e-12);
+}
+
+TEST(CadManufacturability, ChecksAreNamedPerKindAndAShellIsRefusedForMeshesAndFacets) {
+    const Scene water = test::waterScene().scene;
+    ExportOptions o;
+    o.toolRadiusMm = 3;  // wider than the 5 mm facets' half
+    const Surface spline = test::waterSurface();
+    SurfaceAnalysis an = analyseSurface(spline, 1e-3);
+    EXPECT_EQ(toJson(assessPart(spline, an, resolvePart(water, an, o), o))["checks"],
+              (nlohmann::json{"thickness_mm", "max_slope_deg", "min_concave_radius_mm"}));
+    const Surface facets = test::randomFacets();
+    an = analyseSurface(facets, 1e-3);
+    const Scene scene = test::sceneFor(facets, water);
+    const ManufacturabilityReport r = assessPart(facets, an, resolvePart(scene, an, o), o);
+    const nlohmann::json j = toJson(r);
+    EXPECT_EQ(j["checks"], (nlohmann::json{"thickness_mm", "max_slope_deg", "facet_steps",
+                                           "inside_corners", "facet_size_mm"}));
+    EXPECT_EQ(j["facet_size_mm"]["narrower_than_tool"], 30);
+    EXPECT_FALSE(j["facet_size_mm"]["ok"].get<bool>());
+    EXPECT_TRUE(j["facet_steps"].is_null());  // the built part's walls (addFacetedPart) come later
+    // A mirror defaults to a flat back for these kinds; a shell is refused, naming the key.
+    Scene mirror = test::sceneFor(facets, test::reflectorScene().scene);
+    EXPECT_EQ(resolvePart(mirror, an, ExportOptions{}).back, BackKind::Flat);
+    o.back = BackKind::Shell;
+    o.backKey = "--back";
+    try {
+        resolvePart(mirror, an, o);
+        FAIL() << "a shell of a facet grid was accepted";
+    } catch (const InputError& e) {
+        EXPECT_EQ(e.pointer(), "--back");
+        EXPECT_NE(std::string(e.what()).find("facets"), std::string::npos) << e.what();
+    }
 }
 
 }  // namespace

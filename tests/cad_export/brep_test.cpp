@@ -1,6 +1,8 @@
 // STEP and IGES, read back by OpenCASCADE: valid B-reps in millimetres whose freeform face
 // is our surface (10,000 random points within 1e-6 mm) and whose solids have the exact
-// volume. An OpenCASCADE translation unit: no OpenMesh header here.
+// volume; for a mesh or a facet grid, one valid solid of planar faces (one per triangle or
+// facet, wall and back) of the analytic volume. An OpenCASCADE translation unit: no OpenMesh
+// header here.
 #include <gtest/gtest.h>
 
 #include <BRepCheck_Analyzer.hxx>
@@ -9,6 +11,7 @@
 #include <GProp_GProps.hxx>
 #include <GeomAPI_ProjectPointOnSurf.hxx>
 #include <Geom_BSplineSurface.hxx>
+#include <Geom_Plane.hxx>
 #include <IFSelect_ReturnStatus.hxx>
 #include <IGESControl_Reader.hxx>
 #include <STEPControl_Reader.hxx>
@@ -230,6 +233,64 @@ TEST(CadBrep, SolidVolumeIsTheHeightIntegralOrSteinersFormula) {
         EXPECT_EQ(r.brep->freeEdges, 0) << x.name;
         std::printf("[ figures  ] %-12s volume exact %.9g, STEP %.9g (%.1e), IGES %.9g mm^3\n",
                     x.name, exact, step, (step - exact) / exact, iges);
+    }
+    fs::remove_all(dir);
+}
+
+TEST(CadBrep, MeshAndFacetPartsReadBackAsOnePlanarSolidOfTheAnalyticVolume) {
+    const fs::path dir = test::freshDir();
+    const struct {
+        const char* name;
+        Surface surface;
+        bool above;
+    } cases[] = {{"mesh", test::noisyMesh(), false},
+                 {"mesh above", test::noisyMesh(), true},
+                 {"facets", test::randomFacets(), false},
+                 {"facets above", test::randomFacets(), true}};
+    for (const auto& c : cases) {
+        Scene scene = test::sceneFor(c.surface, test::waterScene().scene);
+        if (c.above) {
+            scene.material.ior = 1.0;
+            scene.material.iorOutside = 1.5;
+        }
+        for (const bool solid : {true, false}) {
+            ExportOptions o;
+            o.solid = solid;
+            o.thicknessMm = 6;
+            o.outputs.step = (dir / "part.step").string();
+            o.outputs.iges = (dir / "part.iges").string();
+            const ManufacturabilityReport r = exportSurface(c.surface, scene, o);
+            ASSERT_TRUE(r.brep && r.brep->valid) << c.name;
+            const double exact = test::analyticVolume(c.surface, r.part.backZMm, r.part.side);
+            std::string unit;
+            for (const auto& [format, shape] : {std::pair{"STEP", readStep(o.outputs.step, &unit)},
+                                                {"IGES", readIges(o.outputs.iges)}}) {
+                const std::string what =
+                    std::string(c.name) + " " + format + (solid ? " solid" : " face");
+                EXPECT_TRUE(BRepCheck_Analyzer(shape).IsValid()) << what;
+                int planes = 0;
+                for (TopExp_Explorer e(shape, TopAbs_FACE); e.More(); e.Next())
+                    if (!Handle(Geom_Plane)::DownCast(BRep_Tool::Surface(TopoDS::Face(e.Current())))
+                             .IsNull())
+                        ++planes;
+                EXPECT_EQ(count(shape, TopAbs_FACE), r.brep->faces) << what;
+                EXPECT_EQ(planes, r.brep->faces) << what;
+                if (!solid) {
+                    EXPECT_EQ(count(shape, TopAbs_SOLID), 0) << what;
+                    continue;
+                }
+                EXPECT_EQ(count(shape, TopAbs_SOLID), 1) << what;
+                // One face per triangle or facet, per wall, and the back.
+                EXPECT_EQ(r.brep->freeEdges, 0) << what;
+                const double v = volumeOf(shape);
+                EXPECT_NEAR(v, r.volumeMm3, 1e-9 * exact) << what;
+                EXPECT_NEAR(v, exact, 1e-6 * exact) << what;
+                std::printf(
+                    "[ figures  ] %-12s %s: %d planar faces, volume %.9g mm^3, analytic "
+                    "%.9g (%.1e)\n",
+                    c.name, format, planes, v, exact, (v - exact) / exact);
+            }
+        }
     }
     fs::remove_all(dir);
 }

@@ -5,9 +5,10 @@
 #include <cmath>
 #include <string>
 
-#include "caustic/surface.h"
 #include "caustic/export_options.h"
+#include "caustic/faceted_part.h"
 #include "caustic/part.h"
+#include "caustic/surface.h"
 
 namespace caustic {
 
@@ -22,13 +23,20 @@ struct BrepSummary {
     double secondsBuild = 0, secondsStep = 0, secondsIges = 0;
 };
 
-// Builds the part (occt_part.h) once and writes options.outputs.step and .iges (when not
-// empty). STEP: options.stepSchema (AP214IS or AP242DIS), unit MM, product `productName`.
+// Builds the B-spline part (occt_part.h) once and writes options.outputs.step and .iges
+// (when not empty). STEP: options.stepSchema (AP214IS or AP242DIS), unit MM, product `productName`.
 // IGES: unit MM, trimmed faces or a manifold B-rep solid (options.igesMode).
 BrepSummary writeBrepFiles(const Surface& surface, const PartSpec& part,
                            const ExportOptions& options, const std::string& productName);
 
-// Measures a part without writing it (for the report when no B-rep file is asked for).
+// The same files for the faceted B-rep of a mesh or facet part (occt_part.h,
+// makeFacetedShape): the solid when part.solidInBrep, else the open shell of its top faces and
+// step walls. IGES auto mode: a B-rep solid for the solid, trimmed faces for the shell.
+BrepSummary writeFacetedBrepFiles(const FacetedPart& faceted, const PartSpec& part,
+                                  const ExportOptions& options, const std::string& productName);
+
+// Measures a B-spline part without writing it (for the report when no B-rep file is asked
+// for).
 BrepSummary summarizeBrep(const Surface& surface, const PartSpec& part);
 
 }  // namespace caustic

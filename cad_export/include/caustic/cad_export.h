@@ -1,5 +1,6 @@
-// CAD export of a designed surface: the exact B-spline in STEP and IGES, watertight meshes,
-// a part that can be made, and its manufacturability report. The one entry point that
+// CAD export of a designed surface: the exact B-spline in STEP and IGES (or, for a mesh or a
+// facet grid, the faceted B-rep of its planar pieces), watertight meshes, a part that can be
+// made, and its manufacturability report. The one entry point that
 // `caustic export`, `caustic design`, the Python module and the FreeCAD workbench share.
 #pragma once
 
@@ -16,8 +17,8 @@ namespace caustic {
 // arithmetic long before they stopped being finite).
 inline constexpr double kMaxExportHeightMm = 1e6;
 
-// Raises InputError (naming `file` and "/heights/k") unless every control height is finite
-// and within +-kMaxExportHeightMm.
+// Raises InputError (naming `file` and "/heights/k", or a facet grid's "/rise_x/k" and
+// "/rise_y/k") unless every parameter is finite and within +-kMaxExportHeightMm.
 void checkExportableSurface(const Surface& surface, const std::string& file);
 
 // Checks everything first (the surface fits the scene and is finite, the options are in

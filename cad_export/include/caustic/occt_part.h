@@ -15,15 +15,17 @@
 #include <TopoDS_Face.hxx>
 #include <TopoDS_Shape.hxx>
 
-#include "caustic/surface.h"
+#include "caustic/faceted_part.h"
 #include "caustic/part.h"
+#include "caustic/surface.h"
 
 namespace caustic {
 
-// The clamped, exact OCCT form of the surface.
+// The clamped, exact OCCT form of a B-spline surface (kind BSpline; checked: a mesh's or a
+// facet grid's parameters are no control heights).
 Handle(Geom_BSplineSurface) toOcctSurface(const Surface& surface);
 
-// The face spanning the aperture, its normal pointing up (+z).
+// The face spanning the aperture, its normal pointing up (+z). B-spline surfaces only.
 TopoDS_Face makeFreeformFace(const Surface& surface);
 
 // The part: the face alone unless part.solidInBrep; else the closed, valid solid
@@ -31,6 +33,12 @@ TopoDS_Face makeFreeformFace(const Surface& surface);
 //    x = x0, x1, y = y0, y1) and the back plane, sewn, then oriented outward;
 //  - Shell: BRepOffsetAPI_MakeThickSolid's simple offset of the face towards the material.
 TopoDS_Shape makePartShape(const Surface& surface, const PartSpec& part);
+
+// The faceted B-rep of a mesh or facet part (faceted_part.h): one planar face per polygon
+// (each top triangle or facet, each wall, the back) on its own plane, neighbouring faces
+// sharing one edge (built once, so no sewing tolerance is involved). `solid`: the closed,
+// valid, outward solid; otherwise the open shell of the top faces and the step walls.
+TopoDS_Shape makeFacetedShape(const FacetedPart& part, bool solid);
 
 // Removes OCCT's console printer (it prints transfer statistics to stdout).
 void silenceOcct();
