@@ -49,10 +49,16 @@ def next_design_folder(folder):
 def insert_design(doc, design_dir, solid=False, thickness=None, name="CausticSurface"):
     """Adds the design folder's surface to `doc` as a Part::Feature: the B-spline face, or
     with solid=True the flat-back part the exporter would make (its material side and back
-    plane; thickness in mm, None for the exporter's default). Returns the object."""
+    plane; thickness in mm, None for the exporter's default). A mesh or a facet grid comes
+    as the exporter's faceted part (geometry.faceted_part): its top alone, or the solid.
+    Returns the object."""
     scene = caustic.load_scene(os.path.join(design_dir, "scene.json"))
     surface = caustic.load_surface(os.path.join(design_dir, "surface.json"))
-    if solid:
+    if surface.kind != "bspline":
+        shape, spec = geometry.faceted_part(surface, scene, solid, thickness)
+        if not solid:
+            spec = None
+    elif solid:
         shape, spec = geometry.part_solid(surface, scene, thickness)
     else:
         shape, spec = geometry.face(surface), None

@@ -4,7 +4,13 @@ The engine's surface is a uniform cubic B-spline with unclamped knots (bspline.h
 it as it is (distinct knots, each of multiplicity 1) and its parametric domain is exactly the
 aperture, with u = x and v = y. segment() over that domain converts it, exactly, to the
 clamped form CAD systems prefer (end multiplicity 4, the same poles count).
+
+A mesh or a facet grid has no poles (bspline_poles refuses it): its part is the exporter's
+faceted B-rep of planar faces (faceted_part), read back from the STEP file it writes.
 """
+import os
+import tempfile
+
 import FreeCAD
 import Part
 
@@ -30,6 +36,22 @@ def bspline_surface(surface, clamped=True):
 def face(surface, clamped=True):
     """The freeform face over the aperture."""
     return Part.Face(bspline_surface(surface, clamped))
+
+
+def faceted_part(surface, scene, solid=True, thickness=None):
+    """A mesh's or a facet grid's part as the exporter makes it (docs/cad-export.md, "Mesh
+    and facet parts"): one planar face per triangle or facet, the vertical walls and the flat
+    back, read back from a temporary STEP file; solid=False gives the top alone (an open
+    shell of the triangles or facets and the steps between them). Returns (shape, part
+    spec), the spec as the report's part section."""
+    options = {"solid": bool(solid), "back": "flat"}
+    if thickness is not None:
+        options["thickness"] = float(thickness)
+    with tempfile.TemporaryDirectory(prefix="caustic_part_") as folder:
+        path = os.path.join(folder, "part.step")
+        report = caustic.export(surface, scene, step=path, **options)
+        shape = Part.read(path)
+    return shape, report["part"]
 
 
 def part_spec(surface, scene, thickness=None, back="flat"):

@@ -21,6 +21,12 @@ def _insert(path, doc):
         obj.Shape = geometry.face(caustic.load_surface(path))
         doc.recompute()
         return obj
+    if kind in ("mesh", "facets"):
+        # Its part depends on the scene (which side the material lies on, the back plane).
+        raise caustic.InputError(path + ": /type: expected a B-spline surface file, got a "
+                                 "%s surface: open its design folder's scene.json instead "
+                                 "(or export it: caustic export --step)" % kind, path, "/type",
+                                 "a B-spline surface")
     folder = os.path.dirname(os.path.abspath(path))
     if not os.path.exists(os.path.join(folder, "surface.json")):
         raise caustic.InputError(path + ": expected a caustic surface file, or a design "

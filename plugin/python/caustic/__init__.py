@@ -48,9 +48,15 @@ def bspline_poles(surface):
     index runs along x (OpenCASCADE's U). The knots are the uniform unclamped ones, each of
     multiplicity 1, degree 3 in both directions; the parametric domain [knots[3], knots[-4]]
     is the aperture, and u = x, v = y exactly (the poles sit at the Greville abscissae).
+    Raises InputError for a mesh or a facet grid: their parameters are no poles (export()
+    writes their faceted part).
     """
     import numpy as np
 
+    if surface.kind != "bspline":
+        raise InputError("surface: expected a B-spline surface (poles and knots are the "
+                         "B-spline's), got a %s surface" % surface.kind, "", "kind",
+                         "a B-spline surface")
     x, y = surface.control_x, surface.control_y
     poles = np.empty((surface.nx, surface.ny, 3))
     poles[:, :, 0] = x[:, None]

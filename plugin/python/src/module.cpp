@@ -140,6 +140,20 @@ void registerErrors(py::module_& m) {
     });
 }
 
+namespace {
+
+// Knots (and the poles built on them) describe a B-spline only: a mesh's vertex heights or
+// a facet grid's heights and rises made into a B-spline would be another surface.
+void requireBSpline(const Surface& s, const char* what) {
+    if (s.kind() != SurfaceKind::BSpline)
+        throw InputError("", what,
+                         std::string("expected a B-spline surface (knots and poles are the "
+                                     "B-spline's), got a ") +
+                             surfaceKindName(s.kind()) + " surface");
+}
+
+}  // namespace
+
 void registerScene(py::module_& m) {
     py::class_<LoadedScene>(m, "Scene", R"(A scene (docs/scene-format.md): light, surface, material,
 receiver, target and render settings. Made by load_scene or parse_scene.)")
@@ -262,8 +276,7 @@ knots_x[k] = x0 + (k - 3) * pitch_x, and the aperture is the parametric domain
                                    return py::make_tuple(a.x0Mm, a.x1Mm, a.y0Mm, a.y1Mm);
                                })
         .def_property_readonly(
-            "pitch",
-            [](const Surface& s) { return py::make_tuple(s.grid().hxMm, s.grid().hyMm); },
+            "pitch", [](const Surface& s) { return py::make_tuple(s.grid().hxMm, s.grid().hyMm); },
             "(pitch_x, pitch_y) in mm")
         .def_property(
             "heights",
@@ -298,8 +311,12 @@ knots_x[k] = x0 + (k - 3) * pitch_x, and the aperture is the parametric domain
             },
             "y of each control row (Greville abscissae), mm")
         .def_property_readonly(
+            "kind", [](const Surface& s) { return surfaceKindName(s.kind()); },
+            "\"bspline\", \"mesh\" or \"facets\" (docs/scene-format.md)")
+        .def_property_readonly(
             "knots_x",
             [](const Surface& s) {
+                requireBSpline(s, "knots_x");
                 std::vector<double> k(s.nx() + 4);
                 for (int i = 0; i < int(k.size()); ++i)
                     k[i] = s.grid().x0Mm + (i - 3) * s.grid().hxMm;
@@ -309,6 +326,7 @@ knots_x[k] = x0 + (k - 3) * pitch_x, and the aperture is the parametric domain
         .def_property_readonly(
             "knots_y",
             [](const Surface& s) {
+                requireBSpline(s, "knots_y");
                 std::vector<double> k(s.ny() + 4);
                 for (int i = 0; i < int(k.size()); ++i)
                     k[i] = s.grid().y0Mm + (i - 3) * s.grid().hyMm;

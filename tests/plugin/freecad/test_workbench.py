@@ -250,6 +250,53 @@ class Importer(WorkbenchTest):
             FreeCAD.closeDocument(doc.Name)
 
 
+class FacetedDesigns(WorkbenchTest):
+    """Mesh and facet designs come into FreeCAD as the exporter's faceted part, never as a
+    B-spline made up from their vertex or facet heights."""
+
+    def design_folder(self, kind):
+        folder = os.path.join(self.tmp, kind)
+        os.makedirs(folder)
+        with open(os.path.join(SOURCE_DIR, "samples/water/scene.json")) as f:
+            scene = json.load(f)
+        scene["surface"] = {"type": kind, "aperture": {"x": [-20, 25], "y": [-15, 15]},
+                            "init": {"type": "plane", "z": 0}}
+        scene["surface"]["vertices" if kind == "mesh" else "facets"] = (
+            [9, 7] if kind == "mesh" else [6, 5])
+        path = os.path.join(folder, "scene.json")
+        with open(path, "w") as f:
+            json.dump(scene, f)
+        surface = caustic.load_scene(path).initial_surface()
+        surface.heights = np.random.default_rng(2).uniform(-0.5, 0.5, surface.heights.shape)
+        surface.save(os.path.join(folder, "surface.json"))
+        return folder, surface
+
+    def test_inserted_mesh_and_facet_designs_are_their_faceted_parts(self):
+        for kind in ("mesh", "facets"):
+            folder, surface = self.design_folder(kind)
+            obj = document.insert_design(self.doc, folder, solid=True, thickness=4)
+            shape = obj.Shape
+            self.assertTrue(shape.isValid(), kind)
+            self.assertTrue(shape.isClosed(), kind)
+            self.assertEqual(len(shape.Solids), 1, kind)
+            self.assertEqual({type(f.Surface).__name__ for f in shape.Faces}, {"Plane"}, kind)
+            self.assertEqual(obj.Part, "lens blank")
+            scene = caustic.load_scene(os.path.join(folder, "scene.json"))
+            report = caustic.export(surface, scene, solid=True, thickness=4)
+            self.assertAlmostEqual(shape.Volume / report["part"]["volume_mm3"], 1.0, delta=1e-9)
+            top = document.insert_design(self.doc, folder, solid=False, name="Top")
+            self.assertTrue(top.Shape.isValid(), kind)
+            self.assertFalse(top.Shape.isClosed(), kind)
+            self.assertEqual(len(top.Shape.Solids), 0, kind)
+            self.assertEqual(top.Part, "face")
+            with self.assertRaises(caustic.InputError):
+                geometry.face(surface)  # no B-spline made up from the vertex heights
+            from caustic_freecad import importer
+            with self.assertRaises(caustic.InputError) as e:
+                importer.insert(os.path.join(folder, "surface.json"), self.doc.Name)
+            self.assertIn("B-spline", str(e.exception))
+
+
 @unittest.skipUnless(caustic.has_tolerance, "built without the tolerance study")
 class Tolerance(WorkbenchTest):
     def test_tolerance_job_writes_a_report(self):
