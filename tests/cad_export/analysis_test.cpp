@@ -214,5 +214,117 @@ TEST(CadManufacturability, ConcaveRadiusSlopeAndToolWarnings) {
     EXPECT_TRUE(toJson(r)["min_concave_radius_mm"]["value"].is_null());
 }
 
+// A mesh of 5 x 3 vertices over [-2, 2] x [0, 2] folded along x = 0: z = a |x|. Within each
+// quad both triangles lie in one plane, so the only creases are the two edges on x = 0, each
+// turning the normal by 2 atan(a): a valley seen from above.
+Surface foldedSheet(double a) {
+    Surface s(SurfaceKind::Mesh, Shading::Flat, {-2, 2, 0, 2}, 5, 3, {});
+    s.fitFunction([a](double x, double) { return a * std::fabs(x); });
+    return s;
+}
+
+TEST(CadAnalysis, MeshCreasesOfAFoldedSheet) {
+    const double a = 0.3;
+    const SurfaceAnalysis an = analyseSurface(foldedSheet(a), 1e-3);
+    EXPECT_EQ(an.kind, SurfaceKind::Mesh);
+    ASSERT_TRUE(an.creases.has_value());
+    const CreaseAnalysis& c = *an.creases;
+    EXPECT_EQ(c.edges, 4 * 2 * 3 - 4 - 2);  // three per quad, less those on the border
+    const double fold = 2 * std::atan(a) * 180 / kPi;
+    EXPECT_NEAR(c.maxDeg.value, fold, 1e-12);
+    EXPECT_NEAR(c.maxDeg.xMm, 0, 1e-12);
+    EXPECT_NEAR(c.maxValleyUpDeg.value, fold, 1e-12);
+    EXPECT_EQ(c.valleysUp, 2);
+    EXPECT_EQ(c.valleysDown, 0);
+    EXPECT_EQ(c.maxValleyDownDeg.value, 0);
+    // Planar pieces: exact height range, slope, integral and area; no curvature.
+    EXPECT_NEAR(an.zMin.value, 0, 1e-15);
+    EXPECT_NEAR(an.zMax.value, 2 * a, 1e-15);
+    EXPECT_NEAR(an.maxSlopeDeg.value, std::atan(a) * 180 / kPi, 1e-12);
+    EXPECT_NEAR(an.heightIntegralMm3, 2 * (2 * (a * 2 * 2 / 2)), 1e-12);  // 2 mm of two wedges
+    EXPECT_NEAR(an.areaMm2, 8 * std::sqrt(1 + a * a), 1e-12);
+    EXPECT_EQ(an.maxCurvatureUp.value, 0);
+    EXPECT_EQ(an.sampleBoundMm, 0);
+}
+
+TEST(CadManufacturability, BallEndMillLeavesMaterialInAMeshsConcaveCreases) {
+    // Milled from above (material below), the fold is a concave crease: a ball of radius r
+    // touching both planes stands r (1 / cos(theta / 2) - 1) above its bottom. From below
+    // (material above) it is convex: nothing is left.
+    const double a = 0.3, r = 2;
+    const Surface s = foldedSheet(a);
+    const SurfaceAnalysis an = analyseSurface(s, 1e-3);
+    ExportOptions o;
+    o.toolRadiusMm = r;
+    o.chordToleranceMm = 1e-3;
+    const Scene below = test::sceneFor(s, sceneWith(MaterialType::Refractive, 1.5, 1.0, 200, -100));
+    ManufacturabilityReport rep = assessPart(s, an, resolvePart(below, an, o), o);
+    ASSERT_TRUE(rep.creases && rep.creases->uncutMm);
+    const double uncut = r * (std::sqrt(1 + a * a) - 1);  // 1 / cos(atan a) = sqrt(1 + a^2)
+    EXPECT_NEAR(*rep.creases->uncutMm, uncut, 1e-12);
+    EXPECT_EQ(rep.creases->concaveCreases, 2);
+    ASSERT_EQ(rep.warnings.size(), 1u);
+    EXPECT_NE(rep.warnings[0].find("concave creases"), std::string::npos) << rep.warnings[0];
+    nlohmann::json j = toJson(rep);
+    EXPECT_EQ(j["checks"], (nlohmann::json{"thickness_mm", "max_slope_deg", "creases"}));
+    EXPECT_FALSE(j["creases"]["ok"].get<bool>());
+    EXPECT_TRUE(j["min_concave_radius_mm"].is_null());
+    EXPECT_EQ(j["surface"]["kind"], "mesh");
+    const Scene above = test::sceneFor(s, sceneWith(MaterialType::Refractive, 1.0, 1.5, 200, -100));
+    rep = assessPart(s, an, resolvePart(above, an, o), o);
+    EXPECT_EQ(rep.creases->concaveCreases, 0);
+    EXPECT_EQ(*rep.creases->uncutMm, 0);
+    EXPECT_TRUE(rep.warnings.empty());
+    EXPECT_TRUE(toJson(rep)["creases"]["ok"].get<bool>());
+}
+
+TEST(CadAnalysis, FacetStepsAreTheLargestDifferenceAtAnEdgesEnd) {
+    // Two facets side by side: the left flat at 1, the right rising 0.5 along y through 0:
+    // along x = 0 the step is |1 - (-0.25)| = 1.25 at y = 0 and |1 - 0.25| = 0.75 at y = 1.
+    const Surface s(SurfaceKind::Facets, Shading::Flat, {-1, 1, 0, 1}, 2, 1, {1, 0, 0, 0, 0, 0.5});
+    const SurfaceAnalysis an = analyseSurface(s, 1e-3);
+    ASSERT_TRUE(an.steps.has_value());
+    EXPECT_EQ(an.steps->sharedEdges, 1);
+    EXPECT_NEAR(an.steps->maxStepMm.value, 1.25, 1e-15);
+    EXPECT_NEAR(an.steps->maxStepMm.xMm, 0, 1e-15);
+    EXPECT_NEAR(an.steps->maxStepMm.yMm, 0, 1e-15);
+    EXPECT_NEAR(an.zMin.value, -0.25, 1e-15);
+    EXPECT_NEAR(an.zMax.value, 1, 1e-15);
+    EXPECT_NEAR(an.heightIntegralMm3, 1 * 1 + 0 * 1, 1e-15);
+    EXPECT_NEAR(an.maxSlopeDeg.value, std::atan(0.5) * 180 / kPi, 1e-12);
+}
+
+TEST(CadManufacturability, ChecksAreNamedPerKindAndAShellIsRefusedForMeshesAndFacets) {
+    const Scene water = test::waterScene().scene;
+    ExportOptions o;
+    o.toolRadiusMm = 3;  // wider than the 5 mm facets' half
+    const Surface spline = test::waterSurface();
+    SurfaceAnalysis an = analyseSurface(spline, 1e-3);
+    EXPECT_EQ(toJson(assessPart(spline, an, resolvePart(water, an, o), o))["checks"],
+              (nlohmann::json{"thickness_mm", "max_slope_deg", "min_concave_radius_mm"}));
+    const Surface facets = test::randomFacets();
+    an = analyseSurface(facets, 1e-3);
+    const Scene scene = test::sceneFor(facets, water);
+    const ManufacturabilityReport r = assessPart(facets, an, resolvePart(scene, an, o), o);
+    const nlohmann::json j = toJson(r);
+    EXPECT_EQ(j["checks"], (nlohmann::json{"thickness_mm", "max_slope_deg", "facet_steps",
+                                           "inside_corners", "facet_size_mm"}));
+    EXPECT_EQ(j["facet_size_mm"]["narrower_than_tool"], 30);
+    EXPECT_FALSE(j["facet_size_mm"]["ok"].get<bool>());
+    EXPECT_TRUE(j["facet_steps"].is_null());  // the built part's walls (addFacetedPart) come later
+    // A mirror defaults to a flat back for these kinds; a shell is refused, naming the key.
+    Scene mirror = test::sceneFor(facets, test::reflectorScene().scene);
+    EXPECT_EQ(resolvePart(mirror, an, ExportOptions{}).back, BackKind::Flat);
+    o.back = BackKind::Shell;
+    o.backKey = "--back";
+    try {
+        resolvePart(mirror, an, o);
+        FAIL() << "a shell of a facet grid was accepted";
+    } catch (const InputError& e) {
+        EXPECT_EQ(e.pointer(), "--back");
+        EXPECT_NE(std::string(e.what()).find("facets"), std::string::npos) << e.what();
+    }
+}
+
 }  // namespace
 }  // namespace caustic

@@ -76,8 +76,11 @@ Image arrayToImage(py::handle array, const std::string& what) {
 }
 
 py::array_t<double> heightsToArray(const std::vector<double>& h, int nx, int ny) {
+    // The first nx*ny parameters: a facet grid's rises follow its heights (surface.h).
+    const std::size_t n = std::size_t(nx) * std::size_t(ny);
+    CAUSTIC_CHECK_GE(h.size(), n);
     py::array_t<double> a({py::ssize_t(ny), py::ssize_t(nx)});
-    std::copy(h.begin(), h.end(), a.mutable_data());
+    std::copy(h.begin(), h.begin() + static_cast<std::ptrdiff_t>(n), a.mutable_data());
     return a;
 }
 
@@ -144,6 +147,20 @@ void registerErrors(py::module_& m) {
         }
     });
 }
+
+namespace {
+
+// Knots (and the poles built on them) describe a B-spline only: a mesh's vertex heights or
+// a facet grid's heights and rises made into a B-spline would be another surface.
+void requireBSpline(const Surface& s, const char* what) {
+    if (s.kind() != SurfaceKind::BSpline)
+        throw InputError("", what,
+                         std::string("expected a B-spline surface (knots and poles are the "
+                                     "B-spline's), got a ") +
+                             surfaceKindName(s.kind()) + " surface");
+}
+
+}  // namespace
 
 void registerScene(py::module_& m) {
     py::class_<LoadedScene>(m, "Scene", R"(A scene (docs/scene-format.md): light, surface, material,
@@ -316,6 +333,7 @@ knots_x[k] = x0 + (k - 3) * pitch_x, and the aperture is the parametric domain
         .def_property_readonly(
             "knots_x",
             [](const Surface& s) {
+                requireBSpline(s, "knots_x");
                 std::vector<double> k(s.nx() + 4);
                 for (int i = 0; i < int(k.size()); ++i)
                     k[i] = s.grid().x0Mm + (i - 3) * s.grid().hxMm;
@@ -325,6 +343,7 @@ knots_x[k] = x0 + (k - 3) * pitch_x, and the aperture is the parametric domain
         .def_property_readonly(
             "knots_y",
             [](const Surface& s) {
+                requireBSpline(s, "knots_y");
                 std::vector<double> k(s.ny() + 4);
                 for (int i = 0; i < int(k.size()); ++i)
                     k[i] = s.grid().y0Mm + (i - 3) * s.grid().hyMm;

@@ -130,7 +130,7 @@ def test_mesh_and_facet_surfaces_keep_their_kind_and_parameters(tmp_path):
     np.testing.assert_allclose(f.gradient(1.0, 2.0), (0.25 / 10.0, 0.0), atol=1e-12)
     with pytest.raises(caustic.InputError, match="heights"):
         f.heights = np.zeros((3, 4))  # a facet grid's parameters are three blocks
-    with pytest.raises(ValueError, match="faceted"):
+    with pytest.raises(caustic.InputError, match="B-spline"):
         caustic.bspline_poles(f)
     assert "facets" in repr(f) and "vertices" in repr(s)
 
@@ -140,3 +140,23 @@ def _saved(scene, tmp_path, name):
     path = tmp_path / name
     scene.initial_surface().save(path)
     return path
+
+
+def test_a_facet_grids_rises_survive_an_assignment_of_its_heights(tmp_path):
+    # A facet grid holds 3 nx*ny parameters (heights, then rises along x and y), as a
+    # (3, ny, nx) array: changing the heights block leaves the rises as they were.
+    path = tmp_path / "facets.json"
+    n = 6 * 5
+    path.write_text(json.dumps({"type": "facets", "aperture": {"x": [-15, 15], "y": [-10, 15]},
+                                "facets": [6, 5], "heights": list(range(n)),
+                                "rise_x": [0.5] * n, "rise_y": [-0.25] * n}))
+    s = caustic.load_surface(path)
+    p = s.heights
+    assert p.shape == (3, 5, 6)
+    np.testing.assert_array_equal(p[0].ravel(), np.arange(n))
+    p[0] += 1
+    s.heights = p
+    s.save(tmp_path / "again.json")
+    again = json.loads((tmp_path / "again.json").read_text())
+    assert again["heights"] == list(range(1, n + 1))
+    assert again["rise_x"] == [0.5] * n and again["rise_y"] == [-0.25] * n
