@@ -44,10 +44,10 @@ SAMPLES = [
     ("glass_table", "samples/glass_table/scene.json",
      "glass table top, E C C V on the floor through a flat bottom face (Fig. 1, right)", 15),
     ("microfacets_facets", "samples/microfacets/scene_facets.json",
-     "almost planar mirror of 32 x 32 disconnected facets, a smiley of directions (Fig. 5)", 1),
+     "almost planar mirror of 32 x 32 disconnected facets, a smiley of directions (Fig. 5)", 3),
     ("microfacets_mesh", "samples/microfacets/scene_mesh.json",
      "almost planar mirror as a connected 33 x 33-vertex triangle mesh, the same smiley (Fig. 5)",
-     1),
+     3),
 ]
 
 # admesh's counts that a clean, closed mesh has at zero.
