@@ -215,7 +215,9 @@ TEST(CadCli, ExportsMeshAndFacetDesignFolders) {
         EXPECT_EQ(rep["surface"]["kind"], mesh ? "mesh" : "facets");
         EXPECT_EQ(rep["part"]["kind"], "lens blank");
         EXPECT_EQ(rep["part"]["back"], "flat");
-        EXPECT_TRUE(rep["min_concave_radius_mm"].is_null());
+        // contains() first: a const json's operator[] on a missing key is undefined.
+        EXPECT_TRUE(!rep.contains("min_concave_radius_mm") ||
+                    rep["min_concave_radius_mm"].is_null());
         EXPECT_TRUE(rep["brep"]["valid"].get<bool>());
         EXPECT_EQ(rep["brep"]["solids"], 1);
         EXPECT_EQ(rep["brep"]["free_edges"], 0);
@@ -248,7 +250,7 @@ TEST(CadCli, ExportsMeshAndFacetDesignFolders) {
             EXPECT_EQ(c["ok"], c["uncut_mm"].get<double>() <= 1e-3);
             EXPECT_EQ(warns("concave creases"), !c["ok"].get<bool>());
             EXPECT_NE(r.out.find("creases"), std::string::npos) << r.out;
-            EXPECT_TRUE(rep["facet_steps"].is_null() || !rep.contains("facet_steps"));
+            EXPECT_TRUE(!rep.contains("facet_steps") || rep["facet_steps"].is_null());
         } else {
             EXPECT_EQ(rep["checks"], (json{"thickness_mm", "max_slope_deg", "facet_steps",
                                            "inside_corners", "facet_size_mm"}));
