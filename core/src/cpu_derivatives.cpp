@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <type_traits>
 
 #include "caustic/cpu_renderer.h"
 #include "caustic/error.h"
@@ -102,6 +103,22 @@ template <LightType L, MaterialType M, bool X, typename Span>
         traceDerivativeLoop<L, M, X, refractor>(p, x, span, pi, pj, key, s0, u, v, m, out);
     else
         traceDerivativeLoop<L, M, X, false>(p, x, span, pi, pj, key, s0, u, v, m, out);
+}
+
+// Calls f(shape, light, material, physics) with the derivative passes' compile-time features:
+// the patch shape, the scene's light and material (bilinear splat), and whether optional
+// physics is on, each a std::integral_constant.
+template <typename F>
+void withDerivativeFeatures(PatchShape shape, const Scene& scene, bool physics, F&& f) {
+    withPatchShape(shape, [&](auto sh) {
+        withSceneFeatures(scene.light.type, scene.material.type, SplatKind::Bilinear,
+                          [&](auto l, auto m, auto) {
+                              if (physics)
+                                  f(sh, l, m, std::true_type{});
+                              else
+                                  f(sh, l, m, std::false_type{});
+                          });
+    });
 }
 
 }  // namespace
@@ -235,15 +252,9 @@ void CpuRenderer::jacobianVector(const double* heights, const double* direction,
         if (ch.fluxW.empty()) ch.fluxW.assign(scene_.receiver.pixelCount(), 0.0);
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads_)
     for (int c = 0; c < nChunks; ++c) {
-        withPatchShape(grid_.shape(), [&](auto sh) {
-            constexpr PatchShape Sh = decltype(sh)::value;
-            withSceneFeatures(scene_.light.type, scene_.material.type, SplatKind::Bilinear,
-                              [&](auto l, auto m, auto) {
-                                  constexpr LightType L = decltype(l)::value;
-                                  constexpr MaterialType M = decltype(m)::value;
-                                  x ? tangentChunk<Sh, L, M, true>(chunks_[c], windows, dir)
-                                    : tangentChunk<Sh, L, M, false>(chunks_[c], windows, dir);
-                              });
+        withDerivativeFeatures(grid_.shape(), scene_, x, [&](auto sh, auto l, auto m, auto xc) {
+            tangentChunk<decltype(sh)::value, decltype(l)::value, decltype(m)::value,
+                         decltype(xc)::value>(chunks_[c], windows, dir);
         });
     }
     const std::int64_t pixels = scene_.receiver.pixelCount();
@@ -274,15 +285,9 @@ void CpuRenderer::jacobianTransposeVector(const double* heights, const double* w
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads_)
     for (int patch = 0; patch < patches; ++patch) {
         double* out = perPatch.data() + std::size_t(patch) * 16;
-        withPatchShape(grid_.shape(), [&](auto sh) {
-            constexpr PatchShape Sh = decltype(sh)::value;
-            withSceneFeatures(scene_.light.type, scene_.material.type, SplatKind::Bilinear,
-                              [&](auto l, auto m, auto) {
-                                  constexpr LightType L = decltype(l)::value;
-                                  constexpr MaterialType M = decltype(m)::value;
-                                  x ? adjointPatch<Sh, L, M, true>(patch, windows, w, out)
-                                    : adjointPatch<Sh, L, M, false>(patch, windows, w, out);
-                              });
+        withDerivativeFeatures(grid_.shape(), scene_, x, [&](auto sh, auto l, auto m, auto xc) {
+            adjointPatch<decltype(sh)::value, decltype(l)::value, decltype(m)::value,
+                         decltype(xc)::value>(patch, windows, w, out);
         });
     }
     // Onto the window grid in patch order (a B-spline's is its control grid), then onto the
