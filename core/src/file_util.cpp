@@ -32,15 +32,43 @@ std::string temporaryNameFor(const std::string& path) {
 
 }  // namespace
 
+namespace {
+
+// The nearest folder at or above `p` that exists: `p` itself, else its parents, as
+// `mkdir -p` would meet them. A relative path's last parent is the working folder ("out"'s
+// parent is "", which is "."), not "does not exist".
+fs::path nearestExisting(fs::path p) {
+    std::error_code ec;
+    if (p.empty()) return ".";
+    while (!fs::exists(p, ec)) {
+        const fs::path up = p.parent_path();
+        if (up.empty()) return ".";
+        if (up == p) break;  // a root that does not exist
+        p = up;
+    }
+    return p;
+}
+
+// Raises InputError(what, "", prefix + ...) unless `dir`, or the nearest folder above it
+// that exists, is a writable folder (so that `dir` is or can be made).
+void checkCanMakeFolder(const fs::path& dir, const std::string& what, const std::string& prefix) {
+    std::error_code ec;
+    const fs::path existing = nearestExisting(dir);
+    if (!fs::is_directory(existing, ec))
+        throw InputError(what, "",
+                         prefix + existing.string() +
+                             (fs::exists(existing, ec) ? " is not a folder" : " does not exist"));
+    if (::access(existing.c_str(), W_OK) != 0)
+        throw InputError(what, "", prefix + existing.string() + " is not writable");
+}
+
+}  // namespace
+
 void checkWritable(const std::string& path) {
     const fs::path p(path);
     std::error_code ec;
     if (fs::is_directory(p, ec)) throw InputError(path, "", "expected a file path, got a folder");
-    const fs::path dir = p.parent_path().empty() ? fs::path(".") : p.parent_path();
-    if (!fs::is_directory(dir, ec))
-        throw InputError(path, "", "cannot write: the folder " + dir.string() + " does not exist");
-    if (::access(dir.c_str(), W_OK) != 0)
-        throw InputError(path, "", "cannot write: the folder " + dir.string() + " is not writable");
+    checkCanMakeFolder(p.parent_path(), path, "cannot write: the folder ");
     if (fs::exists(p, ec) && ::access(p.c_str(), W_OK) != 0)
         throw InputError(path, "", "cannot write: the file is not writable");
 }
@@ -48,6 +76,8 @@ void checkWritable(const std::string& path) {
 void writeViaTemporary(const std::string& path,
                        const std::function<void(const std::string& tmpPath)>& write) {
     checkWritable(path);
+    const fs::path parent = fs::path(path).parent_path();
+    if (!parent.empty()) ensureDirectory(parent.string());  // as mkdir -p would
     const std::string tmp = temporaryNameFor(path);
     try {
         write(tmp);
@@ -150,7 +180,7 @@ std::string readFileHead(const std::string& path, std::size_t n, const std::stri
     return RegularFile(path, what).read(n);
 }
 
-void checkFolderWritable(const std::string& folder, bool parentsToo) {
+void checkFolderWritable(const std::string& folder) {
     const fs::path p(folder);
     std::error_code ec;
     if (fs::exists(p, ec)) {
@@ -159,17 +189,7 @@ void checkFolderWritable(const std::string& folder, bool parentsToo) {
             throw InputError(folder, "", "cannot write: the folder is not writable");
         return;
     }
-    fs::path parent = p.parent_path().empty() ? fs::path(".") : p.parent_path();
-    while (parentsToo && !fs::exists(parent, ec) && parent.has_parent_path() &&
-           parent.parent_path() != parent)
-        parent = parent.parent_path();
-    if (!fs::is_directory(parent, ec))
-        throw InputError(folder, "",
-                         "cannot create the folder: " + parent.string() +
-                             (fs::exists(parent, ec) ? " is not a folder" : " does not exist"));
-    if (::access(parent.c_str(), W_OK) != 0)
-        throw InputError(folder, "",
-                         "cannot create the folder: " + parent.string() + " is not writable");
+    checkCanMakeFolder(p.parent_path(), folder, "cannot create the folder: ");
 }
 
 void ensureDirectory(const std::string& path) {

@@ -8,18 +8,20 @@
 
 namespace caustic {
 
-// Writes `content` to `path` atomically. Raises InputError (file = path) when the folder
-// does not exist or cannot be written.
+// Writes `content` to `path` atomically, making its missing folders first (as mkdir -p).
+// Raises InputError (file = path) when its folder cannot be made or written.
 void writeFileAtomic(const std::string& path, const std::string& content);
 
 // Runs write(tmpPath) for a writer that insists on producing the file itself (OpenImageIO,
-// OpenCASCADE), then renames tmpPath over path. tmpPath keeps path's extension so that
+// OpenCASCADE), then renames tmpPath over path; path's missing folders are made first. tmpPath keeps path's extension so that
 // format detection by extension still works. On any exception the temporary is removed.
 void writeViaTemporary(const std::string& path,
                        const std::function<void(const std::string& tmpPath)>& write);
 
-// Raises InputError unless `path` could be created or replaced (its folder exists and is
-// writable, and it is not a folder). Used to fail before long computations.
+// Raises InputError unless `path` could be created or replaced: it is not a folder, and its
+// folder, or the nearest folder above it that exists, is a writable folder (the missing ones
+// are made when the file is written, as mkdir -p would). Creates nothing. Used to fail
+// before long computations.
 void checkWritable(const std::string& path);
 
 // The bytes of the file at `path`, which must be a regular file of at most maxBytes bytes.
@@ -32,11 +34,12 @@ std::string readRegularFile(const std::string& path, std::size_t maxBytes, const
 // on the kind of file.
 std::string readFileHead(const std::string& path, std::size_t n, const std::string& what);
 
-// Raises InputError(folder, "", ...) unless `folder` is a writable folder or could be made:
-// its parent folder exists and is writable, or with `parentsToo` the nearest folder above it
-// that exists is writable. Creates nothing: a command checks its output folder before it
-// starts and makes it (ensureDirectory) only when it writes.
-void checkFolderWritable(const std::string& folder, bool parentsToo = false);
+// Raises InputError(folder, "", ...) unless `folder` is a writable folder or could be made
+// with its missing parents (mkdir -p): the nearest folder above it that exists is a writable
+// folder; a relative path's last parent is the working folder. Creates nothing: a command
+// checks its output folder before it starts and makes it (ensureDirectory) only when it
+// writes.
+void checkFolderWritable(const std::string& folder);
 
 // Creates the folder (and parents) or raises InputError.
 void ensureDirectory(const std::string& path);

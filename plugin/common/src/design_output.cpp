@@ -73,7 +73,7 @@ std::vector<std::string> existingDesignFiles(const std::string& folder) {
 
 void prepareDesignFolder(const std::string& folder, bool overwrite,
                          const std::string& overwriteHint) {
-    checkFolderWritable(folder, true);
+    checkFolderWritable(folder);
     std::error_code ec;
     if (!fs::is_directory(folder, ec)) return;  // made when written
     const std::vector<std::string> found = existingDesignFiles(folder);

@@ -37,7 +37,8 @@ py::object tolerance(py::handle designArg, py::handle outputDir, int samples, in
     o.threads = threads;
     checkStudyBounds(o, design.surface.grid(), design.scenePath);
     const std::string out = pathArg(outputDir);
-    if (!out.empty()) ensureDirectory(out);
+    // Checked now, made only when the report is written: a cancelled study leaves nothing.
+    if (!out.empty()) checkFolderWritable(out);
 
     // Trials render at twice the design's samples unless told otherwise (as the command).
     const Scene& designScene = design.loaded.scene;
