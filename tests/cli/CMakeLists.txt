@@ -22,7 +22,8 @@ add_executable(caustic_output_folder_tests output_folder_test.cpp)
 target_link_libraries(caustic_output_folder_tests PRIVATE caustic_test_support GTest::gtest_main
   nlohmann_json::nlohmann_json)
 target_compile_definitions(caustic_output_folder_tests PRIVATE
-  CAUSTIC_BIN="$<TARGET_FILE:caustic>" CAUSTIC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  CAUSTIC_BIN="$<TARGET_FILE:caustic>" CAUSTIC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  CAUSTIC_HAVE_CAD=$<TARGET_EXISTS:caustic_cad>)
 add_dependencies(caustic_output_folder_tests caustic)
 if(CAUSTIC_HAVE_OPENIMAGEIO)
   gtest_discover_tests(caustic_output_folder_tests DISCOVERY_TIMEOUT 60)
@@ -76,6 +77,17 @@ if(CAUSTIC_HAVE_OPENIMAGEIO)
 r = [json.load(open('${sample_dir}/eccv/design_%s/summary.json' % l))['relative_rms_to_target'] \
      ['blurred_1_5px'] for l in ('e', 'c1', 'c2', 'v')]; print(r); \
 sys.exit(0 if max(r) <= 0.25 else 1)")
+endif()
+
+# The quick start's main job (scripts/main-job.sh, which scripts/setup.sh runs) as a new user
+# runs it: from a fresh working folder that holds no out/, every output it names written.
+if(CAUSTIC_HAVE_OPENIMAGEIO AND TARGET caustic_cad)
+  add_test(NAME QuickStart.MainJobWritesTheDesignAndBothParts
+    COMMAND bash -c "set -e; d=$(mktemp -d); trap 'rm -rf $d' EXIT; cd $d; \
+      CAUSTIC=$<TARGET_FILE:caustic> ${PROJECT_SOURCE_DIR}/scripts/main-job.sh; \
+      test -s out/smooth/part.step && test -s out/smooth/part.stl && \
+      grep -q ISO-10303-21 out/smooth/part.step")
+  set_tests_properties(QuickStart.MainJobWritesTheDesignAndBothParts PROPERTIES TIMEOUT 600)
 endif()
 
 # Interrupted and resumed designs: signals to the command, its checkpoint, --resume.

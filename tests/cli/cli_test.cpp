@@ -242,10 +242,11 @@ TEST_F(Cli, CorruptOrMissingFilesAreClearErrors) {
     EXPECT_NE(r.err.find("/target/image"), std::string::npos) << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
 
-    // An output path in a folder that does not exist.
-    r = run("render " + scene.string() + " -o " + (dir_ / "no/such/dir/c.exr").string(), dir_);
+    // An output path below a file: its folder cannot be made (missing folders are).
+    std::ofstream(dir_ / "a_file") << "x";
+    r = run("render " + scene.string() + " -o " + (dir_ / "a_file/dir/c.exr").string(), dir_);
     EXPECT_EQ(r.code, 2);
-    EXPECT_NE(r.err.find("does not exist"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("a_file is not a folder"), std::string::npos) << r.err;
     // A wrong output extension.
     r = run("render " + scene.string() + " -o " + (dir_ / "c.jpg").string(), dir_);
     EXPECT_EQ(r.code, 2);

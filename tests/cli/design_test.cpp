@@ -117,9 +117,11 @@ TEST_F(Design, ViewsReadBackAsTheirExrsAndTheEncodingIsRecorded) {
 TEST_F(Design, ExportsTheBestSurfaceAfterTheRun) {
     const fs::path out = dir_ / "out";
     const fs::path stl = dir_ / "part.stl", step = dir_ / "part.step", rep = dir_ / "part.json";
-    // An unwritable export path fails before the run: nothing is written.
+    // An unwritable export path (its folder would be a file) fails before the run: nothing
+    // is written.
+    std::ofstream(dir_ / "plain") << "a file";
     EXPECT_EQ(run("design " + scene_.string() + " -o " + out.string() + " --quiet --step " +
-                      (dir_ / "missing" / "part.step").string(),
+                      (dir_ / "plain" / "part.step").string(),
                   dir_ / "log.txt"),
               2)
         << slurp(dir_ / "log.txt");

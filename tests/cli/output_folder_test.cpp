@@ -8,6 +8,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
 
 #include "command.h"
 
@@ -81,6 +82,67 @@ TEST_F(OutputFolder, ARefusedRunLeavesNoFolder) {
     EXPECT_EQ(run("design " + scene_ + " -o " + (dir_ / "new/deeper").string() + " --quiet").code,
               0);
     EXPECT_TRUE(fs::exists(dir_ / "new/deeper/surface.json"));
+}
+
+// Outputs relative to the working folder, as a new user names them: every missing parent is
+// made (mkdir -p), by every command that writes, on a fresh run and with --resume.
+TEST_F(OutputFolder, RelativeOutputsWithMissingParentsAreMade) {
+    const auto here = [&](const std::string& args) {
+        return caustic::test::runCommand(
+            "cd " + dir_.string() + " && " + std::string(CAUSTIC_BIN) + " " + args, dir_);
+    };
+    Result r = here("design scene.json -o out/a/b --quiet");
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_TRUE(fs::is_regular_file(dir_ / "out/a/b/surface.json"));
+    EXPECT_TRUE(fs::is_regular_file(dir_ / "out/a/b/summary.json"));
+    r = here("design scene.json -o again/c/d --quiet --resume");
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_TRUE(fs::is_regular_file(dir_ / "again/c/d/surface.json"));
+    r = here("render scene.json --surface out/a/b/surface.json -o renders/x/caustic.exr");
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_TRUE(fs::is_regular_file(dir_ / "renders/x/caustic.exr"));
+    EXPECT_TRUE(fs::is_regular_file(dir_ / "renders/x/caustic.png"));
+    const std::string study = " --precision 0.01 --trials 4 --sweep-trials 2 --no-progress";
+    r = here("tolerance out/a/b -o reports/t/u" + study);
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_TRUE(fs::is_regular_file(dir_ / "reports/t/u/report.json"));
+    r = here("tolerance out/a/b -o reports/v/w --resume" + study);
+    ASSERT_EQ(r.code, 0) << r.err;
+    EXPECT_TRUE(fs::is_regular_file(dir_ / "reports/v/w/report.json"));
+#if CAUSTIC_HAVE_CAD
+    r = here(
+        "export out/a/b/surface.json --scene scene.json --stl parts/p/part.stl"
+        " --step parts/q/part.step --report parts/r/report.json");
+    ASSERT_EQ(r.code, 0) << r.err;
+    for (const char* f : {"parts/p/part.stl", "parts/q/part.step", "parts/r/report.json"})
+        EXPECT_TRUE(fs::is_regular_file(dir_ / f)) << f;
+#endif
+}
+
+// A parent that is a file cannot be made into a folder: one line naming it, exit 2, and
+// nothing written anywhere, relative or absolute.
+TEST_F(OutputFolder, AParentThatIsAFileIsRefused) {
+    ASSERT_EQ(run("design " + scene_ + " -o " + (dir_ / "made").string() + " --quiet").code, 0);
+    std::ofstream(dir_ / "plain") << "not a folder";
+    const auto here = [&](const std::string& args) {
+        return caustic::test::runCommand(
+            "cd " + dir_.string() + " && " + std::string(CAUSTIC_BIN) + " " + args, dir_);
+    };
+    const auto before = contents(dir_ / "made");
+    const std::vector<std::string> commands = {
+        "design scene.json -o plain/x/y --quiet",
+        "render scene.json --surface made/surface.json -o plain/x/caustic.exr",
+        "tolerance made -o plain/x --precision 0.01 --trials 2 --no-progress",
+        "design " + scene_ + " -o " + (dir_ / "plain/z").string() + " --quiet"};
+    for (const std::string& args : commands) {
+        const Result r = here(args);
+        EXPECT_EQ(r.code, 2) << args << ": " << r.err;
+        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << args << ": " << r.err;
+        EXPECT_NE(r.err.find("plain"), std::string::npos) << args << ": " << r.err;
+        EXPECT_NE(r.err.find("not a folder"), std::string::npos) << args << ": " << r.err;
+    }
+    EXPECT_EQ(slurp(dir_ / "plain"), "not a folder");
+    EXPECT_EQ(contents(dir_ / "made"), before);
 }
 
 }  // namespace
