@@ -59,3 +59,13 @@ else()
   target_compile_definitions(caustic_speed_accuracy PRIVATE CAUSTIC_SPEED_ACCURACY_IMAGEIO=0)
 endif()
 set_target_properties(caustic_speed_accuracy PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+
+# Design time against size (docs/benchmarks.md): one generated letter design per run.
+add_executable(caustic_design_bench design_bench.cpp)
+target_link_libraries(caustic_design_bench PRIVATE caustic_core caustic_backends CLI11::CLI11
+  caustic_warnings caustic_opt)
+if(TARGET caustic_cuda)
+  target_link_libraries(caustic_design_bench PRIVATE CUDA::cudart_static)
+  target_compile_definitions(caustic_design_bench PRIVATE CAUSTIC_DESIGN_BENCH_CUDA=1)
+endif()
+set_target_properties(caustic_design_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)

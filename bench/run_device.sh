@@ -7,7 +7,10 @@
 #   COMMIT=<hash> [PEER=torch_peer.py] [NCU=0] [BENCH_BACKEND=cuda] [BENCH_MIN_TIME=s] [BUDGET=s] \
 #     [BASE=<source tree>] [AB_ROUNDS=2] [TARGETS="<cmake targets>"] bench/run_device.sh [stage...]
 #       stages: build test ab tiles sanitize bench peer fma spsa e2e reconstruct tolerance accuracy
-#       (default: all but ab and tiles; bench runs the tile sweep among the rest)
+#       design (default: all but ab, tiles and design; bench runs the tile sweep among the rest)
+# design: caustic_design_bench (a generated letter, docs/benchmarks.md "Design time against
+# size") at DESIGN_SIZES (grid:receiver pairs) on the GPU and at DESIGN_CPU_SIZES on the host's
+# CPU, then the smooth water reconstruction on both; with BASE (built by ab) the same on it.
 # ab: BASE (another checkout, e.g. `git archive <commit> | tar -x -C .devwork/base`) is built
 # beside build/ and the two are timed alternately (caustic bench, the device SPSA loop), so
 # that a change is judged against its base on the same card in the same call.
@@ -48,7 +51,7 @@ command -v ninja >/dev/null && GEN=(-G Ninja)
 BASE=${BASE:-}
 if has ab && [ -n "$BASE" ]; then  # the base builds while build/ does
   (cd "$BASE" && cmake -S . -B build "${GEN[@]}" "${CONFIG[@]}" >"$LOG/build_base.txt" 2>&1 &&
-   cmake --build build -j"$((JOBS / 2))" --target caustic caustic_spsa_bench \
+   cmake --build build -j"$((JOBS / 2))" --target ${BASE_TARGETS:-caustic caustic_spsa_bench} \
      >>"$LOG/build_base.txt" 2>&1) &
   BASE_PID=$!
 fi
@@ -57,7 +60,7 @@ if has build; then
   if cmake -S . -B build "${GEN[@]}" "${CONFIG[@]}" >"$LOG/build.txt" 2>&1 &&
      cmake --build build -j"$JOBS" --target ${TARGETS:-caustic caustic_cuda_tests \
        caustic_backend_tests caustic_bench caustic_spsa_bench caustic_reconstruct \
-       caustic_bench_tolerance caustic_speed_accuracy} >>"$LOG/build.txt" 2>&1; then
+       caustic_bench_tolerance caustic_speed_accuracy caustic_design_bench} >>"$LOG/build.txt" 2>&1; then
     note "build: ok ($((SECONDS - t0)) s)"
   else
     note "build: FAILED"; tail -40 "$LOG/build.txt"; exit 1
@@ -92,6 +95,32 @@ if has ab && [ -n "$BASE" ]; then
   else
     note "ab: base build FAILED"; tail -20 "$LOG/build_base.txt" >>"$SUMMARY"
   fi
+fi
+
+if has design && ! late 60 design; then
+  for d in build ${BASE:+$BASE/build}; do
+    [ -x "$d/bin/caustic_design_bench" ] || { note "design: no $d/bin/caustic_design_bench"; continue; }
+    tag=new; [ "$d" != build ] && tag=base
+    sizes=${DESIGN_SIZES:-64:256 128:512 256:1024}
+    [ "$tag" = base ] && sizes=${DESIGN_BASE_SIZES:-$sizes}
+    for size in $sizes; do
+      for b in cuda cpu; do
+        if [ $b = cpu ] && [[ " ${DESIGN_CPU_SIZES:-64:256} " != *" $size "* ]]; then continue; fi
+        late 30 "design $tag $b $size" && continue
+        g=${size%:*}; r=${size#*:}
+        timeout "${DESIGN_TIMEOUT:-240}" "$d/bin/caustic_design_bench" --grid "$g" --receiver "$r" \
+          --backend $b --json "$LOG/design_${tag}_${b}_${g}_${r}.json" >"$LOG/design_${tag}_${b}_${g}_${r}.txt" 2>&1
+        note "design $tag $b: exit $? $(tail -1 "$LOG/design_${tag}_${b}_${g}_${r}.txt")"
+      done
+    done
+    for b in cuda cpu; do
+      late 20 "reconstruction $tag $b" && continue
+      timeout 120 "$d/bin/caustic_reconstruct" samples/reconstruction/smooth.json \
+        --truth samples/reconstruction/smooth_truth.json -o "$LOG/water_${tag}_$b" --backend $b \
+        >"$LOG/water_${tag}_$b.txt" 2>&1
+      note "water 12x12 $tag $b: exit $? $(tail -1 "$LOG/water_${tag}_$b.txt")"
+    done
+  done
 fi
 
 # The tile sweep of the water configuration: every tile size and window at each batch size,

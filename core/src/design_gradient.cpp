@@ -12,6 +12,7 @@
 #include "caustic/least_squares.h"
 #include "caustic/multires.h"
 #include "caustic/objective.h"
+#include "caustic/scope_seconds.h"
 #include "caustic/subspace.h"
 #include "design_methods.h"
 
@@ -125,11 +126,16 @@ void runGradientDesign(const Scene& scene, const Surface& initial, Renderer& ren
             return evaluations + fit.renders() + fit.derivativePasses() +
                    (sceneMse.evaluations() - sceneEvals0);
         };
+        double scoringSeconds = 0;  // the scene's own render of every step (sceneMse)
         OptimizerCallbacks cb;
         cb.cancelled = callbacks.cancelled;
         cb.progress = [&](const ProgressRecord& r0, const std::vector<double>& u) {
             const std::vector<double> hu = problem.heights(u.data());
-            const double mse = sceneMse.evaluate(hu);
+            double mse = 0;
+            {
+                ScopeSeconds t(scoringSeconds);
+                mse = sceneMse.evaluate(hu);
+            }
             if (mse < bestMse) {
                 bestMse = mse;
                 best = hu;
@@ -181,7 +187,20 @@ void runGradientDesign(const Scene& scene, const Surface& initial, Renderer& ren
         log["objective_end"] = res.bestMse;
         log["renders"] = fit.renders();
         log["derivative_passes"] = fit.derivativePasses();
-        log["seconds"] = elapsed() - t0;
+        const double seconds = elapsed() - t0;
+        log["seconds"] = seconds;
+        // Where the stage's seconds went; "optimizer": the rest (CG, trust region, line
+        // search, bookkeeping).
+        const ImageFit::Seconds& fs = fit.seconds();
+        log["seconds_split"] = {
+            {"render", fs.render},
+            {"derivative_passes", fs.derivatives},
+            {"blur", fs.blur},
+            {"subspace", problem.subspaceSeconds()},
+            {"scoring", scoringSeconds},
+            {"optimizer", std::max(0.0, seconds - fs.render - fs.derivatives - fs.blur -
+                                            problem.subspaceSeconds() - scoringSeconds)}};
+        log["residuals"] = fit.residualCount();
         log["stop_reason"] = res.stopReason;
         stageLog.push_back(log);
         evaluations = used();

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "caustic/error.h"
+#include "caustic/scope_seconds.h"
 
 namespace caustic {
 
@@ -46,6 +47,7 @@ int FitProblem::dimension() const {
 }
 
 std::vector<double> FitProblem::heights(const double* u) const {
+    ScopeSeconds t(subspaceSeconds_);
     std::vector<double> h(h0_.size());
     if (subspace_)
         subspace_->apply(u, h.data());
@@ -74,11 +76,14 @@ void FitProblem::values(const double* u, int batch, double* f) {
 void FitProblem::jacobianVector(const double* u, const double* v, double* out) {
     const std::vector<double> h = heights(u);
     scratch_.resize(h0_.size());
-    if (subspace_)
-        subspace_->apply(v, scratch_.data());
-    else
-        std::copy(v, v + h0_.size(), scratch_.begin());
-    keepMean(scratch_.data());
+    {
+        ScopeSeconds t(subspaceSeconds_);
+        if (subspace_)
+            subspace_->apply(v, scratch_.data());
+        else
+            std::copy(v, v + h0_.size(), scratch_.begin());
+        keepMean(scratch_.data());
+    }
     fit_.residualJacobianVector(h.data(), scratch_.data(), out);
 }
 
@@ -86,6 +91,7 @@ void FitProblem::jacobianTransposeVector(const double* u, const double* w, doubl
     const std::vector<double> h = heights(u);
     scratch_.resize(h0_.size());
     fit_.residualJacobianTransposeVector(h.data(), w, scratch_.data());
+    ScopeSeconds t(subspaceSeconds_);
     keepMeanTranspose(scratch_.data());
     if (subspace_)
         subspace_->applyTranspose(scratch_.data(), out);

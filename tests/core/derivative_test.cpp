@@ -272,11 +272,13 @@ double referenceFit(const Scene& scene, const SurfaceGrid& grid, const std::vect
                     const Image& target, double blurSigmaPx = 0) {
     std::vector<double> img = referenceImage(scene, grid, h);
     for (std::size_t k = 0; k < img.size(); ++k) img[k] -= target.pixels[k];
-    GaussianFilter(scene.receiver.width, scene.receiver.height, blurSigmaPx)
-        .apply(img.data(), img.data());
+    const GaussianFilter b(scene.receiver.width, scene.receiver.height, blurSigmaPx,
+                           GaussianFilter::comparisonStep(blurSigmaPx));
+    std::vector<double> r(b.outputCount());
+    b.apply(img.data(), r.data());
     double acc = 0;
-    for (double d : img) acc += d * d;
-    return acc / static_cast<double>(img.size());
+    for (double d : r) acc += d * d;
+    return acc / static_cast<double>(r.size());
 }
 
 class DerivativeCase : public ::testing::TestWithParam<Case> {};
@@ -448,6 +450,63 @@ TEST(Derivative, BlurredFitGradientMatchesCentralDifferences) {
                        referenceFit(scene, s.grid(), b, target, 3.0)) /
                       (2 * h);
     EXPECT_NEAR(dotProduct(g, v), fd, 1e-4 * std::fabs(fd));
+}
+
+TEST(Derivative, WideBlurFitGradientMatchesCentralDifferences) {
+    // A blur of 6 px compares every third pixel (D B): the gradient is J^T B D^T r.
+    const Scene scene = refractor(LightType::Point);
+    const Surface s = test::wavy(scene, 0.5, 6);
+    CpuRenderer r(scene, s.grid(), RenderSettings::fromScene(scene.render));
+    const Image caustic = r.render(s);
+    const Image target(caustic.width, caustic.height,
+                       0.5 * caustic.sum() / static_cast<double>(caustic.size()));
+    ImageFit fit(r, target, 6.0);
+    const int w = scene.receiver.width, h0 = scene.receiver.height;
+    EXPECT_EQ(fit.residualCount(), std::int64_t((w + 2) / 3) * ((h0 + 2) / 3));
+    const int p = fit.dimension();
+    std::vector<double> g(p);
+    fit.valueAndGradient(s.heightsMm().data(), g.data());
+    const std::vector<double> v = randomVector(p, 23);
+    std::vector<double> a = s.heightsMm(), b = s.heightsMm();
+    const double h = 1e-8;
+    for (int i = 0; i < p; ++i) {
+        a[i] += h * v[i];
+        b[i] -= h * v[i];
+    }
+    const double fd = (referenceFit(scene, s.grid(), a, target, 6.0) -
+                       referenceFit(scene, s.grid(), b, target, 6.0)) /
+                      (2 * h);
+    EXPECT_NEAR(dotProduct(g, v), fd, 1e-4 * std::fabs(fd));
+}
+
+TEST(Derivative, DecimatedBlurKeepsTheFullBlursValuesAndItsTransposeIsExact) {
+    const int w = 41, h = 29;  // neither a multiple of the step: the last samples are clamped
+    const double sigma = 8.5;
+    const int step = GaussianFilter::comparisonStep(sigma);
+    ASSERT_EQ(step, 4);
+    const GaussianFilter full(w, h, sigma), kept(w, h, sigma, step);
+    ASSERT_EQ(kept.outputWidth(), 11);
+    ASSERT_EQ(kept.outputHeight(), 8);
+    const std::vector<double> x = randomVector(w * h, 5);
+    std::vector<double> bx(w * h), dbx(kept.outputCount());
+    full.apply(x.data(), bx.data());
+    kept.apply(x.data(), dbx.data());
+    // D B x holds B x at the pixels s*i + s/2 (the last column and row clamped), to the bit:
+    // the same sums in the same order.
+    for (int j = 0; j < kept.outputHeight(); ++j)
+        for (int i = 0; i < kept.outputWidth(); ++i) {
+            const int px = std::min(step * i + step / 2, w - 1);
+            const int py = std::min(step * j + step / 2, h - 1);
+            EXPECT_EQ(dbx[std::size_t(j) * kept.outputWidth() + i], bx[std::size_t(py) * w + px]);
+        }
+    // <D B x, y> = <x, (D B)^T y>: what lets the adjoint pass scatter the residual back.
+    const std::vector<double> y = randomVector(kept.outputCount(), 6);
+    std::vector<double> ty(w * h);
+    kept.applyTranspose(y.data(), ty.data());
+    EXPECT_NEAR(dotProduct(dbx, y), dotProduct(x, ty), 1e-12 * std::fabs(dotProduct(dbx, y)));
+    // Below sigma 4 nothing is left out.
+    EXPECT_EQ(GaussianFilter::comparisonStep(3.9), 1);
+    EXPECT_EQ(GaussianFilter::comparisonStep(0), 1);
 }
 
 TEST(Derivative, GaussianFilterIsSymmetric) {

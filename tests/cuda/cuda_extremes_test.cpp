@@ -5,12 +5,16 @@
 #include <cuda_runtime.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include "caustic/cpu_renderer.h"
 #include "caustic/cuda_device.h"
 #include "caustic/cuda_renderer.h"
+#include "caustic/flux.h"
+#include "caustic/flux_quantum.h"
 #include "cuda_test_util.h"
 #include "test_scenes.h"
 
@@ -19,6 +23,46 @@ namespace {
 
 using caustic::test::wavy;
 
+// The most the GPU's image can differ in flux (W) from the exact sum of the very splats the
+// CPU adds, by flux_quantum.h's rule: every splat is rounded to the nearest unit of its patch,
+// 2^-e W, e from the patch's sample-flux bound (patchQuantum), or of the image where the
+// bound is infinite; at most half a unit each, N samples per patch, 4 splats per bilinear
+// sample. The bound is loose where a patch's bound is far above its samples' flux (grazing
+// light: the bound takes the steepest normal the control differences allow).
+template <LightType L, MaterialType M>
+double countRoundingBoundW(const Scene& scene, const Surface& s, const RenderSettings& rs) {
+    const SurfaceGrid& g = s.grid();
+    const int n = rs.samplesPerPatch;
+    const TraceParams p = makeTraceParams(scene, g, n);
+    const int G = globalFluxExponent(referenceFluxW(scene, g));
+    const int maxShift = maxPatchShift(g.patchCount());
+    const int splats = rs.splat == SplatKind::Bilinear ? 4 : 1;
+    const std::vector<float> h(s.heightsMm().begin(), s.heightsMm().end());
+    double total = 0;
+    for (int pj = 0; pj < g.spansY(); ++pj)
+        for (int pi = 0; pi < g.spansX(); ++pi) {
+            const float bound = sampleFluxBoundW<L, M>(p, h.data() + pj * g.nx + pi, g.nx, pi, pj);
+            const FluxQuantum q = patchQuantum(bound, n, G, maxShift);
+            total += double(n) * splats * 0.5 * std::ldexp(1.0, -q.exponent);
+        }
+    return total;
+}
+
+double countRoundingBoundW(const Scene& scene, const Surface& s, const RenderSettings& rs) {
+    const bool point = scene.light.type == LightType::Point;
+    const bool mirror = scene.material.type == MaterialType::Reflective;
+    if (point)
+        return mirror
+                   ? countRoundingBoundW<LightType::Point, MaterialType::Reflective>(scene, s, rs)
+                   : countRoundingBoundW<LightType::Point, MaterialType::Refractive>(scene, s, rs);
+    return mirror
+               ? countRoundingBoundW<LightType::Directional, MaterialType::Reflective>(scene, s, rs)
+               : countRoundingBoundW<LightType::Directional, MaterialType::Refractive>(scene, s,
+                                                                                       rs);
+}
+
+// CPU == GPU to `tol` in flux and relative L2, or to the counts' rounding bound where that is
+// larger (countRoundingBoundW: the renderer's documented error, not a difference).
 void expectParity(const Scene& scene, const Surface& s, double tol) {
     RenderSettings rs = RenderSettings::fromScene(scene.render);
     CpuRenderer cpu(scene, s.grid(), rs);
@@ -34,8 +78,17 @@ void expectParity(const Scene& scene, const Surface& s, double tol) {
         sb += b[i];
     }
     ASSERT_GT(sa, 0.0);
-    EXPECT_NEAR(sb / sa, 1.0, tol);
-    EXPECT_LE(test::relativeL2(b, a), tol);
+    // In the images' units (W/mm^2 per pixel); |e|_2 <= |e|_1 <= the flux bound.
+    const double roundingIrr = countRoundingBoundW(scene, s, rs) / scene.receiver.pixelAreaMm2();
+    double normA = 0;
+    for (double v : a) normA += v * v;
+    normA = std::sqrt(normA);
+    const double fluxTol = std::max(tol, roundingIrr / sa);
+    const double l2Tol = std::max(tol, roundingIrr / normA);
+    std::printf("parity: flux ratio %.9f (allowed +-%.3g), relative L2 %.3g (allowed %.3g)\n",
+                sb / sa, fluxTol, test::relativeL2(b, a), l2Tol);
+    EXPECT_NEAR(sb / sa, 1.0, fluxTol);
+    EXPECT_LE(test::relativeL2(b, a), l2Tol);
 }
 
 TEST(CudaExtremes, FarPointLightKeepsItsFlux) {

@@ -1,6 +1,7 @@
 // Pixel operations on receiver images that the objective and the reports share.
 #pragma once
 
+#include <cstdint>
 #include <vector>
 
 #include "caustic/image.h"
@@ -24,18 +25,40 @@ double relativeRmsDifference(const Image& a, const Image& target, double blurPx)
 // blurred images: separable, kernel cut at 4 sigma, zero outside the image and not
 // renormalised at the borders, so that it is symmetric (its transpose is itself: the adjoint
 // of a blurred residual is the blurred adjoint). sigma 0: the identity.
+//
+// With step s > 1 the blurred image is kept only every s pixels along each axis (D B: the
+// pixels s*i + s/2, the last row and column clamped to the image): a blur wide against s
+// leaves nothing between those samples that they miss, so an objective compares the same
+// images on s^2 times fewer values, at a cost that does not grow with sigma
+// (comparisonStep). Rows run in parallel; every value is summed in one fixed order, so the
+// result does not depend on the thread count.
 class GaussianFilter {
   public:
-    GaussianFilter(int width, int height, double sigmaPx);
+    GaussianFilter(int width, int height, double sigmaPx, int step = 1);
+    // The step that keeps a sigma-pixel blur's information: floor(sigma / 2), at least 1.
+    // Its samples alias by exp(-2 pi^2) ~ 3e-9 of the amplitude at their Nyquist frequency.
+    static int comparisonStep(double sigmaPx);
+
     double sigmaPx() const { return sigma_; }
-    bool identity() const { return kernel_.size() <= 1; }
-    // out = B in (width*height values each; in and out may be the same buffer).
+    int step() const { return step_; }
+    bool identity() const { return kernel_.size() <= 1 && step_ == 1; }
+    int outputWidth() const { return static_cast<int>(xs_.size()); }
+    int outputHeight() const { return static_cast<int>(ys_.size()); }
+    std::int64_t outputCount() const { return std::int64_t(xs_.size()) * std::int64_t(ys_.size()); }
+
+    // out = D B in: width*height values in, outputCount() out (row-major, x fastest). In and
+    // out may be the same buffer when step is 1.
     void apply(const double* in, double* out) const;
+    // out = (D B)^T in = B D^T in: outputCount() values in, width*height out (different
+    // buffers unless step is 1). With step 1, the same as apply.
+    void applyTranspose(const double* in, double* out) const;
 
   private:
     int width_, height_;
     double sigma_;
+    int step_;
     std::vector<double> kernel_;  // 2r+1 weights summing to 1
+    std::vector<int> xs_, ys_;    // the pixel columns and rows that D keeps
     mutable std::vector<double> scratch_;
 };
 

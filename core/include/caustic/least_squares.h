@@ -49,6 +49,8 @@ class FitProblem final : public LeastSquaresProblem {
     // h0 + Q u.
     std::vector<double> heights(const double* u) const;
     ImageFit& fit() { return fit_; }
+    // Wall seconds spent so far mapping between u and heights (the subspace's Q, Q^T, P).
+    double subspaceSeconds() const { return subspaceSeconds_; }
 
   private:
     ImageFit& fit_;
@@ -56,6 +58,7 @@ class FitProblem final : public LeastSquaresProblem {
     std::shared_ptr<const CoarseSubspace> subspace_;
     std::vector<double> meanWeights_;
     std::vector<double> scratch_;
+    mutable double subspaceSeconds_ = 0;
 
     void keepMean(double* d) const;           // d = P d
     void keepMeanTranspose(double* g) const;  // g = P^T g
