@@ -29,37 +29,58 @@ std::vector<double> CoarseSubspace::quasiInterpolant1d(int n, int m) {
     return q;
 }
 
+CoarseSubspace::Band CoarseSubspace::bandOf(const std::vector<double>& q, int n, int m) {
+    Band b{std::vector<int>(n, 0), std::vector<int>(n, -1), std::vector<int>(m, 0),
+           std::vector<int>(m, -1)};
+    for (int i = 0; i < n; ++i)
+        for (int a = 0; a < m; ++a) {
+            if (q[std::size_t(i) * m + a] == 0.0) continue;
+            if (b.rowHi[i] < 0) b.rowLo[i] = a;
+            b.rowHi[i] = a;
+            if (b.colHi[a] < 0) b.colLo[a] = i;
+            b.colHi[a] = i;
+        }
+    return b;
+}
+
 CoarseSubspace::CoarseSubspace(int nx, int ny, int mx, int my)
     : nx_(nx),
       ny_(ny),
       mx_(mx),
       my_(my),
       qx_(quasiInterpolant1d(nx, mx)),
-      qy_(quasiInterpolant1d(ny, my)) {}
+      qy_(quasiInterpolant1d(ny, my)),
+      bx_(bandOf(qx_, nx, mx)),
+      by_(bandOf(qy_, ny, my)) {}
 
 void CoarseSubspace::apply(const double* u, double* dh) const {
-    // T = U Qx^T (my x nx), then dh = Qy T (ny x nx).
+    // T = U Qx^T (my x nx), then dh = Qy T (ny x nx). Each sum runs over the band of its
+    // row or column only (a few entries): the products it leaves out are zeros, so the sums
+    // are those of the full products, in the same order.
     scratch_.assign(std::size_t(my_) * nx_, 0.0);
     for (int b = 0; b < my_; ++b)
         for (int i = 0; i < nx_; ++i) {
             double acc = 0;
-            for (int a = 0; a < mx_; ++a) acc += u[b * mx_ + a] * qx_[std::size_t(i) * mx_ + a];
+            for (int a = bx_.rowLo[i]; a <= bx_.rowHi[i]; ++a)
+                acc += u[b * mx_ + a] * qx_[std::size_t(i) * mx_ + a];
             scratch_[std::size_t(b) * nx_ + i] = acc;
         }
-    for (int j = 0; j < ny_; ++j)
-        for (int i = 0; i < nx_; ++i) {
-            double acc = 0;
-            for (int b = 0; b < my_; ++b)
-                acc += qy_[std::size_t(j) * my_ + b] * scratch_[std::size_t(b) * nx_ + i];
-            dh[std::size_t(j) * nx_ + i] = acc;
+    for (int j = 0; j < ny_; ++j) {
+        double* row = dh + std::size_t(j) * nx_;
+        for (int i = 0; i < nx_; ++i) row[i] = 0;
+        for (int b = by_.rowLo[j]; b <= by_.rowHi[j]; ++b) {
+            const double q = qy_[std::size_t(j) * my_ + b];
+            const double* t = scratch_.data() + std::size_t(b) * nx_;
+            for (int i = 0; i < nx_; ++i) row[i] += q * t[i];
         }
+    }
 }
 
 void CoarseSubspace::applyTranspose(const double* g, double* gu) const {
     // T = Qy^T G (my x nx), then gu = T Qx (my x mx).
     scratch_.assign(std::size_t(my_) * nx_, 0.0);
     for (int j = 0; j < ny_; ++j)
-        for (int b = 0; b < my_; ++b) {
+        for (int b = by_.rowLo[j]; b <= by_.rowHi[j]; ++b) {
             const double q = qy_[std::size_t(j) * my_ + b];
             if (q == 0.0) continue;
             for (int i = 0; i < nx_; ++i)
@@ -68,7 +89,7 @@ void CoarseSubspace::applyTranspose(const double* g, double* gu) const {
     for (int b = 0; b < my_; ++b)
         for (int a = 0; a < mx_; ++a) {
             double acc = 0;
-            for (int i = 0; i < nx_; ++i)
+            for (int i = bx_.colLo[a]; i <= bx_.colHi[a]; ++i)
                 acc += scratch_[std::size_t(b) * nx_ + i] * qx_[std::size_t(i) * mx_ + a];
             gu[b * mx_ + a] = acc;
         }

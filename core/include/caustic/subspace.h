@@ -8,8 +8,8 @@
 // the aperture as evaluate() does). The surface h0 + Q u is then the fine spline closest to
 // "h0 plus a coarse deformation": an optimizer in u moves whole regions at once and cannot fold
 // the caustic finer than the coarse pitch. Q is separable (Q = Qy (x) Qx, 1-D matrices of
-// fine x coarse entries), so applying it or its transpose costs a few products of small
-// matrices.
+// fine x coarse entries, each row and column a band of a few entries), so applying it or its
+// transpose costs a few operations per fine control height, whatever the coarse grid.
 #pragma once
 
 #include <vector>
@@ -36,8 +36,16 @@ class CoarseSubspace {
     static std::vector<double> quasiInterpolant1d(int n, int m);
 
   private:
+    // Where a 1-D operator's rows and columns are not zero: row i's entries lie in columns
+    // rowLo[i]..rowHi[i], column a's in rows colLo[a]..colHi[a] (empty: hi < lo).
+    struct Band {
+        std::vector<int> rowLo, rowHi, colLo, colHi;
+    };
+    static Band bandOf(const std::vector<double>& q, int n, int m);
+
     int nx_, ny_, mx_, my_;
     std::vector<double> qx_, qy_;  // nx x mx, ny x my, row-major
+    Band bx_, by_;
     mutable std::vector<double> scratch_;
 };
 
