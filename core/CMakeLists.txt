@@ -5,6 +5,7 @@ add_library(caustic_core
   src/scene.cpp
   src/scene_io.cpp
   src/file_util.cpp
+  src/npy.cpp
   src/json_file.cpp
   src/checkpoint.cpp
   src/evaluation_tape.cpp

@@ -17,6 +17,8 @@
 #include "caustic/exr_header.h"
 #include "caustic/file_util.h"
 #include "caustic/image_io.h"
+#include "caustic/npy.h"
+#include "npy_image.h"
 
 namespace caustic {
 
@@ -110,8 +112,8 @@ std::unique_ptr<OIIO::ImageInput> openChecked(const std::string& path, ImageHead
     const std::string format = sniffFormat(readFileHead(path, 16, "an image file"));
     if (format.empty())
         throw InputError(path, "",
-                         "cannot read the image: expected a PNG, JPEG, TIFF, OpenEXR, BMP, PNM "
-                         "or Radiance HDR file, got none of these");
+                         "cannot read the image: expected a PNG, JPEG, TIFF, OpenEXR, BMP, PNM, "
+                         "Radiance HDR or NumPy .npy file, got none of these");
     if (format == "openexr") {
         std::error_code ec;
         const std::uint64_t bytes = std::filesystem::file_size(path, ec);
@@ -161,12 +163,14 @@ bool imageIoAvailable() {
 }
 
 ImageHeader readImageHeader(const std::string& path) {
+    if (isNpy(readFileHead(path, 16, "an image file"))) return npyImageHeader(path);
     ImageHeader h;
     openChecked(path, &h)->close();
     return h;
 }
 
 LinearImage readImageLuminance(const std::string& path, ImageEncoding encoding) {
+    if (isNpy(readFileHead(path, 16, "an image file"))) return readNpyLuminance(path, encoding);
     ImageHeader header;
     auto in = openChecked(path, &header);
     const OIIO::ImageSpec& spec = in->spec();

@@ -1,6 +1,7 @@
 #include "caustic/target_io.h"
 
 #include <algorithm>
+#include <string>
 
 #include "caustic/error.h"
 #include "caustic/image_io.h"
@@ -33,6 +34,15 @@ LoadedTarget loadTarget(const Scene& scene) {
     if (!(img.sum() > 0))
         throw InputError(scene.path, "/target/image",
                          "expected an image with some light in it, got an all-black image: " +
+                             scene.target.imagePath);
+    if (!imageIoAvailable() &&
+        (img.width != scene.receiver.width || img.height != scene.receiver.height))
+        throw InputError(scene.path, "/target/image",
+                         "expected an image of the receiver's " +
+                             std::to_string(scene.receiver.width) + " x " +
+                             std::to_string(scene.receiver.height) +
+                             " pixels (a build without OpenImageIO does not resample), got " +
+                             std::to_string(img.width) + " x " + std::to_string(img.height) + ": " +
                              scene.target.imagePath);
     img = resampleImage(img, scene.receiver.width, scene.receiver.height);
     // The resampling filter rings around sharp edges (a single bright pixel: -1e-8 of its

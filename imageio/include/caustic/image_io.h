@@ -1,28 +1,30 @@
 // Image files through OpenImageIO: targets in (PNG, JPEG, TIFF, OpenEXR, BMP, PNM or
 // Radiance HDR, told by their first bytes, not their name; 8-bit, 16-bit or float; grey or
 // RGB, alpha ignored), results out as linear EXR and viewable PNG. Every write is atomic
-// (file_util.h). Without OpenImageIO the library still links and each call raises
-// InputError saying so.
+// (file_util.h). NumPy .npy files (core's npy.h: 2-D float32 or float64) are read in every
+// build, also told by their first bytes. Without OpenImageIO the library still links, reads
+// .npy files, and every other call raises InputError saying so (resampleImage: unless the
+// size is already the one asked for).
 #pragma once
 
 #include <string>
 
 #include "caustic/image.h"
 #include "caustic/image_encoding.h"
+#include "caustic/image_limits.h"
 
 namespace caustic {
 
 bool imageIoAvailable();
 
-// The largest image read: 65536 pixels a side and 2^26 pixels (8192 x 8192) in all, the
-// largest receiver. A header that claims more is refused before any pixel memory exists.
-inline constexpr int kMaxImageSidePx = 65536;
-inline constexpr long long kMaxImagePixels = 1ll << 26;
+// The largest image read is kMaxImageSidePx a side and kMaxImagePixels in all
+// (image_limits.h), with at most kMaxImageChannels channels.
 inline constexpr int kMaxImageChannels = 64;
 
 // What a file's header says, read without decoding a pixel.
 struct ImageHeader {
-    std::string format;  // OpenImageIO's name: "png", "jpeg", "tiff", "openexr", "bmp", ...
+    std::string format;  // OpenImageIO's name: "png", "jpeg", "tiff", "openexr", "bmp", ...;
+                         // "npy" for a NumPy array
     int width = 0, height = 0, channels = 0;
 };
 

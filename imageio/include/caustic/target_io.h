@@ -1,6 +1,7 @@
 // The scene's target image, ready for the objective: read (image_io.h) in the encoding the
-// scene or the file's format says, resampled to the receiver's resolution, blurred by the
-// scene's blur_sigma. Values are relative (the objective rescales them to the flux the
+// scene or the file's format says, resampled to the receiver's resolution (a build without
+// OpenImageIO, which reads .npy targets only, needs that resolution), blurred by the scene's
+// blur_sigma. Values are relative (the objective rescales them to the flux the
 // surface delivers) unless the scene says "values": "irradiance" (W/mm^2 as decoded).
 #pragma once
 
