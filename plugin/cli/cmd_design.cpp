@@ -11,6 +11,7 @@
 #include "caustic/error.h"
 #include "caustic/file_util.h"
 #include "caustic/geometry_error.h"
+#include "caustic/image_io.h"
 #include "caustic/objective.h"
 #include "caustic/scene_io.h"
 #include "caustic/target_io.h"
@@ -229,10 +230,11 @@ void runDesignCommand(const DesignArgs& a) {
     if (!written.convergencePlot)
         std::fprintf(stderr, "caustic: warning: convergence plot not written (%s)\n",
                      written.plotOutput.substr(0, 200).c_str());
-    std::printf(
-        "wrote %s: surface.json, caustic.exr/.png, target.exr/.png, difference.exr/.png, "
-        "convergence.csv%s, summary.json, scene.json\n",
-        a.out.c_str(), written.convergencePlot ? ", convergence.png" : "");
+    std::printf("wrote %s: surface.json, %s, convergence.csv%s, summary.json, scene.json\n",
+                a.out.c_str(),
+                imageIoAvailable() ? "caustic.exr/.png, target.exr/.png, difference.exr/.png"
+                                   : "caustic.npy, target.npy, difference.npy",
+                written.convergencePlot ? ", convergence.png" : "");
 #if CAUSTIC_HAVE_CAD
     if (eo.any()) {
         checkExportableSurface(outcome.best, surfaceOut);

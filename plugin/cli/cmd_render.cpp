@@ -1,11 +1,14 @@
 // caustic render SCENE [--surface FILE] -o IMAGE
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
+#include <utility>
 
 #include "caustic/error.h"
 #include "caustic/file_util.h"
 #include "caustic/image_io.h"
+#include "caustic/npy.h"
 #include "cli_common.h"
 #include "commands.h"
 
@@ -19,9 +22,16 @@ struct RenderArgs {
 };
 
 void runRender(const RenderArgs& a) {
-    const auto [exrPath, pngPath] = exrAndPngPaths(a.output);
-    checkWritable(exrPath);
-    checkWritable(pngPath);
+    // IMAGE.npy: the irradiance as a NumPy array (every build); else the EXR and the PNG.
+    const bool npy = std::filesystem::path(a.output).extension() == ".npy";
+    if (!npy && !imageIoAvailable())
+        throw InputError(a.output, "",
+                         "expected an output ending in .npy: this build has no OpenImageIO "
+                         "to write EXR or PNG (configure with -DCAUSTIC_WITH_OPENIMAGEIO=ON)");
+    const auto [exrPath, pngPath] =
+        npy ? std::pair<std::string, std::string>{} : exrAndPngPaths(a.output);
+    checkWritable(npy ? a.output : exrPath);
+    if (!npy) checkWritable(pngPath);
     const SceneAndSurface in = loadSceneAndSurface(a.scene, a.surface);
     Scene scene;
     const RenderSettings settings = applyRenderFlags(in.loaded.scene, a.flags, &scene);
@@ -33,8 +43,13 @@ void runRender(const RenderArgs& a) {
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
-    writeExr(exrPath, img);
-    const double white = writeViewablePng(pngPath, img);
+    double white = 0;
+    if (npy) {
+        writeNpy(a.output, img);
+    } else {
+        writeExr(exrPath, img);
+        white = writeViewablePng(pngPath, img);
+    }
     const double fluxW = img.sum() * scene.receiver.pixelAreaMm2();
     std::printf("rendered %lld samples (%d patches x %d) in %.3f s on %s\n",
                 static_cast<long long>(renderer->samplesPerEvaluation()),
@@ -42,7 +57,9 @@ void runRender(const RenderArgs& a) {
                 renderer->name().c_str());
     std::printf("flux on the receiver: %.6g W; peak irradiance %.6g W/mm^2\n", fluxW,
                 *std::max_element(img.pixels.begin(), img.pixels.end()));
-    std::printf("wrote %s (linear irradiance, W/mm^2)\n", exrPath.c_str());
+    std::printf("wrote %s (linear irradiance, W/mm^2%s)\n",
+                npy ? a.output.c_str() : exrPath.c_str(), npy ? "; row 0 at +y" : "");
+    if (npy) return;
     // The PNG read back as a target (8-bit: sRGB) is irradiance / white, clipped at 1.
     std::printf(
         "wrote %s (viewable: 8-bit sRGB of irradiance / %.6g W/mm^2, the 99.9th "
@@ -60,7 +77,8 @@ void addRenderCommand(CLI::App& app) {
     cmd->add_option("--surface", args->surface,
                     "surface file (default: the scene's initial surface)");
     cmd->add_option("-o,--output", args->output,
-                    "output image: IMAGE.exr and IMAGE.png are written")
+                    "output image: IMAGE.exr and IMAGE.png are written, or IMAGE.npy (a NumPy "
+                    "array, the one format of a build without OpenImageIO)")
         ->required();
     addRenderFlags(cmd, &args->flags);
     cmd->callback([args] { runRender(*args); });

@@ -12,6 +12,7 @@
 #include <string>
 
 #include "caustic/image_io.h"
+#include "caustic/npy.h"
 #include "command.h"
 
 namespace {
@@ -63,6 +64,67 @@ TEST_F(Cli, InfoReportsTheFluxBudget) {
     const double analytic = j["flux"]["through_aperture_analytic_w"];
     EXPECT_NEAR(j["flux"]["through_aperture_w"].get<double>() / analytic, 1.0, 1e-3);
     EXPECT_NEAR(j["flux"]["on_receiver_w"].get<double>() / analytic, 1.0, 1e-3);
+}
+
+TEST_F(Cli, InfoReadsAnNpyTargetInEveryBuild) {
+    // NumPy arrays are targets with or without OpenImageIO (the GPU machine has none).
+    caustic::Image target(128, 128, 0.0);
+    for (int r = 40; r < 90; ++r)
+        for (int c = 30; c < 60; ++c) target.at(c, r) = 1.0;
+    caustic::writeNpy((dir_ / "target.npy").string(), target);
+    json j = water();
+    j["target"] = {{"image", "target.npy"}, {"blur_sigma", 1.0}};
+    const fs::path scene = writeScene(j);
+    Result r = run("info " + scene.string() + " --json", dir_);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const json info = json::parse(r.out);
+    EXPECT_EQ(info["target"]["sample_format"], "64-bit float");
+    EXPECT_EQ(info["target"]["encoding"], "linear");
+    EXPECT_EQ(info["target"]["resampled_to"], json::array({128, 128}));
+    // A bad array is one line naming the scene, the key and the file.
+    std::ofstream(dir_ / "target.npy", std::ios::trunc) << "\x93NUMPY\x01";
+    r = run("info " + scene.string(), dir_);
+    EXPECT_EQ(r.code, 2);
+    EXPECT_EQ(r.err.find('\n'), r.err.size() - 1) << r.err;
+    EXPECT_NE(r.err.find("/target/image"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("target.npy"), std::string::npos) << r.err;
+}
+
+TEST_F(Cli, RenderAndDesignWithNpyFilesInEveryBuild) {
+    // `render -o X.npy` writes the irradiance as a NumPy array, which is then a design's
+    // target; the design folder holds EXR and PNG images, or .npy arrays in a build without
+    // OpenImageIO, and its own scene reads its target back either way.
+    const fs::path base = fs::path(CAUSTIC_SOURCE_DIR) / "tests" / "corpus" / "base" / "design";
+    Result r =
+        run("render " + (base / "scene.json").string() + " -o " + (dir_ / "t.npy").string(), dir_);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const caustic::Image t = caustic::readNpy((dir_ / "t.npy").string());
+    EXPECT_EQ(t.width, 16);
+    EXPECT_EQ(t.height, 16);
+    EXPECT_GT(t.sum(), 0.0);
+    json s = json::parse(slurp(base / "scene.json"));
+    s["surface"]["init"] = {{"type", "plane"}, {"z", 0}};
+    s["target"] = {{"image", "t.npy"}, {"values", "irradiance"}};
+    const fs::path scene = writeScene(s);
+    r = run("design " + scene.string() + " -o " + (dir_ / "d").string() + " --quiet", dir_);
+    ASSERT_TRUE(r.code == 0 || r.code == 3) << r.err;  // 3: written, without improvement
+    const bool oiio = caustic::imageIoAvailable();
+    for (const char* f : {"caustic", "target", "difference"}) {
+        EXPECT_EQ(fs::exists(dir_ / "d" / (std::string(f) + ".npy")), !oiio) << f;
+        EXPECT_EQ(fs::exists(dir_ / "d" / (std::string(f) + ".exr")), oiio) << f;
+    }
+    const json folderScene = json::parse(slurp(dir_ / "d" / "scene.json"));
+    EXPECT_EQ(folderScene["target"]["image"], oiio ? "target.exr" : "target.npy");
+    r = run("info " + (dir_ / "d" / "scene.json").string() + " --json", dir_);
+    ASSERT_EQ(r.code, 0) << r.err;
+    if (!oiio) {
+        EXPECT_TRUE(caustic::readNpy((dir_ / "d" / "target.npy").string()).pixels == t.pixels);
+        // Without OpenImageIO an EXR output is refused before anything is rendered.
+        r = run("render " + scene.string() + " -o " + (dir_ / "c.exr").string(), dir_);
+        EXPECT_EQ(r.code, 2);
+        EXPECT_NE(r.err.find("expected an output ending in .npy"), std::string::npos) << r.err;
+        EXPECT_FALSE(fs::exists(dir_ / "c.exr"));
+    }
 }
 
 TEST_F(Cli, InfoSaysWhatIsModelled) {

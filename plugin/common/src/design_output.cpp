@@ -10,6 +10,7 @@
 #include "caustic/file_util.h"
 #include "caustic/image_io.h"
 #include "caustic/image_ops.h"
+#include "caustic/npy.h"
 #include "caustic/python_runner.h"
 #include "caustic/scene_io.h"
 
@@ -36,8 +37,11 @@ nlohmann::json selfContainedScene(const nlohmann::json& raw, const Scene& scene,
     // The optimizer as it ran: the method auto chose, named, with that method's settings.
     // target.exr holds W/mm^2 as the objective used them: a rerun takes them as they are.
     // (A float EXR is linear by the format rule; the encoding is written out all the same, so
-    // that the folder does not depend on the rule.)
-    j["target"] = {{"image", "target.exr"}, {"values", "irradiance"}, {"encoding", "linear"}};
+    // that the folder does not depend on the rule.) A build without OpenImageIO writes
+    // target.npy instead.
+    j["target"] = {{"image", imageIoAvailable() ? "target.exr" : "target.npy"},
+                   {"values", "irradiance"},
+                   {"encoding", "linear"}};
     j["render"] = {{"samples_per_patch", rs.samplesPerPatch},
                    {"splat", splatName(rs.splat)},
                    {"sampler", samplerName(rs.sampler.kind)},
@@ -57,9 +61,9 @@ nlohmann::json selfContainedScene(const nlohmann::json& raw, const Scene& scene,
 
 const std::vector<std::string>& designFolderFiles() {
     static const std::vector<std::string> files = {
-        "surface.json",    "caustic.exr",    "caustic.png",    "target.exr",
-        "target.png",      "difference.exr", "difference.png", "convergence.csv",
-        "convergence.png", "summary.json",   "scene.json"};
+        "surface.json",   "caustic.exr",    "caustic.png",     "target.exr",      "target.png",
+        "difference.exr", "difference.png", "convergence.csv", "convergence.png", "summary.json",
+        "scene.json",     "caustic.npy",    "target.npy",      "difference.npy"};
     return files;
 }
 
@@ -131,12 +135,18 @@ DesignFolderWritten writeDesignFolder(const std::string& folder, const DesignFol
     for (double v : outcome.target.pixels) white = std::max(white, v);
     for (double v : caustic.pixels) white = std::max(white, v);
     saveSurface(outcome.best, (dir / "surface.json").string());
-    writeExr((dir / "caustic.exr").string(), caustic);
-    writeViewablePng((dir / "caustic.png").string(), caustic, white);
-    writeExr((dir / "target.exr").string(), outcome.target);
-    writeViewablePng((dir / "target.png").string(), outcome.target, white);
-    writeExr((dir / "difference.exr").string(), diff);
-    writeDifferencePng((dir / "difference.png").string(), diff, white);
+    if (imageIoAvailable()) {
+        writeExr((dir / "caustic.exr").string(), caustic);
+        writeViewablePng((dir / "caustic.png").string(), caustic, white);
+        writeExr((dir / "target.exr").string(), outcome.target);
+        writeViewablePng((dir / "target.png").string(), outcome.target, white);
+        writeExr((dir / "difference.exr").string(), diff);
+        writeDifferencePng((dir / "difference.png").string(), diff, white);
+    } else {  // the same values as NumPy arrays, the one image format of such a build
+        writeNpy((dir / "caustic.npy").string(), caustic);
+        writeNpy((dir / "target.npy").string(), outcome.target);
+        writeNpy((dir / "difference.npy").string(), diff);
+    }
     writeFileAtomic((dir / "convergence.csv").string(), csv);
     writeFileAtomic(
         (dir / "scene.json").string(),
