@@ -74,7 +74,7 @@ std::pair<std::string, std::string> exrAndPngPaths(const std::string& path) {
     if (ext != ".exr" && ext != ".png")
         throw InputError(path, "",
                          "expected an output image ending in .exr or .png "
-                         "(both are written: linear EXR and a viewable PNG)");
+                         "(both are written: linear EXR and a viewable PNG), or .npy");
     std::filesystem::path exr = p, png = p;
     exr.replace_extension(".exr");
     png.replace_extension(".png");

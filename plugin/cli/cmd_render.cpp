@@ -24,10 +24,6 @@ struct RenderArgs {
 void runRender(const RenderArgs& a) {
     // IMAGE.npy: the irradiance as a NumPy array (every build); else the EXR and the PNG.
     const bool npy = std::filesystem::path(a.output).extension() == ".npy";
-    if (!npy && !imageIoAvailable())
-        throw InputError(a.output, "",
-                         "expected an output ending in .npy: this build has no OpenImageIO "
-                         "to write EXR or PNG (configure with -DCAUSTIC_WITH_OPENIMAGEIO=ON)");
     const auto [exrPath, pngPath] =
         npy ? std::pair<std::string, std::string>{} : exrAndPngPaths(a.output);
     checkWritable(npy ? a.output : exrPath);
@@ -35,6 +31,11 @@ void runRender(const RenderArgs& a) {
     const SceneAndSurface in = loadSceneAndSurface(a.scene, a.surface);
     Scene scene;
     const RenderSettings settings = applyRenderFlags(in.loaded.scene, a.flags, &scene);
+    // (After the inputs, whose errors come first; before the render.)
+    if (!npy && !imageIoAvailable())
+        throw InputError(a.output, "",
+                         "expected an output ending in .npy: this build has no OpenImageIO "
+                         "to write EXR or PNG (configure with -DCAUSTIC_WITH_OPENIMAGEIO=ON)");
     auto renderer = makeRenderer(scene, in.surface.grid(), settings, a.flags);
 
     const auto t0 = std::chrono::steady_clock::now();
