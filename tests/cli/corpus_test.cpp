@@ -108,6 +108,17 @@ class Corpus : public ::testing::TestWithParam<Case> {
         return work_ / "scene.json";
     }
 
+    // A copy of the base design folder whose scene's target is `image`.
+    fs::path designWithTarget(const fs::path& image) {
+        const fs::path d = work_ / "design";
+        fs::create_directories(d);
+        for (const char* f : {"surface.json", "summary.json"}) fs::copy_file(kBase / f, d / f);
+        json s = json::parse(slurp(kBase / "scene.json"));
+        s["target"]["image"] = image.string();
+        std::ofstream(d / "scene.json") << s.dump(1);
+        return d;
+    }
+
     // The commands that read this case, as the user would type them.
     std::vector<std::string> commands(const Case& c) {
         const fs::path out = work_ / "out";
@@ -126,7 +137,9 @@ class Corpus : public ::testing::TestWithParam<Case> {
                             q(out / "p.stl"));
         } else if (kind == "image") {
             const fs::path scene = sceneWithTarget(c.path);
-            v = {"info " + q(scene), "design " + q(scene) + " -o " + q(out / "d") + " --quiet"};
+            v = {"info " + q(scene), "design " + q(scene) + " -o " + q(out / "d") + " --quiet",
+                 "tolerance " + q(designWithTarget(c.path)) + " -o " + q(out / "t") +
+                     " --no-progress"};
         } else if (kind == "design") {
             v = {"tolerance " + q(c.path) + " -o " + q(out / "t") + " --no-progress"};
         } else if (kind == "checkpoint") {

@@ -2,6 +2,7 @@
 """Writes the corpus of bad inputs (tests/corpus/README.md) from a working `caustic`.
 
     tests/corpus/make_corpus.py build/bin/caustic
+    tests/corpus/make_corpus.py --npy          # only the .npy targets (no caustic needed)
 
 Every file it writes is committed; run it again only to add cases (it is deterministic but
 for the checkpoints, whose trial counts depend on when the interrupted run was stopped).
@@ -243,6 +244,65 @@ def images(caustic, work):
         write("image/" + name, data)
 
 
+def npy(header, data, version=1):
+    """An .npy file: the magic, `version`.0, the header text padded as NumPy pads it, data."""
+    pre = 10 if version == 1 else 12
+    header = header.encode()
+    pad = (pre + len(header) + 1 + 63) // 64 * 64 - pre - len(header) - 1
+    header += b" " * pad + b"\n"
+    size = struct.pack("<H" if version == 1 else "<I", len(header))
+    return b"\x93NUMPY" + bytes([version, 0]) + size + header + data
+
+
+def npy_dict(descr="<f8", fortran="False", shape="(16, 16)"):
+    return "{'descr': '%s', 'fortran_order': %s, 'shape': %s, }" % (descr, fortran, shape)
+
+
+def npy_images():
+    """NumPy .npy targets that a scene's target.image refuses (every build reads .npy)."""
+    values = [0.5 + ((x * 7 + y * 3) % 11) / 11 for y in range(16) for x in range(16)]
+    f8 = struct.pack("<256d", *values)
+    good = npy(npy_dict(), f8)
+    nan = struct.pack("<256d", *(values[:37] + [float("nan")] + values[38:]))
+    negative = struct.pack("<256d", *(values[:100] + [-0.25] + values[101:]))
+    wrong_magic = b"\x93NUMPZ" + good[6:]
+    huge_length = bytearray(npy(npy_dict(), f8, version=2))
+    huge_length[8:12] = struct.pack("<I", 0x7FFFFFF0)
+    cases = {
+        "npy_empty.npy": b"",
+        "npy_magic_only.npy": b"\x93NUMPY",
+        "npy_wrong_magic.npy": wrong_magic,
+        "npy_version_4.npy": good[:6] + b"\x04\x00" + good[8:],
+        "npy_header_claims_2gib.npy": bytes(huge_length),
+        "npy_header_cut.npy": good[:40],
+        "npy_header_a_list.npy": npy("[16, 16]", f8),
+        "npy_header_garbage.npy": npy("{'descr': <f8, 'shape': (16, 16)}", f8),
+        "npy_header_unclosed.npy": npy("{'descr': '<f8', 'fortran_order': False, 'shape': (16, 16)", f8),
+        "npy_header_deep.npy": npy("(" * 5000 + ")" * 5000, f8),
+        "npy_missing_shape.npy": npy("{'descr': '<f8', 'fortran_order': False}", f8),
+        "npy_unknown_key.npy": npy("{'descr': '<f8', 'fortran_order': False, 'shape': (16, 16), 'x': 1}", f8),
+        "npy_big_endian.npy": npy(npy_dict(">f8"), struct.pack(">256d", *values)),
+        "npy_int.npy": npy(npy_dict("<i8"), struct.pack("<256q", *range(256))),
+        "npy_uint8.npy": npy(npy_dict("|u1"), bytes(range(256))),
+        "npy_complex.npy": npy(npy_dict("<c16", shape="(8, 16)"), f8),
+        "npy_object.npy": npy(npy_dict("|O"), f8),
+        "npy_structured.npy": npy("{'descr': [('r', '<f8')], 'fortran_order': False, 'shape': (16, 16)}", f8),
+        "npy_1d.npy": npy(npy_dict(shape="(256,)"), f8),
+        "npy_3d.npy": npy(npy_dict(shape="(16, 16, 1)"), f8),
+        "npy_zero_rows.npy": npy(npy_dict(shape="(0, 16)"), b""),
+        "npy_huge_shape.npy": npy(npy_dict(shape="(100000, 100000)"), f8),
+        "npy_many_pixels.npy": npy(npy_dict("<f4", shape="(16384, 8192)"), f8),
+        "npy_truncated.npy": good[: len(good) - 100],
+        "npy_trailing_bytes.npy": good + b"\0" * 8,
+        "npy_shape_mismatch.npy": npy(npy_dict(shape="(16, 17)"), f8),
+        "npy_nan.npy": npy(npy_dict(), nan),
+        "npy_negative.npy": npy(npy_dict(), negative),
+        "npy_all_zero.npy": npy(npy_dict(), bytes(8 * 256)),
+    }
+    for name, data in cases.items():
+        write("image/" + name, data)
+
+
 def run(args, **kw):
     r = subprocess.run(args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, **kw)
     if r.returncode != 0:
@@ -393,6 +453,9 @@ def checkpoints(caustic, work):
 def main():
     if len(sys.argv) != 2:
         sys.exit(__doc__)
+    if sys.argv[1] == "--npy":
+        npy_images()
+        return
     caustic = os.path.abspath(sys.argv[1])
     work = os.path.join("/tmp", "caustic_make_corpus_%d" % os.getpid())
     os.makedirs(work)
@@ -401,6 +464,7 @@ def main():
         scenes(base_scene())
         surfaces()
         images(caustic, work)
+        npy_images()
         designs()
         ck = os.path.join(work, "checkpoints")
         os.makedirs(ck)

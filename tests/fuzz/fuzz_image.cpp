@@ -1,6 +1,7 @@
 // libFuzzer target: image files (image_io.h) as a scene's target is read: the header
 // (format told by the first bytes, sizes checked before any pixel memory), then for small
-// images the pixels. The bytes go to a file first, as the command reads them.
+// images the pixels. The bytes go to a file first, as the command reads them. NumPy .npy
+// files (npy.h) are among the formats; their header parser also gets the bytes in memory.
 #include <unistd.h>
 
 #include <cstddef>
@@ -11,6 +12,7 @@
 
 #include "caustic/error.h"
 #include "caustic/image_io.h"
+#include "caustic/npy.h"
 
 namespace {
 
@@ -28,6 +30,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (!f) std::abort();
     if (size > 0 && std::fwrite(data, 1, size, f) != size) std::abort();
     std::fclose(f);
+    try {
+        caustic::parseNpyHeader(std::string(reinterpret_cast<const char*>(data), size), size,
+                                "fuzz.npy");
+    } catch (const caustic::InputError&) {
+    }
     try {
         const caustic::ImageHeader h = caustic::readImageHeader(path);
         if (static_cast<long long>(h.width) * h.height <= 4096) caustic::readImageLuminance(path);
