@@ -57,7 +57,7 @@ if has build; then
   if cmake -S . -B build "${GEN[@]}" "${CONFIG[@]}" >"$LOG/build.txt" 2>&1 &&
      cmake --build build -j"$JOBS" --target ${TARGETS:-caustic caustic_cuda_tests \
        caustic_backend_tests caustic_bench caustic_spsa_bench caustic_reconstruct \
-       caustic_bench_tolerance caustic_speed_accuracy} >>"$LOG/build.txt" 2>&1; then
+       caustic_bench_tolerance caustic_speed_accuracy caustic_npy_tests} >>"$LOG/build.txt" 2>&1; then
     note "build: ok ($((SECONDS - t0)) s)"
   else
     note "build: FAILED"; tail -40 "$LOG/build.txt"; exit 1
@@ -66,7 +66,7 @@ if has build; then
 fi
 
 if has test; then
-  (cd build && ctest -j"$JOBS" --output-on-failure -R "CudaParity|CudaRenderer|CudaSpsa|CudaExtremes|CudaDerivative|Backend|FluxQuantum" \
+  (cd build && ctest -j"$JOBS" --output-on-failure -R "CudaParity|CudaRenderer|CudaSpsa|CudaExtremes|CudaDerivative|Backend|FluxQuantum|Npy\." \
      >"$LOG/ctest_cuda.txt" 2>&1)
   note "cuda tests: $(grep -E 'tests passed|tests failed' "$LOG/ctest_cuda.txt")"
   grep -E "Failed|\*\*\*" "$LOG/ctest_cuda.txt" | head -20 | tee -a "$SUMMARY"
