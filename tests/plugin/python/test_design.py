@@ -161,3 +161,12 @@ def test_a_refused_run_leaves_no_folder(design_scene, tmp_path):
     with pytest.raises(caustic.InputError):
         caustic.design(design_scene, tmp_path / "new/deeper", optimizer={"iteratons": 5})
     assert not (tmp_path / "new").exists()
+
+
+def test_a_relative_folder_is_made_with_its_missing_parents(design_scene, tmp_path, monkeypatch):
+    # As docs/python.md's example names it, from a working folder without out/.
+    monkeypatch.chdir(tmp_path)
+    r = caustic.design(design_scene, "out/design", optimizer={"iterations": 5})
+    assert set(os.listdir(tmp_path / "out/design")) == FOLDER_FILES
+    saved = caustic.load_surface(tmp_path / "out/design/surface.json")
+    np.testing.assert_array_equal(saved.heights, r.surface.heights)

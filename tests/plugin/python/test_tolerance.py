@@ -50,7 +50,19 @@ def test_same_report_as_the_command_line(design_dir, tmp_path):
 def test_cancel_raises_cancelled_and_bad_keywords_name_the_key(design_dir, tmp_path):
     with pytest.raises(caustic.Cancelled):
         caustic.tolerance(design_dir, tmp_path / "r", cancel=lambda: True, **SMALL)
-    assert not (tmp_path / "r/report.json").exists()
+    assert not (tmp_path / "r").exists()  # writes nothing, not even the folder
     with pytest.raises(caustic.InputError) as e:
         caustic.tolerance(design_dir, trials=-1)
     assert e.value.pointer == "trials"
+
+
+def test_a_report_folder_is_made_with_its_missing_parents(design_dir, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    report = caustic.tolerance(design_dir, "out/tolerance", **SMALL)
+    assert report == json.loads((tmp_path / "out/tolerance/report.json").read_text())
+
+
+def test_a_cancelled_study_leaves_no_new_parent_folders(design_dir, tmp_path):
+    with pytest.raises(caustic.Cancelled):
+        caustic.tolerance(design_dir, tmp_path / "new/report", cancel=lambda: True, **SMALL)
+    assert not (tmp_path / "new").exists()
