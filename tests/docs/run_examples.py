@@ -19,6 +19,8 @@ Directives:
                           (a later example runs it)
   replace "OLD" "NEW"     the test runs the block with OLD replaced by NEW; the prose beside
                           the block must say so (a shorter run of a long example)
+  exits N [N ...]         the exit codes that pass (default 0): for a command whose exit code
+                          is a verdict, such as a benchmark's pass or fail
   timeout S               seconds the block may take (default 600)
 
 The marked blocks of a file run in order in one fresh temporary working folder, in which
@@ -110,10 +112,12 @@ def parse_directives(text, path, line):
         name, args = words[0], words[1:]
         part = " ".join(words)
         ok = {"creates": len(args) >= 1, "prints": not args, "file": len(args) == 1,
-              "replace": len(args) == 2, "timeout": len(args) == 1 and args[0].isdigit()}
+              "replace": len(args) == 2, "timeout": len(args) == 1 and args[0].isdigit(),
+              "exits": len(args) >= 1 and all(a.isdigit() for a in args)}
         if name not in ok or not ok[name]:
             raise ValueError("%s:%d: expected a directive creates F..., prints, file NAME, "
-                             "replace \"OLD\" \"NEW\" or timeout S, got %s" % (path, line, part.strip()))
+                             "replace \"OLD\" \"NEW\", exits N... or timeout S, got %s"
+                             % (path, line, part.strip()))
         out.append((name, args))
     return out
 
@@ -178,7 +182,8 @@ def run_block(block, n, root, env):
         return "did not finish within %d s" % timeout
     out = p.stdout.decode("utf-8", "replace")
     sys.stdout.write(out)
-    if p.returncode != 0:
+    passing = [int(c) for c in opts["exits"][0]] if "exits" in opts else [0]
+    if p.returncode not in passing:
         return "exit code %d" % p.returncode
     for args in opts.get("creates", []):
         for name in args:

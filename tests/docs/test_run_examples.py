@@ -71,6 +71,13 @@ def test_a_not_run_marker_needs_a_reason_and_directives_are_checked(tmp_path):
     assert code == 1 and "writes x" in out
 
 
+def test_exits_names_the_codes_that_pass(tmp_path):
+    code, out = run(tmp_path, "<!-- example: exits 0 1 -->\n```sh\nexit 1\n```\n")
+    assert code == 0, out
+    code, out = run(tmp_path, "<!-- example: exits 0 1 -->\n```sh\nexit 2\n```\n")
+    assert code == 1 and "exit code 2" in out
+
+
 def test_creates_fails_for_a_missing_or_empty_file(tmp_path):
     code, out = run(tmp_path, "<!-- example: creates a.txt -->\n```sh\ntrue\n```\n")
     assert code == 1 and "a.txt was not written" in out
