@@ -24,8 +24,8 @@ Directives:
   timeout S               seconds the block may take (default 600)
 
 The marked blocks of a file run in order in one fresh temporary working folder, in which
-every top-level entry of the checkout (samples/, scripts/, bench/, ...) is a link, and build/
-a link to the build tree under test: paths read as from the checkout root, and whatever a
+every top-level entry git tracks in the checkout (samples/, scripts/, bench/, ...) is a link,
+and build/ a link to the build tree under test: paths read as from the checkout root, and whatever a
 block writes lands in the temporary folder. build/bin is first on PATH (the docs' `caustic`),
 HOME and TMPDIR are folders of the working folder. Shell blocks run in bash with -e and
 pipefail, Python blocks in /usr/bin/python3 with PYTHONPATH=build/python. An unmarked block,
@@ -39,6 +39,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import time
 
 RUN_LANGS = ("sh", "bash", "python")
 MARKER = re.compile(r"^\s*<!--\s*(example|not run)\s*(?::\s*(.*?))?\s*-->\s*$")
@@ -122,11 +123,22 @@ def parse_directives(text, path, line):
     return out
 
 
+def checkout_entries(source):
+    """The checkout's own top-level entries: those git tracks (not out/ or build/ that a run
+    left there, which a block must not write into), or every entry outside git."""
+    try:
+        files = subprocess.run(["git", "-C", source, "ls-files"], capture_output=True,
+                               text=True, check=True).stdout.split("\n")
+        entries = {f.split("/", 1)[0] for f in files if f}
+    except (OSError, subprocess.CalledProcessError):
+        entries = set(os.listdir(source))
+    return sorted(e for e in entries if e not in (".git", "build") and os.path.exists(
+        os.path.join(source, e)))
+
+
 def working_folder(root, source, build):
     """Links the checkout's top-level entries into `root`, build/ to the tree under test."""
-    for entry in sorted(os.listdir(source)):
-        if entry in (".git", "build") or entry.startswith("build-"):
-            continue
+    for entry in checkout_entries(source):
         os.symlink(os.path.join(source, entry), os.path.join(root, entry))
     os.symlink(build, os.path.join(root, "build"))
     for d in ("home", "tmp"):
@@ -174,6 +186,7 @@ def run_block(block, n, root, env):
     else:
         cmd = ["bash", "-e", "-o", "pipefail", "-x", script]
     print(text, end="", flush=True)
+    start = time.monotonic()
     try:
         p = subprocess.run(cmd, cwd=root, env=env, stdout=subprocess.PIPE,
                            stderr=subprocess.STDOUT, timeout=timeout)
@@ -182,6 +195,7 @@ def run_block(block, n, root, env):
         return "did not finish within %d s" % timeout
     out = p.stdout.decode("utf-8", "replace")
     sys.stdout.write(out)
+    print("(exit code %d after %.0f s)" % (p.returncode, time.monotonic() - start), flush=True)
     passing = [int(c) for c in opts["exits"][0]] if "exits" in opts else [0]
     if p.returncode not in passing:
         return "exit code %d" % p.returncode
