@@ -10,6 +10,10 @@ set(CAUSTIC_DOCS_RUNNER ${CMAKE_CURRENT_SOURCE_DIR}/run_examples.py)
 file(GLOB CAUSTIC_DOC_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/docs/*.md)
 foreach(doc ${PROJECT_SOURCE_DIR}/README.md ${CAUSTIC_DOC_FILES})
   get_filename_component(stem ${doc} NAME_WE)
+  if(stem STREQUAL "benchmarks" AND NOT CAUSTIC_BUILD_BENCHMARKS)
+    message(STATUS "caustic: Docs.benchmarks left out: CAUSTIC_BUILD_BENCHMARKS is OFF")
+    continue()
+  endif()
   add_test(NAME Docs.${stem}
     COMMAND ${Python3_EXECUTABLE} ${CAUSTIC_DOCS_RUNNER} ${doc}
             --source ${PROJECT_SOURCE_DIR} --build ${PROJECT_BINARY_DIR})
