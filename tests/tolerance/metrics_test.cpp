@@ -190,9 +190,12 @@ TEST(Spec, ParsesLimitsAndRejectsTheRest) {
     EXPECT_DOUBLE_EQ(b.limit, 0.8);
     EXPECT_TRUE(b.passes(0.81));
     EXPECT_FALSE(b.passes(0.79));
-    const Spec c = parseSpec("efficiency>0.5", "", "--spec");
-    EXPECT_FALSE(c.passes(0.5));
-    for (const char* bad : {"relrms=0.1", "colour<=1", "relrms<=", "relrms<=0.1x", "<=0.1"})
+    const Spec c = parseSpec("efficiency>=0.5", "", "--spec");
+    EXPECT_TRUE(c.passes(0.5));
+    EXPECT_FALSE(c.passes(0.49));
+    // Only the documented <= and >=: the strict forms are refused, not read as their neighbour.
+    for (const char* bad : {"relrms=0.1", "colour<=1", "relrms<=", "relrms<=0.1x", "<=0.1",
+                            "relrms<0.1", "efficiency>0.5", "relrms< =0.1", "relrms=<0.1"})
         EXPECT_THROW(parseSpec(bad, "", "--spec"), InputError) << bad;
 }
 

@@ -29,13 +29,9 @@ bool Spec::passes(double v) const {
     switch (op) {
         case Op::Le:
             return v <= limit;
-        case Op::Lt:
-            return v < limit;
         case Op::Ge:
-            return v >= limit;
-        case Op::Gt:
         default:
-            return v > limit;
+            return v >= limit;
     }
 }
 
@@ -46,16 +42,15 @@ Spec parseSpec(const std::string& text, const std::string& file, const std::stri
         "expected METRIC<=LIMIT or METRIC>=LIMIT (e.g. relrms<=0.1, ssim_target>=0.8) with "
         "METRIC one of: relrms, mse, psnr, ssim, centroid_shift (against the nominal), " +
         keys + "; got \"" + text + "\"";
+    // Only the documented <= and >=: a strict < or > would read the same on almost every
+    // trial and is refused rather than taken as its non-strict neighbour.
     const auto pos = text.find_first_of("<>");
-    if (pos == std::string::npos) throw InputError(file, pointer, expected);
+    if (pos == std::string::npos || pos + 1 >= text.size() || text[pos + 1] != '=')
+        throw InputError(file, pointer, expected);
     Spec s;
-    std::size_t after = pos + 1;
-    const bool eq = after < text.size() && text[after] == '=';
-    if (eq) ++after;
-    s.op =
-        text[pos] == '<' ? (eq ? Spec::Op::Le : Spec::Op::Lt) : (eq ? Spec::Op::Ge : Spec::Op::Gt);
+    s.op = text[pos] == '<' ? Spec::Op::Le : Spec::Op::Ge;
     const std::string name = trim(text.substr(0, pos));
-    std::string number = trim(text.substr(after));
+    std::string number = trim(text.substr(pos + 2));
     const int m = findMetric(name);
     if (m < 0) throw InputError(file, pointer, expected);
     s.metric = static_cast<Metric>(m);
@@ -70,7 +65,7 @@ Spec parseSpec(const std::string& text, const std::string& file, const std::stri
         !std::isfinite(v))
         throw InputError(file, pointer, expected);
     s.limit = percent ? v / 100.0 : v;
-    const char* ops[] = {"<=", "<", ">=", ">"};
+    const char* ops[] = {"<=", ">="};
     s.text = std::string(metricInfo(m).key) + ops[static_cast<int>(s.op)] + shortest(s.limit);
     return s;
 }

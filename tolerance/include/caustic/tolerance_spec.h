@@ -9,7 +9,7 @@
 namespace caustic {
 
 struct Spec {
-    enum class Op : int { Le, Lt, Ge, Gt };
+    enum class Op : int { Le, Ge };
     Metric metric = Metric::RelRmsNominal;
     Op op = Op::Le;
     double limit = 0.1;
@@ -18,8 +18,9 @@ struct Spec {
     bool passes(double value) const;
 };
 
-// Parses METRIC OP NUMBER[%] (OP one of <= < >= >; spaces allowed; % divides by 100).
-// Raises InputError(file, pointer, ...) naming the accepted metrics when malformed.
+// Parses METRIC OP NUMBER[%] (OP <= or >=; spaces allowed; % divides by 100). Raises
+// InputError(file, pointer, ...) naming the accepted forms and metrics otherwise (a strict
+// < or > included).
 Spec parseSpec(const std::string& text, const std::string& file, const std::string& pointer);
 
 }  // namespace caustic
