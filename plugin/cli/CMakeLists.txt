@@ -1,6 +1,7 @@
 add_executable(caustic
   main.cpp
   cli_common.cpp
+  number_checks.cpp
   cmd_render.cpp
   cmd_info.cpp
   cmd_design.cpp

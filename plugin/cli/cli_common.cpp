@@ -5,6 +5,7 @@
 #include "caustic/backend.h"
 #include "caustic/error.h"
 #include "caustic/scene_check.h"
+#include "number_checks.h"
 
 namespace caustic::cli {
 
@@ -29,7 +30,7 @@ int qualitySamplesPerPatch(const std::string& quality) {
 void addRenderFlags(CLI::App* cmd, RenderFlags* flags) {
     cmd->add_option("--samples", flags->samplesPerPatch,
                     "samples per patch (default: the scene's render.samples_per_patch)")
-        ->check(CLI::Range(1, 1 << 24));
+        ->check(wholeNumber(1, 1 << 24));
     cmd->add_option("--quality", flags->quality,
                     "draft, standard or final: samples per patch from docs/speed-accuracy.md "
                     "(--samples overrides)")
@@ -39,9 +40,9 @@ void addRenderFlags(CLI::App* cmd, RenderFlags* flags) {
     cmd->add_option("--sampler", flags->sampler, "hammersley (the paper), random or jittered")
         ->check(CLI::IsMember({"hammersley", "random", "jittered"}));
     cmd->add_option("--render-seed", flags->seed, "seed of the random and jittered samplers")
-        ->check(CLI::Range(0ll, 4294967295ll));
+        ->check(wholeNumber(0, 4294967295ll));
     cmd->add_option("--threads", flags->threads, "CPU threads (default: all cores)")
-        ->check(CLI::Range(1, 4096));
+        ->check(wholeNumber(1, 4096));
     cmd->add_option("--backend", flags->backend, "cpu, cuda or auto (CUDA when a GPU is present)")
         ->check(CLI::IsMember({"cpu", "cuda", "auto"}));
 }

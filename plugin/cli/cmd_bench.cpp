@@ -23,6 +23,7 @@
 #include "caustic/image_fit.h"
 #include "cli_common.h"
 #include "commands.h"
+#include "number_checks.h"
 
 namespace caustic::cli {
 
@@ -284,14 +285,14 @@ void addBenchCommand(CLI::App& app) {
         ->check(CLI::IsMember({"bspline", "mesh", "facets"}));
     cmd->add_option("--batch", args->batches, "batch sizes (default: 1,2,64,512)")
         ->delimiter(',')
-        ->check(CLI::Range(1, 65535));
+        ->check(wholeNumber(1, 65535));
     cmd->add_option("--min-time", args->minSeconds, "seconds to time each case (default 0.5)")
-        ->check(CLI::Range(0.0, 3600.0));
+        ->check(realNumber(0, 3600, false, "seconds from 0 to 3600"));
     cmd->add_option("--max-call", args->maxCallSeconds,
                     "skip a batch size whose call would take longer, in s (default 20)")
-        ->check(CLI::Range(0.0, 1e6));
+        ->check(realNumber(0, 1e6, false, "seconds from 0 to 1000000"));
     cmd->add_option("--threads", args->threads, "CPU threads (default: all cores)")
-        ->check(CLI::Range(1, 4096));
+        ->check(wholeNumber(1, 4096));
     cmd->add_option("--json", args->json, "also write the results as JSON to this file");
     cmd->callback([args] { runBench(*args); });
 }

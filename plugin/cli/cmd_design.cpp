@@ -1,5 +1,6 @@
 // caustic design SCENE -o DIR: find the surface whose caustic matches the scene's target.
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -16,6 +17,7 @@
 #include "caustic/target_io.h"
 #include "cli_common.h"
 #include "commands.h"
+#include "number_checks.h"
 #include "progress.h"
 #include "stop_signals.h"
 
@@ -281,7 +283,7 @@ void addDesignCommand(CLI::App& app) {
     cmd->add_option("--checkpoint-interval", a->checkpointIntervalS,
                     "seconds between checkpoints of the run (default 30; 0: every iteration); "
                     "Ctrl-C and SIGTERM write one too")
-        ->check(CLI::Range(0.0, 1e6));
+        ->check(realNumber(0, 1e6, false, "seconds from 0 to 1000000"));
     cmd->add_option("--surface", a->surface,
                     "start from this surface file instead of the scene's init");
     cmd->add_option("--reference", a->reference,
@@ -291,33 +293,35 @@ void addDesignCommand(CLI::App& app) {
                     "annealing or hybrid")
         ->check(CLI::IsMember({"auto", "gauss-newton", "lbfgs", "spsa", "annealing", "hybrid"}));
     cmd->add_option("--max-seconds", a->maxSeconds,
-                    "gradient methods: wall-time budget of the whole schedule")
-        ->check(CLI::PositiveNumber);
+                    "wall-time budget of the run, every method: it stops there with the best "
+                    "surface so far (stop_reason \"time budget\")")
+        ->check(realNumber(0, HUGE_VAL, true, "seconds > 0"));
     cmd->add_option("--iterations", a->iterations,
                     "iterations (annealing: moves; gradient methods: steps per stage)")
-        ->check(CLI::PositiveNumber);
+        ->check(wholeNumber(1, 1000000000));
     cmd->add_option("--seed", a->seed, "random seed of the optimizer")
-        ->check(CLI::Range(0ll, 4294967295ll));
-    cmd->add_option("--a", a->a, "SPSA gain a (default: calibrated)")->check(CLI::PositiveNumber);
+        ->check(wholeNumber(0, 4294967295ll));
+    cmd->add_option("--a", a->a, "SPSA gain a (default: calibrated)")
+        ->check(realNumber(0, HUGE_VAL, true, "a gain > 0"));
     cmd->add_option("--c", a->c, "SPSA probe size c in mm (default: calibrated)")
-        ->check(CLI::PositiveNumber);
+        ->check(realNumber(0, HUGE_VAL, true, "a probe size in mm > 0"));
     cmd->add_option("--q", a->q, "SPSA gradient estimates averaged per iteration")
-        ->check(CLI::Range(1, 4096));
+        ->check(wholeNumber(1, 4096));
     cmd->add_option("--step-mm", a->stepMm, "first step per control point in mm (calibration)")
-        ->check(CLI::PositiveNumber);
+        ->check(realNumber(0, HUGE_VAL, true, "a step in mm > 0"));
     cmd->add_option("--blocking", a->blocking,
                     "SPSA: reject steps worse by this relative amount (0: off)")
-        ->check(CLI::NonNegativeNumber);
+        ->check(realNumber(0, HUGE_VAL, false, "a relative amount >= 0"));
     cmd->add_option("--restart-mse", a->restartMse,
                     "SPSA: restart with a new seed while above this MSE")
-        ->check(CLI::NonNegativeNumber);
+        ->check(realNumber(0, HUGE_VAL, false, "an MSE >= 0"));
     cmd->add_option("--max-restarts", a->maxRestarts, "SPSA: at most this many restarts")
-        ->check(CLI::Range(0, 100));
+        ->check(wholeNumber(0, 100));
     cmd->add_option("--report-every", a->reportEvery,
                     "record (and exactly evaluate) every N iterations")
-        ->check(CLI::PositiveNumber);
+        ->check(wholeNumber(1, 1000000000));
     cmd->add_option("--t0", a->t0, "annealing: initial temperature (default: calibrated)")
-        ->check(CLI::PositiveNumber);
+        ->check(realNumber(0, HUGE_VAL, true, "a temperature > 0"));
     cmd->add_flag("--quiet", a->quiet, "no progress bar");
     addRenderFlags(cmd, &a->flags);
 #if CAUSTIC_HAVE_CAD

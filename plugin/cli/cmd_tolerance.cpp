@@ -21,6 +21,7 @@
 #include "caustic/tolerance_study.h"
 #include "cli_common.h"
 #include "commands.h"
+#include "number_checks.h"
 #include "progress.h"
 #include "stop_signals.h"
 
@@ -271,17 +272,18 @@ void addToleranceCommand(CLI::App& app) {
     cmd->add_option("-o,--output", args->output, "report folder (created)")->required();
     cmd->add_option("--precision", args->precisionsMm,
                     "machine precision in mm: +-MM (uniform) or sigma (gaussian, correlated); "
-                    "several values give several studies (default 0.02)");
+                    "several values give several studies (default 0.02)")
+        ->check(realNumber(0, HUGE_VAL, false, "a precision in mm >= 0"));
     cmd->add_option("--model", args->model, "error model: uniform (default), gaussian, correlated")
         ->check(CLI::IsMember({"uniform", "gaussian", "correlated"}));
     cmd->add_option("--correlation-length", args->correlationLengthMm,
                     "correlated model: the distance in mm where the correlation falls to 1/e "
                     "(default 10)")
-        ->check(CLI::Range(1e-6, 1e6));
+        ->check(realNumber(1e-6, 1e6, false, "a length in mm from 0.000001 to 1000000"));
     cmd->add_option("--trials", args->trials, "trials per precision (default 200)")
-        ->check(CLI::Range(1, 1000000));
+        ->check(wholeNumber(1, 1000000));
     cmd->add_option("--seed", args->seed, "seed of the error fields (default 0)")
-        ->check(CLI::Range(0ll, 0x7FFFFFFFFFFFFFFFll));
+        ->check(wholeNumber(0, 0x7FFFFFFFFFFFFFFFll));
     cmd->add_option("--spec", args->specs,
                     "spec limit for the yield, e.g. relrms<=0.1 (against the nominal), "
                     "ssim_target>=0.8; repeatable (default relrms<=0.1)");
@@ -290,24 +292,24 @@ void addToleranceCommand(CLI::App& app) {
                     "(default 0.005,0.01,0.02,0.05,0.1,0.2)")
         ->each([args](const std::string&) { args->sweepGiven = true; });
     cmd->add_option("--sweep-trials", args->sweepTrials, "trials per swept precision (default 32)")
-        ->check(CLI::Range(0, 1000000));
+        ->check(wholeNumber(0, 1000000));
     cmd->add_option("--sensitivity-regions", args->sensitivityRegions,
                     "regions per axis of the sensitivity map; 0 turns it off (default 8)")
-        ->check(CLI::Range(0, 64));
+        ->check(wholeNumber(0, 64));
     cmd->add_option("--sensitivity-trials", args->sensitivityTrials,
                     "trials per region of the sensitivity map (default 2)")
-        ->check(CLI::Range(1, 1000));
+        ->check(wholeNumber(1, 1000));
     cmd->add_option("--yield-goal", args->yieldGoal,
                     "yield that the sweep's required precision must reach (default 0.9)")
-        ->check(CLI::Range(0.0, 1.0));
+        ->check(realNumber(0, 1, false, "a share from 0 to 1"));
     cmd->add_option("--metric-blur", args->metricBlurPx,
                     "Gaussian smoothing in pixels of the renders before the metrics; 0 compares "
                     "them as rendered (default 1)")
-        ->check(CLI::Range(0.0, 100.0));
+        ->check(realNumber(0, 100, false, "a blur in pixels from 0 to 100"));
     cmd->add_option("--noise-floor", args->noiseFloorRenders,
                     "re-renders of the nominal with other samples, for the metrics' noise floor; "
                     "0: none (default 4)")
-        ->check(CLI::Range(0, 64));
+        ->check(wholeNumber(0, 64));
     cmd->add_flag("--no-progress", args->noProgress, "no progress bar on stderr");
     CLI::Option* resume = cmd->add_flag(
         "--resume", args->resume,
@@ -319,7 +321,7 @@ void addToleranceCommand(CLI::App& app) {
     cmd->add_option("--checkpoint-interval", args->checkpointIntervalS,
                     "seconds between checkpoints of the study (default 30; 0: after every "
                     "batch); Ctrl-C and SIGTERM write one too")
-        ->check(CLI::Range(0.0, 1e6));
+        ->check(realNumber(0, 1e6, false, "seconds from 0 to 1000000"));
     addRenderFlags(cmd, &args->flags);
     cmd->get_option("--samples")
         ->description("samples per patch of every render (default: twice the scene's)");

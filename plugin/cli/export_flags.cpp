@@ -4,29 +4,9 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "number_checks.h"
+
 namespace caustic::cli {
-
-namespace {
-
-// A number in [lo, hi] (lo excluded when open), with a one-line message naming the range.
-CLI::Validator numberIn(double lo, double hi, bool openLo, const std::string& what) {
-    return CLI::Validator(
-        [=](std::string& s) -> std::string {
-            double v = 0;
-            std::size_t used = 0;
-            try {
-                v = std::stod(s, &used);
-            } catch (const std::exception&) {
-                used = 0;
-            }
-            const bool ok =
-                used == s.size() && std::isfinite(v) && (openLo ? v > lo : v >= lo) && v <= hi;
-            return ok ? std::string() : "expected " + what + ", got " + s;
-        },
-        what);
-}
-
-}  // namespace
 
 void addExportFlags(CLI::App* cmd, ExportFlags* f) {
     cmd->add_option("--step", f->outputs.step, "STEP file (AP214 unless --ap242), millimetres");
@@ -40,24 +20,24 @@ void addExportFlags(CLI::App* cmd, ExportFlags* f) {
     f->thickness = cmd->add_option("--thickness", f->thicknessMm,
                                    "part thickness in mm: flat back, along z from the face's "
                                    "farthest point; shell, along the normal")
-                       ->check(numberIn(0, 1e6, true, "a thickness in mm > 0"));
+                       ->check(realNumber(0, 1e6, true, "a thickness in mm > 0"));
     cmd->add_option("--back", f->back,
                     "flat (a flat back plane) or shell (the face offset along its normal); "
                     "default flat for refractors, shell for mirrors")
         ->check(CLI::IsMember({"flat", "shell"}));
     f->minThickness = cmd->add_option("--min-thickness", f->minThicknessMm,
                                       "warn when the part is thinner (mm, default 2)")
-                          ->check(numberIn(0, 1e6, false, "a thickness in mm >= 0"));
+                          ->check(realNumber(0, 1e6, false, "a thickness in mm >= 0"));
     f->toolRadius = cmd->add_option("--tool-radius", f->toolRadiusMm,
                                     "ball-end mill radius in mm, checked against the smallest "
                                     "concave radius of curvature")
-                        ->check(numberIn(0, 1e6, true, "a tool radius in mm > 0"));
+                        ->check(realNumber(0, 1e6, true, "a tool radius in mm > 0"));
     f->maxSlope = cmd->add_option("--max-slope", f->maxSlopeDeg,
                                   "warn when the face is steeper (degrees, default 60)")
-                      ->check(numberIn(0, 90, true, "a slope in degrees in (0, 90]"));
+                      ->check(realNumber(0, 90, true, "a slope in degrees in (0, 90]"));
     f->chordTolerance = cmd->add_option("--chord-tolerance", f->chordToleranceMm,
                                         "largest mesh-to-surface distance in mm (default 0.001)")
-                            ->check(numberIn(1e-7, 10, false, "a tolerance in mm in [1e-7, 10]"));
+                            ->check(realNumber(1e-7, 10, false, "a tolerance in mm in [1e-7, 10]"));
     cmd->add_flag("--ap242", f->ap242, "write STEP AP242 instead of AP214");
     cmd->add_flag("--ascii-stl", f->asciiStl, "write ASCII STL instead of binary");
     cmd->add_option("--iges-mode", f->igesMode,

@@ -184,6 +184,17 @@ TEST_F(ToleranceCliInput, BadInputStopsWithOneLineAndWritesNothing) {
     } cases[] = {
         {d + " -o " + out + " --spec 'relrms=0.1'", "--spec"},
         {d + " -o " + out + " --spec 'colour<=3'", "ssim_target"},
+        // Only the documented forms: a strict comparison is refused, naming the ones accepted.
+        {d + " -o " + out + " --spec 'relrms<0.1'", "METRIC<=LIMIT or METRIC>=LIMIT"},
+        {d + " -o " + out + " --spec 'efficiency>0.45'", "METRIC<=LIMIT or METRIC>=LIMIT"},
+        // Numbers read as a person would write the refusal.
+        {d + " -o " + out + " --trials -5",
+         "--trials: expected a whole number from 1 to 1000000, got -5"},
+        {d + " -o " + out + " --trials 2.5",
+         "--trials: expected a whole number from 1 to 1000000, got 2.5"},
+        {d + " -o " + out + " --yield-goal 2", "--yield-goal: expected a share from 0 to 1, got 2"},
+        {d + " -o " + out + " --precision x",
+         "--precision: expected a precision in mm >= 0, got x"},
         {d + " -o " + out + " --sweep 0.01,x", "--sweep"},
         {d + " -o " + out + " --model wobbly", "--model"},
         {(dir_ / "missing").string() + " -o " + out, "design folder"},
