@@ -49,3 +49,8 @@ if(CLANG_FORMAT)
     ${PROJECT_SOURCE_DIR}/bench/*.h ${PROJECT_SOURCE_DIR}/bench/*.cpp)
   add_test(NAME Style.ClangFormat COMMAND ${CLANG_FORMAT} --dry-run -Werror ${CAUSTIC_STYLE_SOURCES})
 endif()
+
+# The stored samples name no folder of the machine they were made on (a design folder
+# records its scene relative to itself): grep finds nothing (exit 1), not an error (2).
+add_test(NAME Samples.HoldNoMachinePaths
+  COMMAND bash -c "grep -rnE '/work|/root|/home|/tmp' '${PROJECT_SOURCE_DIR}/samples'; test $? -eq 1")

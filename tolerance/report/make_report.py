@@ -319,7 +319,10 @@ def header_table(rep):
     if isinstance(summary, dict):
         # The design run's scalar results (best MSE, iterations, ...), as written.
         for k, v in summary.items():
-            if isinstance(v, str):
+            if k == "scene" and isinstance(v, str):
+                # As the design folder records it: relative to the folder (its own record).
+                rows.append(("design: scene (from the design folder)", html.escape(v)))
+            elif isinstance(v, str):
                 rows.append((f"design: {k}", html.escape(v)))
             elif isinstance(v, (int, float)) and not isinstance(v, bool):
                 rows.append((f"design: {k}", fmt(v)))

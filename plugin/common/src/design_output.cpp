@@ -26,6 +26,29 @@ const char* samplerName(Sampler s) {
     return s == Sampler::Hammersley ? "hammersley" : s == Sampler::Random ? "random" : "jittered";
 }
 
+// A file named from inside the design folder (summary.json's scene and target image): relative
+// to the folder, so that the record holds no path of the machine it was made on and stays
+// true when the folder and its scene move together ("../scene.json"). Where the two share no
+// folder below the root (a design written to /tmp from a checkout), that relative path would
+// spell the machine's folders out ("../../work/..."): the path as given is recorded instead,
+// relative when the user gave it so.
+std::string pathFromFolder(const std::string& path, const fs::path& folder) {
+    if (path.empty()) return path;
+    std::error_code ec;
+    const fs::path file = fs::absolute(path, ec).lexically_normal();
+    if (ec) return path;
+    fs::path dir = fs::absolute(folder, ec).lexically_normal();
+    if (ec) return path;
+    if (!dir.has_filename()) dir = dir.parent_path();  // "out/" -> "out"
+    auto top = [](const fs::path& p) {
+        auto it = p.begin();
+        return (it == p.end() || ++it == p.end()) ? fs::path() : *it;  // past the root
+    };
+    if (top(file).empty() || top(file) != top(dir)) return fs::path(path).generic_string();
+    const fs::path rel = file.lexically_relative(dir);
+    return rel.empty() ? path : rel.generic_string();
+}
+
 // The folder's own scene: the input scene with the designed surface and the target as the
 // objective used it, so the folder stands alone.
 nlohmann::json selfContainedScene(const nlohmann::json& raw, const Scene& scene,
@@ -151,7 +174,7 @@ DesignFolderWritten writeDesignFolder(const std::string& folder, const DesignFol
     DesignConfig used = c.config;
     used.method = outcome.methodUsed;
     nlohmann::json summary = {
-        {"scene", c.scenePath},
+        {"scene", pathFromFolder(c.scenePath, dir)},
         {"method", outcome.method},
         {"optimizer", designConfigToJson(used)},
         {"calibration", outcome.calibration},
@@ -162,7 +185,7 @@ DesignFolderWritten writeDesignFolder(const std::string& folder, const DesignFol
           {"samples_per_evaluation", renderer.samplesPerEvaluation()},
           {"backend", renderer.name()}}},
         {"target",
-         {{"image", scene.target.imagePath},
+         {{"image", pathFromFolder(scene.target.imagePath, dir)},
           {"values", scene.target.irradiance ? "irradiance" : "relative"},
           {"sample_format", c.target.sampleFormat},
           {"encoding", imageEncodingName(c.target.encoding)},

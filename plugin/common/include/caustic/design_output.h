@@ -37,7 +37,9 @@ std::string convergenceCsvHeader(bool withGeometry);
 std::string convergenceCsvRow(const ProgressRecord& r, const GeometryError* geometry);
 
 struct DesignFolderContent {
-    const std::string& scenePath;    // the scene file as given (summary.json, the plot title)
+    // The scene file as given: summary.json records it relative to the folder (its target
+    // image too), the plot's title names the file.
+    const std::string& scenePath;
     const nlohmann::json& rawScene;  // the scene file as read
     const Scene& scene;              // the scene as designed (render flags applied)
     const RenderSettings& settings;
