@@ -1,11 +1,13 @@
 // caustic render SCENE [--surface FILE] -o IMAGE
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 
 #include "caustic/error.h"
 #include "caustic/file_util.h"
 #include "caustic/image_io.h"
+#include "caustic/target_io.h"
 #include "cli_common.h"
 #include "commands.h"
 
@@ -13,16 +15,34 @@ namespace caustic::cli {
 
 namespace {
 
+namespace fs = std::filesystem;
+
 struct RenderArgs {
     std::string scene, surface, output;
     RenderFlags flags;
 };
+
+// Whether two paths name one file (the second need not exist yet).
+bool sameFile(const std::string& a, const std::string& b) {
+    std::error_code ec;
+    const fs::path pa = fs::weakly_canonical(a, ec);
+    if (ec) return false;
+    const fs::path pb = fs::weakly_canonical(b, ec);
+    return !ec && pa == pb;
+}
 
 void runRender(const RenderArgs& a) {
     const auto [exrPath, pngPath] = exrAndPngPaths(a.output);
     checkWritable(exrPath);
     checkWritable(pngPath);
     const SceneAndSurface in = loadSceneAndSurface(a.scene, a.surface);
+    // The scene's target is read as `info` and `design` read it, so that a scene they refuse
+    // is refused here too, before anything is written; except when this render writes that
+    // very image (making a target from a known surface).
+    const TargetSpec& target = in.loaded.scene.target;
+    if (target.present && !sameFile(target.imagePath, exrPath) &&
+        !sameFile(target.imagePath, pngPath))
+        loadTarget(in.loaded.scene);
     Scene scene;
     const RenderSettings settings = applyRenderFlags(in.loaded.scene, a.flags, &scene);
     auto renderer = makeRenderer(scene, in.surface.grid(), settings, a.flags);

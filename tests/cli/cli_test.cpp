@@ -242,16 +242,48 @@ TEST_F(Cli, CorruptOrMissingFilesAreClearErrors) {
     EXPECT_NE(r.err.find("/target/image"), std::string::npos) << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
 
-    // An output path in a folder that does not exist.
-    r = run("render " + scene.string() + " -o " + (dir_ / "no/such/dir/c.exr").string(), dir_);
+    // render refuses that target as info does, before writing anything.
+    r = run("render " + scene.string() + " -o " + (dir_ / "c.exr").string(), dir_);
     EXPECT_EQ(r.code, 2);
-    EXPECT_NE(r.err.find("does not exist"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("/target/image"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir_ / "c.exr"));
+
+    // An output path below a file (missing folders are made, as mkdir -p makes them).
+    const fs::path plain = writeScene(water(), "plain.json");
+    std::ofstream(dir_ / "a_file") << "x";
+    r = run("render " + plain.string() + " -o " + (dir_ / "a_file/dir/c.exr").string(), dir_);
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find("is not a folder"), std::string::npos) << r.err;
     // A wrong output extension.
-    r = run("render " + scene.string() + " -o " + (dir_ / "c.jpg").string(), dir_);
+    r = run("render " + plain.string() + " -o " + (dir_ / "c.jpg").string(), dir_);
     EXPECT_EQ(r.code, 2);
     // An unknown flag.
-    r = run("render " + scene.string() + " --bogus", dir_);
+    r = run("render " + plain.string() + " --bogus", dir_);
     EXPECT_EQ(r.code, 2);
+}
+
+TEST_F(Cli, RenderRefusesAMissingTargetAsInfoAndDesignDo) {
+    json j = water();
+    j["target"] = {{"image", "nowhere.png"}};
+    const fs::path scene = writeScene(j);
+    for (const std::string& cmd :
+         {"info " + scene.string(), "render " + scene.string() + " -o " + (dir_ / "c.exr").string(),
+          "design " + scene.string() + " -o " + (dir_ / "d").string() + " --quiet"}) {
+        const Result r = run(cmd, dir_);
+        EXPECT_EQ(r.code, 2) << cmd << ": " << r.err;
+        EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << cmd << ": " << r.err;
+        EXPECT_NE(r.err.find("/target/image"), std::string::npos) << cmd << ": " << r.err;
+        EXPECT_NE(r.err.find("scene.json"), std::string::npos) << cmd << ": " << r.err;
+    }
+    EXPECT_FALSE(fs::exists(dir_ / "c.exr"));
+    EXPECT_FALSE(fs::exists(dir_ / "c.png"));
+    EXPECT_FALSE(fs::exists(dir_ / "d"));
+    // Rendering the target itself (from a known surface) is what makes it: that is allowed.
+    j["target"] = {{"image", "made.exr"}};
+    const fs::path making = writeScene(j, "making.json");
+    const Result r = run("render " + making.string() + " -o " + (dir_ / "made.exr").string(), dir_);
+    EXPECT_EQ(r.code, 0) << r.err;
+    EXPECT_TRUE(fs::exists(dir_ / "made.exr"));
 }
 
 }  // namespace

@@ -126,7 +126,8 @@ class Corpus : public ::testing::TestWithParam<Case> {
                             q(out / "p.stl"));
         } else if (kind == "image") {
             const fs::path scene = sceneWithTarget(c.path);
-            v = {"info " + q(scene), "design " + q(scene) + " -o " + q(out / "d") + " --quiet"};
+            v = {"info " + q(scene), "render " + q(scene) + " -o " + q(out / "c.exr"),
+                 "design " + q(scene) + " -o " + q(out / "d") + " --quiet"};
         } else if (kind == "design") {
             v = {"tolerance " + q(c.path) + " -o " + q(out / "t") + " --no-progress"};
         } else if (kind == "checkpoint") {
