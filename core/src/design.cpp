@@ -4,7 +4,9 @@
 #include "caustic/design.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "caustic/error.h"
@@ -27,8 +29,8 @@ nlohmann::json nullIfNan(double v) {
 }
 
 // The keys of each method (docs/design.md); auto and hybrid take all of them.
-const std::vector<std::string> kCommonKeys = {"method", "iterations", "seed", "report_every",
-                                              "fix_mean_height"};
+const std::vector<std::string> kCommonKeys = {"method",       "iterations",      "seed",
+                                              "report_every", "fix_mean_height", "max_seconds"};
 const std::vector<std::string> kSpsaKeys = {"a",
                                             "c",
                                             "A",
@@ -55,8 +57,8 @@ const std::vector<std::string> kAnnealingKeys = {"t0",
                                                  "height_bounds_mm",
                                                  "multiresolution",
                                                  "diagonal_scaling"};
-const std::vector<std::string> kGradientKeys = {
-    "stages", "cg_iterations", "cg_tolerance", "relative_tolerance", "max_seconds", "lbfgs_memory"};
+const std::vector<std::string> kGradientKeys = {"stages", "cg_iterations", "cg_tolerance",
+                                                "relative_tolerance", "lbfgs_memory"};
 
 std::vector<std::string> keysOf(OptimizerMethod m) {
     std::vector<std::string> k = kCommonKeys;
@@ -141,8 +143,6 @@ void parseGradient(const JsonView& o, GradientConfig& g) {
         g.gaussNewton.relativeTolerance = t;
         g.lbfgs.relativeTolerance = t;
     }
-    if (o.has("max_seconds"))
-        g.maxSeconds = o.at("max_seconds").positive("a wall-time budget in seconds > 0");
     if (o.has("lbfgs_memory"))
         g.lbfgs.memory = static_cast<int>(o.at("lbfgs_memory").integer(1, 1000));
     if (o.has("stages")) {
@@ -225,6 +225,8 @@ DesignConfig parseDesignConfig(const nlohmann::json& sceneJson, const std::strin
     if (c.method != OptimizerMethod::Spsa && c.method != OptimizerMethod::Annealing)
         parseGradient(o, c.gradient);
     if (o.has("fix_mean_height")) c.fixMeanHeight = o.at("fix_mean_height").boolean();
+    if (o.has("max_seconds"))
+        c.maxSeconds = o.at("max_seconds").positive("a wall-time budget in seconds > 0");
     if (o.has("preconditioner")) {
         const JsonView p = o.at("preconditioner");
         p.onlyKeys({"type", "refresh_every", "regularization", "probe_mm"});
@@ -318,7 +320,6 @@ nlohmann::json designConfigToJson(const DesignConfig& c) {
         j["cg_tolerance"] = g.gaussNewton.cgTolerance;
         j["relative_tolerance"] = g.gaussNewton.relativeTolerance;
         j["lbfgs_memory"] = g.lbfgs.memory;
-        if (g.maxSeconds > 0) j["max_seconds"] = g.maxSeconds;
         if (!g.stages.empty()) {
             j["stages"] = nlohmann::json::array();
             for (const DesignStage& d : g.stages) {
@@ -331,6 +332,7 @@ nlohmann::json designConfigToJson(const DesignConfig& c) {
     }
     if (c.diagonalMaxScale > 0) j["diagonal_scaling"] = {{"max_scale", c.diagonalMaxScale}};
     if (c.fixMeanHeight) j["fix_mean_height"] = true;
+    if (c.maxSeconds > 0) j["max_seconds"] = c.maxSeconds;
     if (c.preconditioner.enabled)
         j["preconditioner"] = {{"type", "gauss-newton"},
                                {"refresh_every", c.preconditioner.refreshEvery},
@@ -347,9 +349,15 @@ nlohmann::json designConfigToJson(const DesignConfig& c) {
 MethodChoice chooseMethod(const Scene& scene, const DesignConfig& config) {
     MethodChoice c;
     const bool nearest = scene.render.splat == SplatKind::Nearest;
+    // Where a setting came from: a front end's option, else the scene's optimizer object.
+    auto givenBy = [&](const std::string& key, const std::string& otherwise) {
+        const auto it = config.keysGivenBy.find(key);
+        return it != config.keysGivenBy.end() ? it->second : otherwise;
+    };
     if (config.method != OptimizerMethod::Auto) {
         c.method = config.method;
-        c.reason = std::string("the scene's optimizer names \"") + methodName(config.method) + "\"";
+        c.reason = givenBy("method", "the scene's optimizer.method") + " names \"" +
+                   methodName(config.method) + "\"";
     } else {
         std::vector<std::string> spsaKeys;
         for (const std::string& k : config.givenKeys)
@@ -357,8 +365,8 @@ MethodChoice chooseMethod(const Scene& scene, const DesignConfig& config) {
                 spsaKeys.push_back(k);
         if (!spsaKeys.empty()) {
             c.method = OptimizerMethod::Spsa;
-            c.reason = "the scene's optimizer sets SPSA's " + spsaKeys.front() +
-                       (spsaKeys.size() > 1 ? " and more" : "");
+            c.reason = givenBy(spsaKeys.front(), "the scene's optimizer") + " sets SPSA's " +
+                       spsaKeys.front() + (spsaKeys.size() > 1 ? " and more" : "");
         } else if (scene.light.radiusMm > 0) {
             c.method = OptimizerMethod::Spsa;
             c.reason =
@@ -430,6 +438,22 @@ DesignOutcome runDesign(const Scene& scene, const Surface& initial, const Image&
                         const OptimizerCallbacks& callbacks, const RendererFactory& factory,
                         EvaluationTape* tape) {
     DesignOutcome out;
+    // The wall-time budget, for every method: the optimizers poll `cancelled` once per
+    // iteration or step, so the budget stops them there as a signal would, with the best point
+    // kept; what stopped the run is told apart below.
+    const auto clock0 = std::chrono::steady_clock::now();
+    bool stoppedByCaller = false, stoppedByBudget = false;
+    OptimizerCallbacks cb = callbacks;
+    if (config.maxSeconds > 0) {
+        cb.cancelled = [&, maxSeconds = config.maxSeconds] {
+            if (callbacks.cancelled && callbacks.cancelled()) return stoppedByCaller = true;
+            if (tape && tape->replaying()) return false;  // the recorded run went on from here
+            const double s =
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - clock0).count();
+            if (s >= maxSeconds) stoppedByBudget = true;
+            return stoppedByBudget;
+        };
+    }
     const std::int64_t pixels = scene.receiver.pixelCount();
     CAUSTIC_CHECK_EQ(relativeTarget.size(), pixels);
     // Front ends read targets through target_io, which refuses these; a target handed over in
@@ -475,10 +499,16 @@ DesignOutcome runDesign(const Scene& scene, const Surface& initial, const Image&
                   {"asked", methodName(config.method)},
                   {"reason", choice.reason}};
     if (choice.method == OptimizerMethod::Spsa || choice.method == OptimizerMethod::Annealing)
-        runSamplingDesign(scene, initial, renderer, config, choice.method, callbacks, tape, out);
+        runSamplingDesign(scene, initial, renderer, config, choice.method, cb, tape, out);
     else
-        runGradientDesign(scene, initial, renderer, config, choice, callbacks, factory, tape, out);
+        runGradientDesign(scene, initial, renderer, config, choice, cb, factory, tape, out);
     out.best = initial.withParameters(out.result.bestHeights);
+    if (stoppedByBudget && !stoppedByCaller) {
+        // The budget ended it, not the caller: a finished run, whose stop reason says so.
+        out.result.cancelled = false;
+        out.result.stopReason = "time budget";
+    }
+    const bool budgetEnded = out.result.stopReason == "time budget";
 
     // The verdict, so that a run that went nowhere says so.
     const double gain = out.initialMse > 0 ? 1.0 - out.result.bestMse / out.initialMse : 0.0;
@@ -497,7 +527,13 @@ DesignOutcome runDesign(const Scene& scene, const Surface& initial, const Image&
         const std::string what = out.verdict == "no improvement"
                                      ? "the surface never improved on its start"
                                      : "the MSE fell by only " + std::string(share);
-        if (gradientMethod)
+        if (budgetEnded) {
+            char budget[64];
+            std::snprintf(budget, sizeof budget, "%g s", config.maxSeconds);
+            out.advice = what + " before the wall-time budget (" + budget +
+                         ") ended the run; give it more time (--max-seconds, the optimizer's "
+                         "max_seconds)";
+        } else if (gradientMethod)
             out.advice =
                 what +
                 ": the light may not reach the target's pattern from this start (a pixel far from "
@@ -507,7 +543,7 @@ DesignOutcome runDesign(const Scene& scene, const Surface& initial, const Image&
             out.advice = what +
                          ": the first step probably does not fit the scene; try --method "
                          "gauss-newton, or --step-mm smaller if the MSE rose (larger if it stayed)";
-        out.result.stopReason = out.verdict;
+        if (!budgetEnded) out.result.stopReason = out.verdict;
     } else if (gradientMethod && gain < 0.95 && !out.result.cancelled &&
                out.result.stopReason == "converged") {
         // Settled above 5% of the start: on generated scenes this was the grid, not the search

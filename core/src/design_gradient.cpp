@@ -96,7 +96,8 @@ void runGradientDesign(const Scene& scene, const Surface& initial, Renderer& ren
                                            "iterations") != config.givenKeys.end();
     const std::vector<double> meanWeights =
         config.fixMeanHeight ? meanHeightWeights(initial.grid()) : std::vector<double>{};
-    const double budget = config.gradient.maxSeconds;
+    const double budget = config.maxSeconds;
+    auto timeUp = [&] { return budget > 0 && elapsed() >= budget; };
 
     std::int64_t evaluations = 0;  // renders and derivative passes of finished stages
     int steps = 0;                 // steps (evaluations for L-BFGS) of finished stages
@@ -194,12 +195,13 @@ void runGradientDesign(const Scene& scene, const Surface& initial, Renderer& ren
                                       ? OptimizerMethod::Lbfgs
                                       : OptimizerMethod::GaussNewton;
     for (std::size_t k = 0; k < stages.size(); ++k) {
-        if (all.cancelled || (budget > 0 && elapsed() >= budget)) break;
+        if (all.cancelled || timeUp()) break;
         runStage(static_cast<int>(k), stages[k], inner);
     }
-    if (budget > 0 && elapsed() >= budget && !all.cancelled) all.stopReason = "time budget";
+    if (timeUp() && !all.cancelled) all.stopReason = "time budget";
 
-    if (choice.method == OptimizerMethod::Hybrid && !all.cancelled) {
+    // (The hybrid's SPSA calibrates before its first poll: not once the budget is spent.)
+    if (choice.method == OptimizerMethod::Hybrid && !all.cancelled && !timeUp()) {
         // SPSA probes with blocking from the Gauss-Newton result, on the scene's objective in
         // plain heights, then the last stage again from wherever they led.
         h = best;
@@ -243,7 +245,8 @@ void runGradientDesign(const Scene& scene, const Surface& initial, Renderer& ren
             all.cancelled = true;
             all.stopReason = "cancelled";
         }
-        if (!r.cancelled) runStage(static_cast<int>(stages.size()) + 1, stages.back(), inner);
+        if (!r.cancelled && !timeUp())
+            runStage(static_cast<int>(stages.size()) + 1, stages.back(), inner);
     }
 
     // The result: the best point by the scene's own objective (every step was scored on it).

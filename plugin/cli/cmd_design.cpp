@@ -55,6 +55,7 @@ void applyOverrides(const DesignArgs& a, DesignConfig* c) {
              {OptimizerMethod::Auto, OptimizerMethod::GaussNewton, OptimizerMethod::Lbfgs,
               OptimizerMethod::Spsa, OptimizerMethod::Annealing, OptimizerMethod::Hybrid})
             if (a.method == methodName(m)) c->method = m;
+        c->keysGivenBy["method"] = "--method on the command line";
     }
     SpsaSettings& s = c->spsa;
     AnnealingSettings& t = c->annealing;
@@ -63,21 +64,25 @@ void applyOverrides(const DesignArgs& a, DesignConfig* c) {
         c->gradient.gaussNewton.iterations = c->gradient.lbfgs.evaluations = a.iterations;
         c->givenKeys.push_back("iterations");
     }
-    if (a.maxSeconds > 0) c->gradient.maxSeconds = a.maxSeconds;
+    if (a.maxSeconds > 0) c->maxSeconds = a.maxSeconds;
     if (a.seed >= 0) s.seed = t.seed = static_cast<std::uint32_t>(a.seed);
     if (a.reportEvery > 0) s.reportEvery = t.reportEvery = a.reportEvery;
     // SPSA's own settings, as given in the scene: with the method left to auto they choose SPSA.
-    auto given = [&](bool set, const char* key) {
-        if (set) c->givenKeys.push_back(key);
+    auto given = [&](bool set, const char* key, const char* flag) {
+        if (set) {
+            c->givenKeys.push_back(key);
+            c->keysGivenBy[key] = std::string(flag) + " on the command line";
+        }
         return set;
     };
-    if (given(a.stepMm > 0, "step_mm")) s.stepMm = t.stepMm = a.stepMm;
-    if (given(a.a > 0, "a")) s.a = a.a;
-    if (given(a.c > 0, "c")) s.c = a.c;
-    if (given(a.q > 0, "q")) s.q = a.q;
-    if (given(a.blocking >= 0, "blocking_tolerance")) s.blockingTolerance = a.blocking;
-    if (given(a.restartMse >= 0, "restart_mse")) s.restartMse = a.restartMse;
-    if (given(a.maxRestarts >= 0, "max_restarts")) s.maxRestarts = a.maxRestarts;
+    if (given(a.stepMm > 0, "step_mm", "--step-mm")) s.stepMm = t.stepMm = a.stepMm;
+    if (given(a.a > 0, "a", "--a")) s.a = a.a;
+    if (given(a.c > 0, "c", "--c")) s.c = a.c;
+    if (given(a.q > 0, "q", "--q")) s.q = a.q;
+    if (given(a.blocking >= 0, "blocking_tolerance", "--blocking"))
+        s.blockingTolerance = a.blocking;
+    if (given(a.restartMse >= 0, "restart_mse", "--restart-mse")) s.restartMse = a.restartMse;
+    if (given(a.maxRestarts >= 0, "max_restarts", "--max-restarts")) s.maxRestarts = a.maxRestarts;
     if (a.t0 > 0) t.t0 = a.t0;
 }
 
@@ -189,9 +194,15 @@ void runDesignCommand(const DesignArgs& a) {
     DesignOutcome outcome =
         runDesign(scene, in.surface, relative, *renderer, config, cb, factory, &tape);
     {
+        // A run stopped early shows how far it got, not 100%.
         char status[160];
         std::snprintf(status, sizeof status, "best mse %.4e", outcome.result.bestMse);
-        bar.finish(status);
+        if (stopped)
+            bar.stop(now.progressDone, "signal " + std::to_string(StopSignals::signal()), status);
+        else if (outcome.result.stopReason == "time budget")
+            bar.stop(now.progressDone, "wall-time budget", status);
+        else
+            bar.finish(status);
     }
 
     // Outputs, each written atomically.

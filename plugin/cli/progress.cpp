@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 namespace caustic::cli {
@@ -45,11 +46,24 @@ void ProgressBar::finish(const std::string& status) {
     draw(total_, status, true);
 }
 
+void ProgressBar::stop(std::int64_t done, const std::string& why, const std::string& status) {
+    if (!enabled_) return;
+    done = std::clamp<std::int64_t>(done, 0, total_);
+    // Whole percent, rounded down: a run stopped short of its end never reads 100%.
+    char line[96];
+    std::snprintf(line, sizeof line,
+                  "stopped at %lld%%: ", static_cast<long long>(done * 100 / total_));
+    draw(done, line + why + "; " + status, true);
+}
+
 void ProgressBar::draw(std::int64_t done, const std::string& status, bool final) {
     drawn_ = true;
     const double elapsed =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
     const double frac = std::min(1.0, double(done) / double(total_));
+    // The percentage shown, rounded down like the bar (printf's rounding would show 100% at
+    // 99.6%).
+    const double shownPercent = std::floor(100 * frac);
     const double rate =
         elapsed > 0 ? double(std::max<std::int64_t>(0, done - startDone_)) / elapsed : 0;
     const double eta = rate > 0 ? double(total_ - done) / rate : -1;
@@ -59,7 +73,7 @@ void ProgressBar::draw(std::int64_t done, const std::string& status, bool final)
     bar.resize(kWidth, '.');
     char line[512];
     std::snprintf(line, sizeof line, "%s [%s] %3.0f%% %lld/%lld  %s  %.0f/s  %s %s", label_.c_str(),
-                  bar.c_str(), 100 * frac, static_cast<long long>(done),
+                  bar.c_str(), shownPercent, static_cast<long long>(done),
                   static_cast<long long>(total_), status.c_str(), rate, final ? "took" : "ETA",
                   clock(final ? elapsed : eta).c_str());
     if (tty_)

@@ -17,7 +17,11 @@ class ProgressBar {
                 std::int64_t startDone = 0);
     // done: units finished so far; status: extra text (e.g. "mse 1.2e-6 best 1.1e-6").
     void update(std::int64_t done, const std::string& status);
+    // The last line of a run that did all its units (drawn at 100%).
     void finish(const std::string& status);
+    // The last line of a run that ended early, at `done` units: drawn at that share, with
+    // "stopped at 37%: why" before the status (why: "wall-time budget", "signal 2").
+    void stop(std::int64_t done, const std::string& why, const std::string& status);
 
   private:
     void draw(std::int64_t done, const std::string& status, bool final);

@@ -117,11 +117,15 @@ TEST_F(Design, ViewsReadBackAsTheirExrsAndTheEncodingIsRecorded) {
 TEST_F(Design, ExportsTheBestSurfaceAfterTheRun) {
     const fs::path out = dir_ / "out";
     const fs::path stl = dir_ / "part.stl", step = dir_ / "part.step", rep = dir_ / "part.json";
-    // An unwritable export path fails before the run: nothing is written.
+    // An unwritable export path (below a file: missing folders would be made) fails before
+    // the run: nothing is written.
+    std::ofstream(dir_ / "a_file") << "x";
     EXPECT_EQ(run("design " + scene_.string() + " -o " + out.string() + " --quiet --step " +
-                      (dir_ / "missing" / "part.step").string(),
+                      (dir_ / "a_file" / "part.step").string(),
                   dir_ / "log.txt"),
               2)
+        << slurp(dir_ / "log.txt");
+    EXPECT_NE(slurp(dir_ / "log.txt").find("is not a folder"), std::string::npos)
         << slurp(dir_ / "log.txt");
     EXPECT_FALSE(fs::exists(out / "surface.json"));
     ASSERT_EQ(run("design " + scene_.string() + " -o " + out.string() + " --quiet --iterations 10" +
@@ -278,6 +282,122 @@ TEST_F(Design, AnnealingRunsAndRecordsTheTemperature) {
     EXPECT_EQ(s["optimizer"]["method"], "annealing");
     EXPECT_GT(s["calibration"]["t0"].get<double>(), 0);
     EXPECT_LE(s["best_mse"].get<double>(), s["initial_mse"].get<double>());
+}
+
+TEST_F(Design, TheWallTimeBudgetEndsEveryMethodWithTheBestSoFar) {
+    // A run that could take days: the budget ends it with its best surface, says so in
+    // summary.json, and the bar shows how far it got, not 100%.
+    for (const char* method : {"spsa", "annealing", "hybrid"}) {
+        const fs::path out = dir_ / (std::string("budget_") + method);
+        const caustic::test::CommandResult r = caustic::test::runCommand(
+            std::string(CAUSTIC_BIN) + " design " + scene_.string() + " -o " + out.string() +
+                " --method " + method + " --iterations 100000000 --max-seconds 1",
+            dir_);
+        ASSERT_TRUE(fs::exists(out / "summary.json")) << method << ": " << r.err;
+        const json s = json::parse(slurp(out / "summary.json"));
+        EXPECT_EQ(r.code, s["verdict"] == "no improvement" ? 3 : 0) << method << ": " << r.err;
+        EXPECT_EQ(s["stop_reason"], "time budget") << method;
+        EXPECT_EQ(s["optimizer"]["max_seconds"], 1.0) << method;
+        EXPECT_LT(s["iterations"].get<long long>(), 100000000) << method;
+        EXPECT_LE(s["best_mse"].get<double>(), s["initial_mse"].get<double>()) << method;
+        EXPECT_FALSE(fs::exists(out / "checkpoint.bin")) << method;  // a finished run
+        EXPECT_NE(r.err.find("stopped at "), std::string::npos) << method << ": " << r.err;
+        EXPECT_NE(r.err.find("%: wall-time budget"), std::string::npos) << method << ": " << r.err;
+        EXPECT_EQ(r.err.find("100%"), std::string::npos) << method << ": " << r.err;
+        // The method came from the command line, and the reason says so.
+        const std::string reason = s["method"]["reason"];
+        EXPECT_NE(reason.find("--method on the command line"), std::string::npos) << reason;
+        EXPECT_NE(r.out.find("--method on the command line names \"" + std::string(method)),
+                  std::string::npos)
+            << r.out;
+    }
+}
+
+TEST_F(Design, TheReasonForTheMethodSaysWhereItWasNamed) {
+    // The fixture's scene names spsa: the reason points at the scene's optimizer.method.
+    const fs::path out = dir_ / "named";
+    ASSERT_EQ(run("design " + scene_.string() + " -o " + out.string() + " --quiet --iterations 2",
+                  dir_ / "log.txt"),
+              0)
+        << slurp(dir_ / "log.txt");
+    const std::string reason = json::parse(slurp(out / "summary.json"))["method"]["reason"];
+    EXPECT_NE(reason.find("the scene's optimizer.method names \"spsa\""), std::string::npos)
+        << reason;
+    EXPECT_EQ(reason.find("command line"), std::string::npos) << reason;
+    // An SPSA setting given on the command line, the method left to auto: that flag is named.
+    json j = json::parse(slurp(scene_));
+    j.erase("optimizer");
+    const fs::path bare = write(j, "bare.json");
+    const fs::path out2 = dir_ / "step";
+    ASSERT_EQ(run("design " + bare.string() + " -o " + out2.string() +
+                      " --quiet --iterations 2 --step-mm 0.01",
+                  dir_ / "log.txt"),
+              0)
+        << slurp(dir_ / "log.txt");
+    const std::string reason2 = json::parse(slurp(out2 / "summary.json"))["method"]["reason"];
+    EXPECT_NE(reason2.find("--step-mm on the command line sets SPSA's step_mm"), std::string::npos)
+        << reason2;
+}
+
+TEST_F(Design, NumericOptionsAreRefusedInWordsAndNothingIsWritten) {
+    const fs::path out = dir_ / "o";
+    struct Case {
+        std::string args, expect;
+    } cases[] = {
+        {"--iterations -5", "--iterations: expected a whole number >= 1, got -5"},
+        {"--iterations 0", "--iterations: expected a whole number >= 1, got 0"},
+        {"--iterations 2.5", "--iterations: expected a whole number >= 1, got 2.5"},
+        {"--iterations many", "--iterations: expected a whole number >= 1, got many"},
+        {"--iterations 99999999999999999999",
+         "--iterations: expected a whole number from 1 to 1000000000, got 99999999999999999999"},
+        {"--max-seconds 0", "--max-seconds: expected seconds > 0, got 0"},
+        {"--seed -1", "--seed: expected a whole number >= 0, got -1"},
+        {"--q 5000", "--q: expected a whole number from 1 to 4096, got 5000"},
+        {"--a -1", "--a: expected a gain > 0, got -1"},
+        {"--step-mm nan", "--step-mm: expected a step in mm > 0, got nan"},
+        {"--blocking -0.5", "--blocking: expected a relative amount >= 0, got -0.5"},
+        {"--max-restarts 101", "--max-restarts: expected a whole number from 0 to 100, got 101"},
+        {"--checkpoint-interval -1",
+         "--checkpoint-interval: expected seconds from 0 to 1000000, got -1"},
+        {"--samples 0", "--samples: expected a whole number >= 1, got 0"},
+        {"--threads 0", "--threads: expected a whole number from 1 to 4096, got 0"},
+    };
+    for (const Case& c : cases) {
+        const caustic::test::CommandResult r =
+            caustic::test::runCommand(std::string(CAUSTIC_BIN) + " design " + scene_.string() +
+                                          " -o " + out.string() + " " + c.args,
+                                      dir_);
+        EXPECT_EQ(r.code, 2) << c.args << ": " << r.err;
+        EXPECT_EQ(r.err, "caustic: error: " + c.expect + "\n") << c.args;
+        EXPECT_FALSE(fs::exists(out)) << c.args;
+    }
+}
+
+TEST_F(Design, AFolderWrittenFromARelativeSceneHoldsNoAbsolutePath) {
+    // Run from the scene's folder with relative paths: no file of the design folder names the
+    // machine's folders; summary.json names the scene and its target from the design folder.
+    const std::string cmd = "cd " + dir_.string() + " && " + std::string(CAUSTIC_BIN) +
+                            " design scene.json -o designs/rel --quiet --iterations 2";
+    const caustic::test::CommandResult r = caustic::test::runCommand(cmd, dir_);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const fs::path out = dir_ / "designs/rel";
+    const json s = json::parse(slurp(out / "summary.json"));
+    EXPECT_EQ(s["scene"], "../../scene.json");
+    EXPECT_EQ(s["target"]["image"], "../../target.exr");
+    const std::string here = fs::absolute(dir_).lexically_normal().string();
+    for (const char* f : {"summary.json", "scene.json", "convergence.csv", "surface.json"}) {
+        const std::string text = slurp(out / f);
+        EXPECT_EQ(text.find(here), std::string::npos) << f;
+        EXPECT_EQ(text.find("\"/"), std::string::npos)
+            << f << ": a string that is an absolute path";
+    }
+    // The same design made with absolute paths records the same relative ones.
+    const fs::path abs = dir_ / "abs";
+    ASSERT_EQ(run("design " + scene_.string() + " -o " + abs.string() + " --quiet --iterations 2",
+                  dir_ / "log.txt"),
+              0)
+        << slurp(dir_ / "log.txt");
+    EXPECT_EQ(json::parse(slurp(abs / "summary.json"))["scene"], "../scene.json");
 }
 
 }  // namespace

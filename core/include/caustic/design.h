@@ -6,6 +6,7 @@
 #pragma once
 
 #include <functional>
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -55,7 +56,6 @@ struct GradientConfig {
     GaussNewtonSettings gaussNewton;  // per stage (its iterations: a stage's default)
     LbfgsSettings lbfgs;              // per stage (its evaluations: a stage's default)
     std::vector<DesignStage> stages;  // empty: automaticStages
-    double maxSeconds = 0;            // the whole schedule's wall-time budget; 0: none
 };
 
 struct DesignConfig {
@@ -71,9 +71,16 @@ struct DesignConfig {
     PreconditionerConfig preconditioner;
     // Keep the surface's mean height over the aperture (every method; multires.h).
     bool fixMeanHeight = false;
+    // Wall-time budget of the whole run in seconds, every method (0: none): polled once per
+    // iteration or step, it ends the run with the best surface so far and stop reason
+    // "time budget" (calibration and the renders of the result come on top).
+    double maxSeconds = 0;
     // Which keys the scene's optimizer object set (parseDesignConfig), so that the report can
     // tell what was chosen from what was asked for.
     std::vector<std::string> givenKeys;
+    // The keys a front end's own options set instead (also in givenKeys), each with the words
+    // that say where, for chooseMethod's reason: {"method", "--method on the command line"}.
+    std::map<std::string, std::string> keysGivenBy;
 
     int iterations() const;
     std::uint32_t seed() const;
@@ -135,8 +142,9 @@ struct DesignOutcome {
 // records' seconds; a tape of an earlier run with the same inputs is replayed first, so that
 // the run continues where that one's tape ends and ends as an uninterrupted run would, bit
 // for bit (docs/checkpoint.md). Taken whenever callbacks.cancelled is polled, tape->data() is
-// a complete record to resume from. Not bit for bit with a time budget (max_seconds), whose
-// checks read the clock.
+// a complete record to resume from. Not bit for bit with a time budget (config.maxSeconds),
+// whose checks read the clock; the budget counts from this call (a resumed run's replay
+// included, the interrupted run's time not).
 DesignOutcome runDesign(const Scene& scene, const Surface& initial, const Image& relativeTarget,
                         Renderer& renderer, const DesignConfig& config,
                         const OptimizerCallbacks& callbacks, const RendererFactory& factory = {},
