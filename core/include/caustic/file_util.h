@@ -13,8 +13,9 @@ namespace caustic {
 void writeFileAtomic(const std::string& path, const std::string& content);
 
 // Runs write(tmpPath) for a writer that insists on producing the file itself (OpenImageIO,
-// OpenCASCADE), then renames tmpPath over path; path's missing folders are made first. tmpPath keeps path's extension so that
-// format detection by extension still works. On any exception the temporary is removed.
+// OpenCASCADE), then renames tmpPath over path; path's missing folders are made first. tmpPath
+// keeps path's extension so that format detection by extension still works. On any exception the
+// temporary is removed.
 void writeViaTemporary(const std::string& path,
                        const std::function<void(const std::string& tmpPath)>& write);
 
