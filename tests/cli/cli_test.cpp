@@ -242,24 +242,22 @@ TEST_F(Cli, CorruptOrMissingFilesAreClearErrors) {
     EXPECT_NE(r.err.find("/target/image"), std::string::npos) << r.err;
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
 
+    // An output path below a file: its folder cannot be made (missing folders are).
+    std::ofstream(dir_ / "a_file") << "x";
+    r = run("render " + scene.string() + " -o " + (dir_ / "a_file/dir/c.exr").string(), dir_);
+    EXPECT_EQ(r.code, 2);
+    EXPECT_NE(r.err.find("a_file is not a folder"), std::string::npos) << r.err;
+    // A wrong output extension.
+    r = run("render " + scene.string() + " -o " + (dir_ / "c.jpg").string(), dir_);
+    EXPECT_EQ(r.code, 2);
+    // An unknown flag.
+    r = run("render " + scene.string() + " --bogus", dir_);
+    EXPECT_EQ(r.code, 2);
     // render refuses that target as info does, before writing anything.
     r = run("render " + scene.string() + " -o " + (dir_ / "c.exr").string(), dir_);
     EXPECT_EQ(r.code, 2);
     EXPECT_NE(r.err.find("/target/image"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(dir_ / "c.exr"));
-
-    // An output path below a file (missing folders are made, as mkdir -p makes them).
-    const fs::path plain = writeScene(water(), "plain.json");
-    std::ofstream(dir_ / "a_file") << "x";
-    r = run("render " + plain.string() + " -o " + (dir_ / "a_file/dir/c.exr").string(), dir_);
-    EXPECT_EQ(r.code, 2);
-    EXPECT_NE(r.err.find("is not a folder"), std::string::npos) << r.err;
-    // A wrong output extension.
-    r = run("render " + plain.string() + " -o " + (dir_ / "c.jpg").string(), dir_);
-    EXPECT_EQ(r.code, 2);
-    // An unknown flag.
-    r = run("render " + plain.string() + " --bogus", dir_);
-    EXPECT_EQ(r.code, 2);
 }
 
 TEST_F(Cli, RenderRefusesAMissingTargetAsInfoAndDesignDo) {

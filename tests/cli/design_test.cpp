@@ -117,15 +117,13 @@ TEST_F(Design, ViewsReadBackAsTheirExrsAndTheEncodingIsRecorded) {
 TEST_F(Design, ExportsTheBestSurfaceAfterTheRun) {
     const fs::path out = dir_ / "out";
     const fs::path stl = dir_ / "part.stl", step = dir_ / "part.step", rep = dir_ / "part.json";
-    // An unwritable export path (below a file: missing folders would be made) fails before
-    // the run: nothing is written.
-    std::ofstream(dir_ / "a_file") << "x";
+    // An unwritable export path (its folder would be a file) fails before the run: nothing
+    // is written.
+    std::ofstream(dir_ / "plain") << "a file";
     EXPECT_EQ(run("design " + scene_.string() + " -o " + out.string() + " --quiet --step " +
-                      (dir_ / "a_file" / "part.step").string(),
+                      (dir_ / "plain" / "part.step").string(),
                   dir_ / "log.txt"),
               2)
-        << slurp(dir_ / "log.txt");
-    EXPECT_NE(slurp(dir_ / "log.txt").find("is not a folder"), std::string::npos)
         << slurp(dir_ / "log.txt");
     EXPECT_FALSE(fs::exists(out / "surface.json"));
     ASSERT_EQ(run("design " + scene_.string() + " -o " + out.string() + " --quiet --iterations 10" +

@@ -200,7 +200,7 @@ TEST_F(ToleranceCliInput, BadInputStopsWithOneLineAndWritesNothing) {
         {(dir_ / "missing").string() + " -o " + out, "design folder"},
         {(dir_ / "untargeted").string() + " -o " + out, "/target"},
         {d + " -o " + (dir_ / "a_file").string(), "a_file"},
-        {d + " -o " + (dir_ / "no/such/folder").string(), "does not exist"},
+        {d + " -o " + (dir_ / "a_file/such/folder").string(), "a_file is not a folder"},
     };
     for (const Case& c : cases) {
         const Result r = tolerance(c.args, dir_);
