@@ -9,6 +9,7 @@
 #include "caustic/file_util.h"
 #include "caustic/image_io.h"
 #include "caustic/npy.h"
+#include "caustic/target_io.h"
 #include "cli_common.h"
 #include "commands.h"
 
@@ -16,10 +17,21 @@ namespace caustic::cli {
 
 namespace {
 
+namespace fs = std::filesystem;
+
 struct RenderArgs {
     std::string scene, surface, output;
     RenderFlags flags;
 };
+
+// Whether two paths name one file (the second need not exist yet).
+bool sameFile(const std::string& a, const std::string& b) {
+    std::error_code ec;
+    const fs::path pa = fs::weakly_canonical(a, ec);
+    if (ec) return false;
+    const fs::path pb = fs::weakly_canonical(b, ec);
+    return !ec && pa == pb;
+}
 
 void runRender(const RenderArgs& a) {
     // IMAGE.npy: the irradiance as a NumPy array (every build); else the EXR and the PNG.
@@ -29,6 +41,14 @@ void runRender(const RenderArgs& a) {
     checkWritable(npy ? a.output : exrPath);
     if (!npy) checkWritable(pngPath);
     const SceneAndSurface in = loadSceneAndSurface(a.scene, a.surface);
+    // The scene's target is read as `info` and `design` read it, so that a scene they refuse
+    // is refused here too, before anything is written; except when this render writes that
+    // very image (making a target from a known surface).
+    const TargetSpec& target = in.loaded.scene.target;
+    const bool writesTarget =
+        npy ? sameFile(target.imagePath, a.output)
+            : sameFile(target.imagePath, exrPath) || sameFile(target.imagePath, pngPath);
+    if (target.present && !writesTarget) loadTarget(in.loaded.scene);
     Scene scene;
     const RenderSettings settings = applyRenderFlags(in.loaded.scene, a.flags, &scene);
     // (After the inputs, whose errors come first; before the render.)

@@ -137,7 +137,8 @@ class Corpus : public ::testing::TestWithParam<Case> {
                             q(out / "p.stl"));
         } else if (kind == "image") {
             const fs::path scene = sceneWithTarget(c.path);
-            v = {"info " + q(scene), "design " + q(scene) + " -o " + q(out / "d") + " --quiet",
+            v = {"info " + q(scene), "render " + q(scene) + " -o " + q(out / "c.exr"),
+                 "design " + q(scene) + " -o " + q(out / "d") + " --quiet",
                  "tolerance " + q(designWithTarget(c.path)) + " -o " + q(out / "t") +
                      " --no-progress"};
         } else if (kind == "design") {
