@@ -44,6 +44,12 @@ target_compile_options(caustic_core PRIVATE -fno-math-errno)
 if(CAUSTIC_EXACT_ARITHMETIC)
   target_compile_options(caustic_core PRIVATE -ffp-contract=off)
 endif()
+# The sample loops' lanes (lanes.h) are 32-byte vectors passed between inline functions; GCC
+# notes that their ABI changed in GCC 4.6, which concerns no interface of ours.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_property(SOURCE src/cpu_renderer.cpp src/cpu_derivatives.cpp APPEND PROPERTY COMPILE_OPTIONS
+               -Wno-psabi)
+endif()
 # L-BFGS (lbfgs.h) from NLopt when the build has it.
 if(CAUSTIC_HAVE_NLOPT)
   target_link_libraries(caustic_core PRIVATE NLopt::nlopt)

@@ -10,6 +10,7 @@
 
 #include "caustic/cpu_renderer.h"
 #include "caustic/error.h"
+#include "caustic/lanes.h"
 #include "caustic/sample_derivative.h"
 
 namespace caustic {
@@ -18,6 +19,7 @@ namespace {
 
 constexpr int kBlock = 256;
 constexpr std::int64_t kReduceBlock = 8192;
+static_assert(kBlock % kLanes == 0, "a block is whole lanes");
 
 // The derivative of sample k of a block: the paper's model, or with the optional physics
 // (X) as traceBlockPhysics draws its random numbers; Slab as there.
@@ -41,7 +43,8 @@ inline HitDerivative sampleDerivative(const TraceParams& p, const PhysicsParams&
 }
 
 // A block of traced samples with their derivatives, structure of arrays: hit k is
-// (fx[k], fy[k], fl[k]) and d(fx, fy, fl)/d(z, zu, zv) is dfx[3k..3k+2], dfy[..], dfl[..].
+// (fx[k], fy[k], fl[k]) and d(fx, fy, fl)/d(z, zu, zv) is dfx[c * kBlock + k], c = 0, 1, 2 (dfy,
+// dfl likewise).
 struct DerivativeBlock {
     alignas(64) float fx[kBlock], fy[kBlock], fl[kBlock];
     alignas(64) float dfx[3 * kBlock], dfy[3 * kBlock], dfl[3 * kBlock];
@@ -51,19 +54,21 @@ struct DerivativeBlock {
         h.fx.v = fx[k];
         h.fy.v = fy[k];
         h.fluxW.v = fl[k];
-        for (int m = 0; m < 3; ++m) {
-            h.fx.d[m] = dfx[3 * k + m];
-            h.fy.d[m] = dfy[3 * k + m];
-            h.fluxW.d[m] = dfl[3 * k + m];
+        for (int c = 0; c < 3; ++c) {
+            h.fx.d[c] = dfx[c * kBlock + k];
+            h.fy.d[c] = dfy[c * kBlock + k];
+            h.fluxW.d[c] = dfl[c * kBlock + k];
         }
         return h;
     }
 };
 
-// The derivatives of a block of samples, in a loop of their own that GCC vectorises (as
-// cpu_renderer.cpp's traceBlock does the plain trace): the splat's scattered loads and stores
-// stay out of it. No `omp simd` here: it turns the dual numbers' aggregates into per-lane
-// arrays, which keeps GCC 12 from vectorising at all; the restrict pointers suffice.
+// The derivatives of a block of samples, the splat's scattered loads and stores left out.
+// Without optional physics kLanes samples at a time, in dual numbers over lanes (lanes.h): u
+// and v hold m samples rounded up to whole lanes, and the padding's results are written and
+// ignored. With it one sample at a time, a loop that GCC may vectorise or not (no `omp simd`:
+// it turns the dual numbers' aggregates into per-lane arrays, which keeps GCC 12 from
+// vectorising at all).
 template <LightType L, MaterialType M, bool X, bool Slab, typename Span>
 inline void traceDerivativeLoop(const TraceParams& p, const PhysicsParams& x, const Span& span,
                                 int pi, int pj, std::uint32_t key, int s0,
@@ -75,22 +80,38 @@ inline void traceDerivativeLoop(const TraceParams& p, const PhysicsParams& x, co
     float* __restrict dfx = out.dfx;
     float* __restrict dfy = out.dfy;
     float* __restrict dfl = out.dfl;
-    for (int k = 0; k < m; ++k) {
-        const HitDerivative h =
-            sampleDerivative<L, M, X, Slab>(p, x, span, pi, pj, u[k], v[k], key, s0 + k);
-        fx[k] = h.fx.v;
-        fy[k] = h.fy.v;
-        fl[k] = h.fluxW.v;
-        for (int c = 0; c < 3; ++c) {
-            dfx[3 * k + c] = h.fx.d[c];
-            dfy[3 * k + c] = h.fy.d[c];
-            dfl[3 * k + c] = h.fluxW.d[c];
+    if constexpr (!X) {
+        using DualLanes = Dual<FloatLanes, 3>;
+        for (int k = 0; k < m; k += kLanes) {
+            const HitT<DualLanes> h = tracePolySample<L, M, DualLanes, FloatLanes>(
+                p, span, pi, pj, FloatLanes::load(u + k), FloatLanes::load(v + k));
+            h.fx.v.store(fx + k);
+            h.fy.v.store(fy + k);
+            h.fluxW.v.store(fl + k);
+            for (int c = 0; c < 3; ++c) {
+                h.fx.d[c].store(dfx + c * kBlock + k);
+                h.fy.d[c].store(dfy + c * kBlock + k);
+                h.fluxW.d[c].store(dfl + c * kBlock + k);
+            }
+        }
+    } else {
+        for (int k = 0; k < m; ++k) {
+            const HitDerivative h =
+                sampleDerivative<L, M, X, Slab>(p, x, span, pi, pj, u[k], v[k], key, s0 + k);
+            fx[k] = h.fx.v;
+            fy[k] = h.fy.v;
+            fl[k] = h.fluxW.v;
+            for (int c = 0; c < 3; ++c) {
+                dfx[c * kBlock + k] = h.fx.d[c];
+                dfy[c * kBlock + k] = h.fy.d[c];
+                dfl[c * kBlock + k] = h.fluxW.d[c];
+            }
         }
     }
 }
 
 template <LightType L, MaterialType M, bool X, typename Span>
-[[gnu::noinline, gnu::flatten]] void traceDerivativeBlock(
+CAUSTIC_SIMD_CLONES [[gnu::noinline, gnu::flatten]] void traceDerivativeBlock(
     const TraceParams& params, const PhysicsParams& physics, const Span& spanPoly, int pi, int pj,
     std::uint32_t key, int s0, const float* __restrict u, const float* __restrict v, int m,
     DerivativeBlock& out) {
@@ -103,6 +124,70 @@ template <LightType L, MaterialType M, bool X, typename Span>
         traceDerivativeLoop<L, M, X, refractor>(p, x, span, pi, pj, key, s0, u, v, m, out);
     else
         traceDerivativeLoop<L, M, X, false>(p, x, span, pi, pj, key, s0, u, v, m, out);
+}
+
+// J v's part of a block: the change (dz, dzu, dzv) of each sample along the direction, whose
+// patch form is `tangent`, then its footprint's change deposited through add. The functions
+// below are the derivative passes' loops apart from the trace, each on its own for the run-time
+// dispatch (CAUSTIC_SIMD_CLONES, lanes.h), the first two vectorised.
+template <typename Form>
+CAUSTIC_SIMD_CLONES [[gnu::noinline, gnu::flatten]] void tangentLocal(
+    const Form& tangentForm, const float* __restrict u, const float* __restrict v, int m,
+    float* __restrict dz, float* __restrict dzu, float* __restrict dzv) {
+    const Form tangent = tangentForm;
+    for (int k = 0; k < m; ++k) {
+        const SpanSample<float> d = evalSpanPoly(tangent, u[k], v[k]);
+        dz[k] = d.z;
+        dzu[k] = d.zu;
+        dzv[k] = d.zv;
+    }
+}
+
+template <typename Add>
+CAUSTIC_SIMD_CLONES [[gnu::noinline, gnu::flatten]] void splatTangentBlock(
+    const DerivativeBlock& block, const float* __restrict dz, const float* __restrict dzu,
+    const float* __restrict dzv, int m, int width, int height, Add&& add) {
+    for (int k = 0; k < m; ++k) {
+        const HitDerivative h = block.hit(k);
+        const float dloc[3] = {dz[k], dzu[k], dzv[k]};
+        const Footprint f = footprint<SplatKind::Bilinear>(hitValue(h), width, height);
+        splatFootprintTangent(f, hitTangent(h, dloc), width, height, add);
+    }
+}
+
+// J^T w's part of a block: the pixel weights w pulled back onto each sample's (z, zu, zv)
+// (scattered loads) and on onto the window's 16 heights, added to acc.
+template <PatchShape Sh>
+CAUSTIC_SIMD_CLONES [[gnu::noinline, gnu::flatten]] void adjointBlock(
+    const TraceParams& p, const DerivativeBlock& block, const float* __restrict u,
+    const float* __restrict v, int m, const double* __restrict w, float acc[16]) {
+    const int width = p.width, height = p.height;
+    alignas(64) float a0[kBlock], a1[kBlock], a2[kBlock];
+    const float* __restrict dfx = block.dfx;
+    const float* __restrict dfy = block.dfy;
+    const float* __restrict dfl = block.dfl;
+    for (int k = 0; k < m; ++k) {  // vectorised, the loads as gathers
+        const Footprint f = footprint<SplatKind::Bilinear>(
+            Hit{block.fx[k], block.fy[k], block.fl[k]}, width, height);
+        const HitAdjoint a =
+            gatherFootprintAdjoint(f, width, height, [&](int idx) { return w[idx]; });
+        // A dropped sample (total internal reflection, behind the receiver) pulls nothing
+        // back (a is 0); its derivatives may not be finite, so they are not multiplied.
+        const bool landed = f.fluxW > 0.0f;
+        const int k1 = kBlock + k, k2 = 2 * kBlock + k;
+        a0[k] = landed ? a.afx * dfx[k] + a.afy * dfy[k] + a.afluxW * dfl[k] : 0.0f;
+        a1[k] = landed ? a.afx * dfx[k1] + a.afy * dfy[k1] + a.afluxW * dfl[k1] : 0.0f;
+        a2[k] = landed ? a.afx * dfx[k2] + a.afy * dfy[k2] + a.afluxW * dfl[k2] : 0.0f;
+    }
+    // Onto the window's 16 heights, vectorised: the reduction's order is fixed by the code, the
+    // same on every run and for any thread count.
+    float sum[16] = {};
+#pragma omp simd reduction(+ : sum[:16])
+    for (int k = 0; k < m; ++k) {
+        const float aLoc[3] = {a0[k], a1[k], a2[k]};
+        scatterToWindow<Sh>(p, u[k], v[k], aLoc, sum);
+    }
+    for (int k = 0; k < 16; ++k) acc[k] = sum[k];
 }
 
 // Calls f(shape, light, material, physics) with the derivative passes' compile-time features:
@@ -135,6 +220,8 @@ void CpuRenderer::samplePoints(int patch, int s0, int m, float* us, float* vs, c
         us[k] = sp.u;
         vs[k] = sp.v;
     }
+    // Whole lanes for the derivatives' trace (traceDerivativeLoop): the padding is unused.
+    for (int k = m; k < (m + kLanes - 1) / kLanes * kLanes; ++k) us[k] = vs[k] = 0.5f;
     *u = us;
     *v = vs;
 }
@@ -169,18 +256,8 @@ void CpuRenderer::tangentChunk(Chunk& c, const double* windows, const double* di
             samplePoints(patch, s0, m, us, vs, &u, &v);
             traceDerivativeBlock<L, M, X>(p, physics_, span, pi, pj, key, s0, u, v, m, block);
             alignas(64) float dz[kBlock], dzu[kBlock], dzv[kBlock];
-            for (int k = 0; k < m; ++k) {  // vectorised
-                const SpanSample<float> d = evalSpanPoly(tangent, u[k], v[k]);
-                dz[k] = d.z;
-                dzu[k] = d.zu;
-                dzv[k] = d.zv;
-            }
-            for (int k = 0; k < m; ++k) {
-                const HitDerivative h = block.hit(k);
-                const float dloc[3] = {dz[k], dzu[k], dzv[k]};
-                const Footprint f = footprint<SplatKind::Bilinear>(hitValue(h), width, height);
-                splatFootprintTangent(f, hitTangent(h, dloc), width, height, add);
-            }
+            tangentLocal(tangent, u, v, m, dz, dzu, dzv);
+            splatTangentBlock(block, dz, dzu, dzv, m, width, height, add);
         }
     }
     c.lo = lo;
@@ -192,7 +269,6 @@ void CpuRenderer::adjointPatch(int patch, const double* windows, const double* w
                                double* out16) const {
     const int n = settings_.samplesPerPatch;
     const int spansX = grid_.spansX();
-    const int width = params_.width, height = params_.height;
     const int pi = patch % spansX, pj = patch / spansX;
     alignas(64) float us[kBlock], vs[kBlock];
     DerivativeBlock block;
@@ -207,36 +283,8 @@ void CpuRenderer::adjointPatch(int patch, const double* windows, const double* w
         const float *u, *v;
         samplePoints(patch, s0, m, us, vs, &u, &v);
         traceDerivativeBlock<L, M, X>(params_, physics_, span, pi, pj, key, s0, u, v, m, block);
-        // The pixel weights pulled back onto each sample's (z, zu, zv) (scattered loads)...
-        alignas(64) float a0[kBlock], a1[kBlock], a2[kBlock];
-        const float* __restrict dfx = block.dfx;
-        const float* __restrict dfy = block.dfy;
-        const float* __restrict dfl = block.dfl;
-        for (int k = 0; k < m; ++k) {  // vectorised, the loads as gathers
-            const Footprint f = footprint<SplatKind::Bilinear>(
-                Hit{block.fx[k], block.fy[k], block.fl[k]}, width, height);
-            const HitAdjoint a =
-                gatherFootprintAdjoint(f, width, height, [&](int idx) { return w[idx]; });
-            // A dropped sample (total internal reflection, behind the receiver) pulls nothing
-            // back (a is 0); its derivatives may not be finite, so they are not multiplied.
-            const bool landed = f.fluxW > 0.0f;
-            a0[k] = landed ? a.afx * dfx[3 * k] + a.afy * dfy[3 * k] + a.afluxW * dfl[3 * k] : 0.0f;
-            a1[k] =
-                landed ? a.afx * dfx[3 * k + 1] + a.afy * dfy[3 * k + 1] + a.afluxW * dfl[3 * k + 1]
-                       : 0.0f;
-            a2[k] =
-                landed ? a.afx * dfx[3 * k + 2] + a.afy * dfy[3 * k + 2] + a.afluxW * dfl[3 * k + 2]
-                       : 0.0f;
-        }
-        // ... and onto the window's 16 heights, vectorised: the reduction's order is fixed by
-        // the code, the same on every run and for any thread count.
-        float acc[16] = {};
-        const TraceParams& p = params_;
-#pragma omp simd reduction(+ : acc[:16])
-        for (int k = 0; k < m; ++k) {
-            const float aLoc[3] = {a0[k], a1[k], a2[k]};
-            scatterToWindow<Sh>(p, u[k], v[k], aLoc, acc);
-        }
+        float acc[16];
+        adjointBlock<Sh>(params_, block, u, v, m, w, acc);
         for (int k = 0; k < 16; ++k) out16[k] += static_cast<double>(acc[k]);
     }
 }

@@ -8,6 +8,7 @@
 #include <type_traits>
 
 #include "caustic/error.h"
+#include "caustic/lanes.h"
 #include "caustic/physics.h"
 #include "caustic/trace.h"
 
@@ -21,6 +22,11 @@ constexpr std::int64_t kChunkBudgetBytes = std::int64_t(1) << 30;
 // Samples traced per inner block: the hit arrays of one block stay in L1.
 constexpr int kBlock = 256;
 constexpr std::int64_t kReduceBlock = 8192;
+static_assert(kBlock % kLanes == 0, "a block is whole lanes");
+
+constexpr int roundUpToLanes(int n) {
+    return (n + kLanes - 1) / kLanes * kLanes;
+}
 
 }  // namespace
 
@@ -62,10 +68,11 @@ CpuRenderer::CpuRenderer(const Scene& scene, const SurfaceGrid& grid,
 
 void CpuRenderer::prepareSamples() {
     if (sampler_.kind != Sampler::Hammersley) return;
-    // The Hammersley set (with its rotation) is the same for every patch: tabulate it once.
+    // The Hammersley set (with its rotation) is the same for every patch: tabulate it once,
+    // padded to whole lanes with the patch's centre (traceBlock traces the padding, unused).
     const int n = settings_.samplesPerPatch;
-    tableU_.resize(n);
-    tableV_.resize(n);
+    tableU_.assign(roundUpToLanes(n), 0.5f);
+    tableV_.assign(roundUpToLanes(n), 0.5f);
     for (int i = 0; i < n; ++i) {
         const SamplePoint s = samplePoint(sampler_, 0, i);
         tableU_[i] = s.u;
@@ -80,23 +87,23 @@ void CpuRenderer::setSampleSeed(std::uint32_t sampleSeed) {
 
 namespace {
 
-// The vectorised trace of one block of samples, apart from the splat and the accumulator:
-// inlined into renderChunk, GCC 12 vectorised it in some of the splat and accumulation
-// specialisations and not in others (bilinear ran 5 times slower than it should).
+// The trace of one block of samples, apart from the splat and the accumulator, kLanes samples
+// per call of the shared physics (lanes.h): vectorised by its number type, not by the
+// auto-vectoriser's judgement. u and v hold m samples rounded up to whole lanes (the padding's
+// hits are written and ignored); fx, fy, fl as many.
 template <LightType L, MaterialType M, typename Span>
-[[gnu::noinline, gnu::flatten]] void traceBlock(const TraceParams& params, const Span& spanPoly,
-                                                int pi, int pj, const float* __restrict u,
-                                                const float* __restrict v, int m,
-                                                float* __restrict fx, float* __restrict fy,
-                                                float* __restrict fl) {
+CAUSTIC_SIMD_CLONES [[gnu::noinline, gnu::flatten]] void traceBlock(
+    const TraceParams& params, const Span& spanPoly, int pi, int pj, const float* __restrict u,
+    const float* __restrict v, int m, float* __restrict fx, float* __restrict fy,
+    float* __restrict fl) {
     const TraceParams p = params;
     const Span span = spanPoly;
-#pragma omp simd
-    for (int k = 0; k < m; ++k) {
-        const Hit h = tracePolySample<L, M>(p, span, pi, pj, u[k], v[k]);
-        fx[k] = h.fx;
-        fy[k] = h.fy;
-        fl[k] = h.fluxW;
+    for (int k = 0; k < m; k += kLanes) {
+        const HitT<FloatLanes> h = tracePolySample<L, M, FloatLanes, FloatLanes>(
+            p, span, pi, pj, FloatLanes::load(u + k), FloatLanes::load(v + k));
+        h.fx.store(fx + k);
+        h.fy.store(fy + k);
+        h.fluxW.store(fl + k);
     }
 }
 
@@ -135,7 +142,7 @@ inline void tracePhysicsSource(const TraceParams& p, const PhysicsParams& x, con
 }
 
 template <LightType L, MaterialType M, typename Span>
-[[gnu::noinline, gnu::flatten]] void traceBlockPhysics(
+CAUSTIC_SIMD_CLONES [[gnu::noinline, gnu::flatten]] void traceBlockPhysics(
     const TraceParams& params, const PhysicsParams& physics, const Span& spanPoly, int pi, int pj,
     std::uint32_t seed, int patch, int s0, const float* __restrict u, const float* __restrict v,
     int m, float* __restrict fx, float* __restrict fy, float* __restrict fl) {
@@ -154,6 +161,36 @@ template <LightType L, MaterialType M, typename Span>
         for (int k = 0; k < m; ++k) fl[k] = absorbed(x, fl[k], path[k]);
 }
 
+// Places and deposits a traced block's m hits into buf (a chunk's width x height pixels),
+// growing [lo, hi] to cover every pixel written. Its own function for the run-time dispatch
+// (footprint's floor is one instruction with SSE4.1, a library call in plain x86-64).
+template <SplatKind S, typename A>
+CAUSTIC_SIMD_CLONES [[gnu::noinline, gnu::flatten]] void splatBlock(
+    const float* __restrict fx, const float* __restrict fy, const float* __restrict fl, int m,
+    int width, int height, A* __restrict buf, std::int64_t& loOut, std::int64_t& hiOut) {
+    std::int64_t lo = loOut, hi = hiOut;
+    auto add = [&](std::int64_t idx, float f) {
+        buf[idx] += f;
+        lo = std::min(lo, idx);
+        hi = std::max(hi, idx);
+    };
+    for (int k = 0; k < m; ++k) {
+        const Footprint f = footprint<S>(Hit{fx[k], fy[k], fl[k]}, width, height);
+        if (!(f.fluxW > 0.0f)) continue;
+        if (footprintInterior<S>(f, width, height)) {
+            // The common case: no border checks, one range update per sample.
+            const std::int64_t base = std::int64_t(f.iy) * width + f.ix;
+            splatFootprint<S>(f, width, height, [&](std::int64_t idx, float w) { buf[idx] += w; });
+            lo = std::min(lo, base);
+            hi = std::max(hi, S == SplatKind::Nearest ? base : base + width + 1);
+        } else {
+            splatFootprint<S>(f, width, height, add);
+        }
+    }
+    loOut = lo;
+    hiOut = hi;
+}
+
 }  // namespace
 
 template <PatchShape Sh, LightType L, MaterialType M, SplatKind S, typename A, bool X>
@@ -170,11 +207,6 @@ void CpuRenderer::renderChunk(Chunk& c, const double* windows) const {
     else
         buf = c.fluxW.data();
     std::int64_t lo = std::numeric_limits<std::int64_t>::max(), hi = -1;
-    auto add = [&](std::int64_t idx, float f) {
-        buf[idx] += f;
-        lo = std::min(lo, idx);
-        hi = std::max(hi, idx);
-    };
     for (int patch = c.patchBegin; patch < c.patchEnd; ++patch) {
         const int pi = patch % spansX, pj = patch / spansX;
         // The patch form, once per patch (the CUDA kernel builds the same per block).
@@ -193,30 +225,16 @@ void CpuRenderer::renderChunk(Chunk& c, const double* windows) const {
                     us[k] = sp.u;
                     vs[k] = sp.v;
                 }
+                for (int k = m; k < roundUpToLanes(m); ++k) us[k] = vs[k] = 0.5f;
             }
-            // Trace the block's samples (vectorised), then place and deposit them (scalar). The
-            // footprint stays out of the simd loop: its tests are control flow to GCC 12, which
-            // then leaves the whole trace scalar (5 times slower).
+            // Trace the block's samples (vectorised), then place and deposit them (scalar).
             if constexpr (X) {
                 traceBlockPhysics<L, M>(p, physics_, span, pi, pj, sampler_.seed, patch, s0, u, v,
                                         m, fx, fy, fl);
             } else {
                 traceBlock<L, M>(p, span, pi, pj, u, v, m, fx, fy, fl);
             }
-            for (int k = 0; k < m; ++k) {
-                const Footprint f = footprint<S>(Hit{fx[k], fy[k], fl[k]}, width, height);
-                if (!(f.fluxW > 0.0f)) continue;
-                if (footprintInterior<S>(f, width, height)) {
-                    // The common case: no border checks, one range update per sample.
-                    const std::int64_t base = std::int64_t(f.iy) * width + f.ix;
-                    splatFootprint<S>(f, width, height,
-                                      [&](std::int64_t idx, float w) { buf[idx] += w; });
-                    lo = std::min(lo, base);
-                    hi = std::max(hi, S == SplatKind::Nearest ? base : base + width + 1);
-                } else {
-                    splatFootprint<S>(f, width, height, add);
-                }
-            }
+            splatBlock<S>(fx, fy, fl, m, width, height, buf, lo, hi);
         }
     }
     c.lo = lo;

@@ -136,21 +136,22 @@ CAUSTIC_CPU_GPU inline void makeSpanPoly(const H* c, int stride, double zFrameMm
 }
 
 // z, dz/du and dz/dv of a span in power form at (u, v) in [0,1]^2 (Horner, fused multiply-adds).
-template <typename T>
-CAUSTIC_CPU_GPU inline SpanSample<T> evalSpanPoly(const SpanPoly<T>& s, T u, T v) {
+// U: the samples' number type, T itself or lanes of samples (lanes.h) over T's coefficients.
+template <typename T, typename U = T>
+CAUSTIC_CPU_GPU inline SpanSample<U> evalSpanPoly(const SpanPoly<T>& s, U u, U v) {
     // Written out (no loop): a loop here keeps GCC from vectorising the sample loop around it.
     const T* a = s.a;
     const T* d = s.du;
-    const T r[4] = {mulAdd(mulAdd(mulAdd(a[3], u, a[2]), u, a[1]), u, a[0]),
+    const U r[4] = {mulAdd(mulAdd(mulAdd(a[3], u, a[2]), u, a[1]), u, a[0]),
                     mulAdd(mulAdd(mulAdd(a[7], u, a[6]), u, a[5]), u, a[4]),
                     mulAdd(mulAdd(mulAdd(a[11], u, a[10]), u, a[9]), u, a[8]),
                     mulAdd(mulAdd(mulAdd(a[15], u, a[14]), u, a[13]), u, a[12])};
-    const T ru[4] = {mulAdd(mulAdd(d[2], u, d[1]), u, d[0]), mulAdd(mulAdd(d[5], u, d[4]), u, d[3]),
+    const U ru[4] = {mulAdd(mulAdd(d[2], u, d[1]), u, d[0]), mulAdd(mulAdd(d[5], u, d[4]), u, d[3]),
                      mulAdd(mulAdd(d[8], u, d[7]), u, d[6]),
                      mulAdd(mulAdd(d[11], u, d[10]), u, d[9])};
-    const T z = mulAdd(mulAdd(mulAdd(r[3], v, r[2]), v, r[1]), v, r[0]);
-    const T zu = mulAdd(mulAdd(mulAdd(ru[3], v, ru[2]), v, ru[1]), v, ru[0]);
-    const T zv = mulAdd(mulAdd(T(3) * r[3], v, T(2) * r[2]), v, r[1]);
+    const U z = mulAdd(mulAdd(mulAdd(r[3], v, r[2]), v, r[1]), v, r[0]);
+    const U zu = mulAdd(mulAdd(mulAdd(ru[3], v, ru[2]), v, ru[1]), v, ru[0]);
+    const U zv = mulAdd(mulAdd(U(T(3)) * r[3], v, U(T(2)) * r[2]), v, r[1]);
     return {z, zu, zv};
 }
 

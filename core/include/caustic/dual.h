@@ -46,6 +46,19 @@ struct IsDual<Dual<T, N>> {
     static constexpr bool value = true;
 };
 
+// What a comparison of two T gives: bool for plain and dual numbers (whose comparisons look at
+// the value); lanes.h's FloatLanes, one mask per lane.
+template <typename T>
+struct MaskOfT {
+    using type = bool;
+};
+template <typename T>
+using MaskOf = typename MaskOfT<T>::type;
+template <typename T, int N>
+struct MaskOfT<Dual<T, N>> {
+    using type = MaskOf<T>;
+};
+
 // The value of a plain number or of a dual number.
 template <typename T>
 CAUSTIC_CPU_GPU inline T valueOf(T x) {
@@ -150,33 +163,33 @@ CAUSTIC_CPU_GPU inline Dual<T, N> operator/(T a, const Dual<T, N>& b) {
     return r;
 }
 
-// Comparisons look at the values only.
+// Comparisons look at the values only (a bool, or a mask for lanes: MaskOf).
 template <typename T, int N>
-CAUSTIC_CPU_GPU inline bool operator<(const Dual<T, N>& a, T b) {
+CAUSTIC_CPU_GPU inline MaskOf<T> operator<(const Dual<T, N>& a, T b) {
     return a.v < b;
 }
 template <typename T, int N>
-CAUSTIC_CPU_GPU inline bool operator>(const Dual<T, N>& a, T b) {
+CAUSTIC_CPU_GPU inline MaskOf<T> operator>(const Dual<T, N>& a, T b) {
     return a.v > b;
 }
 template <typename T, int N>
-CAUSTIC_CPU_GPU inline bool operator<=(const Dual<T, N>& a, T b) {
+CAUSTIC_CPU_GPU inline MaskOf<T> operator<=(const Dual<T, N>& a, T b) {
     return a.v <= b;
 }
 template <typename T, int N>
-CAUSTIC_CPU_GPU inline bool operator>=(const Dual<T, N>& a, T b) {
+CAUSTIC_CPU_GPU inline MaskOf<T> operator>=(const Dual<T, N>& a, T b) {
     return a.v >= b;
 }
 template <typename T, int N>
-CAUSTIC_CPU_GPU inline bool operator<(const Dual<T, N>& a, const Dual<T, N>& b) {
+CAUSTIC_CPU_GPU inline MaskOf<T> operator<(const Dual<T, N>& a, const Dual<T, N>& b) {
     return a.v < b.v;
 }
 template <typename T, int N>
-CAUSTIC_CPU_GPU inline bool operator>(const Dual<T, N>& a, const Dual<T, N>& b) {
+CAUSTIC_CPU_GPU inline MaskOf<T> operator>(const Dual<T, N>& a, const Dual<T, N>& b) {
     return a.v > b.v;
 }
 template <typename T, int N>
-CAUSTIC_CPU_GPU inline bool operator>=(const Dual<T, N>& a, const Dual<T, N>& b) {
+CAUSTIC_CPU_GPU inline MaskOf<T> operator>=(const Dual<T, N>& a, const Dual<T, N>& b) {
     return a.v >= b.v;
 }
 
@@ -229,7 +242,7 @@ template <typename T, int N>
 CAUSTIC_CPU_GPU inline Dual<T, N> gsqrt(const Dual<T, N>& x) {
     Dual<T, N> r;
     r.v = gsqrt(x.v);
-    const T s = r.v > T(0) ? T(0.5) / r.v : T(0);
+    const T s = gselect(r.v > T(0), T(0.5) / r.v, T(0));
     for (int k = 0; k < N; ++k) r.d[k] = s * x.d[k];
     return r;
 }
@@ -238,7 +251,7 @@ template <typename T, int N>
 CAUSTIC_CPU_GPU inline Dual<T, N> gabs(const Dual<T, N>& x) {
     Dual<T, N> r;
     r.v = gabs(x.v);
-    const T s = x.v > T(0) ? T(1) : x.v < T(0) ? T(-1) : T(0);
+    const T s = gselect(x.v > T(0), T(1), gselect(x.v < T(0), T(-1), T(0)));
     for (int k = 0; k < N; ++k) r.d[k] = s * x.d[k];
     return r;
 }

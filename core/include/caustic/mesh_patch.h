@@ -22,6 +22,7 @@
 
 #include "caustic/bspline.h"
 #include "caustic/config.h"
+#include "caustic/dual.h"
 #include "caustic/vec.h"
 
 namespace caustic {
@@ -72,12 +73,13 @@ CAUSTIC_CPU_GPU inline void makeMeshPatch(const H* w, int stride, double zFrameM
 }
 
 // z, dz/du and dz/dv of a mesh patch at (u, v) in [0,1]^2: the triangle's coefficients by a
-// select each (no branch, so that a loop of samples vectorises).
-template <typename T>
-CAUSTIC_CPU_GPU inline SpanSample<T> evalSpanPoly(const TrianglePair<T>& s, T u, T v) {
-    const bool upper = u + v > T(1);
-    T c[9];
-    for (int k = 0; k < 9; ++k) c[k] = upper ? s.c[9 + k] : s.c[k];
+// select each (no branch, so that a loop of samples vectorises). U as for the span's
+// evalSpanPoly: T, or lanes of samples (then the triangle is a mask per lane).
+template <typename T, typename U = T>
+CAUSTIC_CPU_GPU inline SpanSample<U> evalSpanPoly(const TrianglePair<T>& s, U u, U v) {
+    const MaskOf<U> upper = u + v > U(T(1));
+    U c[9];
+    for (int k = 0; k < 9; ++k) c[k] = gselect(upper, U(s.c[9 + k]), U(s.c[k]));
     return {mulAdd(c[2], v, mulAdd(c[1], u, c[0])), mulAdd(c[5], v, mulAdd(c[4], u, c[3])),
             mulAdd(c[8], v, mulAdd(c[7], u, c[6]))};
 }

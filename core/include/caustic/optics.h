@@ -28,10 +28,11 @@ CAUSTIC_CPU_GPU inline Vec3<T> reflectScaled(Vec3<T> d, Vec3<T> n, T dn, T invNo
 // Snell refraction from index n1 into n2, eta = n1 / n2, either orientation of n. `ok` turns
 // false on total internal reflection (the caller drops the sample: single bounce); the
 // returned vector is then meaningless but finite. Branch-free, so that the sample loop
-// vectorises: n is oriented against d with a sign.
+// vectorises: n is oriented against d with a sign. `ok` is a bool, or a mask per lane for
+// lanes of samples (MaskOf, dual.h).
 template <typename T>
 CAUSTIC_CPU_GPU inline Vec3<T> refractScaled(Vec3<T> d, Vec3<T> n, T dn, T invNormDir,
-                                             T dirPerNormal, T eta, bool& ok) {
+                                             T dirPerNormal, T eta, MaskOf<T>& ok) {
     const T side = gselect(dn < T(0), T(1), T(-1));
     const T cosi = gabs(dn) * invNormDir;  // |n^.d^|
     const T k = mulAdd(-eta * eta, mulAdd(-cosi, cosi, T(1)), T(1));
@@ -49,7 +50,7 @@ CAUSTIC_CPU_GPU inline Vec3<T> refractScaled(Vec3<T> d, Vec3<T> n, T dn, T invNo
 // share: leaving glass of index 2 at 25 degrees inside, that z is good to some 20 ulp, this
 // one to a few (|d|^2 - eta^2 (d.x^2 + d.y^2) cancels only as far as the angles do).
 template <typename T>
-CAUSTIC_CPU_GPU inline Vec3<T> refractHorizontal(Vec3<T> d, T eta, bool& ok) {
+CAUSTIC_CPU_GPU inline Vec3<T> refractHorizontal(Vec3<T> d, T eta, MaskOf<T>& ok) {
     const T along = mulAdd(d.x, d.x, d.y * d.y);
     const T k = mulAdd(d.z, d.z, (T(1) - eta * eta) * along);  // (out.z)^2
     ok = k >= T(0);
@@ -63,7 +64,7 @@ CAUSTIC_CPU_GPU inline Vec3<T> reflect(Vec3<T> d, Vec3<T> n) {
     return reflectScaled(d, n, dotFused(n, d), T(1), T(1));
 }
 template <typename T>
-CAUSTIC_CPU_GPU inline Vec3<T> refract(Vec3<T> d, Vec3<T> n, T eta, bool& ok) {
+CAUSTIC_CPU_GPU inline Vec3<T> refract(Vec3<T> d, Vec3<T> n, T eta, MaskOf<T>& ok) {
     return refractScaled(d, n, dotFused(n, d), T(1), T(1), eta, ok);
 }
 

@@ -233,7 +233,7 @@ CAUSTIC_CPU_GPU inline HitT<T> tracePolySample(const TraceParams& p, const Span&
         out = reflectScaled(in.dir, in.normal, in.nDotDir, in.invNormDir, in.dirPerNormal);
         flux = flux * p.reflectance;
     } else {
-        bool ok;
+        MaskOf<T> ok;
         out = refractScaled(in.dir, in.normal, in.nDotDir, in.invNormDir, in.dirPerNormal, T(p.eta),
                             ok);
         flux = gselect(ok, flux, T(0.0f));
