@@ -8,6 +8,7 @@
 
 #include "bench_scenes.h"
 #include "caustic/cpu_renderer.h"
+#include "caustic/image_fit.h"
 #include "plain_peer.h"
 
 namespace caustic::bench {
@@ -59,6 +60,38 @@ void BM_PlainPeer(benchmark::State& st, Scene (*makeScene)(), double amplitude) 
     st.counters["rel_l2_vs_renderer"] = std::sqrt(num / den);
 }
 
+// The derivative passes with the bilinear splat (the derivatives need it), as `caustic bench`
+// times them: pass 0 the MSE and its gradient (ImageFit: a render and J^T w), 1 J v, 2 J^T w,
+// 3 the bilinear render itself, their yardstick.
+void BM_CpuDerivative(benchmark::State& st, Scene (*makeScene)(), double amplitude) {
+    Scene scene = makeScene();
+    scene.render.splat = SplatKind::Bilinear;
+    const Surface ref = wavySurface(scene, amplitude, 7);
+    const Surface at = wavySurface(scene, amplitude, 1000u);
+    const int threads = static_cast<int>(st.range(0));
+    const int pass = static_cast<int>(st.range(1));
+    CpuRenderer r(scene, ref.grid(), RenderSettings::fromScene(scene.render), threads);
+    Image target(scene.receiver.width, scene.receiver.height);
+    r.render(ref.heightsMm().data(), 1, target.pixels.data());
+    ImageFit fit(r, target);
+    const std::size_t n = at.heightsMm().size();
+    std::vector<double> image(target.pixels.size()), grad(n), dir(n, 1e-3);
+    const double* h = at.heightsMm().data();
+    for (auto _ : st) {
+        if (pass == 0)
+            benchmark::DoNotOptimize(fit.valueAndGradient(h, grad.data()));
+        else if (pass == 1)
+            r.jacobianVector(h, dir.data(), image.data());
+        else if (pass == 2)
+            r.jacobianTransposeVector(h, target.pixels.data(), grad.data());
+        else
+            r.render(h, 1, image.data());
+        benchmark::DoNotOptimize(image.data());
+        benchmark::DoNotOptimize(grad.data());
+    }
+    report(st, double(r.samplesPerEvaluation()));
+}
+
 const int kCores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
 
 BENCHMARK_CAPTURE(BM_CpuRender, water, &waterScene, 0.5)
@@ -71,6 +104,11 @@ BENCHMARK_CAPTURE(BM_PlainPeer, water, &waterScene, 0.5)
     ->ArgNames({"threads"})
     ->Unit(benchmark::kMicrosecond)
     ->UseRealTime();
+BENCHMARK_CAPTURE(BM_CpuDerivative, water, &waterScene, 0.5)
+    ->ArgsProduct({{1, kCores}, {0, 1, 2, 3}})
+    ->ArgNames({"threads", "pass"})
+    ->Unit(benchmark::kMicrosecond)
+    ->UseRealTime();
 BENCHMARK_CAPTURE(BM_CpuRender, reflector, &reflectorScene, 0.05)
     ->ArgsProduct({{kCores}, {0, 1}})
     ->ArgNames({"threads", "bilinear"})
@@ -79,6 +117,11 @@ BENCHMARK_CAPTURE(BM_CpuRender, reflector, &reflectorScene, 0.05)
 BENCHMARK_CAPTURE(BM_PlainPeer, reflector, &reflectorScene, 0.05)
     ->Args({kCores})
     ->ArgNames({"threads"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(BM_CpuDerivative, reflector, &reflectorScene, 0.05)
+    ->ArgsProduct({{kCores}, {0, 1, 2, 3}})
+    ->ArgNames({"threads", "pass"})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
