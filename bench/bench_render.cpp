@@ -100,7 +100,7 @@ BENCHMARK_CAPTURE(BM_CpuRender, water, &waterScene, 0.5)
     ->Unit(benchmark::kMicrosecond)
     ->UseRealTime();
 BENCHMARK_CAPTURE(BM_PlainPeer, water, &waterScene, 0.5)
-    ->Args({kCores})
+    ->ArgsProduct({{1, kCores}})
     ->ArgNames({"threads"})
     ->Unit(benchmark::kMicrosecond)
     ->UseRealTime();
