@@ -19,6 +19,12 @@ add_executable(caustic_core_tests
   derivative_test.cpp
   receiver_test.cpp
   surface_kinds_test.cpp
+  lanes_test.cpp
 )
 target_link_libraries(caustic_core_tests PRIVATE caustic_core caustic_test_support GTest::gtest_main caustic_warnings)
 gtest_discover_tests(caustic_core_tests DISCOVERY_TIMEOUT 60)
+# Lanes (lanes.h) passed between inline functions: GCC's note on the 32-byte vectors' ABI
+# concerns no interface of ours (as in core/CMakeLists.txt).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  set_property(SOURCE lanes_test.cpp APPEND PROPERTY COMPILE_OPTIONS -Wno-psabi)
+endif()
