@@ -181,11 +181,13 @@ if has e2e && ! late 30 e2e && [ -x build/bin/caustic_reconstruct ]; then
 import csv, json, sys
 d = sys.argv[1]
 j = json.load(open(d + "/summary.json"))
-log = j["calibration"].get("preconditioner", [])
+# A gradient run (the default method) records no calibration: null in summary.json.
+log = (j.get("calibration") or {}).get("preconditioner", [])
 r = sum(x.get("gram_seconds", 0) for x in log); a = sum(x.get("solve_seconds", 0) for x in log)
 first = next((row for row in csv.DictReader(open(d + "/convergence.csv"))
               if float(row["geometry_rms_mm"]) < 0.005), None)
-print(f"  seconds {j['seconds']:.3f}; {len(log)} preconditioner refreshes: J^T J {r:.3f} s, "
+method = (j.get("method") or {}).get("chosen", "?")
+print(f"  {method}: seconds {j['seconds']:.3f}; {len(log)} preconditioner refreshes: J^T J {r:.3f} s, "
       f"solve {a:.3f} s; first below 0.005 mm: "
       + (f"{first['seconds']} s, {first['evaluations']} evaluations" if first else "never"))
 PY
