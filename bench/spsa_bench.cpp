@@ -6,10 +6,12 @@
 //
 // Reconstruction: the target is the caustic of the truth surface (default: two long smooth
 // waves built in code) rendered with 8x the samples and the jittered sampler; the objective
-// renders 2048 Hammersley samples per patch, bilinear splat; the search starts flat, gains
-// calibrated by SpsaOptimizer::calibrate; q = 1; the target scaled to the start's flux as a
-// design run does. Reported: wall seconds of calibration + loop,
+// renders 2048 Hammersley samples per patch, bilinear splat; the search starts flat on the
+// plain heights, gains calibrated by SpsaOptimizer::calibrate as a design run calibrates them
+// (curvature cap, gain check); q = 1; the target scaled to the start's flux as a design run
+// scales a relative target. Reported: wall seconds of calibration + loop,
 // the MSE reduction and the geometry error against the truth (geometry_error.h).
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -46,10 +48,18 @@ Surface smoothWaves(const Scene& scene) {
     return s;
 }
 
+// The gains a design run's calibration gives (SpsaSettings' defaults: the curvature cap and
+// the gain check) for the loop settings s (iterations, q, seed, exponents).
 SpsaGains calibrated(BatchFunction& f, const SpsaSettings& s, const Surface& start) {
-    SpsaOptimizer opt(s);
-    const SpsaCalibration c = opt.calibrate(f, start.heightsMm(), start.grid().hxMm);
-    return SpsaGains{c.a, c.c, c.A, s.alpha, s.gamma};
+    SpsaSettings c;
+    c.iterations = s.iterations;
+    c.q = s.q;
+    c.seed = s.seed;
+    c.alpha = s.alpha;
+    c.gamma = s.gamma;
+    const double pitch = std::min(start.grid().hxMm, start.grid().hyMm);
+    const SpsaCalibration cal = SpsaOptimizer(c).calibrate(f, start.heightsMm(), pitch);
+    return SpsaGains{cal.a, cal.c, cal.A, s.alpha, s.gamma};
 }
 
 int main(int argc, char** argv) {

@@ -114,6 +114,47 @@ SpsaCalibration SpsaOptimizer::calibrate(BatchFunction& f, const std::vector<dou
     } else {
         cal.a = s.a;
     }
+    if (cal.calibratedA && meanDiff > 0 && s.curvatureCap) {
+        // Curvature cap. Along a perturbation D the objective is y0 + t D^T g + t^2 D^T H D / 2,
+        // and SPSA's step moves th by -a_k (D^T g) D. For a quadratic, in expectation over
+        // Bernoulli D (E[D D^T] = I, D^T H D ~ tr H), the excess f - f* of each Hessian mode
+        // of curvature lambda is multiplied by 1 - 2 a lambda + a^2 lambda tr H per step: least
+        // at a = 1/tr H, above 1 (divergence) past 2/tr H, whatever the gradient's size. Spall's
+        // rule knows only the gradient: where the start's gradient is small for its curvature
+        // (a start close to the optimum) it asks for gains that diverge.
+        // The cap is 1.5 / tr H, three quarters of the way to divergence: the gains decay from
+        // a_0, so a run spends most of its iterations well below it. (Measured on the water
+        // reconstruction, docs/design.md: in Gauss-Newton coordinates Spall's rule asked for
+        // 0.96 of 2 / tr H and converged fastest; on the plain heights it asked for 1.56 of it
+        // and diverged.) D^T H D is read off the symmetric second difference at the first
+        // step's own size, [y(th + s D) + y(th - s D) - 2 y0] / s^2, along the calibration's
+        // directions; the cap applies only where that difference stands clear of the noise.
+        const int p = static_cast<int>(theta0.size());
+        const double h = cal.stepMm;
+        std::vector<double> batch(std::size_t(2 * n) * p), y(2 * n);
+        for (int j = 0; j < n; ++j)
+            for (int i = 0; i < p; ++i) {
+                const double d = spsaSign(s.seed ^ kCalibrationKey, -2, j, i);
+                batch[std::size_t(2 * j) * p + i] = theta0[i] + h * d;
+                batch[std::size_t(2 * j + 1) * p + i] = theta0[i] - h * d;
+            }
+        f.evaluate(batch.data(), 2 * n, y.data());
+        double second = 0;
+        bool finite = true;
+        for (int j = 0; j < n; ++j) {
+            finite = finite && std::isfinite(y[2 * j]) && std::isfinite(y[2 * j + 1]);
+            second += (y[2 * j] + y[2 * j + 1] - 2 * y0) / n;
+        }
+        // Clear of the noise: y0's own share (2 sigma) does not average out over directions.
+        if (finite && second > 20 * cal.noiseStd) {
+            cal.curvature = second / (h * h);
+            const double aCap = 1.5 * std::pow(cal.A + 1, s.alpha) / cal.curvature;
+            if (cal.a > aCap) {
+                cal.a = aCap;
+                cal.curvatureCapped = true;
+            }
+        }
+    }
     if (s.gainCheck && cal.calibratedA && meanDiff > 0) {
         // The first step along each calibration direction j: th0 - a_0 g_j with
         // g_j = diff_j / (2c) D_j. Halve a until it lowers the objective along at least half.

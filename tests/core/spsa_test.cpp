@@ -7,6 +7,7 @@
 
 #include "caustic/annealing.h"
 #include "caustic/cpu_renderer.h"
+#include "caustic/geometry_error.h"
 #include "test_scenes.h"
 
 namespace caustic {
@@ -352,6 +353,82 @@ TEST(Spsa, DivergenceGuardReturnsToTheBestAndHalvesTheGain) {
     EXPECT_GT(wild.finalMse, 10 * f.evaluate(x0)) << "the case is meaningful: it diverges";
     EXPECT_GT(guarded.divergenceResets, 0);
     EXPECT_LT(guarded.finalMse, f.evaluate(x0));
+}
+
+}  // namespace
+}  // namespace caustic
+
+namespace caustic {
+namespace {
+
+// The water reconstruction of bench/spsa_bench.cpp, smaller: 12 x 12 control points over
+// 100 x 100 mm, ior 1.33, a point light 200 mm above, the floor 100 mm below; the truth two
+// long smooth waves; the target its caustic with 8 times the samples and the jittered
+// sampler, scaled to the flat start's flux as a design run scales a relative target.
+struct WaterCase {
+    Scene scene;
+    Surface start, truth;
+    Image target;
+};
+
+WaterCase waterReconstruction() {
+    WaterCase w;
+    w.scene =
+        test::flatScene(MaterialType::Refractive, LightType::Point, 50, 12, 200, -100, 75, 64);
+    w.scene.light.intensityWPerSr = 1000;
+    w.scene.material.ior = 1.33;
+    w.scene.render.samplesPerPatch = 512;
+    w.scene.render.splat = SplatKind::Bilinear;
+    w.start = makeInitialSurface(w.scene.surface);
+    w.truth = w.start;
+    w.truth.fitFunction([](double x, double y) {
+        return 1.6 * std::sin(2 * kPi * x / 140.0 + 0.3) * std::cos(2 * kPi * y / 170.0) +
+               0.4 * std::sin(2 * kPi * (x + y) / 120.0);
+    });
+    Scene t = w.scene;
+    t.render.samplesPerPatch = 8 * w.scene.render.samplesPerPatch;
+    t.render.sampler = Sampler::Jittered;
+    t.render.seed = 99;
+    const Image truthImage =
+        CpuRenderer(t, w.truth.grid(), RenderSettings::fromScene(t.render)).render(w.truth);
+    const double area = w.scene.receiver.pixelAreaMm2();
+    CpuRenderer r(w.scene, w.start.grid(), RenderSettings::fromScene(w.scene.render));
+    w.target = scaleTargetToFlux(truthImage, r.render(w.start).sum() * area, area);
+    return w;
+}
+
+TEST(Spsa, CalibratedGainsReconstructWithThePaperLoop) {
+    // The loop the device runs (no blocking, no gain check, no divergence guard) with the
+    // gains calibrate() gives. Spall's rule alone sets a from the gradient at the flat start;
+    // the curvature there is steep for so small a gradient, and those gains diverge (the
+    // device bench's run rose tenfold from its start). With the curvature cap the run must
+    // make progress in 400 iterations: the MSE below 0.6 of the start's and the geometry error
+    // below 0.9 of it (measured: 0.41 and 0.82; plain heights converge slowly, docs/design.md).
+    const WaterCase w = waterReconstruction();
+    CpuRenderer r(w.scene, w.start.grid(), RenderSettings::fromScene(w.scene.render));
+    auto reconstruct = [&](bool cap, SpsaCalibration* cal) {
+        Objective f(r, w.target);
+        SpsaSettings s = SpsaSettings::paperLoop();
+        s.iterations = 400;
+        s.curvatureCap = cap;
+        SpsaOptimizer opt(s);
+        *cal = opt.calibrate(f, w.start.heightsMm(), w.start.grid().hxMm);
+        return opt.run(f, w.start.heightsMm(), SpsaGains{cal->a, cal->c, cal->A, s.alpha, s.gamma},
+                       {});
+    };
+    Objective f(r, w.target);
+    const double mse0 = f.evaluate(w.start.heightsMm());
+    const double geo0 = geometryError(w.start, w.truth).rmsOffsetRemovedMm;
+    SpsaCalibration spall, capped;
+    const OptimizerResult wild = reconstruct(false, &spall);
+    const OptimizerResult run = reconstruct(true, &capped);
+    EXPECT_GT(wild.finalMse, mse0) << "the case is meaningful: Spall's gain alone diverges";
+    EXPECT_TRUE(capped.curvatureCapped);
+    EXPECT_LT(capped.a, spall.a);
+    EXPECT_LT(run.finalMse, 0.6 * mse0);
+    const double geo =
+        geometryError(w.start.withParameters(run.bestHeights), w.truth).rmsOffsetRemovedMm;
+    EXPECT_LT(geo, 0.9 * geo0) << "start " << geo0 << " mm";
 }
 
 }  // namespace

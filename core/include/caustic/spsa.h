@@ -75,6 +75,10 @@ struct SpsaSettings {
     // along each of its directions, must lower the objective along at least half of them; a is
     // halved until it does (at most 30 times; calibrationDirections evaluations a try).
     bool gainCheck = true;
+    // Curvature cap: a calibrated a is at most 1.5 (A+1)^alpha / tr H, tr H the mean curvature
+    // D^T H D along calibrationDirections Bernoulli directions, measured at the first step's
+    // size (2 calibrationDirections evaluations): past 2 / tr H the first steps diverge.
+    bool curvatureCap = true;
     // Divergence guard: when the exactly evaluated objective stays above divergenceFactor
     // times the best for divergenceReports reports in a row, the gain a is halved and the run
     // returns to the best point. Not with resampling (the exact objective is then one
@@ -119,8 +123,10 @@ struct SpsaCalibration {
     double stepMm = 0;
     std::int64_t evaluations = 0;
     bool calibratedA = false, calibratedC = false;
-    int gainHalvings = 0;    // by the gain check
-    bool gainLowers = true;  // the gain check's verdict for the a returned
+    double curvature = 0;          // mean D^T H D at the first step's size; 0: not resolved
+    bool curvatureCapped = false;  // a was lowered to 1.5 (A+1)^alpha / curvature
+    int gainHalvings = 0;          // by the gain check
+    bool gainLowers = true;        // the gain check's verdict for the a returned
 };
 
 class SpsaOptimizer {
