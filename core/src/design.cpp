@@ -42,6 +42,7 @@ const std::vector<std::string> kSpsaKeys = {"a",
                                             "max_restarts",
                                             "resample",
                                             "gain_check",
+                                            "curvature_cap",
                                             "divergence_guard",
                                             "height_bounds_mm",
                                             "multiresolution",
@@ -97,6 +98,7 @@ void parseSpsa(const JsonView& o, SpsaSettings& s) {
         optionalNumber(o, "restart_mse", s.restartMse, 0, inf, "an MSE >= 0 (0: no restarts)");
     if (o.has("resample")) s.resample = o.at("resample").boolean();
     if (o.has("gain_check")) s.gainCheck = o.at("gain_check").boolean();
+    if (o.has("curvature_cap")) s.curvatureCap = o.at("curvature_cap").boolean();
     if (o.has("divergence_guard")) s.divergenceGuard = o.at("divergence_guard").boolean();
     if (o.has("max_restarts"))
         s.maxRestarts = static_cast<int>(o.at("max_restarts").integer(0, 100));
@@ -193,6 +195,25 @@ std::uint32_t DesignConfig::seed() const {
     return method == OptimizerMethod::Annealing ? annealing.seed : spsa.seed;
 }
 
+bool DesignConfig::given(const std::string& key) const {
+    return std::find(givenKeys.begin(), givenKeys.end(), key) != givenKeys.end();
+}
+
+bool spsaUsesPreconditioner(const DesignConfig& c, int parameters) {
+    if (c.preconditioner.enabled) return true;
+    return !c.preconditioner.disabled && c.multires.empty() && !(c.diagonalMaxScale > 0) &&
+           !(c.spsa.restartMse > 0) && !(c.spsa.heightLoMm < c.spsa.heightHiMm) &&
+           parameters <= kAutoPreconditionerParameters;
+}
+
+int preconditionerRefreshEvery(const PreconditionerConfig& p, int parameters) {
+    return p.refreshEvery >= 0 ? p.refreshEvery : std::max(250, parameters);
+}
+
+bool spsaResamples(const DesignConfig& c) {
+    return c.given("resample") ? c.spsa.resample : true;
+}
+
 DesignConfig parseDesignConfig(const nlohmann::json& sceneJson, const std::string& path) {
     DesignConfig c;
     if (!sceneJson.is_object() || !sceneJson.contains("optimizer")) return c;
@@ -228,8 +249,10 @@ DesignConfig parseDesignConfig(const nlohmann::json& sceneJson, const std::strin
     if (o.has("preconditioner")) {
         const JsonView p = o.at("preconditioner");
         p.onlyKeys({"type", "refresh_every", "regularization", "probe_mm"});
-        p.at("type", "\"gauss-newton\"").oneOf({"gauss-newton"});
-        c.preconditioner.enabled = true;
+        const std::string type =
+            p.at("type", "\"gauss-newton\" or \"none\"").oneOf({"gauss-newton", "none"});
+        c.preconditioner.enabled = type == "gauss-newton";
+        c.preconditioner.disabled = type == "none";
         if (p.has("refresh_every"))
             c.preconditioner.refreshEvery =
                 static_cast<int>(p.at("refresh_every").integer(0, 1000000000));
@@ -238,7 +261,7 @@ DesignConfig parseDesignConfig(const nlohmann::json& sceneJson, const std::strin
                 p.at("regularization").number(0, 1, "a relative regularization in [0, 1]");
         if (p.has("probe_mm"))
             c.preconditioner.probeMm = p.at("probe_mm").positive("a probe in mm > 0");
-        if (c.spsa.restartMse > 0)
+        if (c.spsa.restartMse > 0 && c.preconditioner.enabled)
             p.fail(
                 "expected no preconditioner together with restart_mse (restarts start from the "
                 "beginning)");
@@ -294,8 +317,9 @@ nlohmann::json designConfigToJson(const DesignConfig& c) {
         j["report_every"] = s.reportEvery;
         j["restart_mse"] = s.restartMse;
         j["max_restarts"] = s.maxRestarts;
-        j["resample"] = s.resample;
+        j["resample"] = c.method == OptimizerMethod::Spsa ? spsaResamples(c) : s.resample;
         j["gain_check"] = s.gainCheck;
+        j["curvature_cap"] = s.curvatureCap;
         j["divergence_guard"] = s.divergenceGuard;
         if (s.heightLoMm < s.heightHiMm) j["height_bounds_mm"] = {s.heightLoMm, s.heightHiMm};
     }
@@ -331,11 +355,15 @@ nlohmann::json designConfigToJson(const DesignConfig& c) {
     }
     if (c.diagonalMaxScale > 0) j["diagonal_scaling"] = {{"max_scale", c.diagonalMaxScale}};
     if (c.fixMeanHeight) j["fix_mean_height"] = true;
-    if (c.preconditioner.enabled)
-        j["preconditioner"] = {{"type", "gauss-newton"},
-                               {"refresh_every", c.preconditioner.refreshEvery},
-                               {"regularization", c.preconditioner.regularization},
-                               {"probe_mm", nullIfNan(c.preconditioner.probeMm)}};
+    if (c.preconditioner.disabled) j["preconditioner"] = {{"type", "none"}};
+    if (c.preconditioner.enabled) {
+        // Settings left to their automatic values are left out (a null would not read back).
+        nlohmann::json p = {{"type", "gauss-newton"},
+                            {"regularization", c.preconditioner.regularization}};
+        if (c.preconditioner.refreshEvery >= 0) p["refresh_every"] = c.preconditioner.refreshEvery;
+        if (!std::isnan(c.preconditioner.probeMm)) p["probe_mm"] = c.preconditioner.probeMm;
+        j["preconditioner"] = p;
+    }
     if (!c.multires.empty()) {
         j["multiresolution"] = nlohmann::json::array();
         for (const MultiresLevel& l : c.multires)

@@ -30,8 +30,13 @@ void runSamplingDesign(const Scene& scene, const Surface& initial, Renderer& ren
     std::vector<double> base = theta0;
     std::unique_ptr<Parametrization> param;
     nlohmann::json preconditionerLog = nlohmann::json::array();
+    // Gauss-Newton coordinates: asked for (any method), or SPSA's default (design.h).
+    const bool gaussNewton =
+        config.preconditioner.enabled ||
+        (method == OptimizerMethod::Spsa &&
+         spsaUsesPreconditioner(config, static_cast<int>(initial.heightsMm().size())));
     auto makeParam = [&](const std::vector<double>& at) {
-        if (config.preconditioner.enabled) {
+        if (gaussNewton) {
             GaussNewtonInfo info;
             const double h = std::isnan(config.preconditioner.probeMm)
                                  ? 1e-3 * pitch
@@ -84,12 +89,13 @@ void runSamplingDesign(const Scene& scene, const Surface& initial, Renderer& ren
     const double gain = param ? param->typicalGain() : 1.0;
     if (method == OptimizerMethod::Spsa) {
         SpsaSettings s = config.spsa;
+        s.resample = spsaResamples(config);
         if (!std::isnan(s.c)) s.c /= gain;
         if (!std::isnan(s.stepMm)) s.stepMm /= gain;
         const int total = s.iterations;
-        const int phase = config.preconditioner.enabled && config.preconditioner.refreshEvery > 0
-                              ? config.preconditioner.refreshEvery
-                              : total;
+        const int refresh = preconditionerRefreshEvery(
+            config.preconditioner, static_cast<int>(initial.heightsMm().size()));
+        const int phase = gaussNewton && refresh > 0 ? refresh : total;
         SpsaCalibration cal;
         OptimizerResult all;
         all.bestHeights = theta0;
@@ -111,6 +117,8 @@ void runSamplingDesign(const Scene& scene, const Surface& initial, Renderer& ren
                                    {"noise_std", cal.noiseStd},
                                    {"mean_abs_gradient", cal.meanAbsGradient},
                                    {"step", cal.stepMm},
+                                   {"curvature", cal.curvature},
+                                   {"curvature_capped", cal.curvatureCapped},
                                    {"gain_halvings", cal.gainHalvings},
                                    {"gain_lowers_objective", cal.gainLowers},
                                    {"parameter_gain", gain},
@@ -155,7 +163,7 @@ void runSamplingDesign(const Scene& scene, const Surface& initial, Renderer& ren
         out.result.bestHeights = toHeights(out.result.bestHeights);
         out.result.finalHeights = toHeights(out.result.finalHeights);
     }
-    if (config.preconditioner.enabled) out.calibration["preconditioner"] = preconditionerLog;
+    if (gaussNewton) out.calibration["preconditioner"] = preconditionerLog;
     // Everything but the starting render that scales the target: calibration, preconditioner.
     out.result.evaluations = f.evaluations() + preconditionerRenders;
 }

@@ -185,6 +185,36 @@ TEST(Design, DefaultReconstructsTheSurface) {
     EXPECT_FALSE(out.method["stages"].empty());
 }
 
+TEST(Design, SpsaDefaultsReconstructTheSurface) {
+    // SPSA as `--method spsa` runs it with no settings: Gauss-Newton coordinates, resampling,
+    // calibrated gains. Within 600 iterations it must cut the geometry error to a tenth of the
+    // relief. The same run on the plain heights without resampling (the defaults before they
+    // were the paper recipe's) stays above it (measured: 0.196 of the relief): the outer
+    // control points barely move the caustic, and one gain cannot serve them and the stiff
+    // modes at once.
+    const Case c = smallReconstruction();
+    Scene scene = c.scene;
+    scene.target.irradiance = true;
+    CpuRenderer r(scene, c.flat.grid(), RenderSettings::fromScene(scene.render));
+    const double relief = geometryError(c.flat, c.truth).rmsOffsetRemovedMm;
+    auto error = [&](const DesignConfig& config) {
+        const DesignOutcome out = runDesign(scene, c.flat, c.target, r, config, {});
+        EXPECT_EQ(out.method["chosen"], "spsa");
+        return geometryError(out.best, c.truth).rmsOffsetRemovedMm;
+    };
+    DesignConfig spsa;
+    spsa.method = OptimizerMethod::Spsa;
+    spsa.spsa.iterations = 600;
+    EXPECT_TRUE(spsaUsesPreconditioner(spsa, c.flat.nx() * c.flat.ny()));
+    EXPECT_TRUE(spsaResamples(spsa));
+    DesignConfig plain = spsa;
+    plain.preconditioner.disabled = true;
+    plain.givenKeys.push_back("resample");  // resample: false, as given
+    const double byDefault = error(spsa), onPlainHeights = error(plain);
+    EXPECT_LT(byDefault, 0.1 * relief) << "relief " << relief << " mm";
+    EXPECT_GT(onPlainHeights, 0.15 * relief) << "the case is meaningful";
+}
+
 TEST(Design, HybridEndsNoWorseThanItsGaussNewtonAndKeepsItsBest) {
     // Hybrid runs the Gauss-Newton schedule (cut short here: 2 steps a stage), then SPSA probes
     // with blocking, then the last stage again: it ends at or below the Gauss-Newton result,

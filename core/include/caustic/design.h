@@ -33,11 +33,13 @@ enum class OptimizerMethod { Auto, GaussNewton, Lbfgs, Spsa, Annealing, Hybrid }
 const char* methodName(OptimizerMethod m);
 
 // SPSA in Gauss-Newton coordinates (preconditioner.h), refreshed every refreshEvery
-// iterations at the current point (0: computed once at the start).
+// iterations at the current point (0: computed once at the start). Neither enabled nor
+// disabled: SPSA design runs use it where spsaUsesPreconditioner says so.
 struct PreconditionerConfig {
-    bool enabled = false;
-    int refreshEvery = 1000;
-    double regularization = 1e-4;
+    bool enabled = false;   // asked for: {"type": "gauss-newton"}
+    bool disabled = false;  // refused: {"type": "none"}
+    int refreshEvery = -1;  // -1: every max(250, parameters) iterations
+    double regularization = 1e-5;
     double probeMm = NAN;  // NaN: 0.1% of the control pitch
 };
 
@@ -77,7 +79,22 @@ struct DesignConfig {
 
     int iterations() const;
     std::uint32_t seed() const;
+    bool given(const std::string& key) const;  // the scene or a flag set this optimizer key
 };
+
+// SPSA's automatic settings in a design run (docs/design.md, "SPSA"). Plain SPSA on the heights
+// is conditioned as badly as the caustic's sensitivity to each control point, so a run works
+// in Gauss-Newton coordinates unless the scene asks for another parametrization (multiresolution,
+// diagonal_scaling, {"type": "none"}), restarts, height bounds (a box on the heights, not on
+// the coordinates), or the surface has more than
+// kAutoPreconditionerParameters parameters (each refresh renders twice per parameter and
+// decomposes a dense parameters^2 matrix). It resamples unless the scene sets resample.
+inline constexpr int kAutoPreconditionerParameters = 1024;
+bool spsaUsesPreconditioner(const DesignConfig& c, int parameters);
+// Iterations between refreshes (0: once): refresh_every as given, else max(250, parameters),
+// which keeps a refresh's 2 * parameters renders under about a renders per iteration.
+int preconditionerRefreshEvery(const PreconditionerConfig& p, int parameters);
+bool spsaResamples(const DesignConfig& c);
 
 // Reads the scene's "optimizer" object (docs/design.md); absent keys keep their defaults.
 // Raises InputError naming `path` and /optimizer/<key>.
