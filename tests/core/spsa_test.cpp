@@ -322,7 +322,8 @@ TEST(Spsa, GainCheckHalvesAFirstStepThatOvershoots) {
     });
     SpsaSettings s;
     s.iterations = 100;
-    s.stepMm = 5.0;  // 25 times the distance to the minimum
+    s.stepMm = 5.0;          // 25 times the distance to the minimum
+    s.curvatureCap = false;  // the gain check alone (the cap would stop the overshoot first)
     const std::vector<double> x0(d, 0.0);
     const SpsaCalibration checked = SpsaOptimizer(s).calibrate(f, x0, 1.0);
     s.gainCheck = false;
