@@ -125,7 +125,7 @@ SpsaCalibration SpsaOptimizer::calibrate(BatchFunction& f, const std::vector<dou
         // The cap is 1.5 / tr H, three quarters of the way to divergence: the gains decay from
         // a_0, so a run spends most of its iterations well below it. (Measured on the water
         // reconstruction, docs/design.md: in Gauss-Newton coordinates Spall's rule asked for
-        // 0.96 of 2 / tr H and converged fastest; on the plain heights it asked for 1.56 of it
+        // 0.90 of 2 / tr H and converged fastest; on the plain heights it asked for 1.56 of it
         // and diverged.) D^T H D is read off the symmetric second difference at the first
         // step's own size, [y(th + s D) + y(th - s D) - 2 y0] / s^2, along the calibration's
         // directions; the cap applies only where that difference stands clear of the noise.
