@@ -15,7 +15,6 @@ void runSamplingDesign(const Scene& scene, const Surface& initial, Renderer& ren
                        const DesignConfig& config, OptimizerMethod method,
                        const OptimizerCallbacks& callbacks, EvaluationTape* tape,
                        DesignOutcome& out) {
-    (void)scene;
     Objective f(renderer, out.target);
     f.setTape(tape);  // every evaluation goes through f (the preconditioner's renders do not)
     const std::vector<double>& theta0 = initial.heightsMm();
@@ -30,10 +29,13 @@ void runSamplingDesign(const Scene& scene, const Surface& initial, Renderer& ren
     std::vector<double> base = theta0;
     std::unique_ptr<Parametrization> param;
     nlohmann::json preconditionerLog = nlohmann::json::array();
-    // Gauss-Newton coordinates: asked for (any method), or SPSA's default (design.h).
+    // Gauss-Newton coordinates: asked for (any method), or SPSA's default (design.h) where the
+    // splat is bilinear: the finite-difference Jacobian of a nearest-splat image is its
+    // samples' jumps between pixels (on generated scene 00 of seed 41 such coordinates ended
+    // above the start's geometry error, docs/design.md).
     const bool gaussNewton =
         config.preconditioner.enabled ||
-        (method == OptimizerMethod::Spsa &&
+        (method == OptimizerMethod::Spsa && scene.render.splat == SplatKind::Bilinear &&
          spsaUsesPreconditioner(config, static_cast<int>(initial.heightsMm().size())));
     auto makeParam = [&](const std::vector<double>& at) {
         if (gaussNewton) {

@@ -84,7 +84,8 @@ struct DesignConfig {
 
 // SPSA's automatic settings in a design run (docs/design.md, "SPSA"). Plain SPSA on the heights
 // is conditioned as badly as the caustic's sensitivity to each control point, so a run works
-// in Gauss-Newton coordinates unless the scene asks for another parametrization (multiresolution,
+// in Gauss-Newton coordinates (with the bilinear splat: runSamplingDesign) unless the scene
+// asks for another parametrization (multiresolution,
 // diagonal_scaling, {"type": "none"}), restarts, height bounds (a box on the heights, not on
 // the coordinates), or the surface has more than
 // kAutoPreconditionerParameters parameters (each refresh renders twice per parameter and
