@@ -132,7 +132,10 @@ class Corpus : public ::testing::TestWithParam<Case> {
         } else if (kind == "surface") {
             v = {"render " + base + " --surface " + q(c.path) + " -o " + q(out / "c.exr"),
                  "design " + base + " --surface " + q(c.path) + " -o " + q(out / "d") + " --quiet"};
-            if (CAUSTIC_HAVE_CAD)
+            // A surface that is bad only against the scene's receiver (it crosses the plane:
+            // nothing to render) is still a part: export takes it.
+            const bool onlyTheReceiver = c.path.filename() == "heights_cut_the_receiver.json";
+            if (CAUSTIC_HAVE_CAD && !onlyTheReceiver)
                 v.push_back("export " + q(c.path) + " --scene " + base + " --stl " +
                             q(out / "p.stl"));
         } else if (kind == "image") {
