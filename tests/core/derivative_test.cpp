@@ -424,59 +424,46 @@ TEST(Derivative, SameBitsForAnyThreadCount) {
     EXPECT_EQ(jtw1, jtw2);
 }
 
-TEST(Derivative, BlurredFitGradientMatchesCentralDifferences) {
-    // f = |B (I - T)|^2 / N: the adjoint runs the residual through the same (symmetric) blur.
+// The gradient of f = |D B (I - T)|^2 / N against central differences of the double-precision
+// reference at a blur of sigmaPx (D keeps every comparisonStep(sigma)-th pixel), on a target
+// unlike the caustic (a uniform glow at half its mean), so that the residual is of the
+// caustic's own size and the float and double caustics' 1e-7 difference stays negligible.
+void expectBlurredFitGradient(double sigmaPx, unsigned seed) {
     const Scene scene = refractor(LightType::Point);
     const Surface s = test::wavy(scene, 0.5, 6);
     CpuRenderer r(scene, s.grid(), RenderSettings::fromScene(scene.render));
-    // A target unlike the caustic (a uniform glow at half its mean), so that the residual is
-    // of the caustic's own size and the float and double caustics' 1e-7 difference stays
-    // negligible in it.
     const Image caustic = r.render(s);
     const Image target(caustic.width, caustic.height,
                        0.5 * caustic.sum() / static_cast<double>(caustic.size()));
-    ImageFit fit(r, target, 3.0);
+    ImageFit fit(r, target, sigmaPx);
+    const int step = GaussianFilter::comparisonStep(sigmaPx);
+    const int w = scene.receiver.width, h0 = scene.receiver.height;
+    EXPECT_EQ(fit.residualCount(), std::int64_t((w + step - 1) / step) * ((h0 + step - 1) / step));
     const int p = fit.dimension();
     std::vector<double> g(p);
     fit.valueAndGradient(s.heightsMm().data(), g.data());
-    const std::vector<double> v = randomVector(p, 17);
+    const std::vector<double> v = randomVector(p, seed);
     std::vector<double> a = s.heightsMm(), b = s.heightsMm();
     const double h = 1e-8;
     for (int i = 0; i < p; ++i) {
         a[i] += h * v[i];
         b[i] -= h * v[i];
     }
-    const double fd = (referenceFit(scene, s.grid(), a, target, 3.0) -
-                       referenceFit(scene, s.grid(), b, target, 3.0)) /
+    const double fd = (referenceFit(scene, s.grid(), a, target, sigmaPx) -
+                       referenceFit(scene, s.grid(), b, target, sigmaPx)) /
                       (2 * h);
     EXPECT_NEAR(dotProduct(g, v), fd, 1e-4 * std::fabs(fd));
 }
 
+TEST(Derivative, BlurredFitGradientMatchesCentralDifferences) {
+    // f = |B (I - T)|^2 / N: the adjoint runs the residual through the same (symmetric) blur.
+    expectBlurredFitGradient(3.0, 17);
+}
+
 TEST(Derivative, WideBlurFitGradientMatchesCentralDifferences) {
     // A blur of 6 px compares every third pixel (D B): the gradient is J^T B D^T r.
-    const Scene scene = refractor(LightType::Point);
-    const Surface s = test::wavy(scene, 0.5, 6);
-    CpuRenderer r(scene, s.grid(), RenderSettings::fromScene(scene.render));
-    const Image caustic = r.render(s);
-    const Image target(caustic.width, caustic.height,
-                       0.5 * caustic.sum() / static_cast<double>(caustic.size()));
-    ImageFit fit(r, target, 6.0);
-    const int w = scene.receiver.width, h0 = scene.receiver.height;
-    EXPECT_EQ(fit.residualCount(), std::int64_t((w + 2) / 3) * ((h0 + 2) / 3));
-    const int p = fit.dimension();
-    std::vector<double> g(p);
-    fit.valueAndGradient(s.heightsMm().data(), g.data());
-    const std::vector<double> v = randomVector(p, 23);
-    std::vector<double> a = s.heightsMm(), b = s.heightsMm();
-    const double h = 1e-8;
-    for (int i = 0; i < p; ++i) {
-        a[i] += h * v[i];
-        b[i] -= h * v[i];
-    }
-    const double fd = (referenceFit(scene, s.grid(), a, target, 6.0) -
-                       referenceFit(scene, s.grid(), b, target, 6.0)) /
-                      (2 * h);
-    EXPECT_NEAR(dotProduct(g, v), fd, 1e-4 * std::fabs(fd));
+    ASSERT_EQ(GaussianFilter::comparisonStep(6.0), 3);
+    expectBlurredFitGradient(6.0, 23);
 }
 
 TEST(Derivative, DecimatedBlurKeepsTheFullBlursValuesAndItsTransposeIsExact) {
