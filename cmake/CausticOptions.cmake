@@ -9,9 +9,28 @@ target_compile_options(caustic_warnings INTERFACE
   # -Wfree-nonheap-object (inlined std::vector destructors) in optimised builds.
   $<$<AND:$<COMPILE_LANGUAGE:CXX>,$<CXX_COMPILER_ID:GNU>>:-Wno-restrict -Wno-free-nonheap-object>)
 
+# The code generation of every C++ file that includes the engine's headers: caustic_core links
+# it PUBLIC, so a test or a tool is compiled for the same instruction set and with the same
+# floating-point rules as the engine. Both matter: the sample loops' lanes (lanes.h) are
+# 32-byte vectors passed by value between inline functions, whose calling convention differs
+# between an AVX and a plain x86-64 file (an inline function's one kept copy, from either file,
+# then reads the other's arguments wrongly); and a test that compares bits with the engine
+# must round as it does.
+# sqrt without errno lets the sample loop vectorise; no other fast-math liberties (NaN and
+# Inf must behave). No FMA contraction: a sample's arithmetic is then the same IEEE operations
+# whatever -march says, and the same as the CUDA kernels' (core/cuda, --fmad=false), so CPU
+# and CUDA images agree to the rounding of the sums. OFF only to measure what that costs.
+option(CAUSTIC_EXACT_ARITHMETIC "no FMA contraction on the CPU or in CUDA kernels (parity)" ON)
 add_library(caustic_opt INTERFACE)
 if(CAUSTIC_NATIVE)
   target_compile_options(caustic_opt INTERFACE $<$<COMPILE_LANGUAGE:CXX>:-march=native>)
+endif()
+target_compile_options(caustic_opt INTERFACE $<$<COMPILE_LANGUAGE:CXX>:-fno-math-errno>
+  # GCC notes where a 32-byte vector argument's ABI changed in GCC 4.6 (the lanes, in a build
+  # without -march=native), which concerns no interface of ours.
+  $<$<AND:$<COMPILE_LANGUAGE:CXX>,$<CXX_COMPILER_ID:GNU>>:-Wno-psabi>)
+if(CAUSTIC_EXACT_ARITHMETIC)
+  target_compile_options(caustic_opt INTERFACE $<$<COMPILE_LANGUAGE:CXX>:-ffp-contract=off>)
 endif()
 # A checking build: every report of a sanitizer ends the process (no recovery), so that a
 # test fails on it. C++ only: nvcc takes no -fsanitize (configure such a build with

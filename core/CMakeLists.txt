@@ -35,22 +35,8 @@ add_library(caustic::core ALIAS caustic_core)
 target_include_directories(caustic_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(caustic_core
   PUBLIC nlohmann_json::nlohmann_json Eigen3::Eigen OpenMP::OpenMP_CXX Threads::Threads
-  PRIVATE caustic_warnings caustic_opt)
-# sqrt without errno lets the sample loop vectorise; no other fast-math liberties (NaN and
-# Inf must behave). No FMA contraction: a sample's arithmetic is then the same IEEE operations
-# whatever -march says, and the same as the CUDA kernels' (core/cuda, --fmad=false), so CPU
-# and CUDA images agree to the rounding of the sums. OFF only to measure what that costs.
-option(CAUSTIC_EXACT_ARITHMETIC "no FMA contraction on the CPU or in CUDA kernels (parity)" ON)
-target_compile_options(caustic_core PRIVATE -fno-math-errno)
-if(CAUSTIC_EXACT_ARITHMETIC)
-  target_compile_options(caustic_core PRIVATE -ffp-contract=off)
-endif()
-# The sample loops' lanes (lanes.h) are 32-byte vectors passed between inline functions; GCC
-# notes that their ABI changed in GCC 4.6, which concerns no interface of ours.
-if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  set_property(SOURCE src/cpu_renderer.cpp src/cpu_derivatives.cpp APPEND PROPERTY COMPILE_OPTIONS
-               -Wno-psabi)
-endif()
+         caustic_opt
+  PRIVATE caustic_warnings)
 # L-BFGS (lbfgs.h) from NLopt when the build has it.
 if(CAUSTIC_HAVE_NLOPT)
   target_link_libraries(caustic_core PRIVATE NLopt::nlopt)

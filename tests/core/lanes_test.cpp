@@ -19,8 +19,7 @@ bool sameBits(float a, float b) {
 }
 
 template <LightType L, MaterialType M>
-void expectLanesTraceAsFloats(const Scene& scene) {
-    const Surface s = test::wavy(scene, 2.0, 5);
+void expectLanesTraceAsFloats(const Scene& scene, const Surface& s) {
     const SurfaceGrid& g = s.grid();
     const TraceParams p = makeTraceParams(scene, g, 64);
     std::mt19937 rng(11);
@@ -63,6 +62,11 @@ void expectLanesTraceAsFloats(const Scene& scene) {
     (void)dropped;
 }
 
+template <LightType L, MaterialType M>
+void expectLanesTraceAsFloats(const Scene& scene) {
+    expectLanesTraceAsFloats<L, M>(scene, test::wavy(scene, 2.0, 5));
+}
+
 TEST(Lanes, RefractorSamplesTraceAsFloats) {
     Scene s =
         test::flatScene(MaterialType::Refractive, LightType::Point, 50, 12, 200, -100, 75, 64);
@@ -74,6 +78,21 @@ TEST(Lanes, MirrorSamplesUnderADirectionalLightTraceAsFloats) {
     const Scene s =
         test::flatScene(MaterialType::Reflective, LightType::Directional, 50, 12, 200, 300, 75, 64);
     expectLanesTraceAsFloats<LightType::Directional, MaterialType::Reflective>(s);
+}
+
+TEST(Lanes, MirrorSamplesUnderAPointLightTraceAsFloats) {
+    const Scene s =
+        test::flatScene(MaterialType::Reflective, LightType::Point, 50, 12, 200, 300, 75, 64);
+    expectLanesTraceAsFloats<LightType::Point, MaterialType::Reflective>(s);
+}
+
+TEST(Lanes, ParaboloidMirrorSamplesTraceAsFloats) {
+    Scene s = test::flatScene(MaterialType::Reflective, LightType::Point, 40, 16, 50, 200, 50, 50);
+    s.surface.init.kind = SurfaceInitKind::Paraboloid;
+    s.surface.init.vertexZMm = 0;
+    s.surface.init.focalLengthMm = 50;
+    expectLanesTraceAsFloats<LightType::Point, MaterialType::Reflective>(
+        s, makeInitialSurface(s.surface));
 }
 
 TEST(Lanes, MaskSelectsPerLane) {

@@ -32,7 +32,21 @@
 #define CAUSTIC_SIMD_CLONES
 #endif
 
+// The lanes' names carry the instruction set their file is compiled for (an inline namespace,
+// invisible in the source): FloatLanes arguments travel in registers in an AVX file and in
+// memory in a plain x86-64 one, so two files compiled differently must not share one copy of
+// an inline function that takes them. CMake compiles every file for the engine's instruction
+// set (caustic_opt); this keeps a file that is not from linking to a copy it cannot call.
+#if defined(__AVX512F__)
+#define CAUSTIC_LANES_ISA lanes_avx512
+#elif defined(__AVX__)
+#define CAUSTIC_LANES_ISA lanes_avx
+#else
+#define CAUSTIC_LANES_ISA lanes_base
+#endif
+
 namespace caustic {
+inline namespace CAUSTIC_LANES_ISA {
 
 // 8 floats: one AVX2 register. A wider lane (16) splits into two registers on AVX2.
 inline constexpr int kLanes = 8;
@@ -100,10 +114,14 @@ struct FloatLanes {
     friend MaskLanes operator>=(FloatLanes a, FloatLanes b) { return {a.v >= b.v}; }
 };
 
+}  // namespace CAUSTIC_LANES_ISA
+
 template <>
 struct MaskOfT<FloatLanes> {
     using type = MaskLanes;
 };
+
+inline namespace CAUSTIC_LANES_ISA {
 
 // Per lane c ? a : b (a blend, no branch).
 inline FloatLanes gselect(MaskLanes c, FloatLanes a, FloatLanes b) {
@@ -235,4 +253,5 @@ inline Dual<FloatLanes, N> dotFused(const Vec3<Dual<FloatLanes, N>>& a, Vec3<flo
     return dotFused(a, Vec3<FloatLanes>{b.x, b.y, b.z});
 }
 
+}  // namespace CAUSTIC_LANES_ISA
 }  // namespace caustic
