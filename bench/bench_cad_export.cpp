@@ -19,7 +19,7 @@
 #include "caustic/mesh_export.h"
 #include "caustic/occt_part.h"
 #include "caustic/part_mesh.h"
-#include "caustic/scene_io.h"
+#include "caustic/scene/scene_io.h"
 
 namespace caustic::bench {
 namespace {

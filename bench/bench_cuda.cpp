@@ -9,9 +9,9 @@
 #include <vector>
 
 #include "bench_scenes.h"
-#include "caustic/backend.h"
 #include "caustic/cuda_device.h"
 #include "caustic/cuda_renderer.h"
+#include "caustic/design/backend.h"
 
 namespace caustic::bench {
 namespace {

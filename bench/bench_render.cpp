@@ -7,8 +7,8 @@
 #include <vector>
 
 #include "bench_scenes.h"
-#include "caustic/cpu_renderer.h"
-#include "caustic/image_fit.h"
+#include "caustic/optimize/image_fit.h"
+#include "caustic/render/cpu_renderer.h"
 #include "plain_peer.h"
 
 namespace caustic::bench {

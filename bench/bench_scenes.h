@@ -6,8 +6,8 @@
 
 #include <cstdint>
 
-#include "caustic/scene.h"
-#include "caustic/surface.h"
+#include "caustic/scene/scene.h"
+#include "caustic/scene/surface.h"
 
 namespace caustic::bench {
 

@@ -8,10 +8,10 @@
 #include <cmath>
 #include <vector>
 
-#include "caustic/backend.h"
-#include "caustic/cpu_renderer.h"
+#include "caustic/base/image_ops.h"
+#include "caustic/design/backend.h"
 #include "caustic/error_model.h"
-#include "caustic/image_ops.h"
+#include "caustic/render/cpu_renderer.h"
 #include "caustic/tolerance_study.h"
 
 namespace caustic::bench {

@@ -24,12 +24,12 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "caustic/backend.h"
-#include "caustic/design.h"
-#include "caustic/error.h"
-#include "caustic/file_util.h"
-#include "caustic/image_ops.h"
-#include "caustic/scene_io.h"
+#include "caustic/base/error.h"
+#include "caustic/base/file_util.h"
+#include "caustic/base/image_ops.h"
+#include "caustic/design/backend.h"
+#include "caustic/design/design.h"
+#include "caustic/scene/scene_io.h"
 
 #if CAUSTIC_DESIGN_BENCH_CUDA
 #include <cuda_runtime.h>

@@ -6,7 +6,7 @@
 
 #include <vector>
 
-#include "caustic/scene.h"
+#include "caustic/scene/scene.h"
 
 namespace caustic::bench {
 

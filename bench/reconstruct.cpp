@@ -17,13 +17,13 @@
 #include <filesystem>
 #include <string>
 
-#include "caustic/backend.h"
-#include "caustic/design.h"
+#include "caustic/base/error.h"
+#include "caustic/base/file_util.h"
+#include "caustic/design/backend.h"
+#include "caustic/design/design.h"
 #include "caustic/design_output.h"
-#include "caustic/error.h"
-#include "caustic/file_util.h"
-#include "caustic/geometry_error.h"
-#include "caustic/scene_io.h"
+#include "caustic/scene/geometry_error.h"
+#include "caustic/scene/scene_io.h"
 
 namespace {
 

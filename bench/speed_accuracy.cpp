@@ -26,13 +26,13 @@
 #include <string>
 #include <vector>
 
-#include "caustic/backend.h"
-#include "caustic/cpu_renderer.h"
-#include "caustic/design.h"
-#include "caustic/error.h"
-#include "caustic/geometry_error.h"
-#include "caustic/objective.h"
-#include "caustic/scene_io.h"
+#include "caustic/base/error.h"
+#include "caustic/design/backend.h"
+#include "caustic/design/design.h"
+#include "caustic/optimize/objective.h"
+#include "caustic/render/cpu_renderer.h"
+#include "caustic/scene/geometry_error.h"
+#include "caustic/scene/scene_io.h"
 #if CAUSTIC_SPEED_ACCURACY_IMAGEIO
 #include "caustic/target_io.h"
 #endif

@@ -21,15 +21,15 @@
 #include <vector>
 
 #include "bench_scenes.h"
-#include "caustic/cpu_renderer.h"
+#include "caustic/base/file_util.h"
 #include "caustic/cuda_device.h"
 #include "caustic/cuda_renderer.h"
 #include "caustic/cuda_spsa.h"
-#include "caustic/file_util.h"
-#include "caustic/geometry_error.h"
-#include "caustic/objective.h"
-#include "caustic/scene_io.h"
-#include "caustic/spsa.h"
+#include "caustic/optimize/objective.h"
+#include "caustic/optimize/spsa.h"
+#include "caustic/render/cpu_renderer.h"
+#include "caustic/scene/geometry_error.h"
+#include "caustic/scene/scene_io.h"
 
 namespace caustic::bench {
 namespace {

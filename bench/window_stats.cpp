@@ -10,10 +10,10 @@
 #include <vector>
 
 #include "bench_scenes.h"
-#include "caustic/renderer.h"
-#include "caustic/sampling.h"
-#include "caustic/scene.h"
-#include "caustic/trace.h"
+#include "caustic/render/renderer.h"
+#include "caustic/scene/sampling.h"
+#include "caustic/scene/scene.h"
+#include "caustic/scene/trace.h"
 
 namespace caustic::bench {
 namespace {

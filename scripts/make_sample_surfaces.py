@@ -55,7 +55,7 @@ def reflector(n=12, a=40.0, focal=60.0, ripple_mm=0.3):
         return (x * x + y * y) / (4 * focal) + ripple_mm * math.sin(x / 9.0) * math.cos(y / 13.0)
 
     # Quasi-interpolant c_i = (-f_{i-1} + 8 f_i - f_{i+1}) / 6 per axis at the Greville points
-    # (exact for the paraboloid; core/include/caustic/bspline.h, fitFunction).
+    # (exact for the paraboloid; core/include/caustic/scene/bspline.h, fitFunction).
     w = (-1.0 / 6, 8.0 / 6, -1.0 / 6)
     heights = []
     for j in range(n):

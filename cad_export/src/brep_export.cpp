@@ -20,8 +20,8 @@
 #include <TopoDS_Shape.hxx>
 #include <chrono>
 
-#include "caustic/error.h"
-#include "caustic/file_util.h"
+#include "caustic/base/error.h"
+#include "caustic/base/file_util.h"
 #include "caustic/occt_part.h"
 
 namespace caustic {

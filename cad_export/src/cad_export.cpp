@@ -9,13 +9,13 @@
 #include <map>
 #include <sstream>
 
+#include "caustic/base/error.h"
+#include "caustic/base/file_util.h"
 #include "caustic/brep_export.h"
-#include "caustic/error.h"
 #include "caustic/faceted_part.h"
-#include "caustic/file_util.h"
 #include "caustic/mesh_export.h"
 #include "caustic/part_mesh.h"
-#include "caustic/scene_io.h"
+#include "caustic/scene/scene_io.h"
 
 namespace caustic {
 

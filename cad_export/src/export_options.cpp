@@ -2,8 +2,8 @@
 
 #include <cmath>
 
-#include "caustic/error.h"
-#include "caustic/json_view.h"
+#include "caustic/base/error.h"
+#include "caustic/base/json_view.h"
 
 namespace caustic {
 

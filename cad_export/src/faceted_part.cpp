@@ -6,7 +6,7 @@
 #include <unordered_map>
 #include <utility>
 
-#include "caustic/error.h"
+#include "caustic/base/error.h"
 
 namespace caustic {
 

@@ -5,7 +5,7 @@
 #include <limits>
 #include <sstream>
 
-#include "caustic/error.h"
+#include "caustic/base/error.h"
 
 namespace caustic {
 

@@ -9,8 +9,8 @@
 #include <cctype>
 #include <filesystem>
 
-#include "caustic/error.h"
-#include "caustic/file_util.h"
+#include "caustic/base/error.h"
+#include "caustic/base/file_util.h"
 
 namespace caustic {
 

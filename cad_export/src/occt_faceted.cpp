@@ -14,7 +14,7 @@
 #include <gp_Pln.hxx>
 #include <unordered_map>
 
-#include "caustic/error.h"
+#include "caustic/base/error.h"
 #include "caustic/occt_part.h"
 
 namespace caustic {

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <sstream>
 
-#include "caustic/error.h"
+#include "caustic/base/error.h"
 
 namespace caustic {
 

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "caustic/error.h"
+#include "caustic/base/error.h"
 
 namespace caustic {
 

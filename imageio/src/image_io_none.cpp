@@ -1,10 +1,10 @@
 // The build without OpenImageIO (CAUSTIC_WITH_OPENIMAGEIO=OFF, e.g. a GPU machine with only
 // the engine's dependencies): targets are NumPy .npy files (npy_image.h); other image files
 // are unavailable and say so.
-#include "caustic/error.h"
-#include "caustic/file_util.h"
+#include "caustic/base/error.h"
+#include "caustic/base/file_util.h"
+#include "caustic/base/npy.h"
 #include "caustic/image_io.h"
-#include "caustic/npy.h"
 #include "npy_image.h"
 
 namespace caustic {

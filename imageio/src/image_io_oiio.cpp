@@ -13,11 +13,11 @@
 #include <mutex>
 #include <vector>
 
-#include "caustic/error.h"
+#include "caustic/base/error.h"
+#include "caustic/base/file_util.h"
+#include "caustic/base/npy.h"
 #include "caustic/exr_header.h"
-#include "caustic/file_util.h"
 #include "caustic/image_io.h"
-#include "caustic/npy.h"
 #include "npy_image.h"
 
 namespace caustic {

@@ -3,8 +3,8 @@
 #include <cmath>
 #include <cstdint>
 
-#include "caustic/error.h"
-#include "caustic/npy.h"
+#include "caustic/base/error.h"
+#include "caustic/base/npy.h"
 
 namespace caustic {
 

@@ -4,7 +4,7 @@
 
 #include <string>
 
-#include "caustic/image_encoding.h"
+#include "caustic/base/image_encoding.h"
 #include "caustic/image_io.h"
 
 namespace caustic {

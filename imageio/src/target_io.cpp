@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <string>
 
-#include "caustic/error.h"
+#include "caustic/base/error.h"
+#include "caustic/base/image_ops.h"
 #include "caustic/image_io.h"
-#include "caustic/image_ops.h"
 
 namespace caustic {
 

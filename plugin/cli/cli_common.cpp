@@ -2,9 +2,9 @@
 
 #include <filesystem>
 
-#include "caustic/backend.h"
-#include "caustic/error.h"
-#include "caustic/scene_check.h"
+#include "caustic/base/error.h"
+#include "caustic/design/backend.h"
+#include "caustic/render/scene_check.h"
 #include "number_checks.h"
 
 namespace caustic::cli {

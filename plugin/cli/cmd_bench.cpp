@@ -17,10 +17,10 @@
 #include <vector>
 
 #include "bench_scenes.h"
-#include "caustic/backend.h"
-#include "caustic/error.h"
-#include "caustic/file_util.h"
-#include "caustic/image_fit.h"
+#include "caustic/base/error.h"
+#include "caustic/base/file_util.h"
+#include "caustic/design/backend.h"
+#include "caustic/optimize/image_fit.h"
 #include "cli_common.h"
 #include "commands.h"
 #include "number_checks.h"

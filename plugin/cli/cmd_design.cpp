@@ -5,16 +5,16 @@
 #include <filesystem>
 #include <memory>
 
-#include "caustic/checkpoint.h"
-#include "caustic/design.h"
+#include "caustic/base/error.h"
+#include "caustic/base/file_util.h"
+#include "caustic/design/design.h"
 #include "caustic/design_checkpoint.h"
 #include "caustic/design_output.h"
-#include "caustic/error.h"
-#include "caustic/file_util.h"
-#include "caustic/geometry_error.h"
 #include "caustic/image_io.h"
-#include "caustic/objective.h"
-#include "caustic/scene_io.h"
+#include "caustic/optimize/checkpoint.h"
+#include "caustic/optimize/objective.h"
+#include "caustic/scene/geometry_error.h"
+#include "caustic/scene/scene_io.h"
 #include "caustic/target_io.h"
 #include "cli_common.h"
 #include "commands.h"

@@ -4,12 +4,12 @@
 #include <memory>
 #include <string>
 
-#include "caustic/error.h"
+#include "caustic/base/error.h"
 #include "commands.h"
 
 #if CAUSTIC_HAVE_CAD
 #include "caustic/cad_export.h"
-#include "caustic/scene_io.h"
+#include "caustic/scene/scene_io.h"
 #include "export_flags.h"
 #endif
 

@@ -6,8 +6,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "caustic/cpu_renderer.h"
-#include "caustic/flux.h"
+#include "caustic/render/cpu_renderer.h"
+#include "caustic/scene/flux.h"
 #include "caustic/target_io.h"
 #include "cli_common.h"
 #include "commands.h"

@@ -5,10 +5,10 @@
 #include <memory>
 #include <utility>
 
-#include "caustic/error.h"
-#include "caustic/file_util.h"
+#include "caustic/base/error.h"
+#include "caustic/base/file_util.h"
+#include "caustic/base/npy.h"
 #include "caustic/image_io.h"
-#include "caustic/npy.h"
 #include "caustic/target_io.h"
 #include "cli_common.h"
 #include "commands.h"

@@ -12,10 +12,10 @@
 #include <string>
 #include <vector>
 
-#include "caustic/checkpoint.h"
+#include "caustic/base/error.h"
+#include "caustic/base/file_util.h"
 #include "caustic/design_folder.h"
-#include "caustic/error.h"
-#include "caustic/file_util.h"
+#include "caustic/optimize/checkpoint.h"
 #include "caustic/tolerance_checkpoint.h"
 #include "caustic/tolerance_report.h"
 #include "caustic/tolerance_study.h"

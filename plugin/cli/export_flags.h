@@ -6,7 +6,7 @@
 #include <string>
 
 #include "caustic/export_options.h"
-#include "caustic/scene_io.h"
+#include "caustic/scene/scene_io.h"
 
 namespace caustic::cli {
 

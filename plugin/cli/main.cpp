@@ -6,7 +6,7 @@
 #include <exception>
 #include <string>
 
-#include "caustic/error.h"
+#include "caustic/base/error.h"
 #include "commands.h"
 
 int main(int argc, char** argv) {

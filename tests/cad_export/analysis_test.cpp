@@ -6,7 +6,7 @@
 #include <random>
 
 #include "cad_fixtures.h"
-#include "caustic/error.h"
+#include "caustic/base/error.h"
 #include "caustic/manufacturability.h"
 #include "caustic/part.h"
 #include "caustic/surface_analysis.h"

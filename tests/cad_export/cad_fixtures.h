@@ -5,8 +5,8 @@
 #include <filesystem>
 #include <string>
 
-#include "caustic/scene_io.h"
-#include "caustic/surface.h"
+#include "caustic/scene/scene_io.h"
+#include "caustic/scene/surface.h"
 
 namespace caustic::test {
 

@@ -11,8 +11,8 @@
 #include <sstream>
 #include <string>
 
+#include "caustic/base/npy.h"
 #include "caustic/image_io.h"
-#include "caustic/npy.h"
 #include "command.h"
 
 namespace {

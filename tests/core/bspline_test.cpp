@@ -3,7 +3,7 @@
 #include <cmath>
 #include <random>
 
-#include "caustic/surface.h"
+#include "caustic/scene/surface.h"
 
 namespace caustic {
 namespace {

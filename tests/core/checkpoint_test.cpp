@@ -1,6 +1,6 @@
 // The checkpoint file (checkpoint.h): what goes in comes back bit for bit, a resume of other
 // inputs is refused naming the first key that differs, and the clock says when one is due.
-#include "caustic/checkpoint.h"
+#include "caustic/optimize/checkpoint.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -10,7 +10,7 @@
 #include <filesystem>
 #include <limits>
 
-#include "caustic/error.h"
+#include "caustic/base/error.h"
 
 namespace caustic {
 namespace {

@@ -10,9 +10,9 @@
 #include <string>
 #include <type_traits>
 
-#include "caustic/cpu_renderer.h"
-#include "caustic/image_fit.h"
-#include "caustic/sample_derivative.h"
+#include "caustic/derivatives/sample_derivative.h"
+#include "caustic/optimize/image_fit.h"
+#include "caustic/render/cpu_renderer.h"
 #include "test_scenes.h"
 #include "test_vectors.h"
 

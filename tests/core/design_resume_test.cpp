@@ -10,11 +10,11 @@
 #include <string>
 #include <vector>
 
-#include "caustic/cpu_renderer.h"
-#include "caustic/design.h"
-#include "caustic/error.h"
-#include "caustic/evaluation_tape.h"
-#include "caustic/lbfgs.h"
+#include "caustic/base/error.h"
+#include "caustic/design/design.h"
+#include "caustic/optimize/evaluation_tape.h"
+#include "caustic/optimize/lbfgs.h"
+#include "caustic/render/cpu_renderer.h"
 #include "test_scenes.h"
 
 namespace caustic {

@@ -1,17 +1,17 @@
 // runDesign end to end on a small refractor: the optimizer settings do what docs/design.md says.
-#include "caustic/design.h"
+#include "caustic/design/design.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <nlohmann/json.hpp>
 
-#include "caustic/cpu_renderer.h"
-#include "caustic/error.h"
-#include "caustic/geometry_error.h"
-#include "caustic/multires.h"
-#include "caustic/objective.h"
-#include "caustic/preconditioner.h"
+#include "caustic/base/error.h"
+#include "caustic/optimize/multires.h"
+#include "caustic/optimize/objective.h"
+#include "caustic/optimize/preconditioner.h"
+#include "caustic/render/cpu_renderer.h"
+#include "caustic/scene/geometry_error.h"
 #include "test_scenes.h"
 
 namespace caustic {

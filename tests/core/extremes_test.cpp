@@ -9,11 +9,11 @@
 #include <cmath>
 #include <random>
 
-#include "caustic/cpu_renderer.h"
-#include "caustic/design.h"
-#include "caustic/error.h"
-#include "caustic/flux.h"
-#include "caustic/scene_check.h"
+#include "caustic/base/error.h"
+#include "caustic/design/design.h"
+#include "caustic/render/cpu_renderer.h"
+#include "caustic/render/scene_check.h"
+#include "caustic/scene/flux.h"
 #include "test_scenes.h"
 
 namespace caustic {

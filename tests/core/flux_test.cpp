@@ -1,12 +1,12 @@
 // Flux conservation: a flat refractor or mirror sends all the flux through the aperture onto
 // a large enough receiver, and that flux has a closed form.
-#include "caustic/flux.h"
+#include "caustic/scene/flux.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "caustic/cpu_renderer.h"
+#include "caustic/render/cpu_renderer.h"
 #include "test_scenes.h"
 
 namespace caustic {

@@ -1,6 +1,6 @@
 // The gradient methods' pieces: the coarse subspace (subspace.h), Gauss-Newton with its trust
 // region (gauss_newton.h) and L-BFGS (lbfgs.h) on least-squares problems with known minima.
-#include "caustic/gauss_newton.h"
+#include "caustic/optimize/gauss_newton.h"
 
 #include <gtest/gtest.h>
 
@@ -8,9 +8,9 @@
 #include <functional>
 #include <random>
 
-#include "caustic/lbfgs.h"
-#include "caustic/subspace.h"
-#include "caustic/surface.h"
+#include "caustic/optimize/lbfgs.h"
+#include "caustic/optimize/subspace.h"
+#include "caustic/scene/surface.h"
 #include "test_vectors.h"
 
 namespace caustic {

@@ -1,6 +1,6 @@
 // Reading user JSON (json_file.h): hostile files end in an InputError, never in a crash, a
 // hang or an allocation the size of the file's claims.
-#include "caustic/json_file.h"
+#include "caustic/base/json_file.h"
 
 #include <gtest/gtest.h>
 #include <sys/stat.h>
@@ -10,7 +10,7 @@
 #include <fstream>
 #include <string>
 
-#include "caustic/error.h"
+#include "caustic/base/error.h"
 
 namespace {
 

@@ -1,14 +1,14 @@
 // The sample loops' lane type (lanes.h): a sample traced in a lane is the float trace of that
 // sample, bit for bit, for the hit and for its derivatives.
-#include "caustic/lanes.h"
+#include "caustic/render/lanes.h"
 
 #include <gtest/gtest.h>
 
 #include <cstring>
 #include <random>
 
-#include "caustic/sample_derivative.h"
-#include "caustic/scene.h"
+#include "caustic/derivatives/sample_derivative.h"
+#include "caustic/scene/scene.h"
 #include "test_scenes.h"
 
 namespace caustic {

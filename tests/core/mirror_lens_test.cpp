@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "caustic/cpu_renderer.h"
-#include "caustic/optics.h"
+#include "caustic/render/cpu_renderer.h"
+#include "caustic/scene/optics.h"
 #include "test_scenes.h"
 
 namespace caustic {

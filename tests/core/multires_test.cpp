@@ -1,13 +1,13 @@
-#include "caustic/multires.h"
+#include "caustic/optimize/multires.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <functional>
 
-#include "caustic/cpu_renderer.h"
-#include "caustic/geometry_error.h"
-#include "caustic/spsa.h"
+#include "caustic/optimize/spsa.h"
+#include "caustic/render/cpu_renderer.h"
+#include "caustic/scene/geometry_error.h"
 #include "test_scenes.h"
 
 namespace caustic {

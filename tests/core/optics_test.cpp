@@ -1,4 +1,4 @@
-#include "caustic/optics.h"
+#include "caustic/scene/optics.h"
 
 #include <gtest/gtest.h>
 

@@ -1,16 +1,16 @@
 // Optional physics (physics.h): Fresnel, absorption, dispersion, an extended source. Each
 // against a closed form that the paper's model would miss; off, the paper's model exactly.
-#include "caustic/physics.h"
+#include "caustic/scene/physics.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 
-#include "caustic/cpu_renderer.h"
-#include "caustic/error.h"
-#include "caustic/flux.h"
-#include "caustic/scene_io.h"
+#include "caustic/base/error.h"
+#include "caustic/render/cpu_renderer.h"
+#include "caustic/scene/flux.h"
+#include "caustic/scene/scene_io.h"
 #include "test_scenes.h"
 
 namespace caustic {

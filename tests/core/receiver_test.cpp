@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "caustic/cpu_renderer.h"
-#include "caustic/flux.h"
+#include "caustic/render/cpu_renderer.h"
+#include "caustic/scene/flux.h"
 #include "test_scenes.h"
 
 namespace caustic {

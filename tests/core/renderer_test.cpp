@@ -7,7 +7,7 @@
 #include <type_traits>
 #include <vector>
 
-#include "caustic/cpu_renderer.h"
+#include "caustic/render/cpu_renderer.h"
 #include "test_scenes.h"
 
 namespace caustic {

@@ -1,4 +1,4 @@
-#include "caustic/sampling.h"
+#include "caustic/scene/sampling.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "caustic/scene_io.h"
+#include "caustic/scene/scene_io.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "caustic/error.h"
-#include "caustic/scene_check.h"
+#include "caustic/base/error.h"
+#include "caustic/render/scene_check.h"
 
 namespace caustic {
 namespace {

@@ -6,10 +6,10 @@
 #include <cmath>
 #include <vector>
 
-#include "caustic/cpu_renderer.h"
-#include "caustic/flux.h"
-#include "caustic/physics.h"
-#include "caustic/scene_io.h"
+#include "caustic/render/cpu_renderer.h"
+#include "caustic/scene/flux.h"
+#include "caustic/scene/physics.h"
+#include "caustic/scene/scene_io.h"
 #include "test_scenes.h"
 
 namespace caustic {

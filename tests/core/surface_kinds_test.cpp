@@ -7,10 +7,10 @@
 #include <cmath>
 #include <random>
 
-#include "caustic/cpu_renderer.h"
-#include "caustic/error.h"
-#include "caustic/scene_io.h"
-#include "caustic/surface.h"
+#include "caustic/base/error.h"
+#include "caustic/render/cpu_renderer.h"
+#include "caustic/scene/scene_io.h"
+#include "caustic/scene/surface.h"
 #include "test_scenes.h"
 #include "test_vectors.h"
 

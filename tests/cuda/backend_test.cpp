@@ -1,11 +1,11 @@
-#include "caustic/backend.h"
+#include "caustic/design/backend.h"
 
 #include <gtest/gtest.h>
 
 #include <string>
 #include <utility>
 
-#include "caustic/error.h"
+#include "caustic/base/error.h"
 #include "test_scenes.h"
 
 namespace caustic {

@@ -6,8 +6,8 @@
 #include <random>
 #include <string>
 
-#include "caustic/cpu_renderer.h"
 #include "caustic/cuda_renderer.h"
+#include "caustic/render/cpu_renderer.h"
 #include "cuda_test_util.h"
 #include "test_scenes.h"
 #include "test_vectors.h"

@@ -10,11 +10,11 @@
 #include <cstdio>
 #include <random>
 
-#include "caustic/cpu_renderer.h"
 #include "caustic/cuda_device.h"
 #include "caustic/cuda_renderer.h"
-#include "caustic/flux.h"
-#include "caustic/flux_quantum.h"
+#include "caustic/render/cpu_renderer.h"
+#include "caustic/render/flux_quantum.h"
+#include "caustic/scene/flux.h"
 #include "cuda_test_util.h"
 #include "test_scenes.h"
 

@@ -12,8 +12,8 @@
 #include <string>
 #include <tuple>
 
-#include "caustic/cpu_renderer.h"
 #include "caustic/cuda_device.h"
+#include "caustic/render/cpu_renderer.h"
 #include "cuda_test_util.h"
 #include "test_scenes.h"
 

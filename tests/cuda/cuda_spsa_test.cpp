@@ -8,11 +8,11 @@
 #include <cstring>
 #include <random>
 
-#include "caustic/cpu_renderer.h"
 #include "caustic/cuda_device.h"
 #include "caustic/cuda_renderer.h"
-#include "caustic/objective.h"
-#include "caustic/spsa.h"
+#include "caustic/optimize/objective.h"
+#include "caustic/optimize/spsa.h"
+#include "caustic/render/cpu_renderer.h"
 #include "cuda_test_util.h"
 #include "test_scenes.h"
 

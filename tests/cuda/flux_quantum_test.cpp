@@ -1,7 +1,7 @@
 // The fixed-point flux accumulation of the CUDA renderer (flux_quantum.h), checked on the CPU:
 // the per-patch flux bound really bounds every sample, and the patch units keep their counts
 // inside 32 bits with exact shifts to the image's unit.
-#include "caustic/flux_quantum.h"
+#include "caustic/render/flux_quantum.h"
 
 #include <gtest/gtest.h>
 
@@ -9,8 +9,8 @@
 #include <cmath>
 #include <random>
 
-#include "caustic/sampling.h"
-#include "caustic/trace.h"
+#include "caustic/scene/sampling.h"
+#include "caustic/scene/trace.h"
 #include "test_scenes.h"
 
 namespace caustic {

@@ -10,9 +10,9 @@
 #include <cstdlib>
 #include <string>
 
-#include "caustic/error.h"
+#include "caustic/base/error.h"
+#include "caustic/base/npy.h"
 #include "caustic/image_io.h"
-#include "caustic/npy.h"
 
 namespace {
 

@@ -6,10 +6,10 @@
 #include <cstdint>
 #include <string>
 
-#include "caustic/error.h"
-#include "caustic/json_file.h"
-#include "caustic/scene_check.h"
-#include "caustic/scene_io.h"
+#include "caustic/base/error.h"
+#include "caustic/base/json_file.h"
+#include "caustic/render/scene_check.h"
+#include "caustic/scene/scene_io.h"
 #include "caustic/tolerance_study.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {

@@ -6,9 +6,9 @@
 #include <cstring>
 #include <string>
 
-#include "caustic/error.h"
-#include "caustic/json_file.h"
-#include "caustic/scene_io.h"
+#include "caustic/base/error.h"
+#include "caustic/base/json_file.h"
+#include "caustic/scene/scene_io.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     const std::string text(reinterpret_cast<const char*>(data), size);

@@ -8,7 +8,7 @@
 #include <fstream>
 #include <string>
 
-#include "caustic/error.h"
+#include "caustic/base/error.h"
 #include "caustic/exr_header.h"
 #include "caustic/image_io.h"
 #include "command.h"

@@ -1,8 +1,8 @@
-// NumPy .npy targets (core/include/caustic/npy.h), in every build: arrays written by NumPy
+// NumPy .npy targets (core/include/caustic/base/npy.h), in every build: arrays written by NumPy
 // itself read back exactly, row 0 is the top row as in the other formats, bad files are one
 // line, and a design runs from an .npy target (also in a build without OpenImageIO, as on the
 // GPU machine).
-#include "caustic/npy.h"
+#include "caustic/base/npy.h"
 
 #include <gtest/gtest.h>
 
@@ -15,10 +15,10 @@
 #include <string>
 #include <vector>
 
-#include "caustic/cpu_renderer.h"
-#include "caustic/design.h"
-#include "caustic/error.h"
+#include "caustic/base/error.h"
+#include "caustic/design/design.h"
 #include "caustic/image_io.h"
+#include "caustic/render/cpu_renderer.h"
 #include "caustic/target_io.h"
 #include "command.h"
 #include "test_scenes.h"

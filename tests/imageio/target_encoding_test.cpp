@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "caustic/error.h"
+#include "caustic/base/error.h"
 #include "caustic/image_io.h"
 #include "caustic/target_io.h"
 #include "command.h"

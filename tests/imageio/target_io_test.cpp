@@ -9,7 +9,7 @@
 #include <filesystem>
 #include <string>
 
-#include "caustic/error.h"
+#include "caustic/base/error.h"
 #include "caustic/image_io.h"
 #include "test_scenes.h"
 

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <random>
 
-#include "caustic/cpu_renderer.h"
+#include "caustic/render/cpu_renderer.h"
 
 namespace caustic::test {
 

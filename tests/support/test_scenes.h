@@ -3,8 +3,8 @@
 
 #include <vector>
 
-#include "caustic/scene.h"
-#include "caustic/surface.h"
+#include "caustic/scene/scene.h"
+#include "caustic/scene/surface.h"
 
 namespace caustic::test {
 

@@ -11,7 +11,7 @@
 #include <sstream>
 #include <string>
 
-#include "caustic/scene_io.h"
+#include "caustic/scene/scene_io.h"
 #include "command.h"
 #include "design_fixture.h"
 

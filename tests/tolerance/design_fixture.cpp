@@ -3,10 +3,10 @@
 #include <cmath>
 #include <fstream>
 
-#include "caustic/cpu_renderer.h"
+#include "caustic/base/image_ops.h"
 #include "caustic/image_io.h"
-#include "caustic/image_ops.h"
-#include "caustic/scene_io.h"
+#include "caustic/render/cpu_renderer.h"
+#include "caustic/scene/scene_io.h"
 
 namespace caustic::test {
 

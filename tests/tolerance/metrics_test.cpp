@@ -4,7 +4,7 @@
 #include <cmath>
 #include <random>
 
-#include "caustic/error.h"
+#include "caustic/base/error.h"
 #include "caustic/image_metrics.h"
 #include "caustic/ssim.h"
 #include "caustic/tolerance_spec.h"

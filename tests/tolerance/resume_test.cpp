@@ -9,9 +9,9 @@
 #include <filesystem>
 #include <fstream>
 
-#include "caustic/checkpoint.h"
-#include "caustic/cpu_renderer.h"
-#include "caustic/error.h"
+#include "caustic/base/error.h"
+#include "caustic/optimize/checkpoint.h"
+#include "caustic/render/cpu_renderer.h"
 #include "caustic/tolerance_checkpoint.h"
 #include "caustic/tolerance_report.h"
 #include "caustic/tolerance_study.h"

@@ -4,9 +4,9 @@
 #include <cmath>
 #include <cstring>
 
-#include "caustic/cpu_renderer.h"
-#include "caustic/error.h"
-#include "caustic/scene_io.h"
+#include "caustic/base/error.h"
+#include "caustic/render/cpu_renderer.h"
+#include "caustic/scene/scene_io.h"
 #include "caustic/tolerance_study.h"
 #include "design_fixture.h"
 

@@ -2,8 +2,8 @@
 
 #include <filesystem>
 
-#include "caustic/error.h"
-#include "caustic/scene_check.h"
+#include "caustic/base/error.h"
+#include "caustic/render/scene_check.h"
 #include "caustic/target_io.h"
 
 namespace caustic {

@@ -9,9 +9,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "caustic/config.h"
-#include "caustic/error.h"
-#include "caustic/surface.h"
+#include "caustic/base/config.h"
+#include "caustic/base/error.h"
+#include "caustic/scene/surface.h"
 
 namespace caustic {
 

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "caustic/error.h"
+#include "caustic/base/error.h"
 #include "separable_filter.h"
 
 namespace caustic {

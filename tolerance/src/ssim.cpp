@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "caustic/error.h"
+#include "caustic/base/error.h"
 #include "separable_filter.h"
 
 namespace caustic {

@@ -11,11 +11,11 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
-#include "caustic/error.h"
-#include "caustic/file_util.h"
+#include "caustic/base/error.h"
+#include "caustic/base/file_util.h"
+#include "caustic/base/python_runner.h"
 #include "caustic/image_io.h"
-#include "caustic/python_runner.h"
-#include "caustic/scene_io.h"
+#include "caustic/scene/scene_io.h"
 
 namespace caustic {
 

@@ -3,7 +3,7 @@
 #include <charconv>
 #include <cmath>
 
-#include "caustic/error.h"
+#include "caustic/base/error.h"
 
 namespace caustic {
 

@@ -7,9 +7,9 @@
 #include <cmath>
 #include <limits>
 
-#include "caustic/cpu_renderer.h"
-#include "caustic/error.h"
-#include "caustic/json_view.h"
+#include "caustic/base/error.h"
+#include "caustic/base/json_view.h"
+#include "caustic/render/cpu_renderer.h"
 
 namespace caustic {
 

@@ -8,7 +8,7 @@
 #include "caustic/export_options.h"
 #include "caustic/faceted_part.h"
 #include "caustic/part.h"
-#include "caustic/surface.h"
+#include "caustic/scene/surface.h"
 
 namespace caustic {
 

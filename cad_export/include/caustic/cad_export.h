@@ -8,8 +8,8 @@
 
 #include "caustic/export_options.h"
 #include "caustic/manufacturability.h"
-#include "caustic/scene.h"
-#include "caustic/surface.h"
+#include "caustic/scene/scene.h"
+#include "caustic/scene/surface.h"
 
 namespace caustic {
 

@@ -24,10 +24,10 @@
 #include <cstdint>
 #include <vector>
 
+#include "caustic/base/vec.h"
 #include "caustic/part.h"
 #include "caustic/part_mesh.h"
-#include "caustic/surface.h"
-#include "caustic/vec.h"
+#include "caustic/scene/surface.h"
 
 namespace caustic {
 

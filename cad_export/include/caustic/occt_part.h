@@ -17,7 +17,7 @@
 
 #include "caustic/faceted_part.h"
 #include "caustic/part.h"
-#include "caustic/surface.h"
+#include "caustic/scene/surface.h"
 
 namespace caustic {
 

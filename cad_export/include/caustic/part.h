@@ -6,8 +6,8 @@
 #pragma once
 
 #include "caustic/export_options.h"
-#include "caustic/scene.h"
-#include "caustic/surface.h"
+#include "caustic/scene/scene.h"
+#include "caustic/scene/surface.h"
 #include "caustic/surface_analysis.h"
 
 namespace caustic {

@@ -9,10 +9,10 @@
 #include <cstdint>
 #include <vector>
 
+#include "caustic/base/vec.h"
 #include "caustic/part.h"
-#include "caustic/surface.h"
+#include "caustic/scene/surface.h"
 #include "caustic/tessellation.h"
-#include "caustic/vec.h"
 
 namespace caustic {
 

@@ -13,7 +13,7 @@
 #include <cstdint>
 #include <optional>
 
-#include "caustic/surface.h"
+#include "caustic/scene/surface.h"
 #include "caustic/tessellation.h"
 
 namespace caustic {

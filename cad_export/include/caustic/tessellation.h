@@ -17,7 +17,7 @@
 
 #include <vector>
 
-#include "caustic/surface.h"
+#include "caustic/scene/surface.h"
 
 namespace caustic {
 

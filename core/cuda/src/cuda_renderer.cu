@@ -1,4 +1,4 @@
-#include "caustic/flux.h"
+#include "caustic/scene/flux.h"
 #include "gram_kernels.cuh"
 #include "graph_timing.h"
 #include "renderer_impl.cuh"

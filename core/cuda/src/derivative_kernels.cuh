@@ -11,9 +11,9 @@
 
 #include <cuda_runtime.h>
 
-#include "caustic/sample_derivative.h"
-#include "caustic/sampling.h"
-#include "caustic/trace.h"
+#include "caustic/derivatives/sample_derivative.h"
+#include "caustic/scene/sampling.h"
+#include "caustic/scene/trace.h"
 
 namespace caustic::cuda {
 

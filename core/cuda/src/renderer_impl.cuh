@@ -10,9 +10,9 @@
 #include <utility>
 #include <vector>
 
+#include "caustic/base/error.h"
 #include "caustic/cuda_renderer.h"
-#include "caustic/error.h"
-#include "caustic/flux_quantum.h"
+#include "caustic/render/flux_quantum.h"
 #include "cuda_check.h"
 #include "trace_kernels.cuh"
 

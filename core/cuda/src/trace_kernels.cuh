@@ -6,10 +6,10 @@
 #include <cstdint>
 #include <type_traits>
 
-#include "caustic/flux_quantum.h"
-#include "caustic/sampling.h"
-#include "caustic/spsa.h"
-#include "caustic/trace.h"
+#include "caustic/optimize/spsa.h"
+#include "caustic/render/flux_quantum.h"
+#include "caustic/scene/sampling.h"
+#include "caustic/scene/trace.h"
 
 namespace caustic::cuda {
 

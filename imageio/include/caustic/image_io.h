@@ -9,9 +9,9 @@
 
 #include <string>
 
-#include "caustic/image.h"
-#include "caustic/image_encoding.h"
-#include "caustic/image_limits.h"
+#include "caustic/base/image.h"
+#include "caustic/base/image_encoding.h"
+#include "caustic/base/image_limits.h"
 
 namespace caustic {
 

@@ -7,9 +7,9 @@
 
 #include <string>
 
-#include "caustic/image.h"
-#include "caustic/image_encoding.h"
-#include "caustic/scene.h"
+#include "caustic/base/image.h"
+#include "caustic/base/image_encoding.h"
+#include "caustic/scene/scene.h"
 
 namespace caustic {
 

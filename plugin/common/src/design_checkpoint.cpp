@@ -2,9 +2,9 @@
 
 #include <filesystem>
 
+#include "caustic/base/error.h"
+#include "caustic/base/json_view.h"
 #include "caustic/design_output.h"
-#include "caustic/error.h"
-#include "caustic/json_view.h"
 
 namespace caustic {
 

@@ -6,13 +6,13 @@
 #include <filesystem>
 #include <sstream>
 
-#include "caustic/error.h"
-#include "caustic/file_util.h"
+#include "caustic/base/error.h"
+#include "caustic/base/file_util.h"
+#include "caustic/base/image_ops.h"
+#include "caustic/base/npy.h"
+#include "caustic/base/python_runner.h"
 #include "caustic/image_io.h"
-#include "caustic/image_ops.h"
-#include "caustic/npy.h"
-#include "caustic/python_runner.h"
-#include "caustic/scene_io.h"
+#include "caustic/scene/scene_io.h"
 
 namespace caustic {
 

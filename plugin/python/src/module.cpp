@@ -7,10 +7,10 @@
 #include <cmath>
 
 #include "bindings.h"
-#include "caustic/backend.h"
-#include "caustic/error.h"
+#include "caustic/base/error.h"
+#include "caustic/design/backend.h"
 #include "caustic/image_io.h"
-#include "caustic/scene_check.h"
+#include "caustic/render/scene_check.h"
 #include "caustic/target_io.h"
 
 namespace caustic::python {
@@ -253,7 +253,7 @@ receiver, target and render settings. Made by load_scene or parse_scene.)")
         "in it (target image, surface file) resolve against that file's folder.");
 
     py::class_<Surface>(m, "Surface",
-                        R"(A height field z(x, y) in mm (core/include/caustic/surface.h):
+                        R"(A height field z(x, y) in mm (core/include/caustic/scene/surface.h):
 a uniform cubic B-spline (the constructor's kind), a triangle mesh over a vertex grid or a grid
 of planar facets (read from files or designed from scenes of those kinds; `kind` says which).
 A B-spline has nx * ny control heights on a fixed grid over the aperture.

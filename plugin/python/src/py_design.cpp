@@ -5,13 +5,13 @@
 #include <optional>
 
 #include "bindings.h"
-#include "caustic/checkpoint.h"
-#include "caustic/design.h"
+#include "caustic/base/error.h"
+#include "caustic/base/file_util.h"
+#include "caustic/design/design.h"
 #include "caustic/design_checkpoint.h"
 #include "caustic/design_output.h"
-#include "caustic/error.h"
-#include "caustic/file_util.h"
-#include "caustic/scene_check.h"
+#include "caustic/optimize/checkpoint.h"
+#include "caustic/render/scene_check.h"
 #include "caustic/target_io.h"
 
 namespace caustic::python {

@@ -1,7 +1,7 @@
 // export(): the exact B-spline as STEP/IGES, closed meshes and the manufacturability report,
 // through cad_export (the code `caustic export` runs).
 #include "bindings.h"
-#include "caustic/error.h"
+#include "caustic/base/error.h"
 
 #if CAUSTIC_HAVE_CAD
 #include "caustic/cad_export.h"

@@ -1,11 +1,11 @@
 // tolerance(): the milling-tolerance Monte Carlo study of a design folder and its report
 // (`caustic tolerance DESIGN_DIR -o REPORT_DIR`, docs/tolerance.md).
 #include "bindings.h"
-#include "caustic/error.h"
+#include "caustic/base/error.h"
 
 #if CAUSTIC_HAVE_TOLERANCE
+#include "caustic/base/file_util.h"
 #include "caustic/design_folder.h"
-#include "caustic/file_util.h"
 #include "caustic/tolerance_report.h"
 #include "caustic/tolerance_study.h"
 #endif

@@ -12,9 +12,9 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "caustic/image.h"
-#include "caustic/scene_io.h"
-#include "caustic/surface.h"
+#include "caustic/base/image.h"
+#include "caustic/scene/scene_io.h"
+#include "caustic/scene/surface.h"
 
 namespace caustic {
 

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-#include "caustic/surface.h"
+#include "caustic/scene/surface.h"
 
 namespace caustic {
 

@@ -24,8 +24,8 @@
 #include <string>
 #include <vector>
 
-#include "caustic/image.h"
-#include "caustic/scene.h"
+#include "caustic/base/image.h"
+#include "caustic/scene/scene.h"
 #include "caustic/ssim.h"
 
 namespace caustic {

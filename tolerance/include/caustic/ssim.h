@@ -10,7 +10,7 @@
 
 #include <vector>
 
-#include "caustic/image.h"
+#include "caustic/base/image.h"
 
 namespace caustic {
 

@@ -14,9 +14,9 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "caustic/checkpoint.h"
 #include "caustic/design_folder.h"
-#include "caustic/renderer.h"
+#include "caustic/optimize/checkpoint.h"
+#include "caustic/render/renderer.h"
 #include "caustic/tolerance_study.h"
 
 namespace caustic {

@@ -25,11 +25,11 @@
 #include <string>
 #include <vector>
 
+#include "caustic/base/image.h"
 #include "caustic/design_folder.h"
 #include "caustic/error_model.h"
-#include "caustic/image.h"
 #include "caustic/image_metrics.h"
-#include "caustic/renderer.h"
+#include "caustic/render/renderer.h"
 #include "caustic/tolerance_spec.h"
 #include "caustic/tolerance_stats.h"
 

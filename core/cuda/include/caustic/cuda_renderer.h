@@ -22,7 +22,7 @@
 #include <memory>
 #include <string>
 
-#include "caustic/renderer.h"
+#include "caustic/render/renderer.h"
 
 namespace caustic {
 

@@ -16,8 +16,8 @@
 #include <vector>
 
 #include "caustic/cuda_renderer.h"
-#include "caustic/optimizer.h"
-#include "caustic/spsa.h"
+#include "caustic/optimize/optimizer.h"
+#include "caustic/optimize/spsa.h"
 
 namespace caustic {
 

@@ -16,12 +16,12 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "caustic/checkpoint.h"
-#include "caustic/design.h"
-#include "caustic/evaluation_tape.h"
-#include "caustic/image.h"
-#include "caustic/renderer.h"
-#include "caustic/surface.h"
+#include "caustic/base/image.h"
+#include "caustic/design/design.h"
+#include "caustic/optimize/checkpoint.h"
+#include "caustic/optimize/evaluation_tape.h"
+#include "caustic/render/renderer.h"
+#include "caustic/scene/surface.h"
 
 namespace caustic {
 

@@ -7,11 +7,11 @@
 #include <string>
 #include <vector>
 
-#include "caustic/design.h"
-#include "caustic/geometry_error.h"
-#include "caustic/image.h"
-#include "caustic/renderer.h"
-#include "caustic/scene.h"
+#include "caustic/base/image.h"
+#include "caustic/design/design.h"
+#include "caustic/render/renderer.h"
+#include "caustic/scene/geometry_error.h"
+#include "caustic/scene/scene.h"
 #include "caustic/target_io.h"
 
 namespace caustic {

@@ -1,0 +1,171 @@
+// A design run: the scene's optimizer settings, the objective built from the scene's target,
+// the method (chosen automatically unless the scene names one), the optimizer loop, and an
+// honest account of how it ended. Front ends (the CLI, the Python module, the FreeCAD
+// workbench) call runDesign and write the results themselves. docs/design.md documents the
+// settings and the automatic choices.
+#pragma once
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "caustic/base/image.h"
+#include "caustic/optimize/annealing.h"
+#include "caustic/optimize/evaluation_tape.h"
+#include "caustic/optimize/gauss_newton.h"
+#include "caustic/optimize/lbfgs.h"
+#include "caustic/optimize/multires.h"
+#include "caustic/optimize/optimizer.h"
+#include "caustic/optimize/spsa.h"
+#include "caustic/render/renderer.h"
+#include "caustic/scene/scene.h"
+#include "caustic/scene/surface.h"
+
+namespace caustic {
+
+// auto: the gradient method where the scene is differentiable, robust SPSA where it is not
+// (chooseMethod). gauss-newton, lbfgs: coarse to fine on exact derivatives. spsa: the paper's
+// method. annealing: its baseline. hybrid: Gauss-Newton, then SPSA probes with blocking from its
+// result (to leave a local minimum), then Gauss-Newton again.
+enum class OptimizerMethod { Auto, GaussNewton, Lbfgs, Spsa, Annealing, Hybrid };
+const char* methodName(OptimizerMethod m);
+
+// SPSA in Gauss-Newton coordinates (preconditioner.h), refreshed every refreshEvery
+// iterations at the current point (0: computed once at the start). Neither enabled nor
+// disabled: SPSA design runs use it where spsaUsesPreconditioner says so.
+struct PreconditionerConfig {
+    bool enabled = false;   // asked for: {"type": "gauss-newton"}
+    bool disabled = false;  // refused: {"type": "none"}
+    int refreshEvery = -1;  // -1: every max(250, parameters) iterations
+    double regularization = 1e-5;
+    double probeMm = NAN;  // NaN: 0.1% of the control pitch
+};
+
+// One stage of the gradient methods' coarse-to-fine schedule: the heights move in the
+// coordinates of a coarser B-spline (subspace.h) and the caustic and target are compared
+// through a Gaussian blur (image_fit.h).
+struct DesignStage {
+    int grid = 0;             // control points per axis of the coarse spline; 0: the surface's own
+    double blurPx = 0;        // comparison blur, receiver pixels
+    int iterations = 0;       // steps at most (Gauss-Newton) or evaluations (L-BFGS); 0: default
+    int samplesPerPatch = 0;  // while optimising this stage; 0: the scene's
+};
+
+struct GradientConfig {
+    GaussNewtonSettings gaussNewton;  // per stage (its iterations: a stage's default)
+    LbfgsSettings lbfgs;              // per stage (its evaluations: a stage's default)
+    std::vector<DesignStage> stages;  // empty: automaticStages
+};
+
+struct DesignConfig {
+    OptimizerMethod method = OptimizerMethod::Auto;
+    SpsaSettings spsa;
+    AnnealingSettings annealing;
+    GradientConfig gradient;
+    // SPSA and annealing only: coarse levels of the multi-resolution parametrization
+    // (multires.h; empty: plain heights), Jacobi scaling from second differences at the start
+    // (0: off), Gauss-Newton coordinates.
+    std::vector<MultiresLevel> multires;
+    double diagonalMaxScale = 0;
+    PreconditionerConfig preconditioner;
+    // Keep the surface's mean height over the aperture (every method; multires.h).
+    bool fixMeanHeight = false;
+    // Wall-time budget of the whole run in seconds, every method (0: none): polled once per
+    // iteration or step, it ends the run with the best surface so far and stop reason
+    // "time budget" (calibration and the renders of the result come on top).
+    double maxSeconds = 0;
+    // Which keys the scene's optimizer object set (parseDesignConfig), so that the report can
+    // tell what was chosen from what was asked for.
+    std::vector<std::string> givenKeys;
+    // The keys a front end's own options set instead (also in givenKeys), each with the words
+    // that say where, for chooseMethod's reason: {"method", "--method on the command line"}.
+    std::map<std::string, std::string> keysGivenBy;
+
+    int iterations() const;
+    std::uint32_t seed() const;
+    bool given(const std::string& key) const;  // the scene or a flag set this optimizer key
+};
+
+// SPSA's automatic settings in a design run (docs/design.md, "SPSA"). Plain SPSA on the heights
+// is conditioned as badly as the caustic's sensitivity to each control point, so a run works
+// in Gauss-Newton coordinates (with the bilinear splat: runSamplingDesign) unless the scene
+// asks for another parametrization (multiresolution,
+// diagonal_scaling, {"type": "none"}), restarts, height bounds (a box on the heights, not on
+// the coordinates), or the surface has more than
+// kAutoPreconditionerParameters parameters (each refresh renders twice per parameter and
+// decomposes a dense parameters^2 matrix). It resamples unless the scene sets resample.
+inline constexpr int kAutoPreconditionerParameters = 1024;
+bool spsaUsesPreconditioner(const DesignConfig& c, int parameters);
+// Iterations between refreshes (0: once): refresh_every as given, else max(250, parameters),
+// which keeps a refresh's 2 * parameters renders under about a renders per iteration.
+int preconditionerRefreshEvery(const PreconditionerConfig& p, int parameters);
+bool spsaResamples(const DesignConfig& c);
+
+// Reads the scene's "optimizer" object (docs/design.md); absent keys keep their defaults.
+// Raises InputError naming `path` and /optimizer/<key>.
+DesignConfig parseDesignConfig(const nlohmann::json& sceneJson, const std::string& path);
+// The settings as written to summary.json and to the design folder's scene.json; NaN gains
+// (to be calibrated) are written as null.
+nlohmann::json designConfigToJson(const DesignConfig& c);
+
+// What auto resolves to for this scene, and why (one sentence each).
+struct MethodChoice {
+    OptimizerMethod method = OptimizerMethod::Spsa;
+    std::string reason;
+    bool optimiseBilinear = false;  // the scene's nearest splat is replaced while optimising
+};
+MethodChoice chooseMethod(const Scene& scene, const DesignConfig& config);
+
+// The automatic coarse-to-fine schedule for a surface of nx x ny control points on the scene's
+// receiver: coarse grids of about half the spans each down to 8 control points, the blur a
+// quarter of the receiver pixels one coarse span's light covers, then the surface's own grid at
+// 1 pixel of blur and at none (docs/design.md).
+std::vector<DesignStage> automaticStages(const Scene& scene, int nx, int ny);
+
+// The iterations the progress bar counts (all runs of SPSA's restarts, all stages).
+int plannedIterations(const Scene& scene, const Surface& initial, const DesignConfig& c);
+
+// Makes a renderer of the scene's grid with other settings (the gradient methods' bilinear
+// splat, a stage's samples); null: CpuRenderer on all cores.
+using RendererFactory = std::function<std::unique_ptr<Renderer>(const RenderSettings&)>;
+
+struct DesignOutcome {
+    OptimizerResult result;
+    Surface best;            // the best surface found
+    Image target;            // the target as the objective used it, W/mm^2
+    double targetFluxW = 0;  // its total flux: what the starting surface sends onto the receiver
+    double initialMse = 0;
+    nlohmann::json calibration;           // what calibration found (and whether values were given)
+    std::vector<ProgressRecord> records;  // every progress record, in order
+    std::vector<double> scales;           // the diagonal scaling used, if any
+    // The method run, why, and the render settings while optimising ("method" in summary.json).
+    OptimizerMethod methodUsed = OptimizerMethod::Spsa;
+    nlohmann::json method;
+    // How it ended for a user: "improved", "little improvement" (< 10% off the start's MSE)
+    // or "no improvement", and the one line that says why and what to try (empty when
+    // improved, except a gradient run that converged above 5% of the start's MSE: it names
+    // the control grid). result.stopReason says what ended the loop.
+    std::string verdict;
+    std::string advice;
+};
+
+// relativeTarget: the scene's target at the receiver resolution (target_io's loadTarget).
+// `renderer` renders with the scene's settings: the objective that counts (initial, best MSE)
+// is its MSE. The callbacks' progress is called after the outcome's records are appended.
+//
+// tape (evaluation_tape.h; null: none): every evaluation of the run is recorded on it, and the
+// records' seconds; a tape of an earlier run with the same inputs is replayed first, so that
+// the run continues where that one's tape ends and ends as an uninterrupted run would, bit
+// for bit (docs/checkpoint.md). Taken whenever callbacks.cancelled is polled, tape->data() is
+// a complete record to resume from. Not bit for bit with a time budget (config.maxSeconds),
+// whose checks read the clock; the budget counts from this call (a resumed run's replay
+// included, the interrupted run's time not).
+DesignOutcome runDesign(const Scene& scene, const Surface& initial, const Image& relativeTarget,
+                        Renderer& renderer, const DesignConfig& config,
+                        const OptimizerCallbacks& callbacks, const RendererFactory& factory = {},
+                        EvaluationTape* tape = nullptr);
+
+}  // namespace caustic

@@ -1,0 +1,83 @@
+// The design objective as a least-squares fit of images, with exact derivatives.
+//
+//   f(h) = |r(h)|^2 / N,   r(h) = D B (I(h) - T)
+//
+// I(h): the irradiance the renderer casts from control heights h (W/mm^2, Renderer::render),
+// T: the target at the receiver resolution (W/mm^2), B: a Gaussian comparison blur
+// (GaussianFilter, symmetric; sigma 0: none), D: the blurred image kept every
+// GaussianFilter::comparisonStep(sigma) pixels (1 below sigma 4: all of them), N: the number
+// of values D keeps. A wide blur thus compares a coarse stage's images on few values, and its
+// cost, and the residual's size, do not grow with the blur. With sigma 0, f is the MSE of
+// Objective (objective.h). The derivatives need a differentiable renderer (bilinear splat,
+// Renderer::differentiable):
+//   gradient            2/N J^T B D^T r        one render and one adjoint pass
+//   residual Jacobian   D B J v, J^T B D^T w   one tangent or adjoint pass each (Gauss-Newton)
+// Renders and derivative passes are counted, each candidate of a batch as one render.
+//
+// With a tape (evaluation_tape.h) every call is recorded, or replayed without rendering: its
+// f, gradient and J^T B w as recorded. The pixel-sized outputs (the residual, B J v) are not
+// recorded: the gradient methods use them only as the w of a following J^T B w, whose output
+// is; replayed, they are NaN.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "caustic/base/image.h"
+#include "caustic/base/image_ops.h"
+#include "caustic/optimize/evaluation_tape.h"
+#include "caustic/render/renderer.h"
+
+namespace caustic {
+
+class ImageFit {
+  public:
+    // target: W/mm^2 at the receiver resolution.
+    ImageFit(Renderer& renderer, const Image& target, double blurSigmaPx = 0);
+
+    int dimension() const { return renderer_.grid().parameterCount(); }
+    // The values of a residual: receiver pixels, or fewer for a wide blur (D above).
+    std::int64_t residualCount() const { return residuals_; }
+    double blurSigmaPx() const { return blur_.sigmaPx(); }
+    Renderer& renderer() { return renderer_; }
+
+    // f at one surface; residual (residualCount() values, may be null) gets r.
+    double value(const double* heights, double* residual = nullptr);
+    // f of `batch` surfaces (batch * dimension() heights), one batch of renders.
+    void values(const double* heights, int batch, double* f);
+    // f and its gradient (dimension() values, per mm); residual as for value.
+    double valueAndGradient(const double* heights, double* gradient, double* residual = nullptr);
+    // out = D B J v (residualCount() values) and out = J^T B D^T w (dimension() values).
+    void residualJacobianVector(const double* heights, const double* v, double* out);
+    void residualJacobianTransposeVector(const double* heights, const double* w, double* out);
+
+    void setTape(EvaluationTape* tape) { tape_ = tape; }
+
+    std::int64_t renders() const { return renders_; }
+    std::int64_t derivativePasses() const { return derivativePasses_; }
+
+    // Wall seconds spent so far in the renderer's renders (render, mse), in its derivative
+    // passes (J v, J^T w; a GPU renderer's transfers are inside both), and in the
+    // comparison blur, so that a design can say where a stage's time went.
+    struct Seconds {
+        double render = 0, derivatives = 0, blur = 0;
+    };
+    const Seconds& seconds() const { return seconds_; }
+
+  private:
+    double render(const double* heights, double* residual);  // value without the tape
+    void renderValues(const double* heights, int batch, double* f);
+
+    Renderer& renderer_;
+    std::int64_t pixels_;
+    GaussianFilter blur_;
+    std::int64_t residuals_;
+    std::vector<double> target_;         // T
+    std::vector<double> blurredTarget_;  // D B T
+    std::vector<double> image_, scratch_;
+    std::int64_t renders_ = 0, derivativePasses_ = 0;
+    Seconds seconds_;
+    EvaluationTape* tape_ = nullptr;
+};
+
+}  // namespace caustic

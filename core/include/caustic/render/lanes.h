@@ -1,0 +1,257 @@
+// Lanes of samples: the number type the CPU sample loops pass to the shared physics (trace.h,
+// optics.h, bspline.h, mesh_patch.h) so that one call traces kLanes samples at once, vectorised
+// by construction rather than left to the auto-vectoriser. CPU only: the CUDA kernels never
+// include it (one thread is one sample there).
+//
+// FloatLanes is kLanes floats in a GCC vector; every operation is the float operation of each
+// lane (+, -, *, / and sqrt correctly rounded, mulAdd one fused multiply-add), so a sample traced
+// in a lane gets the same bits as the same sample traced as a float. Comparisons give a
+// MaskLanes (all bits set in a true lane), and gselect with a mask picks per lane: the branches
+// of the scalar code are selects already (habit 2), so the same source serves both.
+//
+// Instruction sets: whatever the function that inlines these is compiled for. The renderers'
+// block functions carry CAUSTIC_SIMD_CLONES (below): where the build's baseline lacks AVX2 and
+// FMA (CAUSTIC_NATIVE=OFF: plain x86-64), GCC builds each such function twice, for x86-64-v3
+// (AVX2, FMA) and for the baseline, and picks one at load time by the CPU (an ifunc). The
+// operations below then become vfmadd*ps, vsqrtps, vblendvps on 8 lanes, and in the baseline
+// clone two SSE halves with libm's fma. A -march=native build compiles them once, for itself.
+#pragma once
+
+#include <cmath>
+#include <concepts>
+#include <cstring>
+#include <utility>
+
+#include "caustic/base/dual.h"
+#include "caustic/base/vec.h"
+
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
+    !(defined(__AVX2__) && defined(__FMA__))
+#define CAUSTIC_SIMD_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
+#else
+#define CAUSTIC_SIMD_CLONES
+#endif
+
+// The lanes' names carry the instruction set their file is compiled for (an inline namespace,
+// invisible in the source): FloatLanes arguments travel in registers in an AVX file and in
+// memory in a plain x86-64 one, so two files compiled differently must not share one copy of
+// an inline function that takes them. CMake compiles every file for the engine's instruction
+// set (caustic_opt); this keeps a file that is not from linking to a copy it cannot call.
+#if defined(__AVX512F__)
+#define CAUSTIC_LANES_ISA lanes_avx512
+#elif defined(__AVX__)
+#define CAUSTIC_LANES_ISA lanes_avx
+#else
+#define CAUSTIC_LANES_ISA lanes_base
+#endif
+
+namespace caustic {
+inline namespace CAUSTIC_LANES_ISA {
+
+// 8 floats: one AVX2 register. A wider lane (16) splits into two registers on AVX2.
+inline constexpr int kLanes = 8;
+
+struct MaskLanes {
+    using V = int __attribute__((vector_size(4 * kLanes)));
+    V m;  // -1 (all bits) in a true lane, 0 in a false one
+
+    friend MaskLanes operator&&(MaskLanes a, MaskLanes b) { return {a.m & b.m}; }
+    friend MaskLanes operator||(MaskLanes a, MaskLanes b) { return {a.m | b.m}; }
+    friend MaskLanes operator!(MaskLanes a) { return {~a.m}; }
+    bool lane(int i) const { return m[i] != 0; }
+};
+
+struct FloatLanes {
+    using V = float __attribute__((vector_size(4 * kLanes)));
+    V v;
+
+    FloatLanes() = default;
+    // Every lane x: constants and scalars mix with lanes as they do with Dual (implicitly).
+    FloatLanes(float x) : v(splat(x, std::make_integer_sequence<int, kLanes>{})) {}  // NOLINT
+    // An index (a patch's column or row), as static_cast<float> would convert it.
+    template <std::integral I>
+    explicit FloatLanes(I x) : FloatLanes(static_cast<float>(x)) {}
+    static FloatLanes of(V x) {
+        FloatLanes r;
+        r.v = x;
+        return r;
+    }
+    static FloatLanes load(const float* p) {
+        FloatLanes r;
+        std::memcpy(&r.v, p, sizeof r.v);
+        return r;
+    }
+    void store(float* p) const { std::memcpy(p, &v, sizeof v); }
+    float lane(int i) const { return v[i]; }
+    // {x, x, ..., x}: GCC makes one broadcast of it. (Not V{} + x, an addition that turns -0
+    // into +0, nor stores lane by lane, which leave the fused multiply-adds around it scalar.)
+    template <int... I>
+    static V splat(float x, std::integer_sequence<int, I...>) {
+        return V{((void)I, x)...};
+    }
+
+    friend FloatLanes operator+(FloatLanes a, FloatLanes b) { return of(a.v + b.v); }
+    friend FloatLanes operator-(FloatLanes a, FloatLanes b) { return of(a.v - b.v); }
+    friend FloatLanes operator*(FloatLanes a, FloatLanes b) { return of(a.v * b.v); }
+    friend FloatLanes operator/(FloatLanes a, FloatLanes b) { return of(a.v / b.v); }
+    friend FloatLanes operator-(FloatLanes a) { return of(-a.v); }
+    // With a plain float on one side (a constant of the physics), broadcast by GCC.
+    friend FloatLanes operator+(float a, FloatLanes b) { return of(a + b.v); }
+    friend FloatLanes operator-(float a, FloatLanes b) { return of(a - b.v); }
+    friend FloatLanes operator*(float a, FloatLanes b) { return of(a * b.v); }
+    friend FloatLanes operator/(float a, FloatLanes b) { return of(a / b.v); }
+    friend FloatLanes operator+(FloatLanes a, float b) { return of(a.v + b); }
+    friend FloatLanes operator-(FloatLanes a, float b) { return of(a.v - b); }
+    friend FloatLanes operator*(FloatLanes a, float b) { return of(a.v * b); }
+    friend FloatLanes operator/(FloatLanes a, float b) { return of(a.v / b); }
+    friend MaskLanes operator<(FloatLanes a, float b) { return {a.v < b}; }
+    friend MaskLanes operator>(FloatLanes a, float b) { return {a.v > b}; }
+    friend MaskLanes operator<=(FloatLanes a, float b) { return {a.v <= b}; }
+    friend MaskLanes operator>=(FloatLanes a, float b) { return {a.v >= b}; }
+    friend MaskLanes operator<(FloatLanes a, FloatLanes b) { return {a.v < b.v}; }
+    friend MaskLanes operator>(FloatLanes a, FloatLanes b) { return {a.v > b.v}; }
+    friend MaskLanes operator<=(FloatLanes a, FloatLanes b) { return {a.v <= b.v}; }
+    friend MaskLanes operator>=(FloatLanes a, FloatLanes b) { return {a.v >= b.v}; }
+};
+
+}  // namespace CAUSTIC_LANES_ISA
+
+template <>
+struct MaskOfT<FloatLanes> {
+    using type = MaskLanes;
+};
+
+inline namespace CAUSTIC_LANES_ISA {
+
+// Per lane c ? a : b (a blend, no branch).
+inline FloatLanes gselect(MaskLanes c, FloatLanes a, FloatLanes b) {
+    return FloatLanes::of(c.m ? a.v : b.v);
+}
+inline FloatLanes gselect(bool c, FloatLanes a, FloatLanes b) {
+    return c ? a : b;
+}
+
+// One fused multiply-add per lane, as mulAdd (vec.h) on floats. GCC has no generic vector fma:
+// these are loops over the lanes, `omp simd` so that the vectoriser makes each one vfmadd*ps
+// (without it, GCC unrolls them first and then leaves chains of them scalar). A plain float
+// operand stays a float: the loop broadcasts it (vbroadcastss), where a FloatLanes built from
+// it is assembled lane by lane (vinsertps) inside the loop.
+inline FloatLanes mulAdd(FloatLanes a, FloatLanes b, FloatLanes c) {
+    FloatLanes r;
+#pragma omp simd
+    for (int i = 0; i < kLanes; ++i) r.v[i] = std::fma(a.v[i], b.v[i], c.v[i]);
+    return r;
+}
+inline FloatLanes mulAdd(FloatLanes a, FloatLanes b, float c) {
+    FloatLanes r;
+#pragma omp simd
+    for (int i = 0; i < kLanes; ++i) r.v[i] = std::fma(a.v[i], b.v[i], c);
+    return r;
+}
+inline FloatLanes mulAdd(float a, FloatLanes b, float c) {
+    FloatLanes r;
+#pragma omp simd
+    for (int i = 0; i < kLanes; ++i) r.v[i] = std::fma(a, b.v[i], c);
+    return r;
+}
+inline FloatLanes mulAdd(float a, FloatLanes b, FloatLanes c) {
+    FloatLanes r;
+#pragma omp simd
+    for (int i = 0; i < kLanes; ++i) r.v[i] = std::fma(a, b.v[i], c.v[i]);
+    return r;
+}
+inline FloatLanes mulAdd(FloatLanes a, float b, FloatLanes c) {
+    FloatLanes r;
+#pragma omp simd
+    for (int i = 0; i < kLanes; ++i) r.v[i] = std::fma(a.v[i], b, c.v[i]);
+    return r;
+}
+inline FloatLanes mulAdd(FloatLanes a, float b, float c) {
+    FloatLanes r;
+#pragma omp simd
+    for (int i = 0; i < kLanes; ++i) r.v[i] = std::fma(a.v[i], b, c);
+    return r;
+}
+// vec.h's dotFused against a plain float vector (the same operations), its components left
+// floats.
+inline FloatLanes dotFused(Vec3<FloatLanes> a, Vec3<float> b) {
+    return mulAdd(a.x, b.x, mulAdd(a.y, b.y, a.z * b.z));
+}
+inline FloatLanes gsqrt(FloatLanes x) {
+    FloatLanes r;
+#pragma omp simd
+    for (int i = 0; i < kLanes; ++i) r.v[i] = std::sqrt(x.v[i]);  // -fno-math-errno: vsqrtps
+    return r;
+}
+inline FloatLanes gabs(FloatLanes x) {
+    return FloatLanes::of(
+        reinterpret_cast<FloatLanes::V>(reinterpret_cast<MaskLanes::V>(x.v) & 0x7fffffff));
+}
+
+// Dual numbers over lanes (the derivative passes trace Dual<FloatLanes, 3>): dual.h's
+// operations of a Dual<T, N> with a plain T, here with a plain float on one side, broadcast, so
+// that the shared physics' float constants mix in as they do with Dual3f, through the same
+// arithmetic.
+template <int N>
+inline Dual<FloatLanes, N> operator+(const Dual<FloatLanes, N>& a, float b) {
+    return a + FloatLanes(b);
+}
+template <int N>
+inline Dual<FloatLanes, N> operator+(float a, const Dual<FloatLanes, N>& b) {
+    return FloatLanes(a) + b;
+}
+template <int N>
+inline Dual<FloatLanes, N> operator-(const Dual<FloatLanes, N>& a, float b) {
+    return a - FloatLanes(b);
+}
+template <int N>
+inline Dual<FloatLanes, N> operator-(float a, const Dual<FloatLanes, N>& b) {
+    return FloatLanes(a) - b;
+}
+template <int N>
+inline Dual<FloatLanes, N> operator*(const Dual<FloatLanes, N>& a, float b) {
+    return a * FloatLanes(b);
+}
+template <int N>
+inline Dual<FloatLanes, N> operator*(float a, const Dual<FloatLanes, N>& b) {
+    return FloatLanes(a) * b;
+}
+template <int N>
+inline Dual<FloatLanes, N> operator/(const Dual<FloatLanes, N>& a, float b) {
+    return a / FloatLanes(b);
+}
+template <int N>
+inline Dual<FloatLanes, N> operator/(float a, const Dual<FloatLanes, N>& b) {
+    return FloatLanes(a) / b;
+}
+template <int N>
+inline MaskLanes operator<(const Dual<FloatLanes, N>& a, float b) {
+    return a.v < FloatLanes(b);
+}
+template <int N>
+inline MaskLanes operator>(const Dual<FloatLanes, N>& a, float b) {
+    return a.v > FloatLanes(b);
+}
+template <int N>
+inline MaskLanes operator<=(const Dual<FloatLanes, N>& a, float b) {
+    return a.v <= FloatLanes(b);
+}
+template <int N>
+inline MaskLanes operator>=(const Dual<FloatLanes, N>& a, float b) {
+    return a.v >= FloatLanes(b);
+}
+template <int N>
+inline Dual<FloatLanes, N> gselect(MaskLanes c, const Dual<FloatLanes, N>& a,
+                                   const Dual<FloatLanes, N>& b) {
+    Dual<FloatLanes, N> r;
+    r.v = gselect(c, a.v, b.v);
+    for (int k = 0; k < N; ++k) r.d[k] = gselect(c, a.d[k], b.d[k]);
+    return r;
+}
+template <int N>
+inline Dual<FloatLanes, N> dotFused(const Vec3<Dual<FloatLanes, N>>& a, Vec3<float> b) {
+    return dotFused(a, Vec3<FloatLanes>{b.x, b.y, b.z});
+}
+
+}  // namespace CAUSTIC_LANES_ISA
+}  // namespace caustic

@@ -1,0 +1,297 @@
+// runDesign with the gradient methods: Gauss-Newton (gauss_newton.h) or L-BFGS (lbfgs.h) on
+// the exact derivatives (image_fit.h), coarse to fine (subspace.h), and the hybrid that adds
+// SPSA probes with blocking between the last two Gauss-Newton passes.
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <memory>
+
+#include "caustic/base/scope_seconds.h"
+#include "caustic/optimize/image_fit.h"
+#include "caustic/optimize/least_squares.h"
+#include "caustic/optimize/multires.h"
+#include "caustic/optimize/objective.h"
+#include "caustic/optimize/subspace.h"
+#include "caustic/render/cpu_renderer.h"
+#include "design_methods.h"
+
+namespace caustic {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+const char* splatName(SplatKind s) {
+    return s == SplatKind::Nearest ? "nearest" : "bilinear";
+}
+
+// The coarse grid of a stage for an nx x ny surface: `grid` control points along the axis
+// with fewer spans, the other axis in proportion (at least 4 each, at most the surface's).
+std::pair<int, int> coarseGrid(int grid, int nx, int ny) {
+    const int spansX = nx - 3, spansY = ny - 3, spans = grid - 3;
+    if (spansX <= spansY) {
+        const int my =
+            std::clamp(static_cast<int>(std::lround(double(spans) * spansY / spansX)) + 3, 4, ny);
+        return {std::min(grid, nx), my};
+    }
+    const int mx =
+        std::clamp(static_cast<int>(std::lround(double(spans) * spansX / spansY)) + 3, 4, nx);
+    return {mx, std::min(grid, ny)};
+}
+
+}  // namespace
+
+int stageIterations(const DesignStage& d, int surfaceGrid, OptimizerMethod m,
+                    const GradientConfig& g, bool givenIterations) {
+    if (d.iterations > 0) return d.iterations;
+    const bool lbfgs = m == OptimizerMethod::Lbfgs;
+    if (givenIterations) return lbfgs ? g.lbfgs.evaluations : g.gaussNewton.iterations;
+    const bool coarse = d.grid > 0 && d.grid < surfaceGrid;
+    return lbfgs ? (coarse ? 60 : 100) : (coarse ? 20 : 25);
+}
+
+void runGradientDesign(const Scene& scene, const Surface& initial, Renderer& renderer,
+                       const DesignConfig& config, const MethodChoice& choice,
+                       const OptimizerCallbacks& callbacks, const RendererFactory& factory,
+                       EvaluationTape* tape, DesignOutcome& out) {
+    const auto clock0 = Clock::now();
+    auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - clock0).count(); };
+    // A record's seconds: continued across a resume (evaluation_tape.h).
+    auto recordSeconds = [&] { return tape ? tape->seconds(elapsed()) : elapsed(); };
+    const int nx = initial.nx(), ny = initial.ny();
+    // The objective that counts: the scene's own render against the target.
+    Objective sceneMse(renderer, out.target);
+    sceneMse.setTape(tape);
+    std::vector<double> h = initial.heightsMm();
+    out.initialMse = sceneMse.evaluate(h);
+    std::vector<double> best = h;
+    double bestMse = out.initialMse;
+
+    // The renderers the stages optimise with: the scene's, with the bilinear splat where the
+    // scene asks for the nearest, and a stage's samples where it names them.
+    std::map<int, std::unique_ptr<Renderer>> renderers;
+    auto optimising = [&](int samples) -> Renderer& {
+        RenderSettings rs = renderer.settings();
+        if (choice.optimiseBilinear) rs.splat = SplatKind::Bilinear;
+        if (samples > 0 && samples != rs.samplesPerPatch) {
+            rs.sampler = makeSamplerParams(rs.sampler.kind, samples, rs.sampler.seed);
+            rs.samplesPerPatch = rs.sampler.samplesPerPatch;
+        }
+        if (rs.splat == renderer.settings().splat &&
+            rs.samplesPerPatch == renderer.settings().samplesPerPatch)
+            return renderer;
+        auto it = renderers.find(rs.samplesPerPatch);
+        if (it == renderers.end()) {
+            std::unique_ptr<Renderer> r =
+                factory ? factory(rs) : std::make_unique<CpuRenderer>(scene, initial.grid(), rs);
+            it = renderers.emplace(rs.samplesPerPatch, std::move(r)).first;
+        }
+        return *it->second;
+    };
+
+    const bool automatic = config.gradient.stages.empty();
+    const std::vector<DesignStage> stages =
+        automatic ? automaticStages(scene, nx, ny) : config.gradient.stages;
+    const bool givenIterations = std::find(config.givenKeys.begin(), config.givenKeys.end(),
+                                           "iterations") != config.givenKeys.end();
+    const std::vector<double> meanWeights =
+        config.fixMeanHeight ? meanHeightWeights(initial.grid()) : std::vector<double>{};
+    const double budget = config.maxSeconds;
+    auto timeUp = [&] { return budget > 0 && elapsed() >= budget; };
+
+    std::int64_t evaluations = 0;  // renders and derivative passes of finished stages
+    int steps = 0;                 // steps (evaluations for L-BFGS) of finished stages
+    OptimizerResult all;
+    all.stopReason = "converged";
+    nlohmann::json stageLog = nlohmann::json::array();
+
+    // One Gauss-Newton or L-BFGS pass over a stage.
+    auto runStage = [&](int index, const DesignStage& d, OptimizerMethod method) {
+        Renderer& r = optimising(d.samplesPerPatch);
+        ImageFit fit(r, out.target, d.blurPx);
+        fit.setTape(tape);
+        std::shared_ptr<CoarseSubspace> subspace;
+        const int grid = d.grid > 0 ? d.grid : std::min(nx, ny);
+        // Coarse stages move a B-spline's control heights or a mesh's vertices by a coarser
+        // B-spline (subspace.h; for a mesh, sampled at the vertex indices as at Greville
+        // abscissae: still the smooth, coarse deformations). A facet grid's stages only blur.
+        const bool subspaceFits = initial.kind() != SurfaceKind::Facets && std::min(nx, ny) >= 4;
+        if (subspaceFits && grid < std::min(nx, ny)) {
+            const auto [mx, my] = coarseGrid(grid, nx, ny);
+            subspace = std::make_shared<CoarseSubspace>(nx, ny, mx, my);
+        }
+        FitProblem problem(fit, h, subspace, meanWeights);
+        const std::int64_t sceneEvals0 = sceneMse.evaluations();
+        auto used = [&] {
+            return evaluations + fit.renders() + fit.derivativePasses() +
+                   (sceneMse.evaluations() - sceneEvals0);
+        };
+        double scoringSeconds = 0;  // the scene's own render of every step (sceneMse)
+        OptimizerCallbacks cb;
+        cb.cancelled = callbacks.cancelled;
+        cb.progress = [&](const ProgressRecord& r0, const std::vector<double>& u) {
+            const std::vector<double> hu = problem.heights(u.data());
+            double mse = 0;
+            {
+                ScopeSeconds t(scoringSeconds);
+                mse = sceneMse.evaluate(hu);
+            }
+            if (mse < bestMse) {
+                bestMse = mse;
+                best = hu;
+            }
+            ProgressRecord rec = r0;
+            rec.run = index;
+            rec.iteration = steps + r0.iteration;
+            rec.evaluations = used();
+            rec.mse = mse;
+            rec.bestMse = bestMse;
+            rec.ck = d.blurPx;
+            rec.objective = r0.mse;
+            rec.seconds = recordSeconds();
+            out.records.push_back(rec);
+            if (callbacks.progress) callbacks.progress(rec, hu);
+        };
+        const int iterations =
+            stageIterations(d, std::min(nx, ny), method, config.gradient, givenIterations);
+        const double remaining = budget > 0 ? std::max(1e-3, budget - elapsed()) : 0.0;
+        const std::vector<double> u0(problem.dimension(), 0.0);
+        const double t0 = elapsed();
+        OptimizerResult res;
+        nlohmann::json log = {
+            {"grid", subspace ? nlohmann::json::array({subspace->coarseNx(), subspace->coarseNy()})
+                              : nlohmann::json::array({nx, ny})},
+            {"blur_px", d.blurPx},
+            {"samples_per_patch", r.settings().samplesPerPatch},
+            {"method", methodName(method)}};
+        if (method == OptimizerMethod::Lbfgs) {
+            LbfgsSettings ls = config.gradient.lbfgs;
+            ls.evaluations = iterations;
+            ls.maxSeconds = remaining;
+            res = runLbfgs(problem, u0, ls, cb);
+        } else {
+            GaussNewtonSettings gs = config.gradient.gaussNewton;
+            gs.iterations = iterations;
+            gs.maxSeconds = remaining;
+            // A coarse stage only prepares the next: it stops once a step gains under 1%.
+            if (subspace || d.blurPx > 1.0)
+                gs.relativeTolerance = std::max(gs.relativeTolerance, 1e-2);
+            GaussNewtonStats st;
+            res = GaussNewtonOptimizer(gs).run(problem, u0, cb, &st);
+            log["accepted_steps"] = st.accepted;
+            log["cg_iterations"] = st.cgIterations;
+            log["first_radius_mm"] = st.initialRadius;
+        }
+        h = problem.heights(res.bestHeights.data());
+        log["steps"] = res.iterations;
+        log["objective_end"] = res.bestMse;
+        log["renders"] = fit.renders();
+        log["derivative_passes"] = fit.derivativePasses();
+        const double seconds = elapsed() - t0;
+        log["seconds"] = seconds;
+        // Where the stage's seconds went; "optimizer": the rest (CG, trust region, line
+        // search, bookkeeping).
+        const ImageFit::Seconds& fs = fit.seconds();
+        log["seconds_split"] = {
+            {"render", fs.render},
+            {"derivative_passes", fs.derivatives},
+            {"blur", fs.blur},
+            {"subspace", problem.subspaceSeconds()},
+            {"scoring", scoringSeconds},
+            {"optimizer", std::max(0.0, seconds - fs.render - fs.derivatives - fs.blur -
+                                            problem.subspaceSeconds() - scoringSeconds)}};
+        log["residuals"] = fit.residualCount();
+        log["stop_reason"] = res.stopReason;
+        stageLog.push_back(log);
+        evaluations = used();
+        steps += res.iterations;
+        all.stopReason = res.stopReason;
+        all.cancelled = res.cancelled;
+    };
+
+    const OptimizerMethod inner = choice.method == OptimizerMethod::Lbfgs
+                                      ? OptimizerMethod::Lbfgs
+                                      : OptimizerMethod::GaussNewton;
+    for (std::size_t k = 0; k < stages.size(); ++k) {
+        if (all.cancelled || timeUp()) break;
+        runStage(static_cast<int>(k), stages[k], inner);
+    }
+    if (timeUp() && !all.cancelled) all.stopReason = "time budget";
+
+    // (The hybrid's SPSA calibrates before its first poll: not once the budget is spent.)
+    if (choice.method == OptimizerMethod::Hybrid && !all.cancelled && !timeUp()) {
+        // SPSA probes with blocking from the Gauss-Newton result, on the scene's objective in
+        // plain heights, then the last stage again from wherever they led.
+        h = best;
+        SpsaSettings s = config.spsa;
+        if (!(s.blockingTolerance > 0)) s.blockingTolerance = 0.02;
+        const double pitch = std::min(initial.grid().hxMm, initial.grid().hyMm);
+        SpsaOptimizer opt(s);
+        const SpsaCalibration cal = opt.calibrate(sceneMse, h, pitch);
+        OptimizerCallbacks cb;
+        cb.cancelled = callbacks.cancelled;
+        cb.progress = [&](const ProgressRecord& r0, const std::vector<double>& hu) {
+            ProgressRecord rec = r0;
+            if (r0.bestMse < bestMse) {
+                bestMse = r0.bestMse;
+                best = hu;
+            }
+            rec.run = static_cast<int>(stages.size());
+            rec.iteration = steps + r0.iteration;
+            rec.evaluations = evaluations + sceneMse.evaluations();
+            rec.bestMse = bestMse;
+            rec.objective = r0.mse;
+            rec.seconds = recordSeconds();
+            out.records.push_back(rec);
+            if (callbacks.progress) callbacks.progress(rec, hu);
+        };
+        s.blockingAllowance = 2 * cal.noiseStd;
+        const OptimizerResult r =
+            SpsaOptimizer(s).run(sceneMse, h, SpsaGains{cal.a, cal.c, cal.A, s.alpha, s.gamma}, cb);
+        if (r.bestMse < bestMse) {
+            bestMse = r.bestMse;
+            best = r.bestHeights;
+        }
+        stageLog.push_back(
+            {{"method", "spsa"},
+             {"iterations", r.iterations},
+             {"best_mse", r.bestMse},
+             {"calibration", {{"a", cal.a}, {"c", cal.c}, {"noise_std", cal.noiseStd}}}});
+        steps += r.iterations;
+        h = best;
+        if (r.cancelled) {
+            all.cancelled = true;
+            all.stopReason = "cancelled";
+        }
+        if (!r.cancelled && !timeUp())
+            runStage(static_cast<int>(stages.size()) + 1, stages.back(), inner);
+    }
+
+    // The result: the best point by the scene's own objective (every step was scored on it).
+    const double finalMse = sceneMse.evaluate(h);
+    if (finalMse < bestMse) {
+        bestMse = finalMse;
+        best = h;
+    }
+    all.bestHeights = best;
+    all.bestMse = bestMse;
+    all.finalHeights = h;
+    all.finalMse = finalMse;
+    all.iterations = steps;
+    all.evaluations = evaluations + 1;
+    all.seconds = elapsed();
+    out.result = all;
+
+    RenderSettings shown = renderer.settings();
+    if (choice.optimiseBilinear) shown.splat = SplatKind::Bilinear;
+    out.method["render_while_optimising"] = {{"splat", splatName(shown.splat)},
+                                             {"samples_per_patch", shown.samplesPerPatch}};
+    out.method["render_of_the_result"] = {
+        {"splat", splatName(renderer.settings().splat)},
+        {"samples_per_patch", renderer.settings().samplesPerPatch}};
+    out.method["stages"] = stageLog;
+    out.method["stages_chosen"] = automatic ? "automatic" : "scene";
+}
+
+}  // namespace caustic
