@@ -50,6 +50,10 @@ if(CLANG_FORMAT)
   add_test(NAME Style.ClangFormat COMMAND ${CLANG_FORMAT} --dry-run -Werror ${CAUSTIC_STYLE_SOURCES})
 endif()
 
+# The engine's layers: each file includes only its own layer and those before it.
+add_test(NAME Style.CoreLayers
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/style/core_layers.py ${PROJECT_SOURCE_DIR}/core)
+
 # The stored samples name no folder of the machine they were made on (a design folder
 # records its scene relative to itself): grep finds nothing (exit 1), not an error (2).
 add_test(NAME Samples.HoldNoMachinePaths
