@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <random>
 
@@ -93,6 +94,65 @@ TEST(Lanes, ParaboloidMirrorSamplesTraceAsFloats) {
     s.surface.init.focalLengthMm = 50;
     expectLanesTraceAsFloats<LightType::Point, MaterialType::Reflective>(
         s, makeInitialSurface(s.surface));
+}
+
+// The splat's footprints over lanes (footprintLanes) against footprint<S> and
+// splatFootprint's weighted fluxes, bit for bit: hits inside, on and off the border of a 13 x 7
+// receiver, without flux, and not numbers.
+TEST(Lanes, FootprintsAreTheScalarSplats) {
+    constexpr int w = 13, h = 7, n = 64 * kLanes;
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<float> px(-2.0f, w + 2.0f), py(-2.0f, h + 2.0f);
+    std::uniform_real_distribution<float> flux(0.0f, 1.0f);
+    float fx[n], fy[n], fl[n];
+    for (int i = 0; i < n; ++i) {
+        fx[i] = px(rng);
+        fy[i] = py(rng);
+        const float f = flux(rng);
+        fl[i] = f < 0.2f ? 0.0f : f;
+    }
+    // Whole and half pixels, the edges, and what no hit should be.
+    const float specials[] = {0.0f, 0.5f,          1.0f,     -0.5f,     -1.0f, 12.5f, 13.0f, 6.5f,
+                              7.0f, std::nanf(""), INFINITY, -INFINITY, -0.0f, 1e30f, -1e30f};
+    int i = 0;
+    for (float a : specials)
+        for (float b : specials) {
+            fx[i] = a;
+            fy[i] = b;
+            fl[i] = 0.75f;
+            ++i;
+        }
+    fl[i++] = std::nanf("");
+    fl[i++] = -1.0f;
+    auto check = [&](auto kind) {
+        constexpr SplatKind S = decltype(kind)::value;
+        int ix[n], iy[n];
+        float fw[n], a[4 * n];
+        footprintLanes<S, n>(fx, fy, fl, n, w, h, ix, iy, fw, a);
+        int landed = 0;
+        for (int k = 0; k < n; ++k) {
+            const Footprint f = footprint<S>(Hit{fx[k], fy[k], fl[k]}, w, h);
+            EXPECT_TRUE(sameBits(fw[k], f.fluxW)) << k;
+            if (!(f.fluxW > 0.0f)) continue;
+            ++landed;
+            EXPECT_EQ(ix[k], f.ix) << k;
+            EXPECT_EQ(iy[k], f.iy) << k;
+            if constexpr (S == SplatKind::Bilinear) {
+                // What splatFootprint adds to each of the four pixels it reaches.
+                const int base = f.iy * w + f.ix;
+                const int offset[4] = {0, 1, w, w + 1};
+                splatFootprint<S>(f, w, h, [&](int idx, float v) {
+                    int c = 0;
+                    while (c < 3 && idx - base != offset[c]) ++c;
+                    EXPECT_EQ(idx - base, offset[c]) << k;
+                    EXPECT_TRUE(sameBits(a[c * n + k], v)) << k << " " << c;
+                });
+            }
+        }
+        EXPECT_GT(landed, n / 4);
+    };
+    check(std::integral_constant<SplatKind, SplatKind::Nearest>{});
+    check(std::integral_constant<SplatKind, SplatKind::Bilinear>{});
 }
 
 TEST(Lanes, MaskSelectsPerLane) {

@@ -161,30 +161,58 @@ CAUSTIC_SIMD_CLONES [[gnu::noinline, gnu::flatten]] void traceBlockPhysics(
         for (int k = 0; k < m; ++k) fl[k] = absorbed(x, fl[k], path[k]);
 }
 
+// A window's patch form (makePatchForm, trace.h), compiled for the CPU's instruction set as
+// the block functions are: its double arithmetic is a fused multiply-add a term, which a plain
+// x86-64 build otherwise calls the library for, patch after patch.
+template <PatchShape Sh>
+CAUSTIC_SIMD_CLONES [[gnu::noinline, gnu::flatten]] void patchForm(const TraceParams& p,
+                                                                   const double* w, double zFrameMm,
+                                                                   PatchForm<Sh>& out) {
+    makePatchForm<Sh, float>(p, w, zFrameMm, out);
+}
+
 // Places and deposits a traced block's m hits into buf (a chunk's width x height pixels),
-// growing [lo, hi] to cover every pixel written. Its own function for the run-time dispatch
-// (footprint's floor is one instruction with SSE4.1, a library call in plain x86-64).
+// growing [lo, hi] to cover every pixel written: the footprints over lanes, then the deposit
+// one sample after another in sample order (pixels of one block collide), which is
+// splatFootprint's. Its own function for the run-time dispatch.
 template <SplatKind S, typename A>
 CAUSTIC_SIMD_CLONES [[gnu::noinline, gnu::flatten]] void splatBlock(
     const float* __restrict fx, const float* __restrict fy, const float* __restrict fl, int m,
     int width, int height, A* __restrict buf, std::int64_t& loOut, std::int64_t& hiOut) {
+    constexpr int kWeights = S == SplatKind::Nearest ? 0 : 4;
+    alignas(64) int ix[kBlock], iy[kBlock];
+    alignas(64) float flux[kBlock], a[kWeights * kBlock + 1];
+    footprintLanes<S, kBlock>(fx, fy, fl, roundUpToLanes(m), width, height, ix, iy, flux, a);
     std::int64_t lo = loOut, hi = hiOut;
-    auto add = [&](std::int64_t idx, float f) {
-        buf[idx] += f;
-        lo = std::min(lo, idx);
-        hi = std::max(hi, idx);
-    };
     for (int k = 0; k < m; ++k) {
-        const Footprint f = footprint<S>(Hit{fx[k], fy[k], fl[k]}, width, height);
-        if (!(f.fluxW > 0.0f)) continue;
-        if (footprintInterior<S>(f, width, height)) {
-            // The common case: no border checks, one range update per sample.
-            const std::int64_t base = std::int64_t(f.iy) * width + f.ix;
-            splatFootprint<S>(f, width, height, [&](std::int64_t idx, float w) { buf[idx] += w; });
+        if (!(flux[k] > 0.0f)) continue;
+        const std::int64_t base = std::int64_t(iy[k]) * width + ix[k];
+        if constexpr (S == SplatKind::Nearest) {
+            buf[base] += flux[k];
             lo = std::min(lo, base);
-            hi = std::max(hi, S == SplatKind::Nearest ? base : base + width + 1);
+            hi = std::max(hi, base);
         } else {
-            splatFootprint<S>(f, width, height, add);
+            const bool x0in = ix[k] >= 0, x1in = ix[k] + 1 < width;
+            const bool y0in = iy[k] >= 0, y1in = iy[k] + 1 < height;
+            if (x0in && x1in && y0in && y1in) {
+                // The common case: no border checks, one range update per sample.
+                buf[base] += a[k];
+                buf[base + 1] += a[kBlock + k];
+                buf[base + width] += a[2 * kBlock + k];
+                buf[base + width + 1] += a[3 * kBlock + k];
+                lo = std::min(lo, base);
+                hi = std::max(hi, base + width + 1);
+            } else {
+                auto add = [&](std::int64_t idx, float f) {
+                    buf[idx] += f;
+                    lo = std::min(lo, idx);
+                    hi = std::max(hi, idx);
+                };
+                if (y0in && x0in) add(base, a[k]);
+                if (y0in && x1in) add(base + 1, a[kBlock + k]);
+                if (y1in && x0in) add(base + width, a[2 * kBlock + k]);
+                if (y1in && x1in) add(base + width + 1, a[3 * kBlock + k]);
+            }
         }
     }
     loOut = lo;
@@ -211,7 +239,7 @@ void CpuRenderer::renderChunk(Chunk& c, const double* windows) const {
         const int pi = patch % spansX, pj = patch / spansX;
         // The patch form, once per patch (the CUDA kernel builds the same per block).
         PatchForm<Sh> span;
-        makePatchForm<Sh, float>(p, windows + windowStart(p, pi, pj), p.zFrameMm, span);
+        patchForm<Sh>(p, windows + windowStart(p, pi, pj), p.zFrameMm, span);
         for (int s0 = 0; s0 < n; s0 += kBlock) {
             const int m = std::min(kBlock, n - s0);
             const float* u = us;
@@ -348,8 +376,7 @@ double CpuRenderer::incidentFluxW(const double* heights) const {
         for (int patch = 0; patch < patches; ++patch) {
             const int pi = patch % spansX, pj = patch / spansX;
             PatchForm<Sh> span;
-            makePatchForm<Sh, float>(params_, windows + windowStart(params_, pi, pj),
-                                     params_.zFrameMm, span);
+            patchForm<Sh>(params_, windows + windowStart(params_, pi, pj), params_.zFrameMm, span);
             double acc = 0;
             for (int k = 0; k < n; ++k) {
                 const SamplePoint sp = samplePoint(sampler_, patch, k);

@@ -59,6 +59,16 @@ struct MaskOfT<Dual<T, N>> {
     using type = MaskOf<T>;
 };
 
+// The plain number a lane type is made of (lanes.h's FloatLanes: float); T itself otherwise.
+// A constant of the physics converted to it stays one number, which the lanes' operations
+// broadcast, rather than a vector of lanes built inside the sample loop.
+template <typename T>
+struct ScalarOfT {
+    using type = T;
+};
+template <typename T>
+using ScalarOf = typename ScalarOfT<T>::type;
+
 // The value of a plain number or of a dual number.
 template <typename T>
 CAUSTIC_CPU_GPU inline T valueOf(T x) {

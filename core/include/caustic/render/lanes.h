@@ -24,6 +24,7 @@
 
 #include "caustic/base/dual.h"
 #include "caustic/base/vec.h"
+#include "caustic/scene/trace.h"  // SplatKind
 
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
     !(defined(__AVX2__) && defined(__FMA__))
@@ -120,6 +121,10 @@ template <>
 struct MaskOfT<FloatLanes> {
     using type = MaskLanes;
 };
+template <>
+struct ScalarOfT<FloatLanes> {
+    using type = float;
+};
 
 inline namespace CAUSTIC_LANES_ISA {
 
@@ -182,6 +187,26 @@ inline FloatLanes gsqrt(FloatLanes x) {
 #pragma omp simd
     for (int i = 0; i < kLanes; ++i) r.v[i] = std::sqrt(x.v[i]);  // -fno-math-errno: vsqrtps
     return r;
+}
+// floor(x) per lane, for |x| < 2^31 (pixel coordinates), as floats and as ints: the
+// truncation, less one where it lies above x. Vector code on every instruction set (a loop of
+// std::floor stays one library call or one vroundss a lane). The values of std::floor,
+// but for -0, whose floor is -0 and here +0: equal as a number and as an int.
+struct FloorLanes {
+    FloatLanes f;
+    MaskLanes::V i;
+    void storeInts(int* out) const { std::memcpy(out, &i, sizeof i); }
+};
+inline FloorLanes floorLanes(FloatLanes x) {
+    const MaskLanes::V t = __builtin_convertvector(x.v, MaskLanes::V);
+    const FloatLanes tf = FloatLanes::of(__builtin_convertvector(t, FloatLanes::V));
+    const MaskLanes above = tf > x;  // -1 where the truncation lies above x
+    return {gselect(above, tf - 1.0f, tf), t + above.m};
+}
+// Each lane converted to int as static_cast<int> converts a float (toward zero), into `out`.
+inline void storeInts(FloatLanes x, int* out) {
+    const MaskLanes::V i = __builtin_convertvector(x.v, MaskLanes::V);
+    std::memcpy(out, &i, sizeof i);
 }
 inline FloatLanes gabs(FloatLanes x) {
     return FloatLanes::of(
@@ -251,6 +276,44 @@ inline Dual<FloatLanes, N> gselect(MaskLanes c, const Dual<FloatLanes, N>& a,
 template <int N>
 inline Dual<FloatLanes, N> dotFused(const Vec3<Dual<FloatLanes, N>>& a, Vec3<float> b) {
     return dotFused(a, Vec3<FloatLanes>{b.x, b.y, b.z});
+}
+
+// The footprints of m hits (m a multiple of kLanes), kLanes at a time: footprint<S>'s arithmetic
+// (trace.h) on lanes, and for the bilinear splat splatFootprint's four weighted fluxes, the same
+// float operations and so the same bits. ix, iy: the footprint's first pixel; flux: its flux (0:
+// nothing lands); bilinear, a: the fluxes of its pixels (x, y), (x+1, y), (x, y+1), (x+1, y+1) at
+// a, a + kBlock, a + 2 kBlock, a + 3 kBlock (kBlock: the arrays' length).
+template <SplatKind S, int kBlock>
+inline void footprintLanes(const float* __restrict fx, const float* __restrict fy,
+                           const float* __restrict fl, int m, int width, int height,
+                           int* __restrict ix, int* __restrict iy, float* __restrict flux,
+                           float* __restrict a) {
+    const float w = static_cast<float>(width), ht = static_cast<float>(height);
+    for (int k = 0; k < m; k += kLanes) {
+        const FloatLanes hx = FloatLanes::load(fx + k), hy = FloatLanes::load(fy + k);
+        const FloatLanes hf = FloatLanes::load(fl + k);
+        if constexpr (S == SplatKind::Nearest) {
+            const MaskLanes in = hf > 0.0f && hx >= 0.0f && hx < w && hy >= 0.0f && hy < ht;
+            storeInts(gselect(in, hx, 0.0f), ix + k);
+            storeInts(gselect(in, hy, 0.0f), iy + k);
+            gselect(in, hf, 0.0f).store(flux + k);
+        } else {
+            const FloatLanes gx = hx - 0.5f, gy = hy - 0.5f;
+            const MaskLanes in = hf > 0.0f && gx > -1.0f && gx < w && gy > -1.0f && gy < ht;
+            const FloorLanes fx0 = floorLanes(gselect(in, gx, 0.0f));
+            const FloorLanes fy0 = floorLanes(gselect(in, gy, 0.0f));
+            fx0.storeInts(ix + k);
+            fy0.storeInts(iy + k);
+            const FloatLanes tx = gselect(in, gx - fx0.f, 0.0f);
+            const FloatLanes ty = gselect(in, gy - fy0.f, 0.0f);
+            const FloatLanes f = gselect(in, hf, 0.0f);
+            f.store(flux + k);
+            (f * ((1.0f - tx) * (1.0f - ty))).store(a + k);
+            (f * (tx * (1.0f - ty))).store(a + kBlock + k);
+            (f * ((1.0f - tx) * ty)).store(a + 2 * kBlock + k);
+            (f * (tx * ty)).store(a + 3 * kBlock + k);
+        }
+    }
 }
 
 }  // namespace CAUSTIC_LANES_ISA

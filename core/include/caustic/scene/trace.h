@@ -187,8 +187,9 @@ template <LightType L, typename T = float, typename S = float, typename Span = S
 CAUSTIC_CPU_GPU inline IncidenceT<T> illuminatePoly(const TraceParams& p, const Span& span, int pi,
                                                     int pj, S u, S v) {
     const SpanSample<S> s = evalSpanPoly(span, u, v);
-    const S x = mulAdd(static_cast<S>(pi) + u, static_cast<S>(p.hxMm), static_cast<S>(p.x0Mm));
-    const S y = mulAdd(static_cast<S>(pj) + v, static_cast<S>(p.hyMm), static_cast<S>(p.y0Mm));
+    using C = ScalarOf<S>;  // the constants as plain numbers (broadcast into lanes)
+    const S x = mulAdd(static_cast<C>(pi) + u, static_cast<C>(p.hxMm), static_cast<C>(p.x0Mm));
+    const S y = mulAdd(static_cast<C>(pj) + v, static_cast<C>(p.hyMm), static_cast<C>(p.y0Mm));
     if constexpr (IsDual<T>::value) {
         return illuminateAt<L, T>(p, Vec3<T>{T(x), T(y), T::variable(s.z, 0)}, T::variable(s.zu, 1),
                                   T::variable(s.zv, 2));
