@@ -176,18 +176,44 @@ CAUSTIC_SIMD_CLONES [[gnu::noinline, gnu::flatten]] void adjointBlock(
     const float* __restrict dfx = block.dfx;
     const float* __restrict dfy = block.dfy;
     const float* __restrict dfl = block.dfl;
-    for (int k = 0; k < m; ++k) {  // vectorised, the loads as gathers
-        const Footprint f = footprint<SplatKind::Bilinear>(
-            Hit{block.fx[k], block.fy[k], block.fl[k]}, width, height);
-        const HitAdjoint a =
-            gatherFootprintAdjoint(f, width, height, [&](int idx) { return w[idx]; });
+    // gatherFootprintAdjoint (sample_derivative.h) over lanes, the same float operations: the
+    // footprints and their four pixels' indices as vectors, the loads of w one by one.
+    const float wf = static_cast<float>(width), hf = static_cast<float>(height);
+    const MaskLanes::V zero = {}, one = zero + 1;
+    for (int k = 0; k < m; k += kLanes) {
+        const BilinearLanes f =
+            bilinearFootprint(FloatLanes::load(block.fx + k), FloatLanes::load(block.fy + k),
+                              FloatLanes::load(block.fl + k), wf, hf);
+        const MaskLanes landed = f.flux > 0.0f;
+        const MaskLanes x0in{f.x.i >= zero}, x1in{f.x.i + one < width};
+        const MaskLanes y0in{f.y.i >= zero}, y1in{f.y.i + one < height};
+        const MaskLanes::V base = f.y.i * width + f.x.i;
+        const MaskLanes in[4] = {landed && y0in && x0in, landed && y0in && x1in,
+                                 landed && y1in && x0in, landed && y1in && x1in};
+        const int offset[4] = {0, 1, width, width + 1};
+        FloatLanes g[4];
+        for (int c = 0; c < 4; ++c) {
+            // Pixel 0 stands in for one off the receiver, as there.
+            const MaskLanes::V idx = in[c].m & (base + offset[c]);
+            alignas(32) float got[kLanes];
+            for (int i = 0; i < kLanes; ++i) got[i] = static_cast<float>(w[idx[i]]);
+            g[c] = gselect(in[c], FloatLanes::load(got), 0.0f);
+        }
+        const FloatLanes sx = 1.0f - f.tx, sy = 1.0f - f.ty;
+        const FloatLanes aFlux =
+            g[0] * (sx * sy) + g[1] * (f.tx * sy) + g[2] * (sx * f.ty) + g[3] * (f.tx * f.ty);
+        const FloatLanes afx = f.flux * ((g[1] - g[0]) * sy + (g[3] - g[2]) * f.ty);
+        const FloatLanes afy = f.flux * ((g[2] - g[0]) * sx + (g[3] - g[1]) * f.tx);
         // A dropped sample (total internal reflection, behind the receiver) pulls nothing
         // back (a is 0); its derivatives may not be finite, so they are not multiplied.
-        const bool landed = f.fluxW > 0.0f;
-        const int k1 = kBlock + k, k2 = 2 * kBlock + k;
-        a0[k] = landed ? a.afx * dfx[k] + a.afy * dfy[k] + a.afluxW * dfl[k] : 0.0f;
-        a1[k] = landed ? a.afx * dfx[k1] + a.afy * dfy[k1] + a.afluxW * dfl[k1] : 0.0f;
-        a2[k] = landed ? a.afx * dfx[k2] + a.afy * dfy[k2] + a.afluxW * dfl[k2] : 0.0f;
+        float* out[3] = {a0, a1, a2};
+        for (int c = 0; c < 3; ++c) {
+            const int kc = c * kBlock + k;
+            const FloatLanes d = afx * FloatLanes::load(dfx + kc) +
+                                 afy * FloatLanes::load(dfy + kc) +
+                                 aFlux * FloatLanes::load(dfl + kc);
+            gselect(landed, d, 0.0f).store(out[c] + k);
+        }
     }
     // Onto the window's 16 heights, vectorised: the reduction's order is fixed by the code, the
     // same on every run and for any thread count.

@@ -24,10 +24,6 @@ constexpr int kBlock = 256;
 constexpr std::int64_t kReduceBlock = 8192;
 static_assert(kBlock % kLanes == 0, "a block is whole lanes");
 
-constexpr int roundUpToLanes(int n) {
-    return (n + kLanes - 1) / kLanes * kLanes;
-}
-
 }  // namespace
 
 int CpuRenderer::chunkCountFor(int patches, std::int64_t pixels) {

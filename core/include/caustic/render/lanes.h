@@ -52,6 +52,11 @@ inline namespace CAUSTIC_LANES_ISA {
 // 8 floats: one AVX2 register. A wider lane (16) splits into two registers on AVX2.
 inline constexpr int kLanes = 8;
 
+// n samples rounded up to whole lanes.
+constexpr int roundUpToLanes(int n) {
+    return (n + kLanes - 1) / kLanes * kLanes;
+}
+
 struct MaskLanes {
     using V = int __attribute__((vector_size(4 * kLanes)));
     V m;  // -1 (all bits) in a true lane, 0 in a false one
@@ -278,6 +283,38 @@ inline Dual<FloatLanes, N> dotFused(const Vec3<Dual<FloatLanes, N>>& a, Vec3<flo
     return dotFused(a, Vec3<FloatLanes>{b.x, b.y, b.z});
 }
 
+// footprint<SplatKind::Bilinear> (trace.h) of kLanes hits, field by field, the same bits: the
+// first pixel (x, y), the fractions (tx, ty) and the flux, all 0 where the hit misses.
+struct BilinearLanes {
+    FloorLanes x, y;
+    FloatLanes tx, ty, flux;
+};
+inline BilinearLanes bilinearFootprint(FloatLanes hx, FloatLanes hy, FloatLanes hf, float w,
+                                       float ht) {
+    const FloatLanes gx = hx - 0.5f, gy = hy - 0.5f;
+    const MaskLanes in = hf > 0.0f && gx > -1.0f && gx < w && gy > -1.0f && gy < ht;
+    const FloorLanes x = floorLanes(gselect(in, gx, 0.0f));
+    const FloorLanes y = floorLanes(gselect(in, gy, 0.0f));
+    return {x, y, gselect(in, gx - x.f, 0.0f), gselect(in, gy - y.f, 0.0f), gselect(in, hf, 0.0f)};
+}
+
+// The bilinear footprints of m hits (m a multiple of kLanes) into arrays, field by field.
+inline void bilinearFootprintLanes(const float* __restrict fx, const float* __restrict fy,
+                                   const float* __restrict fl, int m, int width, int height,
+                                   int* __restrict ix, int* __restrict iy, float* __restrict tx,
+                                   float* __restrict ty, float* __restrict flux) {
+    const float w = static_cast<float>(width), ht = static_cast<float>(height);
+    for (int k = 0; k < m; k += kLanes) {
+        const BilinearLanes b = bilinearFootprint(
+            FloatLanes::load(fx + k), FloatLanes::load(fy + k), FloatLanes::load(fl + k), w, ht);
+        b.x.storeInts(ix + k);
+        b.y.storeInts(iy + k);
+        b.tx.store(tx + k);
+        b.ty.store(ty + k);
+        b.flux.store(flux + k);
+    }
+}
+
 // The footprints of m hits (m a multiple of kLanes), kLanes at a time: footprint<S>'s arithmetic
 // (trace.h) on lanes, and for the bilinear splat splatFootprint's four weighted fluxes, the same
 // float operations and so the same bits. ix, iy: the footprint's first pixel; flux: its flux (0:
@@ -298,15 +335,10 @@ inline void footprintLanes(const float* __restrict fx, const float* __restrict f
             storeInts(gselect(in, hy, 0.0f), iy + k);
             gselect(in, hf, 0.0f).store(flux + k);
         } else {
-            const FloatLanes gx = hx - 0.5f, gy = hy - 0.5f;
-            const MaskLanes in = hf > 0.0f && gx > -1.0f && gx < w && gy > -1.0f && gy < ht;
-            const FloorLanes fx0 = floorLanes(gselect(in, gx, 0.0f));
-            const FloorLanes fy0 = floorLanes(gselect(in, gy, 0.0f));
-            fx0.storeInts(ix + k);
-            fy0.storeInts(iy + k);
-            const FloatLanes tx = gselect(in, gx - fx0.f, 0.0f);
-            const FloatLanes ty = gselect(in, gy - fy0.f, 0.0f);
-            const FloatLanes f = gselect(in, hf, 0.0f);
+            const BilinearLanes b = bilinearFootprint(hx, hy, hf, w, ht);
+            b.x.storeInts(ix + k);
+            b.y.storeInts(iy + k);
+            const FloatLanes tx = b.tx, ty = b.ty, f = b.flux;
             f.store(flux + k);
             (f * ((1.0f - tx) * (1.0f - ty))).store(a + k);
             (f * (tx * (1.0f - ty))).store(a + kBlock + k);
