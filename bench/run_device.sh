@@ -7,7 +7,11 @@
 #   COMMIT=<hash> [PEER=torch_peer.py] [NCU=0] [BENCH_BACKEND=cuda] [BENCH_MIN_TIME=s] [BUDGET=s] \
 #     [BASE=<source tree>] [AB_ROUNDS=2] [TARGETS="<cmake targets>"] bench/run_device.sh [stage...]
 #       stages: build test ab tiles sanitize bench peer fma spsa e2e reconstruct tolerance accuracy
-#       design (default: all but ab, tiles and design; bench runs the tile sweep among the rest)
+#       design cpubench (default: all but ab, tiles, design and cpubench; bench runs the tile
+#       sweep among the rest)
+# cpubench: the host CPU's renderer and derivative passes against the plain peer
+# (caustic_bench), in build/ (-march=native) and in build-generic/ (CAUSTIC_NATIVE=OFF: plain
+# x86-64 with the run-time dispatch), built beside build/.
 # design: caustic_design_bench (a generated letter, docs/benchmarks.md "Design time against
 # size") at DESIGN_SIZES (grid:receiver pairs) on the GPU and at DESIGN_CPU_SIZES on the host's
 # CPU, then the smooth water reconstruction on both; with BASE (built by ab) the same on it.
@@ -54,6 +58,13 @@ if has ab && [ -n "$BASE" ]; then  # the base builds while build/ does
    cmake --build build -j"$((JOBS / 2))" --target ${BASE_TARGETS:-caustic caustic_spsa_bench} \
      >>"$LOG/build_base.txt" 2>&1) &
   BASE_PID=$!
+fi
+if has cpubench; then  # the generic build builds while build/ does
+  (cmake -S . -B build-generic "${GEN[@]}" -DCAUSTIC_NATIVE=OFF -DCAUSTIC_WITH_CUDA=OFF \
+     -DCAUSTIC_WITH_OPENIMAGEIO=OFF -DCAUSTIC_WITH_CAD=OFF -DCAUSTIC_WITH_PYTHON=OFF \
+     -DCMAKE_BUILD_TYPE=Release >"$LOG/build_generic.txt" 2>&1 &&
+   cmake --build build-generic -j"$((JOBS / 2))" --target caustic_bench >>"$LOG/build_generic.txt" 2>&1) &
+  GENERIC_PID=$!
 fi
 if has build; then
   t0=$SECONDS
@@ -120,6 +131,19 @@ if has design && ! late 60 design; then
         >"$LOG/water_${tag}_$b.txt" 2>&1
       note "water 12x12 $tag $b: exit $? $(tail -1 "$LOG/water_${tag}_$b.txt")"
     done
+  done
+fi
+
+if has cpubench && ! late 60 cpubench; then
+  wait "$GENERIC_PID" || note "cpubench: generic build FAILED"
+  for d in build build-generic; do
+    [ -x "$d/bin/caustic_bench" ] || { note "cpubench: no $d/bin/caustic_bench"; continue; }
+    late 40 "cpubench $d" && continue
+    timeout 200 "$d/bin/caustic_bench" --benchmark_min_time=${CPUBENCH_MIN_TIME:-0.3}s \
+      --benchmark_filter='BM_CpuRender/(water|reflector)|BM_PlainPeer/(water|reflector)|BM_CpuDerivative/(water|reflector)' \
+      >"$LOG/cpubench_${d}.txt" 2>&1
+    note "cpubench $d: exit $? (wall time per evaluation)"
+    grep -E "^BM_" "$LOG/cpubench_${d}.txt" | awk '{print $1, $2, $3}' | sed 's|/real_time||' >>"$SUMMARY"
   done
 fi
 
