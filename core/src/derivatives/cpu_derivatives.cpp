@@ -153,16 +153,64 @@ CAUSTIC_SIMD_CLONES [[gnu::noinline, gnu::flatten]] void tangentLocal(
     }
 }
 
-template <typename Add>
+// J v's part of a block: each sample's change along the direction (hitTangent) deposited on
+// the pixels of its footprint (splatFootprintTangent, sample_derivative.h). Their float
+// operations over lanes, 8 samples at a time; the deposit after them in sample order.
 CAUSTIC_SIMD_CLONES [[gnu::noinline, gnu::flatten]] void splatTangentBlock(
     const DerivativeBlock& block, const float* __restrict dz, const float* __restrict dzu,
-    const float* __restrict dzv, int m, int width, int height, Add&& add) {
-    for (int k = 0; k < m; ++k) {
-        const HitDerivative h = block.hit(k);
-        const float dloc[3] = {dz[k], dzu[k], dzv[k]};
-        const Footprint f = footprint<SplatKind::Bilinear>(hitValue(h), width, height);
-        splatFootprintTangent(f, hitTangent(h, dloc), width, height, add);
+    const float* __restrict dzv, int m, int width, int height, double* __restrict buf,
+    std::int64_t& loOut, std::int64_t& hiOut) {
+    alignas(64) int ix[kBlock], iy[kBlock];
+    alignas(64) float flux[kBlock], d[4 * kBlock];
+    const float wf = static_cast<float>(width), hf = static_cast<float>(height);
+    for (int k = 0; k < roundUpToLanes(m); k += kLanes) {
+        const BilinearLanes f =
+            bilinearFootprint(FloatLanes::load(block.fx + k), FloatLanes::load(block.fy + k),
+                              FloatLanes::load(block.fl + k), wf, hf);
+        f.x.storeInts(ix + k);
+        f.y.storeInts(iy + k);
+        f.flux.store(flux + k);
+        const FloatLanes l0 = FloatLanes::load(dz + k), l1 = FloatLanes::load(dzu + k);
+        const FloatLanes l2 = FloatLanes::load(dzv + k);
+        auto along = [&](const float* dv) {  // hitTangent: d . dloc, in its order
+            return FloatLanes::load(dv + k) * l0 + FloatLanes::load(dv + kBlock + k) * l1 +
+                   FloatLanes::load(dv + 2 * kBlock + k) * l2;
+        };
+        const FloatLanes tfx = along(block.dfx), tfy = along(block.dfy), tfl = along(block.dfl);
+        const FloatLanes sx = 1.0f - f.tx, sy = 1.0f - f.ty;
+        const FloatLanes fdx = f.flux * tfx, fdy = f.flux * tfy;
+        (tfl * (sx * sy) - fdx * sy - fdy * sx).store(d + k);
+        (tfl * (f.tx * sy) + fdx * sy - fdy * f.tx).store(d + kBlock + k);
+        (tfl * (sx * f.ty) - fdx * f.ty + fdy * sx).store(d + 2 * kBlock + k);
+        (tfl * (f.tx * f.ty) + fdx * f.ty + fdy * f.tx).store(d + 3 * kBlock + k);
     }
+    std::int64_t lo = loOut, hi = hiOut;
+    for (int k = 0; k < m; ++k) {
+        if (!(flux[k] > 0.0f)) continue;
+        const bool x0in = ix[k] >= 0, x1in = ix[k] + 1 < width;
+        const bool y0in = iy[k] >= 0, y1in = iy[k] + 1 < height;
+        const std::int64_t base = std::int64_t(iy[k]) * width + ix[k];
+        if (x0in && x1in && y0in && y1in) {  // the common case: one range update
+            buf[base] += d[k];
+            buf[base + 1] += d[kBlock + k];
+            buf[base + width] += d[2 * kBlock + k];
+            buf[base + width + 1] += d[3 * kBlock + k];
+            lo = std::min(lo, base);
+            hi = std::max(hi, base + width + 1);
+            continue;
+        }
+        auto add = [&](std::int64_t idx, float v) {
+            buf[idx] += v;
+            lo = std::min(lo, idx);
+            hi = std::max(hi, idx);
+        };
+        if (y0in && x0in) add(base, d[k]);
+        if (y0in && x1in) add(base + 1, d[kBlock + k]);
+        if (y1in && x0in) add(base + width, d[2 * kBlock + k]);
+        if (y1in && x1in) add(base + width + 1, d[3 * kBlock + k]);
+    }
+    loOut = lo;
+    hiOut = hi;
 }
 
 // J^T w's part of a block: the pixel weights w pulled back onto each sample's (z, zu, zv)
@@ -272,11 +320,6 @@ void CpuRenderer::tangentChunk(Chunk& c, const double* windows, const double* di
     DerivativeBlock block;
     double* buf = c.fluxW.data();
     std::int64_t lo = std::numeric_limits<std::int64_t>::max(), hi = -1;
-    auto add = [&](std::int64_t idx, float f) {
-        buf[idx] += f;
-        lo = std::min(lo, idx);
-        hi = std::max(hi, idx);
-    };
     for (int patch = c.patchBegin; patch < c.patchEnd; ++patch) {
         const int pi = patch % spansX, pj = patch / spansX;
         const std::int64_t first = windowStart(p, pi, pj);
@@ -293,7 +336,7 @@ void CpuRenderer::tangentChunk(Chunk& c, const double* windows, const double* di
             traceDerivativeBlock<L, M, X>(p, physics_, span, pi, pj, key, s0, u, v, m, block);
             alignas(64) float dz[kBlock], dzu[kBlock], dzv[kBlock];
             tangentLocal(tangent, u, v, m, dz, dzu, dzv);
-            splatTangentBlock(block, dz, dzu, dzv, m, width, height, add);
+            splatTangentBlock(block, dz, dzu, dzv, m, width, height, buf, lo, hi);
         }
     }
     c.lo = lo;
