@@ -45,7 +45,7 @@ trap finish EXIT
 
 note "commit ${COMMIT:-unknown}; $(date -u +%FT%TZ)"
 note "gpu: $(nvidia-smi --query-gpu=name,driver_version,memory.total,clocks.max.sm --format=csv,noheader 2>&1)"
-note "cpu: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2) x $(nproc)"
+note "cpu: $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2) x $(nproc); $(grep -m1 -o -w -E 'avx512f|avx2' /proc/cpuinfo | sort -u | tr '\n' ' ')"
 { nvidia-smi; nvcc --version; cmake --version; g++ --version; } >"$LOG/env.txt" 2>&1
 
 CONFIG=(-DCAUSTIC_WITH_OPENIMAGEIO=OFF -DCAUSTIC_WITH_CAD=OFF -DCAUSTIC_WITH_PYTHON=OFF
