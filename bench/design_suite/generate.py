@@ -65,35 +65,117 @@ def refract(d, n, eta):
     return t, ok
 
 
-def landing(scene, f, fx, fy, samples=64):
-    """Where light from the surface z = f(x, y) lands on the receiver plane (numpy, the
-    engine's single-bounce model): the landing points of a grid over the aperture."""
-    ap = scene["surface"]["aperture"]
-    xs = np.linspace(ap["x"][0], ap["x"][1], samples)
-    ys = np.linspace(ap["y"][0], ap["y"][1], samples)
-    X, Y = np.meshgrid(xs, ys)
-    Z = f(X, Y)
-    P = np.stack([X, Y, Z], axis=-1)
-    n = np.stack([-fx(X, Y), -fy(X, Y), np.ones_like(X)], axis=-1)
-    n /= np.linalg.norm(n, axis=-1, keepdims=True)
+def trace(scene, X, Y, f, fx, fy):
+    """Light through the points (X, Y) of the surface z = f(x, y) (numpy, the engine's
+    single-bounce model: docs/scene-format.md, trace.h): the landing points on the receiver
+    plane, whether the sample lands (forward, no total internal reflection) and the flux it
+    carries per mm^2 of aperture (x, y) area, W/mm^2. With the unnormalised normal
+    N = (-fx, -fy, 1), whose length is the area element over dx dy, that is Eq. 4's
+    I |N . d| / r^3 for a point light (d = P - L, r = |d|: I cos(incidence) / r^2 per mm^2 of
+    surface) and E |N . D| for a directional one (D unit), times the mirror's reflectance."""
+    P = np.stack([X, Y, f(X, Y)], axis=-1)
+    N = np.stack([-fx(X, Y), -fy(X, Y), np.ones_like(X)], axis=-1)
     light = scene["light"]
     if light["type"] == "point":
         d = P - np.array(light["position"], float)
+        r = np.linalg.norm(d, axis=-1, keepdims=True)
+        flux = light["intensity"] * np.abs(np.sum(N * d, axis=-1)) / r[..., 0] ** 3
+        d = d / r
     else:
         d = np.broadcast_to(np.array(light["direction"], float), P.shape).copy()
-    d /= np.linalg.norm(d, axis=-1, keepdims=True)
+        d /= np.linalg.norm(d, axis=-1, keepdims=True)
+        flux = light["irradiance"] * np.abs(np.sum(N * d, axis=-1))
+    n = N / np.linalg.norm(N, axis=-1, keepdims=True)
     mat = scene["material"]
     if mat["type"] == "reflective":
         out = d - 2 * np.sum(d * n, axis=-1, keepdims=True) * n
         ok = np.ones(X.shape, bool)
+        flux = flux * mat.get("reflectance", 1.0)
     else:
         nn = np.where(np.sum(d * n, axis=-1, keepdims=True) < 0, n, -n)
-        out, ok = refract(d, nn, 1.0 / mat["ior"])
+        out, ok = refract(d, nn, mat.get("ior_outside", 1.0) / mat["ior"])
     zr = scene["receiver"]["z"]
-    t = (zr - P[..., 2]) / out[..., 2]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (zr - P[..., 2]) / out[..., 2]
     ok &= t > 0
-    hit = P + t[..., None] * out
-    return hit[..., 0][ok], hit[..., 1][ok]
+    hit = P + np.where(ok, t, 0)[..., None] * out
+    return hit[..., 0], hit[..., 1], ok, flux
+
+
+def landing(scene, f, fx, fy, samples=64):
+    """Where light from the surface z = f(x, y) lands on the receiver plane: the landing
+    points of a grid over the aperture."""
+    ap = scene["surface"]["aperture"]
+    xs = np.linspace(ap["x"][0], ap["x"][1], samples)
+    ys = np.linspace(ap["y"][0], ap["y"][1], samples)
+    X, Y = np.meshgrid(xs, ys)
+    hx, hy, ok, _ = trace(scene, X, Y, f, fx, fy)
+    return hx[ok], hy[ok]
+
+
+def simulate_caustic(scene, f, fx, fy, rng, side=2048, rows=128):
+    """The irradiance (W/mm^2, receiver pixels, row 0 at +y) that the analytic surface
+    z = f(x, y) casts, by a tracer independent of the engine's: side x side points of the
+    aperture, one uniform random point in each cell of a side x side grid (stratified), each
+    carrying its flux (trace) times its cell's area, deposited with a tent (bilinear) kernel
+    on a grid twice as fine as the receiver's, binned 2 x 2 to its pixels and divided by the
+    pixel area. A band of `rows` rows of cells at a time."""
+    ap = scene["surface"]["aperture"]
+    (x0, x1), (y0, y1) = ap["x"], ap["y"]
+    rec = scene["receiver"]
+    W, H = rec["resolution"]
+    (rx0, rx1), (ry0, ry1) = rec["x"], rec["y"]
+    FW, FH = 2 * W, 2 * H
+    fine = np.zeros(FW * FH)
+    cx, cy = (x1 - x0) / side, (y1 - y0) / side
+    cell = cx * cy
+    for j0 in range(0, side, rows):
+        J, I = np.mgrid[j0:min(j0 + rows, side), 0:side]
+        X = x0 + (I + rng.random_sample(I.shape)) * cx
+        Y = y0 + (J + rng.random_sample(J.shape)) * cy
+        hx, hy, ok, flux = trace(scene, X, Y, f, fx, fy)
+        u = (hx[ok] - rx0) / (rx1 - rx0) * FW - 0.5
+        v = (ry1 - hy[ok]) / (ry1 - ry0) * FH - 0.5
+        w = flux[ok] * cell
+        keep = (u > -1) & (u < FW) & (v > -1) & (v < FH)
+        u, v, w = u[keep], v[keep], w[keep]
+        i0, k0 = np.floor(u).astype(np.int64), np.floor(v).astype(np.int64)
+        tu, tv = u - i0, v - k0
+        for di, dk, share in ((0, 0, (1 - tu) * (1 - tv)), (1, 0, tu * (1 - tv)),
+                              (0, 1, (1 - tu) * tv), (1, 1, tu * tv)):
+            i, k = i0 + di, k0 + dk
+            m = (i >= 0) & (i < FW) & (k >= 0) & (k < FH)
+            fine += np.bincount(k[m] * FW + i[m], weights=w[m] * share[m], minlength=FW * FH)
+    coarse = fine.reshape(H, 2, W, 2).sum(axis=(1, 3))
+    return coarse / ((rx1 - rx0) / W * (ry1 - ry0) / H)
+
+
+def gaussian_blur(a, sigma):
+    """a blurred by a Gaussian of sigma pixels (separable, mirrored at the border)."""
+    if sigma <= 0:
+        return a.copy()
+    r = max(1, int(math.ceil(3 * sigma)))
+    k = np.exp(-0.5 * (np.arange(-r, r + 1) / sigma) ** 2)
+    k /= k.sum()
+    for axis in (0, 1):
+        p = np.pad(a, [(r, r) if ax == axis else (0, 0) for ax in (0, 1)], mode="symmetric")
+        a = sum(k[t] * np.take(p, np.arange(t, t + a.shape[axis]), axis=axis)
+                for t in range(2 * r + 1))
+    return a
+
+
+def degrade(clean, rng):
+    """A measurement of the caustic `clean`: blurred by 0 to 1 px (the camera), lifted by an
+    offset floor of 0 to 3% of its mean (ambient light), with Gaussian noise of 1 to 3% of the
+    local value plus a tenth of that level of the mean (the sensor), clipped at zero."""
+    noise = float(rng.uniform(0.01, 0.03))
+    blur = float(rng.uniform(0.0, 1.0))
+    floor = float(rng.uniform(0.0, 0.03))
+    mean = float(clean.mean())
+    a = gaussian_blur(clean, blur) + floor * mean
+    a = a + rng.standard_normal(a.shape) * noise * (a + 0.1 * mean)
+    return np.maximum(a, 0), {"noise": round(noise, 4), "blur_px": round(blur, 3),
+                              "floor": round(floor, 4)}
 
 
 def box_around(xs, ys, margin):
@@ -239,14 +321,38 @@ def make_scene(index, kind, rng, smoke=False):
         xs, ys = landing(scene, f, fx, fy)
         scene["receiver"]["x"], scene["receiver"]["y"] = box_around(xs, ys, 0.15)
         truth = quasi_interpolant(lambda x, y: float(f(x, y)), grid, grid, -half, half, -half, half)
-        scene["target"] = {"image": "target.exr", "values": "irradiance"}
+        scene["target"] = {"image": "target.npy", "values": "irradiance"}
     else:
         xs, ys = landing(scene, *start)
         scene["receiver"]["x"], scene["receiver"]["y"] = box_around(xs, ys, 0.02)
         scene["target"] = {"image": "target.png"}
         if blur > 0:
             scene["target"]["blur_sigma"] = blur
-    return scene, truth
+    return scene, truth, (f, fx, fy) if kind == "reconstruction" else None
+
+
+def read_npy_render(caustic, scene_path, surface, samples, out):
+    """caustic render of `surface` in the scene, as an array (the NumPy output)."""
+    cmd = [caustic, "render", scene_path, "--surface", surface, "--samples", str(samples),
+           "-o", out]
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    if r.returncode != 0:
+        sys.exit("generate.py: %s failed: %s" % (" ".join(cmd), r.stderr.strip()))
+    return np.load(out).astype(np.float64)
+
+
+def check_against_caustic(caustic, scene, folder, clean, samples=32768):
+    """The simulated caustic `clean` (before the degradations) against caustic's render of
+    the truth's spline: the ratio of their total fluxes and the relative L2 difference."""
+    path = os.path.join(folder, "scene.json")
+    with open(path, "w") as f:
+        json.dump(scene, f, indent=2)
+    ref = read_npy_render(caustic, path, os.path.join(folder, "truth.json"), samples,
+                          os.path.join(folder, "check_caustic.npy"))
+    np.save(os.path.join(folder, "check_simulated.npy"), clean.astype(np.float32))
+    return {"caustic_samples_per_patch": samples,
+            "flux_ratio": round(float(clean.sum() / ref.sum()), 5),
+            "relative_l2": round(float(np.linalg.norm(clean - ref) / np.linalg.norm(ref)), 5)}
 
 
 def main():
@@ -256,7 +362,13 @@ def main():
     ap.add_argument("--count", type=int, default=24)
     ap.add_argument("--smoke", action="store_true")
     ap.add_argument("--caustic", default=os.path.join(os.path.dirname(__file__), "..", "..",
-                                                      "build", "bin", "caustic"))
+                                                      "build", "bin", "caustic"),
+                    help="the caustic binary of --check")
+    ap.add_argument("--check", action="store_true",
+                    help="compare each reconstruction's simulated caustic (before the "
+                         "degradations) with caustic's render of truth.json")
+    ap.add_argument("--trace-side", type=int, default=2048,
+                    help="the simulator traces SIDE x SIDE points of the aperture (2048: 4.2 M)")
     a = ap.parse_args()
     rng = np.random.RandomState(a.seed)
     os.makedirs(a.out, exist_ok=True)
@@ -264,7 +376,7 @@ def main():
         [KINDS[i % len(KINDS)] for i in range(a.count)]
     entries = []
     for i, kind in enumerate(kinds):
-        scene, truth = make_scene(i, kind, rng, a.smoke)
+        scene, truth, truth_f = make_scene(i, kind, rng, a.smoke)
         name = f"{i:02d}_{kind}_{scene['material']['type'][:7]}_{scene['light']['type']}"
         d = os.path.join(a.out, name)
         os.makedirs(d, exist_ok=True)
@@ -276,19 +388,17 @@ def main():
                     "control_points": [nx, ny], "heights": [round(h, 7) for h in truth]}
             with open(os.path.join(d, "truth.json"), "w") as f:
                 json.dump(surf, f, indent=1)
-            # The target: the truth's caustic with 16x the samples and another sampler.
-            render_scene = dict(scene)
-            render_scene.pop("target")
-            with open(os.path.join(d, "render.json"), "w") as f:
-                json.dump(render_scene, f, indent=2)
-            samples = 16 * scene["render"]["samples_per_patch"]
-            cmd = [a.caustic, "render", os.path.join(d, "render.json"), "--surface",
-                   os.path.join(d, "truth.json"), "--samples", str(samples), "--sampler",
-                   "jittered", "--splat", "bilinear", "-o", os.path.join(d, "target.exr")]
-            r = subprocess.run(cmd, capture_output=True, text=True)
-            if r.returncode != 0:
-                sys.exit("generate.py: rendering the target of %s failed: %s" % (name, r.stderr))
-            os.remove(os.path.join(d, "render.json"))
+            # The target: the caustic of the analytic truth f (not of its spline), simulated
+            # here, then degraded as a measurement would be.
+            sim_rng = np.random.RandomState(rng.randint(2 ** 31))
+            clean = simulate_caustic(scene, *truth_f, sim_rng, side=a.trace_side)
+            target, how = degrade(clean, sim_rng)
+            np.save(os.path.join(d, "target.npy"), target.astype(np.float32))
+            entry["target"] = dict(how, simulated_samples=a.trace_side ** 2)
+            if a.check:
+                entry["check"] = check_against_caustic(a.caustic, scene, d, clean)
+                print("%s: simulated / caustic flux %.4f, relative L2 %.4f" % (
+                    name, entry["check"]["flux_ratio"], entry["check"]["relative_l2"]))
             entry["truth"] = os.path.join(name, "truth.json")
         else:
             write_png16(os.path.join(d, "target.png"), draw_target(kind, scene["receiver"]["resolution"][0], rng))

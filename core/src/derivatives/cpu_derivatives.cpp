@@ -263,15 +263,40 @@ CAUSTIC_SIMD_CLONES [[gnu::noinline, gnu::flatten]] void adjointBlock(
             gselect(landed, d, 0.0f).store(out[c] + k);
         }
     }
-    // Onto the window's 16 heights, vectorised: the reduction's order is fixed by the code, the
-    // same on every run and for any thread count.
-    float sum[16] = {};
-#pragma omp simd reduction(+ : sum[:16])
-    for (int k = 0; k < m; ++k) {
-        const float aLoc[3] = {a0[k], a1[k], a2[k]};
-        scatterToWindow<Sh>(p, u[k], v[k], aLoc, sum);
+    // Onto the window's 16 heights. The reduction's order is fixed by the code, the same on
+    // every run, for any thread count and any instruction set: a B-spline span's sums over
+    // lanes (scatterToSpan's products on 8 samples at a time, the padding's a set to 0), each
+    // sum's lanes added in lane order at the end; a mesh patch's sample after sample.
+    if constexpr (Sh == PatchShape::Triangles) {
+        float sum[16] = {};
+        for (int k = 0; k < m; ++k) {
+            const float aLoc[3] = {a0[k], a1[k], a2[k]};
+            scatterToWindow<Sh>(p, u[k], v[k], aLoc, sum);
+        }
+        for (int k = 0; k < 16; ++k) acc[k] = sum[k];
+    } else {
+        for (int k = m; k < roundUpToLanes(m); ++k) a0[k] = a1[k] = a2[k] = 0.0f;
+        FloatLanes sum[16];
+        for (FloatLanes& x : sum) x = FloatLanes(0.0f);
+        for (int k = 0; k < m; k += kLanes) {
+            FloatLanes bu[4], dbu[4], bv[4], dbv[4];
+            cubicBasis(FloatLanes::load(u + k), bu, dbu);
+            cubicBasis(FloatLanes::load(v + k), bv, dbv);
+            const FloatLanes l0 = FloatLanes::load(a0 + k), l1 = FloatLanes::load(a1 + k);
+            const FloatLanes l2 = FloatLanes::load(a2 + k);
+            for (int b = 0; b < 4; ++b) {
+                const FloatLanes rowZ = l0 * bv[b] + l2 * dbv[b];
+                const FloatLanes rowU = l1 * bv[b];
+                for (int a = 0; a < 4; ++a)
+                    sum[4 * b + a] = sum[4 * b + a] + (rowZ * bu[a] + rowU * dbu[a]);
+            }
+        }
+        for (int j = 0; j < 16; ++j) {
+            float t = sum[j].lane(0);
+            for (int i = 1; i < kLanes; ++i) t += sum[j].lane(i);
+            acc[j] = t;
+        }
     }
-    for (int k = 0; k < 16; ++k) acc[k] = sum[k];
 }
 
 // Calls f(shape, light, material, physics) with the derivative passes' compile-time features:
