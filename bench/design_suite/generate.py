@@ -234,6 +234,14 @@ def write_png16(path, a):
     Image.fromarray(np.round(a * 65535).astype(np.uint16)).save(path)
 
 
+def wave_surface(waves):
+    """f, fx, fy of the surface sum a sin(kx x + ky y + p) over waves (a, kx, ky, p)."""
+    f = lambda x, y: sum(a * np.sin(kx * x + ky * y + p) for a, kx, ky, p in waves)
+    fx = lambda x, y: sum(a * kx * np.cos(kx * x + ky * y + p) for a, kx, ky, p in waves)
+    fy = lambda x, y: sum(a * ky * np.cos(kx * x + ky * y + p) for a, kx, ky, p in waves)
+    return f, fx, fy
+
+
 def random_surface(rng, amplitude_slope, size):
     """A smooth random surface: a few plane waves whose slopes stay under amplitude_slope."""
     waves = []
@@ -243,9 +251,8 @@ def random_surface(rng, amplitude_slope, size):
         a = rng.uniform(0.4, 1.0) * amplitude_slope / k / 2
         th = rng.uniform(0, 2 * math.pi)
         waves.append((a, k * math.cos(th), k * math.sin(th), rng.uniform(0, 2 * math.pi)))
-    f = lambda x, y: sum(a * np.sin(kx * x + ky * y + p) for a, kx, ky, p in waves)
-    fx = lambda x, y: sum(a * kx * np.cos(kx * x + ky * y + p) for a, kx, ky, p in waves)
-    fy = lambda x, y: sum(a * ky * np.cos(kx * x + ky * y + p) for a, kx, ky, p in waves)
+    f, fx, fy = wave_surface(waves)
+    f.waves = waves
     return f, fx, fy
 
 
@@ -395,6 +402,7 @@ def main():
             target, how = degrade(clean, sim_rng)
             np.save(os.path.join(d, "target.npy"), target.astype(np.float32))
             entry["target"] = dict(how, simulated_samples=a.trace_side ** 2)
+            entry["truth_waves"] = [list(w) for w in truth_f[0].waves]
             if a.check:
                 entry["check"] = check_against_caustic(a.caustic, scene, d, clean)
                 print("%s: simulated / caustic flux %.4f, relative L2 %.4f" % (
