@@ -184,33 +184,7 @@ CAUSTIC_SIMD_CLONES [[gnu::noinline, gnu::flatten]] void splatTangentBlock(
         (tfl * (sx * f.ty) - fdx * f.ty + fdy * sx).store(d + 2 * kBlock + k);
         (tfl * (f.tx * f.ty) + fdx * f.ty + fdy * f.tx).store(d + 3 * kBlock + k);
     }
-    std::int64_t lo = loOut, hi = hiOut;
-    for (int k = 0; k < m; ++k) {
-        if (!(flux[k] > 0.0f)) continue;
-        const bool x0in = ix[k] >= 0, x1in = ix[k] + 1 < width;
-        const bool y0in = iy[k] >= 0, y1in = iy[k] + 1 < height;
-        const std::int64_t base = std::int64_t(iy[k]) * width + ix[k];
-        if (x0in && x1in && y0in && y1in) {  // the common case: one range update
-            buf[base] += d[k];
-            buf[base + 1] += d[kBlock + k];
-            buf[base + width] += d[2 * kBlock + k];
-            buf[base + width + 1] += d[3 * kBlock + k];
-            lo = std::min(lo, base);
-            hi = std::max(hi, base + width + 1);
-            continue;
-        }
-        auto add = [&](std::int64_t idx, float v) {
-            buf[idx] += v;
-            lo = std::min(lo, idx);
-            hi = std::max(hi, idx);
-        };
-        if (y0in && x0in) add(base, d[k]);
-        if (y0in && x1in) add(base + 1, d[kBlock + k]);
-        if (y1in && x0in) add(base + width, d[2 * kBlock + k]);
-        if (y1in && x1in) add(base + width + 1, d[3 * kBlock + k]);
-    }
-    loOut = lo;
-    hiOut = hi;
+    depositBilinear<kBlock>(ix, iy, flux, d, m, width, height, buf, loOut, hiOut);
 }
 
 // J^T w's part of a block: the pixel weights w pulled back onto each sample's (z, zu, zv)

@@ -179,40 +179,20 @@ CAUSTIC_SIMD_CLONES [[gnu::noinline, gnu::flatten]] void splatBlock(
     alignas(64) int ix[kBlock], iy[kBlock];
     alignas(64) float flux[kBlock], a[kWeights * kBlock + 1];
     footprintLanes<S, kBlock>(fx, fy, fl, roundUpToLanes(m), width, height, ix, iy, flux, a);
-    std::int64_t lo = loOut, hi = hiOut;
-    for (int k = 0; k < m; ++k) {
-        if (!(flux[k] > 0.0f)) continue;
-        const std::int64_t base = std::int64_t(iy[k]) * width + ix[k];
-        if constexpr (S == SplatKind::Nearest) {
+    if constexpr (S == SplatKind::Nearest) {
+        std::int64_t lo = loOut, hi = hiOut;
+        for (int k = 0; k < m; ++k) {
+            if (!(flux[k] > 0.0f)) continue;
+            const std::int64_t base = std::int64_t(iy[k]) * width + ix[k];
             buf[base] += flux[k];
             lo = std::min(lo, base);
             hi = std::max(hi, base);
-        } else {
-            const bool x0in = ix[k] >= 0, x1in = ix[k] + 1 < width;
-            const bool y0in = iy[k] >= 0, y1in = iy[k] + 1 < height;
-            if (x0in && x1in && y0in && y1in) {
-                // The common case: no border checks, one range update per sample.
-                buf[base] += a[k];
-                buf[base + 1] += a[kBlock + k];
-                buf[base + width] += a[2 * kBlock + k];
-                buf[base + width + 1] += a[3 * kBlock + k];
-                lo = std::min(lo, base);
-                hi = std::max(hi, base + width + 1);
-            } else {
-                auto add = [&](std::int64_t idx, float f) {
-                    buf[idx] += f;
-                    lo = std::min(lo, idx);
-                    hi = std::max(hi, idx);
-                };
-                if (y0in && x0in) add(base, a[k]);
-                if (y0in && x1in) add(base + 1, a[kBlock + k]);
-                if (y1in && x0in) add(base + width, a[2 * kBlock + k]);
-                if (y1in && x1in) add(base + width + 1, a[3 * kBlock + k]);
-            }
         }
+        loOut = lo;
+        hiOut = hi;
+    } else {
+        depositBilinear<kBlock>(ix, iy, flux, a, m, width, height, buf, loOut, hiOut);
     }
-    loOut = lo;
-    hiOut = hi;
 }
 
 }  // namespace

@@ -17,8 +17,10 @@
 // clone two SSE halves with libm's fma. A -march=native build compiles them once, for itself.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <concepts>
+#include <cstdint>
 #include <cstring>
 #include <utility>
 
@@ -346,6 +348,45 @@ inline void footprintLanes(const float* __restrict fx, const float* __restrict f
             (f * (tx * ty)).store(a + 3 * kBlock + k);
         }
     }
+}
+
+// Deposits m bilinear footprints into buf (width x height pixels) in sample order, each's
+// four pixel values a[k], a[kBlock + k], a[2 kBlock + k], a[3 kBlock + k] (of pixels (x, y),
+// (x+1, y), (x, y+1), (x+1, y+1), x = ix[k], y = iy[k]) where those pixels lie on the buffer
+// and flux[k] > 0 (splatFootprint's tests), growing [lo, hi] over every pixel written: once per
+// footprint that lies wholly on the buffer, the common case.
+template <int kBlock, typename A>
+inline void depositBilinear(const int* __restrict ix, const int* __restrict iy,
+                            const float* __restrict flux, const float* __restrict a, int m,
+                            int width, int height, A* __restrict buf, std::int64_t& loOut,
+                            std::int64_t& hiOut) {
+    std::int64_t lo = loOut, hi = hiOut;
+    for (int k = 0; k < m; ++k) {
+        if (!(flux[k] > 0.0f)) continue;
+        const bool x0in = ix[k] >= 0, x1in = ix[k] + 1 < width;
+        const bool y0in = iy[k] >= 0, y1in = iy[k] + 1 < height;
+        const std::int64_t base = std::int64_t(iy[k]) * width + ix[k];
+        if (x0in && x1in && y0in && y1in) {
+            buf[base] += a[k];
+            buf[base + 1] += a[kBlock + k];
+            buf[base + width] += a[2 * kBlock + k];
+            buf[base + width + 1] += a[3 * kBlock + k];
+            lo = std::min(lo, base);
+            hi = std::max(hi, base + width + 1);
+            continue;
+        }
+        auto add = [&](std::int64_t idx, float f) {
+            buf[idx] += f;
+            lo = std::min(lo, idx);
+            hi = std::max(hi, idx);
+        };
+        if (y0in && x0in) add(base, a[k]);
+        if (y0in && x1in) add(base + 1, a[kBlock + k]);
+        if (y1in && x0in) add(base + width, a[2 * kBlock + k]);
+        if (y1in && x1in) add(base + width + 1, a[3 * kBlock + k]);
+    }
+    loOut = lo;
+    hiOut = hi;
 }
 
 }  // namespace CAUSTIC_LANES_ISA
