@@ -1,29 +1,44 @@
 #!/usr/bin/env python3
 """Writes a suite of design scenes nobody tuned the engine for (docs/design-suite.md).
 
-usage: generate.py OUT_DIR [--seed S] [--count N] [--smoke] [--caustic BIN]
+usage: generate.py OUT_DIR [--seed S] [--count N] [--smoke] [--check] [--caustic BIN]
+                   [--trace-side N]
 
 Every scene is drawn from the seed: reflectors and refractors, point and directional light,
 the light 50 to 2,000 mm and the receiver 50 to 3,000 mm from the surface, indices 1.33 to
-1.8, control grids 8 x 8 to 64 x 64, comparison blur 0 to 2 px, targets of six kinds:
+1.8, control grids 8 x 8 to 64 x 64, comparison blur 0 to 2 px, targets of eight kinds:
 
-  reconstruction  the caustic of a random smooth truth surface (truth.json beside the scene),
-                  rendered with 16 times the samples and another sampler, on a receiver that
-                  catches all of its light (an irradiance target: the truth is the optimum)
+  reconstruction  the caustic of a random smooth truth surface f (a few plane waves; its
+                  spline fit truth.json beside the scene) on a receiver that catches all of
+                  its light, simulated here and not by caustic: simulate_caustic traces
+                  --trace-side^2 stratified random points of the ANALYTIC f with the scene's
+                  light, Snell or the mirror law, and deposits their flux with a tent kernel
+                  on a grid twice as fine as the receiver's, binned to its pixels (W/mm^2).
+                  Then a measurement's degradations, drawn per scene: Gaussian noise of 1 to
+                  3%, a blur of 0 to 1 px, an offset floor of 0 to 3% of the mean. An
+                  irradiance target (target.npy), which neither truth.json nor any surface of
+                  the grid casts exactly
   letter          a capital letter (DejaVu Sans Bold) on black
   logo            a few overlapping discs, triangles and bars on black
   ring            an annulus on black
   spot            a disc on black
   gradient        a soft ramp with two Gaussian blobs, no black
+  photo           a photograph-like grey picture: smooth shading, grain, thin lines one
+                  pixel wide, dark and bright
+  lineart         a line drawing: strokes 1 to 3 px wide on black (polylines, circles, arcs)
 
 Image targets sit inside the light the start casts (the start: a plane, or for a point light
 over a mirror the paraboloid with the light at its focus), on a wall at least an aperture
-away, on a grid that can draw them (letters and logos: 24 x 24 or more), so that the pattern
-asks for a redistribution of light the surface can make. The kinds cycle so that every N >= 6 has each.
-OUT_DIR/suite.json lists the scenes; each scene folder holds scene.json and its target
-(16-bit PNG, or EXR for reconstructions). --smoke writes three small scenes (a reconstruction,
-a ring, a gradient) for the test suite. Reconstructions need `caustic` (--caustic, default
-build/bin/caustic) to render their targets.
+away, on a grid that can draw them (letters, logos, photos and line art: 24 x 24 or more), so
+that the pattern asks for a redistribution of light the surface can make. The kinds cycle so
+that every N >= 8 has each. OUT_DIR/suite.json lists the scenes (a reconstruction's entry
+with its waves and degradations); each scene folder holds scene.json and its target (16-bit
+PNG, or target.npy for reconstructions). --smoke writes three small scenes (a
+reconstruction, a ring, a gradient) for the test suite. --check compares each
+reconstruction's simulated caustic, before the degradations, with `caustic render` of
+truth.json at 32768 samples per patch (--caustic, default build/bin/caustic): the ratio of
+the total fluxes and the relative L2 difference, printed and kept in suite.json (the two
+images beside the scene as check_*.npy). Without --check no caustic binary is needed.
 """
 import argparse
 import json
@@ -35,7 +50,7 @@ import sys
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
-KINDS = ["reconstruction", "letter", "ring", "gradient", "logo", "spot"]
+KINDS = ["reconstruction", "letter", "ring", "gradient", "logo", "spot", "photo", "lineart"]
 FONT = "/usr/share/fonts/truetype/dejavu/DejaVuSans-Bold.ttf"
 
 
@@ -164,18 +179,23 @@ def gaussian_blur(a, sigma):
     return a
 
 
-def degrade(clean, rng):
-    """A measurement of the caustic `clean`: blurred by 0 to 1 px (the camera), lifted by an
-    offset floor of 0 to 3% of its mean (ambient light), with Gaussian noise of 1 to 3% of the
-    local value plus a tenth of that level of the mean (the sensor), clipped at zero."""
-    noise = float(rng.uniform(0.01, 0.03))
-    blur = float(rng.uniform(0.0, 1.0))
-    floor = float(rng.uniform(0.0, 0.03))
+def draw_degradation(rng):
+    """How a measurement of a caustic differs from the caustic: Gaussian noise of 1 to 3% (of
+    the local value, plus a tenth of that level of the mean), a blur of 0 to 1 px, an offset
+    floor of 0 to 3% of the mean."""
+    return {"noise": round(float(rng.uniform(0.01, 0.03)), 4),
+            "blur_px": round(float(rng.uniform(0.0, 1.0)), 3),
+            "floor": round(float(rng.uniform(0.0, 0.03)), 4)}
+
+
+def degrade(clean, how, rng):
+    """A measurement of the caustic `clean` (draw_degradation's `how`): blurred (the camera),
+    lifted by the offset floor (ambient light), with the noise drawn from `rng` (the sensor),
+    clipped at zero."""
     mean = float(clean.mean())
-    a = gaussian_blur(clean, blur) + floor * mean
-    a = a + rng.standard_normal(a.shape) * noise * (a + 0.1 * mean)
-    return np.maximum(a, 0), {"noise": round(noise, 4), "blur_px": round(blur, 3),
-                              "floor": round(floor, 4)}
+    a = gaussian_blur(clean, how["blur_px"]) + how["floor"] * mean
+    a = a + rng.standard_normal(a.shape) * how["noise"] * (a + 0.1 * mean)
+    return np.maximum(a, 0)
 
 
 def box_around(xs, ys, margin):
@@ -217,6 +237,10 @@ def draw_target(kind, res, rng):
                 d.polygon([(cx, cy - r), (cx + r, cy + r), (cx - r, cy + r)], fill=1.0)
             else:
                 d.rectangle([cx - r, cy - 0.3 * r, cx + r, cy + 0.3 * r], fill=1.0)
+    elif kind == "photo":
+        img = Image.fromarray(draw_photo(res, rng).astype(np.float32))
+    elif kind == "lineart":
+        img = Image.fromarray(draw_lineart(res, rng).astype(np.float32))
     else:  # gradient
         y, x = np.mgrid[0:res, 0:res] / res
         a = rng.uniform(0, 2 * math.pi)
@@ -228,6 +252,64 @@ def draw_target(kind, res, rng):
         img = Image.fromarray((ramp + blobs).astype(np.float32))
     a = np.asarray(img, dtype=np.float64)
     return np.clip(a / a.max(), 0, 1)
+
+
+def draw_photo(res, rng):
+    """A photograph-like grey picture over the whole frame: smooth shading (a tilted ramp, a
+    few soft blobs light and dark, a vignette), a grain of 5 to 15% at 1 to 3 px, and thin lines
+    one pixel wide, dark and bright (wires, edges, scratches), drawn antialiased."""
+    y, x = (np.mgrid[0:res, 0:res] + 0.5) / res
+    a = rng.uniform(0, 2 * math.pi)
+    img = 0.45 + 0.25 * ((x - 0.5) * math.cos(a) + (y - 0.5) * math.sin(a))
+    for _ in range(rng.randint(3, 7)):
+        r = rng.uniform(0.06, 0.22)
+        cx, cy = rng.uniform(0.15, 0.85, 2)
+        img = img + rng.uniform(-0.4, 0.6) * np.exp(-((x - cx) ** 2 + (y - cy) ** 2) / (2 * r * r))
+    img = img * (1 - 0.35 * ((x - 0.5) ** 2 + (y - 0.5) ** 2) / 0.5)
+    grain = gaussian_blur(rng.standard_normal((res, res)), rng.uniform(0.6, 1.5))
+    img = img * (1 + rng.uniform(0.05, 0.15) * grain / grain.std())
+    img = np.clip(img, 0.03, None)
+    # thin lines, drawn at 4x and binned: one pixel wide, antialiased
+    up = 4
+    lines = Image.new("F", (res * up, res * up), 0.0)
+    mask = Image.new("F", (res * up, res * up), 0.0)
+    dl, dm = ImageDraw.Draw(lines), ImageDraw.Draw(mask)
+    for _ in range(rng.randint(4, 9)):
+        p = [tuple(rng.uniform(0.05, 0.95, 2) * res * up) for _ in range(rng.randint(2, 4))]
+        value = 1.0 if rng.rand() < 0.5 else 0.0
+        dl.line(p, fill=value, width=up)
+        dm.line(p, fill=1.0, width=up)
+    bin_ = lambda im: np.asarray(im, np.float64).reshape(res, up, res, up).mean(axis=(1, 3))
+    m = bin_(mask)
+    line_value = np.where(m > 0, bin_(lines) / np.maximum(m, 1e-9), 0) * img.max()
+    line_value = np.maximum(line_value, 0.02)
+    return (1 - m) * img + m * line_value
+
+
+def draw_lineart(res, rng):
+    """A line drawing: bright strokes 1 to 3 px wide on black (polylines, circles, arcs),
+    drawn at 4x and binned, as a scanned ink drawing inverted."""
+    up = 4
+    c, s = res * up / 2, 0.375 * res * up
+    img = Image.new("L", (res * up, res * up), 0)
+    d = ImageDraw.Draw(img)
+    for _ in range(rng.randint(5, 10)):
+        width = int(round(up * rng.uniform(1, 3)))
+        shape = rng.randint(3)
+        if shape == 0:
+            p = [(c + rng.uniform(-1, 1) * s, c + rng.uniform(-1, 1) * s)
+                 for _ in range(rng.randint(2, 6))]
+            d.line(p, fill=255, width=width, joint="curve")
+        else:
+            r = s * rng.uniform(0.15, 0.6)
+            cx, cy = c + rng.uniform(-0.5, 0.5) * s, c + rng.uniform(-0.5, 0.5) * s
+            box = [cx - r, cy - r, cx + r, cy + r]
+            if shape == 1:
+                d.ellipse(box, outline=255, width=width)
+            else:
+                a0 = rng.uniform(0, 360)
+                d.arc(box, a0, a0 + rng.uniform(90, 270), fill=255, width=width)
+    return np.asarray(img, np.float64).reshape(res, up, res, up).mean(axis=(1, 3)) / 255.0
 
 
 def write_png16(path, a):
@@ -269,7 +351,7 @@ def make_scene(index, kind, rng, smoke=False):
         grid = 10 if kind == "reconstruction" else 16
     elif kind == "reconstruction":
         grid = int(rng.choice([8, 10, 12, 16, 20, 24]))
-    elif kind in ("letter", "logo"):
+    elif kind in ("letter", "logo", "photo", "lineart"):
         grid = int(rng.choice([24, 32, 48, 64]))
     else:
         grid = int(rng.choice([8, 12, 16, 24, 32, 48, 64]))
@@ -397,9 +479,10 @@ def main():
                 json.dump(surf, f, indent=1)
             # The target: the caustic of the analytic truth f (not of its spline), simulated
             # here, then degraded as a measurement would be.
-            sim_rng = np.random.RandomState(rng.randint(2 ** 31))
-            clean = simulate_caustic(scene, *truth_f, sim_rng, side=a.trace_side)
-            target, how = degrade(clean, sim_rng)
+            how = draw_degradation(rng)
+            trace_rng, noise_rng = (np.random.RandomState(rng.randint(2 ** 31)) for _ in "tn")
+            clean = simulate_caustic(scene, *truth_f, trace_rng, side=a.trace_side)
+            target = degrade(clean, how, noise_rng)
             np.save(os.path.join(d, "target.npy"), target.astype(np.float32))
             entry["target"] = dict(how, simulated_samples=a.trace_side ** 2)
             entry["truth_waves"] = [list(w) for w in truth_f[0].waves]

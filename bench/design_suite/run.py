@@ -10,8 +10,9 @@ the start's and the best MSE, the relative RMS difference to the target (summary
 relative_rms_to_target: 2 x 2 binned, raw and both blurred by 1.5 px), the geometry error
 with the mean offset removed where a truth exists, the method auto chose, the evaluations,
 the wall time, and whether the scene passes: best MSE at most 5% of the start's, or at most
-twice the truth's own MSE (the render's noise floor: the target was rendered with other
-samples), in at most 120 s. The Markdown report (docs/design-suite.md) carries the table, the
+twice the truth's own MSE (the floor: a reconstruction's target is a simulated, noisy
+measurement of the analytic truth, which the truth's spline does not cast exactly either),
+in at most 120 s. The Markdown report (docs/design-suite.md) carries the table, the
 machine and the command; the exit code is 1 when a scene fails.
 """
 import argparse
@@ -83,6 +84,8 @@ def score(row, entry, folder):
             row["geometry_mm"] = g["rms_offset_removed_mm"]
             row["reference_mse"] = g.get("reference_mse")
         floor = row.get("reference_mse")
+        if floor:
+            row["truth_ratio"] = s["best_mse"] / floor
         at_floor = floor is not None and s["best_mse"] <= 2 * floor
         crit = entry.get("criteria", {})
         row["limit_s"] = crit.get("seconds", LIMIT_S)
@@ -111,8 +114,8 @@ def report(rows, args, total_s):
         "Scenes nobody tuned the engine for (`bench/design_suite/generate.py`, seed %s), each "
         "designed with the defaults: `caustic design SCENE -o DIR` (and `--reference` where a "
         "truth exists), no optimizer setting. The criteria: best MSE at most 5%% of the "
-        "start's, or at most twice the truth's own (the noise floor of a reconstruction whose "
-        "target was rendered with other samples), within %d s." % (args.seed, LIMIT_S),
+        "start's, or at most twice the truth's own (the floor of a reconstruction, whose target "
+        "is a simulated, noisy measurement of the analytic truth), within %d s." % (args.seed, LIMIT_S),
         "",
         "Machine: %s, %d cores; commit %s; %s. Whole suite: %.0f s; **%d of %d pass**." % (
             cpu_name(), os.cpu_count(), commit(), time.strftime("%Y-%m-%d"), total_s, passed,
@@ -126,22 +129,24 @@ def report(rows, args, total_s):
         "",
         "Relative RMS: summary.json's `relative_rms_to_target`, the RMS difference between "
         "caustic and target over the target's RMS after 2 x 2 binning, raw and with both "
-        "blurred by 1.5 px. Geometry: RMS height error against the truth with the mean offset "
-        "removed. Evaluations: renders and derivative passes.",
+        "blurred by 1.5 px. Best / truth: the best MSE over the truth's own. Geometry: RMS height "
+        "error against the truth with the mean offset removed. Evaluations: renders and "
+        "derivative passes.",
         "",
-        "| scene | grid | method | ended | start MSE | best MSE | best / start | rel. RMS raw "
-        "| rel. RMS 1.5 px | geometry (mm) | evaluations | time (s) | pass |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| scene | grid | method | ended | start MSE | best MSE | best / start | best / truth "
+        "| rel. RMS raw | rel. RMS 1.5 px | geometry (mm) | evaluations | time (s) | pass |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         if "best_mse" not in r:
-            lines.append("| %s | - | - | - | - | - | - | - | - | - | - | %.1f | no (exit %s) |" % (
+            lines.append("| %s | - | - | - | - | - | - | - | - | - | - | - | %.1f | no (exit %s) |" % (
                 r["name"], r["wall_s"], r["exit"]))
             continue
-        lines.append("| %s | %s | %s | %s | %.3g | %.3g | %.4f%s | %.3f | %.3f | %s | %d | %.1f "
-                     "| %s |" % (
+        lines.append("| %s | %s | %s | %s | %.3g | %.3g | %.4f%s | %s | %.3f | %.3f | %s | %d "
+                     "| %.1f | %s |" % (
             r["name"], r.get("grid", "-"), r["method"], r.get("stop", "-"), r["initial_mse"], r["best_mse"], r["ratio"],
-            " (floor)" if r.get("at_floor") else "", r["relrms_raw"], r["relrms_blurred"],
+            " (floor)" if r.get("at_floor") else "", fmt(r.get("truth_ratio"), ".3f"),
+            r["relrms_raw"], r["relrms_blurred"],
             fmt(r.get("geometry_mm"), ".5f"), r["evaluations"], r["wall_s"],
             "yes" if r["pass"] else "**no**"))
     return "\n".join(lines) + "\n"
@@ -179,8 +184,9 @@ def main():
         else:
             row = run_scene(args.caustic, args.suite, entry, out, args.timeout)
         rows.append(row)
-        print("%-40s %-13s ratio %-10s relrms %-6s geom %-9s %6.1f s %s" % (
+        print("%-40s %-13s ratio %-10s /truth %-6s relrms %-6s geom %-9s %6.1f s %s" % (
             row["name"], row.get("method", "-"), fmt(row.get("ratio"), ".4f"),
+            fmt(row.get("truth_ratio"), ".3f"),
             fmt(row.get("relrms_blurred"), ".3f"), fmt(row.get("geometry_mm"), ".5f"),
             row["wall_s"], "pass" if row["pass"] else "FAIL"), flush=True)
     total = sum(r["wall_s"] for r in rows) if args.rescore else time.monotonic() - t0
