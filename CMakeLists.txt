@@ -9,6 +9,7 @@ set(CAUSTIC_WITH_OPENIMAGEIO AUTO CACHE STRING "image files through OpenImageIO 
 set(CAUSTIC_WITH_CAD AUTO CACHE STRING "STEP/IGES (OpenCASCADE) and meshes (OpenMesh) (AUTO|ON|OFF)")
 set(CAUSTIC_WITH_PYTHON AUTO CACHE STRING "Python module through pybind11 (AUTO|ON|OFF)")
 set(CAUSTIC_WITH_NLOPT AUTO CACHE STRING "L-BFGS through NLopt (AUTO|ON|OFF)")
+set(CAUSTIC_WITH_MPI AUTO CACHE STRING "Open MPI: studies over several processes (AUTO|ON|OFF)")
 option(CAUSTIC_BUILD_TESTS "build the GoogleTest suite" ON)
 option(CAUSTIC_BUILD_BENCHMARKS "build the Google Benchmark target" ON)
 option(CAUSTIC_NATIVE "optimise for the building machine (-march=native)" ON)
@@ -36,12 +37,14 @@ find_package(Threads REQUIRED)
 # --- optional dependencies -----------------------------------------------------------------
 caustic_optional(CAUSTIC_WITH_OPENIMAGEIO OpenImageIO CONFIG)
 caustic_optional(CAUSTIC_WITH_NLOPT NLopt CONFIG)
+caustic_optional(CAUSTIC_WITH_MPI MPI COMPONENTS CXX)
 caustic_optional_cad()
 caustic_optional_cuda()
 caustic_optional_python()
 
 message(STATUS "caustic: CUDA=${CAUSTIC_HAVE_CUDA} OpenImageIO=${CAUSTIC_HAVE_OPENIMAGEIO} "
-               "CAD=${CAUSTIC_HAVE_CAD} Python=${CAUSTIC_HAVE_PYTHON} NLopt=${CAUSTIC_HAVE_NLOPT}")
+               "CAD=${CAUSTIC_HAVE_CAD} Python=${CAUSTIC_HAVE_PYTHON} NLopt=${CAUSTIC_HAVE_NLOPT} "
+               "MPI=${CAUSTIC_HAVE_MPI}")
 
 add_subdirectory(core)
 add_subdirectory(imageio)

@@ -13,7 +13,7 @@ MAIN=(
   libopenimageio-dev openimageio-tools libopencv-core-dev
   libocct-foundation-dev libocct-modeling-data-dev libocct-modeling-algorithms-dev
   libocct-data-exchange-dev libtbb-dev libopenmesh-dev
-  libnlopt-cxx-dev
+  libnlopt-cxx-dev libopenmpi-dev openmpi-bin
   python3 python3-dev pybind11-dev python3-pytest python3-numpy python3-matplotlib python3-pil
 )
 TESTS=(

@@ -2,7 +2,8 @@
 # The checking half of scripts/test.sh, in build-check/ (clang):
 #  1. the test suite again under AddressSanitizer and UndefinedBehaviorSanitizer (any report
 #     ends the process and fails its test). Without CUDA (nvcc takes no -fsanitize, and CI
-#     has no GPU: bench/run_device.sh runs the kernels under compute-sanitizer) and without
+#     has no GPU: bench/run_device.sh runs the kernels under compute-sanitizer), without MPI
+#     (Open MPI's own allocations would read as leaks; build/ runs the MPI test) and without
 #     the Python module (an instrumented extension needs the sanitizer runtime preloaded into
 #     the interpreter); every C++ test and the command-line tests, corpus included, run;
 #  2. each libFuzzer target (tests/fuzz) for FUZZ_SECONDS (default 60) from the kept inputs;
@@ -16,7 +17,7 @@ B=build-check
 CC=clang CXX=clang++ cmake -S . -B $B -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -gline-tables-only" \
   -DCAUSTIC_WITH_CUDA=OFF -DCAUSTIC_WITH_PYTHON=OFF -DCAUSTIC_BUILD_BENCHMARKS=OFF \
-  -DCAUSTIC_WITH_OPENIMAGEIO=ON -DCAUSTIC_WITH_CAD=ON \
+  -DCAUSTIC_WITH_OPENIMAGEIO=ON -DCAUSTIC_WITH_CAD=ON -DCAUSTIC_WITH_MPI=OFF \
   -DCAUSTIC_SANITIZE=address,undefined -DCAUSTIC_FUZZ=ON
 cmake --build $B -j "$JOBS"
 

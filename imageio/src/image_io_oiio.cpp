@@ -244,6 +244,8 @@ void writeExr(const std::string& path, const Image& img) {
     OIIO::ImageSpec spec(img.width, img.height, 1, OIIO::TypeDesc::FLOAT);
     spec.channelnames = {"Y"};
     spec.attribute("compression", "zip");
+    // No capture date (OpenImageIO stamps the time otherwise): the same image, the same bytes.
+    spec.attribute("DateTime", "");
     std::vector<float> data(img.pixels.begin(), img.pixels.end());
     writeWith(path, spec, OIIO::TypeDesc::FLOAT, data.data());
 }

@@ -66,6 +66,7 @@ std::unique_ptr<Renderer> makeRenderer(const Scene& scene, const SurfaceGrid& gr
                                        const RenderSettings& settings, const RenderFlags& flags) {
     BackendOptions o;
     o.cpuThreads = flags.threads;
+    o.cudaDevice = flags.cudaDevice;
     return caustic::makeRenderer(scene, grid, settings, parseBackend(flags.backend), o);
 }
 

@@ -31,6 +31,7 @@ struct RenderFlags {
     int threads = 0;          // 0: all cores
     std::string backend = "auto";
     std::string quality;  // "": the scene's; draft, standard or final (docs/speed-accuracy.md)
+    int cudaDevice = 0;   // the CUDA backend's device
 };
 // Samples per patch of a --quality preset, chosen on the measured Pareto front of render
 // error against time (docs/speed-accuracy.md): draft 256, standard 2048, final 16384, with the

@@ -14,6 +14,7 @@
 
 #include "caustic/base/error.h"
 #include "caustic/base/file_util.h"
+#include "caustic/design/backend.h"
 #include "caustic/design_folder.h"
 #include "caustic/optimize/checkpoint.h"
 #include "caustic/tolerance_checkpoint.h"
@@ -21,6 +22,7 @@
 #include "caustic/tolerance_study.h"
 #include "cli_common.h"
 #include "commands.h"
+#include "mpi_ranks.h"
 #include "number_checks.h"
 #include "progress.h"
 #include "stop_signals.h"
@@ -98,6 +100,9 @@ bool holdsReport(const fs::path& folder) {
 }
 
 void runTolerance(const ToleranceArgs& a) {
+    // Under mpirun, the processes share the trials; process 0 writes every file and says what
+    // it did (docs/scale-out.md).
+    const MpiSession mpi;
     // From here, Ctrl-C or SIGTERM stops the study after its batch, with a checkpoint.
     StopSignals stop;
     // Everything the user gave is checked before the first render.
@@ -160,6 +165,9 @@ void runTolerance(const ToleranceArgs& a) {
 
     // Trials render at twice the design's samples unless told otherwise.
     RenderFlags flags = a.flags;
+    // One process per GPU where a host has several: each takes the one of its local rank.
+    if (mpi.size() > 1 && cudaDeviceCount() > 0)
+        flags.cudaDevice = mpi.localRank() % cudaDeviceCount();
     const Scene& designScene = design.loaded.scene;
     if (flags.samplesPerPatch <= 0)
         flags.samplesPerPatch =
@@ -179,15 +187,17 @@ void runTolerance(const ToleranceArgs& a) {
         resumed = journalFromCheckpoint(c, checkpointPath);
         control.resume = &resumed;
         control.resumeFile = checkpointPath;
-    } else if (interrupted) {
+    } else if (interrupted && mpi.main()) {
         fs::remove(checkpointPath, ec);  // --force: that study is given up
     }
+    mpi.barrier();  // every process has read what it needs of the folder
     CheckpointClock clock(a.checkpointIntervalS);
     // Batches of a quarter interval, 50 ms to 2 s: a signal is answered that soon, and a
     // checkpoint can be written that often.
     control.batchSeconds = std::clamp(a.checkpointIntervalS / 4, 0.05, 2.0);
+    control.ranks = mpi.studyRanks();
     control.afterBatch = [&](const StudyJournal& journal) {
-        if (StopSignals::requested() || clock.due()) {
+        if (mpi.main() && (StopSignals::requested() || clock.due())) {
             ensureDirectory(a.output);
             writeCheckpoint(checkpointPath, toleranceCheckpoint(inputs, journal));
             clock.mark();
@@ -199,6 +209,7 @@ void runTolerance(const ToleranceArgs& a) {
     const std::optional<ToleranceResult> study = runToleranceStudy(
         *renderer, design, o,
         [&](int done, int total, const char* phase) {
+            if (!mpi.main()) return;
             if (!bar)
                 bar = std::make_unique<ProgressBar>("tolerance", total, !a.noProgress, 10,
                                                     1 + resumed.trialRenders());
@@ -206,6 +217,7 @@ void runTolerance(const ToleranceArgs& a) {
         },
         control);
     if (!study) {
+        if (!mpi.main()) std::exit(StopSignals::exitCode());
         std::fflush(stdout);
         if (bar && !a.noProgress && ::isatty(STDERR_FILENO)) std::fputc('\n', stderr);
         std::fprintf(stderr,
@@ -215,6 +227,7 @@ void runTolerance(const ToleranceArgs& a) {
         std::exit(StopSignals::exitCode());
     }
     if (bar) bar->finish("renders");
+    if (!mpi.main()) return;
     const ToleranceResult& r = *study;
     const auto t0 = std::chrono::steady_clock::now();
     writeToleranceReport(r, design, a.output);

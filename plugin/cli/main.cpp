@@ -8,6 +8,7 @@
 
 #include "caustic/base/error.h"
 #include "commands.h"
+#include "mpi_ranks.h"
 
 int main(int argc, char** argv) {
     CLI::App app{"caustic: freeform caustic surfaces (reflectors, refractors) from a target image"};
@@ -19,6 +20,15 @@ int main(int argc, char** argv) {
     caustic::cli::addExportCommand(app);
     caustic::cli::addBenchCommand(app);
     caustic::cli::addToleranceCommand(app);
+    // Only the tolerance study shares its work among the processes of an MPI launcher; any
+    // other command would run whole in each of them, writing the same files.
+    if (caustic::cli::launchedByMpi() && (argc < 2 || std::string(argv[1]) != "tolerance")) {
+        std::fprintf(stderr,
+                     "caustic: error: under mpirun only `caustic tolerance` shares its work among "
+                     "processes; run `caustic %s` without mpirun\n",
+                     argc < 2 ? "" : argv[1]);
+        return 2;
+    }
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

@@ -38,6 +38,17 @@ if(CAUSTIC_HAVE_OPENIMAGEIO)
     PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=passive" TIMEOUT 900)
 endif()
 
+# Studies shared by MPI processes (mpiexec): the same report for 1 and 2 processes as for
+# none, and after a stop and --resume under mpiexec (a sample design: its target is an EXR).
+if(CAUSTIC_HAVE_MPI AND CAUSTIC_HAVE_OPENIMAGEIO)
+  add_test(NAME ToleranceMpi.ProcessCountAndResumeDoNotChangeTheReport
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_same_report.sh $<TARGET_FILE:caustic>
+            ${MPIEXEC_EXECUTABLE} ${PROJECT_SOURCE_DIR}/samples/eccv/design_c1
+            ${CMAKE_CURRENT_BINARY_DIR}/mpi_same_report)
+  set_tests_properties(ToleranceMpi.ProcessCountAndResumeDoNotChangeTheReport PROPERTIES
+    TIMEOUT 600)
+endif()
+
 # The E-reflector sample (needs image files for its target).
 if(CAUSTIC_HAVE_OPENIMAGEIO)
   add_executable(caustic_tolerance_sample_tests sample_test.cpp)

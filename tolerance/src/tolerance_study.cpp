@@ -32,6 +32,25 @@ struct Region {
 // afterBatch asked the study to stop.
 struct Stopped {};
 
+// Every rank's records of a batch, `count` of them in trial order, into out[0, count): each
+// rank's run of trials follows the previous rank's. A record travels as its trial and metrics.
+void gatherRecords(const StudyRanks& ranks, const std::vector<TrialRecord>& mine, TrialRecord* out,
+                   int count) {
+    constexpr std::size_t kWidth = 1 + kMetricCount;
+    std::vector<double> packed(mine.size() * kWidth), all;
+    for (std::size_t i = 0; i < mine.size(); ++i) {
+        packed[i * kWidth] = mine[i].trial;
+        std::copy(mine[i].values.begin(), mine[i].values.end(), packed.begin() + i * kWidth + 1);
+    }
+    ranks.gather(packed, &all);
+    CAUSTIC_CHECK_EQ(all.size(), std::size_t(count) * kWidth);
+    for (int i = 0; i < count; ++i) {
+        out[i].trial = static_cast<int>(all[i * kWidth]);
+        std::copy(all.begin() + i * kWidth + 1, all.begin() + (i + 1) * kWidth,
+                  out[i].values.begin());
+    }
+}
+
 class TrialRunner {
   public:
     TrialRunner(Renderer& renderer, const ErrorFieldSampler& sampler,
@@ -101,41 +120,57 @@ class TrialRunner {
             out = old.records;
             if (n > 0) advance(n, phase);
         }
+        const StudyRanks& ranks = control_.ranks;
         std::vector<double> heights, images, errors;
+        std::vector<TrialRecord> mine;
         for (int b0 = static_cast<int>(out.size()); b0 < count;) {
-            const int nb = std::min(nextBatch_, count - b0);
-            heights.resize(nb * nc_);
-            errors.resize(nb * nc_);
-            images.resize(nb * pixels_);
-            std::vector<SurfaceError> se(nb);
+            // This batch over every rank, and this rank's share of it: a run of trials.
+            const int nb = static_cast<int>(
+                std::min<std::int64_t>(std::int64_t(nextBatch_) * ranks.size, count - b0));
+            const int m0 = b0 + static_cast<int>(std::int64_t(nb) * ranks.rank / ranks.size);
+            const int m1 = b0 + static_cast<int>(std::int64_t(nb) * (ranks.rank + 1) / ranks.size);
+            const int nm = m1 - m0;
+            heights.resize(nm * nc_);
+            errors.resize(nm * nc_);
+            images.resize(nm * pixels_);
+            std::vector<SurfaceError> se(nm);
             const auto t0 = Clock::now();
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads_)
-            for (int b = 0; b < nb; ++b)
-                perturbed(precisionMm, first + b0 + b, region, heights.data() + b * nc_,
+            for (int b = 0; b < nm; ++b)
+                perturbed(precisionMm, first + m0 + b, region, heights.data() + b * nc_,
                           errors.data() + b * nc_, &se[b]);
             const auto t1 = Clock::now();
-            r_.render(heights.data(), nb, images.data());
+            if (nm > 0) r_.render(heights.data(), nm, images.data());
             const auto t2 = Clock::now();
-            out.resize(b0 + nb);
+            mine.assign(nm, TrialRecord{});
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads_)
-            for (int b = 0; b < nb; ++b) {
-                TrialRecord& rec = out[b0 + b];
-                rec.trial = first + b0 + b;
+            for (int b = 0; b < nm; ++b) {
+                TrialRecord& rec = mine[b];
+                rec.trial = first + m0 + b;
                 eval_.evaluate(images.data() + b * pixels_, &rec.values);
                 rec.values[int(Metric::SurfaceRmsError)] = se[b].rmsMm;
                 rec.values[int(Metric::SurfaceMaxError)] = se[b].maxMm;
             }
             const auto t3 = Clock::now();
+            out.resize(b0 + nb);
+            if (ranks.size > 1) {
+                gatherRecords(ranks, mine, out.data() + b0, nb);
+            } else {
+                std::copy(mine.begin(), mine.end(), out.begin() + b0);
+            }
             timing_->renderS += seconds(t1, t2);
             timing_->metricsS += seconds(t0, t1) + seconds(t2, t3);
             b0 += nb;
             advance(nb, phase);
             if (control_.batchSeconds > 0) {
-                const double perTrial = seconds(t0, t3) / nb;
+                const double perTrial = seconds(t0, t3) / std::max(nm, 1);
                 nextBatch_ = static_cast<int>(std::clamp(
                     control_.batchSeconds / std::max(perTrial, 1e-9), 1.0, double(batch_)));
+                if (ranks.size > 1) nextBatch_ = ranks.broadcast(nextBatch_);  // rank 0's
             }
-            if (control_.afterBatch && !control_.afterBatch(*journal_)) throw Stopped{};
+            bool go = !control_.afterBatch || control_.afterBatch(*journal_);
+            if (ranks.size > 1) go = ranks.all(go);
+            if (!go) throw Stopped{};
         }
         return out;
     }

@@ -51,6 +51,14 @@ bool cudaBackendUsable() {
 #endif
 }
 
+int cudaDeviceCount() {
+#if defined(CAUSTIC_BACKENDS_HAVE_CUDA)
+    return queryCudaDevice(0).count;
+#else
+    return 0;
+#endif
+}
+
 std::string cudaDeviceDescription() {
 #if defined(CAUSTIC_BACKENDS_HAVE_CUDA)
     const CudaDeviceInfo d = queryCudaDevice(0);

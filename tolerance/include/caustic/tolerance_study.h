@@ -166,6 +166,21 @@ struct StudyJournal {
 };
 
 // How a study can be interrupted and resumed (the command line's --resume).
+// Processes that share one study (MPI ranks; plugin/cli/mpi_ranks.h): each renders its share
+// of every batch of trials, and the records are exchanged so that every process holds all of
+// them in trial order and computes the same result, bit for bit the one process's (a trial's
+// error field and light samples are fixed by its index). One process, the default, exchanges
+// nothing.
+struct StudyRanks {
+    int rank = 0, size = 1;
+    // *all = every rank's `mine`, one after another in rank order, on every rank.
+    std::function<void(const std::vector<double>& mine, std::vector<double>* all)> gather;
+    // Rank 0's value, on every rank.
+    std::function<int(int)> broadcast;
+    // Whether `b` holds on every rank, on every rank.
+    std::function<bool(bool)> all;
+};
+
 struct StudyControl {
     // The journal of an interrupted study of the same inputs: its records are taken instead
     // of rendered again, so the result is bit for bit the uninterrupted study's. Its runs must
@@ -180,6 +195,9 @@ struct StudyControl {
     // An image is the same bits in a batch of any size (the CPU renders a batch one surface
     // at a time; CudaRenderer.BatchedEqualsOneByOneBitForBit), so the numbers are too.
     double batchSeconds = 0;
+    // The processes sharing the study; afterBatch is called on each, and the study stops where
+    // any of them says so.
+    StudyRanks ranks;
 };
 
 // The study as above, with `control`. Empty when afterBatch stopped it.

@@ -23,6 +23,8 @@ bool cudaBackendUsable();
 // "NVIDIA H100 80GB HBM3 (132 multiprocessors, compute 9.0, driver 13.0)", or why there is
 // no device ("this build has no CUDA backend", "cudaErrorNoDevice: ...").
 std::string cudaDeviceDescription();
+// The CUDA devices this build can use now (0 without the backend or a device).
+int cudaDeviceCount();
 
 // Auto becomes Cuda when a device is usable, else Cpu. Cuda without a build or a device is an
 // InputError at `where`.
