@@ -57,6 +57,11 @@ RenderSettings applyRenderFlags(const Scene& scene, const RenderFlags& flags, Sc
     if (!flags.splat.empty())
         adjusted->render.splat =
             flags.splat == "nearest" ? SplatKind::Nearest : SplatKind::Bilinear;
+    if (!flags.sampler.empty())
+        adjusted->render.sampler = flags.sampler == "random"     ? Sampler::Random
+                                   : flags.sampler == "jittered" ? Sampler::Jittered
+                                                                 : Sampler::Hammersley;
+    if (flags.seed >= 0) adjusted->render.seed = static_cast<std::uint32_t>(flags.seed);
     checkSampleBudget(*adjusted, adjusted->render.samplesPerPatch, "",
                       flags.samplesPerPatch > 0 ? "--samples" : "--quality");
     return RenderSettings::fromScene(adjusted->render);

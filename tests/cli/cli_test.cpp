@@ -127,6 +127,28 @@ TEST_F(Cli, RenderAndDesignWithNpyFilesInEveryBuild) {
     }
 }
 
+TEST_F(Cli, RenderTakesTheSamplerAndItsSeed) {
+    // --sampler and --render-seed reach the renderer: the Hammersley set, and random samples
+    // of two seeds, are three different images; the same seed is the same image again.
+    const fs::path scene =
+        fs::path(CAUSTIC_SOURCE_DIR) / "tests" / "corpus" / "base" / "design" / "scene.json";
+    auto render = [&](const std::string& flags, const std::string& name) {
+        const Result r = run(
+            "render " + scene.string() + " " + flags + " -o " + (dir_ / (name + ".npy")).string(),
+            dir_);
+        EXPECT_EQ(r.code, 0) << r.err;
+        return caustic::readNpy((dir_ / (name + ".npy")).string()).pixels;
+    };
+    const auto hammersley = render("--sampler hammersley", "h");
+    const auto random1 = render("--sampler random --render-seed 1", "r1");
+    const auto random2 = render("--sampler random --render-seed 2", "r2");
+    const auto jittered = render("--sampler jittered --render-seed 1", "j1");
+    EXPECT_NE(hammersley, random1);
+    EXPECT_NE(random1, random2);
+    EXPECT_NE(random1, jittered);
+    EXPECT_EQ(random1, render("--sampler random --render-seed 1", "r1again"));
+}
+
 TEST_F(Cli, InfoSaysWhatIsModelled) {
     json plain = water();
     Result r = run("info " + writeScene(plain).string() + " --json", dir_);
