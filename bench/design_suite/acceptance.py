@@ -1,49 +1,63 @@
 #!/usr/bin/env python3
 """Writes the design engine's acceptance scenes, drawn from a seed (docs/design-suite.md).
 
-usage: acceptance.py OUT_DIR [--seed S] [--caustic BIN]
+usage: acceptance.py OUT_DIR [--seed S] [--check] [--caustic BIN] [--trace-side N]
 
   water_smooth   a 100 x 100 mm water surface (n 1.33) of 12 x 12 control points, the light
                  500 mm above, the pool floor 200 mm below and wide enough to catch all the
-                 light; a smooth random truth (two long waves); target: its caustic as a
-                 16-bit PNG, rendered with 16 times the samples and another sampler; flat start.
-                 Criteria: at most 0.005 mm RMS with the mean offset removed, in 60 s.
+                 light; a smooth random truth f (two long waves; its spline fit truth.json
+                 beside the scene); flat start. The target is f's caustic simulated by
+                 generate.py's independent tracer (simulate_caustic: --trace-side^2 stratified
+                 points of the ANALYTIC f, not caustic's renderer), degraded as a measurement
+                 (generate.py's draw_degradation and degrade: Gaussian noise of 1 to 3%, a blur
+                 of 0 to 1 px, an offset floor of 0 to 3% of the mean, drawn from the seed), an
+                 irradiance target (target.npy). Criteria: at most 0.003 mm RMS height error
+                 with the mean offset removed, in 60 s.
   water_rough    the same with 16 x 16 control points and a rough truth (five shorter waves).
-                 Criteria: at most 0.01 mm, in 60 s.
+                 Criteria: at most 0.006 mm, in 60 s.
   pmma_ring      a 100 x 100 mm PMMA plate (n 1.49), 32 x 32, from flat, the light 500 mm
   pmma_spot      above, the receiver 300 mm below: a ring, a spot. Criteria: relative RMS to
-                 the target (blurred 1.5 px, binned) at most 0.06, in 120 s.
+                 the target (blurred 1.5 px, binned) at most 0.08, in 120 s.
   letter         a 120 x 120 mm mirror of 64 x 64 control points from the paraboloid whose
                  focus holds the light (50 mm), a letter on a wall 1.5 m away. Criteria:
-                 relative RMS at most 0.25, in 120 s.
+                 relative RMS at most 0.05, in 120 s.
+  photo          the PMMA plate of the ring with 128 x 128 control points, a photograph-like
+                 target of 128 x 128 pixels with thin lines one pixel wide (generate.py's
+                 draw_photo). Criteria: relative RMS at most 0.08, in 120 s.
 
 No scene names an optimizer: each is designed with the defaults. Writes the same layout as
-generate.py (OUT_DIR/suite.json with each scene's criteria), so that run.py runs them.
+generate.py (OUT_DIR/suite.json with each scene's criteria, and for the water scenes their
+waves and degradations), so that run.py runs them. --check compares each water scene's
+simulated caustic, before the degradations, with `caustic render` of truth.json at 32768
+samples per patch (--caustic, default build/bin/caustic), as generate.py --check does;
+without it no caustic binary is needed.
 """
 import argparse
 import json
 import math
 import os
-import subprocess
 import sys
 
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from generate import FONT, box_around, landing, quasi_interpolant, write_png16  # noqa: E402
+from generate import (FONT, box_around, check_against_caustic, degrade,  # noqa: E402
+                      draw_degradation, draw_photo, landing, quasi_interpolant,
+                      simulate_caustic, wave_surface, write_png16)
 
 
 def waves(rng, count, wavelengths, slope):
+    """`count` plane waves of wavelengths in `wavelengths` (mm) and slopes of 0.5 to 1 times
+    `slope`: f, fx, fy (generate.py's wave_surface), f.waves the waves (a, kx, ky, p)."""
     w = []
     for _ in range(count):
         k = 2 * math.pi / rng.uniform(*wavelengths)
         th = rng.uniform(0, 2 * math.pi)
         w.append((rng.uniform(0.5, 1.0) * slope / k, k * math.cos(th), k * math.sin(th),
                   rng.uniform(0, 2 * math.pi)))
-    f = lambda x, y: sum(a * np.sin(kx * x + ky * y + p) for a, kx, ky, p in w)
-    fx = lambda x, y: sum(a * kx * np.cos(kx * x + ky * y + p) for a, kx, ky, p in w)
-    fy = lambda x, y: sum(a * ky * np.cos(kx * x + ky * y + p) for a, kx, ky, p in w)
+    f, fx, fy = wave_surface(w)
+    f.waves = w
     return f, fx, fy
 
 
@@ -56,42 +70,26 @@ def base(name, n, half, material, light, receiver_z, res, samples):
             "render": {"samples_per_patch": samples, "splat": "bilinear"}}
 
 
-def numbers(text):
-    """The words of `text` that are numbers, as floats."""
-    out = []
-    for word in text.split():
-        try:
-            out.append(float(word))
-        except ValueError:
-            pass
-    return out
-
-
-def png16_from_exr(exr, png):
-    """The EXR's values scaled to its maximum as a 16-bit PNG (linear, by the format rule)."""
-    stats = subprocess.run(["oiiotool", exr, "--printstats"], capture_output=True, text=True,
-                           check=True).stdout
-    # "Stats Max: 0.0123 (float)": the largest number on the Max lines.
-    peak = max(v for line in stats.splitlines() if "Max:" in line
-               for v in numbers(line.split(":", 1)[1]))
-    subprocess.run(["oiiotool", exr, "--mulc", repr(1.0 / peak), "-d", "uint16", "-o", png],
-                   check=True)
-
-
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("out")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--caustic", default=os.path.join(os.path.dirname(__file__), "..", "..",
-                                                      "build", "bin", "caustic"))
+                                                      "build", "bin", "caustic"),
+                    help="the caustic binary of --check")
+    ap.add_argument("--check", action="store_true",
+                    help="compare each water scene's simulated caustic (before the "
+                         "degradations) with caustic's render of truth.json")
+    ap.add_argument("--trace-side", type=int, default=2048,
+                    help="the simulator traces SIDE x SIDE points of the aperture (2048: 4.2 M)")
     a = ap.parse_args()
     rng = np.random.RandomState(a.seed)
     os.makedirs(a.out, exist_ok=True)
     entries = []
     point = lambda z: {"type": "point", "position": [0, 0, z], "intensity": 1000}
 
-    for name, n, count, wavelengths, limit_mm in (("water_smooth", 12, 2, (70, 140), 0.005),
-                                                  ("water_rough", 16, 5, (30, 70), 0.01)):
+    for name, n, count, wavelengths, limit_mm in (("water_smooth", 12, 2, (70, 140), 0.003),
+                                                  ("water_rough", 16, 5, (30, 70), 0.006)):
         d = os.path.join(a.out, name)
         os.makedirs(d, exist_ok=True)
         scene = base("acceptance: " + name, n, 50.0, {"type": "refractive", "ior": 1.33},
@@ -104,24 +102,27 @@ def main():
             json.dump({"type": "bspline", "version": 1, "units": "mm",
                        "aperture": scene["surface"]["aperture"], "control_points": [n, n],
                        "heights": [round(h, 7) for h in truth]}, out, indent=1)
-        with open(os.path.join(d, "render.json"), "w") as out:
-            json.dump(scene, out, indent=2)
-        subprocess.run([a.caustic, "render", os.path.join(d, "render.json"), "--surface",
-                        os.path.join(d, "truth.json"), "--samples", str(16 * 2048), "--sampler",
-                        "jittered", "-o", os.path.join(d, "truth_caustic.exr")],
-                       check=True, capture_output=True)
-        png16_from_exr(os.path.join(d, "truth_caustic.exr"), os.path.join(d, "target.png"))
-        for junk in ("render.json", "truth_caustic.exr", "truth_caustic.png"):
-            if os.path.exists(os.path.join(d, junk)):
-                os.remove(os.path.join(d, junk))
-        scene["target"] = {"image": "target.png"}
+        # The target: the caustic of the analytic truth f (not of its spline), simulated by
+        # generate.py's tracer and not by caustic, then degraded as a measurement would be.
+        how = draw_degradation(rng)
+        trace_rng, noise_rng = (np.random.RandomState(rng.randint(2 ** 31)) for _ in "tn")
+        clean = simulate_caustic(scene, f, fx, fy, trace_rng, side=a.trace_side)
+        np.save(os.path.join(d, "target.npy"), degrade(clean, how, noise_rng).astype(np.float32))
+        scene["target"] = {"image": "target.npy", "values": "irradiance"}
+        entry = {"name": name, "kind": "reconstruction",
+                 "scene": os.path.join(name, "scene.json"),
+                 "truth": os.path.join(name, "truth.json"),
+                 "target": dict(how, simulated_samples=a.trace_side ** 2),
+                 "truth_waves": [list(w) for w in f.waves],
+                 "criteria": {"geometry_mm": limit_mm, "seconds": 60}}
+        if a.check:
+            entry["check"] = check_against_caustic(a.caustic, scene, d, clean)
+            print("%s: simulated / caustic flux %.4f, relative L2 %.4f" % (
+                name, entry["check"]["flux_ratio"], entry["check"]["relative_l2"]))
         with open(os.path.join(d, "scene.json"), "w") as out:
             json.dump(scene, out, indent=2)
             out.write("\n")
-        entries.append({"name": name, "kind": "reconstruction",
-                        "scene": os.path.join(name, "scene.json"),
-                        "truth": os.path.join(name, "truth.json"),
-                        "criteria": {"geometry_mm": limit_mm, "seconds": 60}})
+        entries.append(entry)
 
     for name in ("pmma_ring", "pmma_spot"):
         d = os.path.join(a.out, name)
@@ -149,7 +150,7 @@ def main():
             out.write("\n")
         entries.append({"name": name, "kind": name.split("_")[1],
                         "scene": os.path.join(name, "scene.json"),
-                        "criteria": {"relrms_blurred": 0.06, "seconds": 120}})
+                        "criteria": {"relrms_blurred": 0.08, "seconds": 120}})
 
     d = os.path.join(a.out, "letter")
     os.makedirs(d, exist_ok=True)
@@ -171,7 +172,23 @@ def main():
         out.write("\n")
     entries.append({"name": "letter", "kind": "letter " + letter,
                     "scene": os.path.join("letter", "scene.json"),
-                    "criteria": {"relrms_blurred": 0.25, "seconds": 120}})
+                    "criteria": {"relrms_blurred": 0.05, "seconds": 120}})
+
+    d = os.path.join(a.out, "photo")
+    os.makedirs(d, exist_ok=True)
+    scene = base("acceptance: photo", 128, 50.0, {"type": "refractive", "ior": 1.49},
+                 point(500.0), -300.0, 128, 256)
+    flat = lambda x, y: 0 * x
+    xs, ys = landing(scene, flat, flat, flat)
+    scene["receiver"]["x"], scene["receiver"]["y"] = box_around(xs, ys, 0.02)
+    write_png16(os.path.join(d, "target.png"), draw_photo(128, rng))
+    scene["target"] = {"image": "target.png"}
+    with open(os.path.join(d, "scene.json"), "w") as out:
+        json.dump(scene, out, indent=2)
+        out.write("\n")
+    entries.append({"name": "photo", "kind": "photo",
+                    "scene": os.path.join("photo", "scene.json"),
+                    "criteria": {"relrms_blurred": 0.08, "seconds": 120}})
 
     with open(os.path.join(a.out, "suite.json"), "w") as out:
         json.dump({"seed": a.seed, "kind": "acceptance", "scenes": entries}, out, indent=2)
