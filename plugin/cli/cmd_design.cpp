@@ -3,7 +3,11 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
 
 #include "caustic/base/error.h"
 #include "caustic/base/file_util.h"
@@ -18,6 +22,7 @@
 #include "caustic/target_io.h"
 #include "cli_common.h"
 #include "commands.h"
+#include "mpi_ranks.h"
 #include "number_checks.h"
 #include "progress.h"
 #include "stop_signals.h"
@@ -87,7 +92,8 @@ void applyOverrides(const DesignArgs& a, DesignConfig* c) {
     if (a.t0 > 0) t.t0 = a.t0;
 }
 
-void runDesignCommand(const DesignArgs& a) {
+// Returns the command's exit code: 0, or 3 when the folder is written without improvement.
+int runDesignCommand(const DesignArgs& a) {
     // From here, Ctrl-C or SIGTERM stops the run at its next iteration, with a checkpoint.
     StopSignals stop;
     // Fail on unusable outputs before computing anything.
@@ -273,11 +279,147 @@ void runDesignCommand(const DesignArgs& a) {
     if (!outcome.advice.empty()) {
         std::fflush(stdout);
         std::fprintf(stderr, "caustic: warning: %s\n", outcome.advice.c_str());
-        if (outcome.verdict == "no improvement") std::exit(3);  // the folder is written
+        if (outcome.verdict == "no improvement") return 3;  // the folder is written
     }
+    return 0;
+}
+
+struct BatchArgs {
+    std::vector<std::string> scenes;
+    std::string out;
+    DesignArgs design;  // the options every scene's design takes
+};
+
+// A scene's folder in the batch: the name of the folder that holds it when the file is
+// scene.json (design folders, the design suite), else the file's stem.
+std::string batchName(const std::string& scene) {
+    const fs::path p(scene);
+    if (p.filename() == "scene.json" && !p.parent_path().filename().empty())
+        return p.parent_path().filename().string();
+    return p.stem().string();
+}
+
+// caustic batch SCENE... -o OUT: each scene designed into OUT/NAME as `caustic design SCENE -o
+// OUT/NAME` would, the scenes shared among the processes of mpirun by whoever is free
+// (docs/scale-out.md); OUT/batch.json lists them. Exit code: the largest of the designs'.
+int runBatchCommand(const BatchArgs& b) {
+    const MpiSession mpi;
+    // Every scene and folder is checked before the first design: a bad one stops the batch
+    // with nothing written.
+    std::map<std::string, std::string> byName;
+    std::vector<std::string> folders;
+    for (const std::string& scene : b.scenes) {
+        (void)loadSceneAndSurface(scene, "");
+        const std::string name = batchName(scene);
+        if (byName.count(name))
+            throw InputError(scene, "",
+                             "expected scenes whose folders differ, got two named \"" + name +
+                                 "\" (" + byName[name] + " and this one)");
+        byName[name] = scene;
+        folders.push_back((fs::path(b.out) / name).string());
+    }
+    checkFolderWritable(b.out);
+#if CAUSTIC_HAVE_CAD
+    const ExportOutputs& eo = b.design.exportFlags.outputs;
+    for (const std::string* f : {&eo.step, &eo.iges, &eo.stl, &eo.obj, &eo.ply, &eo.report})
+        if (!f->empty() && fs::path(*f).is_absolute())
+            throw InputError("", *f,
+                             "expected a part file relative to each design's folder (every "
+                             "scene's part goes into its own), got an absolute path");
+#endif
+    mpi.barrier();
+    WorkQueue queue(mpi);
+    std::vector<double> mine;  // (scene, exit code) pairs this process designed
+    for (int i = queue.next(); i < static_cast<int>(b.scenes.size()); i = queue.next()) {
+        DesignArgs a = b.design;
+        a.scene = b.scenes[i];
+        a.out = folders[i];
+#if CAUSTIC_HAVE_CAD
+        ExportOutputs& o = a.exportFlags.outputs;
+        for (std::string* f : {&o.step, &o.iges, &o.stl, &o.obj, &o.ply, &o.report})
+            if (!f->empty()) *f = (fs::path(a.out) / *f).string();
+#endif
+        const fs::path done = fs::path(a.out) / "summary.json";
+        const fs::path interrupted = fs::path(a.out) / "checkpoint.bin";
+        int code = 0;
+        if (b.design.resume && fs::exists(done) && !fs::exists(interrupted)) {
+            std::printf("batch: %s is designed already (%s)\n", a.scene.c_str(), a.out.c_str());
+        } else {
+            code = runDesignCommand(a);
+        }
+        mine.push_back(i);
+        mine.push_back(code);
+    }
+    std::vector<double> all;
+    if (mpi.size() > 1)
+        mpi.studyRanks().gather(mine, &all);
+    else
+        all = mine;
+    std::vector<int> codes(b.scenes.size(), 0);
+    for (std::size_t k = 0; k + 1 < all.size(); k += 2)
+        codes[static_cast<std::size_t>(all[k])] = static_cast<int>(all[k + 1]);
+    int worst = 0;
+    for (int c : codes) worst = std::max(worst, c);
+    if (!mpi.main()) return worst;
+    nlohmann::json list = nlohmann::json::array();
+    for (std::size_t i = 0; i < b.scenes.size(); ++i) {
+        nlohmann::json e = {
+            {"scene", b.scenes[i]}, {"folder", folders[i]}, {"exit_code", codes[i]}};
+        std::error_code ec;
+        const fs::path summary = fs::path(folders[i]) / "summary.json";
+        if (fs::exists(summary, ec)) {
+            const nlohmann::json sj = nlohmann::json::parse(
+                readRegularFile(summary.string(), std::size_t(64) << 20, "summary"), nullptr,
+                false);
+            for (const char* k : {"best_mse", "initial_mse", "verdict", "method"})
+                if (sj.is_object() && sj.contains(k)) e[k] = sj[k];
+        }
+        list.push_back(e);
+    }
+    const nlohmann::json doc = {{"version", 1}, {"processes", mpi.size()}, {"scenes", list}};
+    writeFileAtomic((fs::path(b.out) / "batch.json").string(), doc.dump(2) + "\n");
+    std::printf("batch: %zu scenes over %d process%s; wrote %s/batch.json\n", b.scenes.size(),
+                mpi.size(), mpi.size() == 1 ? "" : "es", b.out.c_str());
+    return worst;
 }
 
 }  // namespace
+
+void addBatchCommand(CLI::App& app) {
+    auto b = std::make_shared<BatchArgs>();
+    CLI::App* cmd = app.add_subcommand(
+        "batch", "design several scenes, each into its own folder; under mpirun over processes");
+    cmd->add_option("scenes", b->scenes, "scene files with targets (docs/scene-format.md)")
+        ->required();
+    cmd->add_option("-o,--output", b->out,
+                    "folder of the designs: one folder per scene, named after the folder "
+                    "holding its scene.json or after the scene file")
+        ->required();
+    DesignArgs& a = b->design;
+    CLI::Option* resume = cmd->add_flag(
+        "--resume", a.resume,
+        "skip the scenes already designed, continue the interrupted ones, start the rest");
+    cmd->add_flag("--force", a.force, "overwrite designs already in the folders")->excludes(resume);
+    cmd->add_option("--method", a.method, "optimizer of every scene (default: each scene's)")
+        ->check(CLI::IsMember({"auto", "spsa", "annealing", "gauss-newton", "lbfgs", "hybrid"}));
+    cmd->add_option("--iterations", a.iterations, "iterations of every design")
+        ->check(wholeNumber(1, 100000000));
+    cmd->add_option("--max-seconds", a.maxSeconds, "wall-time limit of each design")
+        ->check(realNumber(0, 1e9, false, "seconds from 0 to 1000000000"));
+    cmd->add_option("--seed", a.seed, "random seed of the optimizers")
+        ->check(wholeNumber(0, 4294967295ll));
+    a.quiet = true;
+    cmd->add_flag_function(
+        "--progress", [&a](std::int64_t) { a.quiet = false; }, "progress bars of each design");
+    addRenderFlags(cmd, &a.flags);
+#if CAUSTIC_HAVE_CAD
+    // CAD files of every design (paths inside a scene's folder are taken per scene).
+    addExportFlags(cmd, &a.exportFlags);
+#endif
+    cmd->callback([b] {
+        if (const int code = runBatchCommand(*b)) std::exit(code);
+    });
+}
 
 void addDesignCommand(CLI::App& app) {
     auto a = std::make_shared<DesignArgs>();
@@ -340,7 +482,9 @@ void addDesignCommand(CLI::App& app) {
 #if CAUSTIC_HAVE_CAD
     addExportFlags(cmd, &a->exportFlags);
 #endif
-    cmd->callback([a] { runDesignCommand(*a); });
+    cmd->callback([a] {
+        if (const int code = runDesignCommand(*a)) std::exit(code);
+    });
 }
 
 }  // namespace caustic::cli

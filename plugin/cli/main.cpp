@@ -17,15 +17,17 @@ int main(int argc, char** argv) {
     caustic::cli::addRenderCommand(app);
     caustic::cli::addInfoCommand(app);
     caustic::cli::addDesignCommand(app);
+    caustic::cli::addBatchCommand(app);
     caustic::cli::addExportCommand(app);
     caustic::cli::addBenchCommand(app);
     caustic::cli::addToleranceCommand(app);
-    // Only the tolerance study shares its work among the processes of an MPI launcher; any
-    // other command would run whole in each of them, writing the same files.
-    if (caustic::cli::launchedByMpi() && (argc < 2 || std::string(argv[1]) != "tolerance")) {
+    // Only the tolerance study and the batch share their work among the processes of an MPI
+    // launcher; any other command would run whole in each of them, writing the same files.
+    if (caustic::cli::launchedByMpi() &&
+        (argc < 2 || (std::string(argv[1]) != "tolerance" && std::string(argv[1]) != "batch"))) {
         std::fprintf(stderr,
-                     "caustic: error: under mpirun only `caustic tolerance` shares its work among "
-                     "processes; run `caustic %s` without mpirun\n",
+                     "caustic: error: under mpirun only `caustic tolerance` and `caustic batch` "
+                     "share their work among processes; run `caustic %s` without mpirun\n",
                      argc < 2 ? "" : argv[1]);
         return 2;
     }

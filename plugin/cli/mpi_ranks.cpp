@@ -98,4 +98,50 @@ StudyRanks MpiSession::studyRanks() const {
     return r;
 }
 
+#if CAUSTIC_HAVE_MPI
+struct WorkQueue::Shared {
+    MPI_Win window;
+    int* counter = nullptr;  // on process 0; every process's window holds one int
+};
+#else
+struct WorkQueue::Shared {};
+#endif
+
+WorkQueue::WorkQueue(const MpiSession& session) {
+#if CAUSTIC_HAVE_MPI
+    if (session.size() > 1) {
+        shared_ = std::make_unique<Shared>();
+        MPI_Win_allocate(sizeof(int), sizeof(int), MPI_INFO_NULL, MPI_COMM_WORLD, &shared_->counter,
+                         &shared_->window);
+        *shared_->counter = 0;
+        MPI_Barrier(MPI_COMM_WORLD);  // every counter is 0 before anyone adds to process 0's
+        MPI_Win_lock_all(0, shared_->window);
+    }
+#else
+    (void)session;
+#endif
+}
+
+WorkQueue::~WorkQueue() {
+#if CAUSTIC_HAVE_MPI
+    if (shared_) {
+        MPI_Win_unlock_all(shared_->window);
+        MPI_Win_free(&shared_->window);
+    }
+#endif
+}
+
+int WorkQueue::next() {
+#if CAUSTIC_HAVE_MPI
+    if (shared_) {
+        const int one = 1;
+        int got = 0;
+        MPI_Fetch_and_op(&one, &got, MPI_INT, 0, 0, MPI_SUM, shared_->window);
+        MPI_Win_flush(0, shared_->window);
+        return got;
+    }
+#endif
+    return local_++;
+}
+
 }  // namespace caustic::cli

@@ -4,6 +4,8 @@
 // launcher, where every process would do the whole work and write the same files.
 #pragma once
 
+#include <memory>
+
 #include "caustic/tolerance_study.h"
 
 namespace caustic::cli {
@@ -30,6 +32,23 @@ class MpiSession {
   private:
     int rank_ = 0, size_ = 1, localRank_ = 0;
     bool initialised_ = false;
+};
+
+// Hands out 0, 1, 2, ... each to the one process that asks for it first (dynamic scheduling):
+// a counter held by process 0 that every process takes the next value of atomically (MPI's
+// one-sided fetch-and-add). Made and destroyed by every process of the session together.
+class WorkQueue {
+  public:
+    explicit WorkQueue(const MpiSession& session);
+    ~WorkQueue();
+    WorkQueue(const WorkQueue&) = delete;
+    WorkQueue& operator=(const WorkQueue&) = delete;
+    int next();
+
+  private:
+    struct Shared;
+    std::unique_ptr<Shared> shared_;  // null: one process, which counts alone
+    int local_ = 0;
 };
 
 // Whether this build runs under MPI (CAUSTIC_WITH_MPI).

@@ -101,3 +101,13 @@ if(CAUSTIC_HAVE_OPENIMAGEIO)
   gtest_discover_tests(caustic_design_resume_tests DISCOVERY_TIMEOUT 60
     PROPERTIES ENVIRONMENT "OMP_WAIT_POLICY=passive" TIMEOUT 900)
 endif()
+
+# `caustic batch`: 8 generated scenes, without mpirun and over 2 MPI processes, write the
+# folders of 8 single designs (times aside). The scenes' target is an EXR.
+if(CAUSTIC_HAVE_MPI AND CAUSTIC_HAVE_OPENIMAGEIO)
+  add_test(NAME Batch.FoldersAreThoseOfSingleDesigns
+    COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/batch_same_folders.py
+            $<TARGET_FILE:caustic> ${MPIEXEC_EXECUTABLE} ${PROJECT_SOURCE_DIR}/tests/corpus/base/design
+            ${CMAKE_CURRENT_BINARY_DIR}/batch_same_folders)
+  set_tests_properties(Batch.FoldersAreThoseOfSingleDesigns PROPERTIES TIMEOUT 600)
+endif()
