@@ -18,6 +18,7 @@ bool launchedByMpi() {
     return false;
 }
 
+#if CAUSTIC_HAVE_MPI
 namespace {
 
 int localRankFromEnvironment(int rank) {
@@ -27,6 +28,7 @@ int localRankFromEnvironment(int rank) {
 }
 
 }  // namespace
+#endif
 
 bool mpiBuilt() {
     return CAUSTIC_HAVE_MPI != 0;

@@ -31,7 +31,7 @@ class MpiSession {
 
   private:
     int rank_ = 0, size_ = 1, localRank_ = 0;
-    bool initialised_ = false;
+    [[maybe_unused]] bool initialised_ = false;  // by this session (MPI builds)
 };
 
 // Hands out 0, 1, 2, ... each to the one process that asks for it first (dynamic scheduling):
