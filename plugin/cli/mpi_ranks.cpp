@@ -49,8 +49,8 @@ MpiSession::MpiSession() {
 #else
     throw InputError("", "",
                      "launched by mpirun, but this caustic was built without MPI "
-                     "(CAUSTIC_WITH_MPI, Debian: libopenmpi-dev): every process would run the "
-                     "whole study and write the same files; run it without mpirun");
+                     "(CAUSTIC_WITH_MPI, Debian: libopenmpi-dev): every process would do all the "
+                     "work and write the same files; run it without mpirun");
 #endif
 }
 
