@@ -11,10 +11,12 @@
 //
 // Instruction sets: whatever the function that inlines these is compiled for. The renderers'
 // block functions carry CAUSTIC_SIMD_CLONES (below): where the build's baseline lacks AVX2 and
-// FMA (CAUSTIC_NATIVE=OFF: plain x86-64), GCC builds each such function twice, for x86-64-v3
-// (AVX2, FMA) and for the baseline, and picks one at load time by the CPU (an ifunc). The
-// operations below then become vfmadd*ps, vsqrtps, vblendvps on 8 lanes, and in the baseline
-// clone two SSE halves with libm's fma. A -march=native build compiles them once, for itself.
+// FMA (CAUSTIC_NATIVE=OFF: plain x86-64), GCC builds each such function three times, for
+// x86-64-v4 (AVX-512: 32 vector registers, which the dual-number trace of the derivative
+// passes needs not to spill), x86-64-v3 (AVX2, FMA) and the baseline, and picks one at load
+// time by the CPU (an ifunc). The operations below then become vfmadd*ps, vsqrtps, vblendvps
+// on 8 lanes, and in the baseline clone two SSE halves with libm's fma. A -march=native build
+// compiles them once, for itself.
 #pragma once
 
 #include <algorithm>
@@ -30,7 +32,8 @@
 
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && \
     !(defined(__AVX2__) && defined(__FMA__))
-#define CAUSTIC_SIMD_CLONES __attribute__((target_clones("arch=x86-64-v3", "default")))
+#define CAUSTIC_SIMD_CLONES \
+    __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
 #else
 #define CAUSTIC_SIMD_CLONES
 #endif
