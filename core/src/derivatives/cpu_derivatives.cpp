@@ -110,16 +110,6 @@ inline void traceDerivativeLoop(const TraceParams& p, const PhysicsParams& x, co
     }
 }
 
-// A window's patch form (makePatchForm, trace.h), compiled for the CPU's instruction set as
-// the block functions are: its double arithmetic is a fused multiply-add a term, which a plain
-// x86-64 build otherwise calls the library for, patch after patch.
-template <PatchShape Sh>
-CAUSTIC_SIMD_CLONES [[gnu::noinline, gnu::flatten]] void patchForm(const TraceParams& p,
-                                                                   const double* w, double zFrameMm,
-                                                                   PatchForm<Sh>& out) {
-    makePatchForm<Sh, float>(p, w, zFrameMm, out);
-}
-
 template <LightType L, MaterialType M, bool X, typename Span>
 CAUSTIC_SIMD_CLONES [[gnu::noinline, gnu::flatten]] void traceDerivativeBlock(
     const TraceParams& params, const PhysicsParams& physics, const Span& spanPoly, int pi, int pj,
@@ -304,7 +294,7 @@ void CpuRenderer::samplePoints(int patch, int s0, int m, float* us, float* vs, c
         vs[k] = sp.v;
     }
     // Whole lanes for the derivatives' trace (traceDerivativeLoop): the padding is unused.
-    for (int k = m; k < (m + kLanes - 1) / kLanes * kLanes; ++k) us[k] = vs[k] = 0.5f;
+    for (int k = m; k < roundUpToLanes(m); ++k) us[k] = vs[k] = 0.5f;
     *u = us;
     *v = vs;
 }
@@ -323,10 +313,10 @@ void CpuRenderer::tangentChunk(Chunk& c, const double* windows, const double* di
         const int pi = patch % spansX, pj = patch / spansX;
         const std::int64_t first = windowStart(p, pi, pj);
         PatchForm<Sh> span, tangent;
-        patchForm<Sh>(p, windows + first, p.zFrameMm, span);
+        patchFormCpu<Sh>(p, windows + first, p.zFrameMm, span);
         // (dz, dzu, dzv) along dir is linear in dir's 16 window heights: its own patch form,
         // frame 0.
-        patchForm<Sh>(p, dir + first, 0.0, tangent);
+        patchFormCpu<Sh>(p, dir + first, 0.0, tangent);
         const std::uint32_t key = physicsKey(sampler_.seed, patch);
         for (int s0 = 0; s0 < n; s0 += kBlock) {
             const int m = std::min(kBlock, n - s0);
@@ -351,7 +341,7 @@ void CpuRenderer::adjointPatch(int patch, const double* windows, const double* w
     alignas(64) float us[kBlock], vs[kBlock];
     DerivativeBlock block;
     PatchForm<Sh> span;
-    patchForm<Sh>(params_, windows + windowStart(params_, pi, pj), params_.zFrameMm, span);
+    patchFormCpu<Sh>(params_, windows + windowStart(params_, pi, pj), params_.zFrameMm, span);
     const std::uint32_t key = physicsKey(sampler_.seed, patch);
     // Per block in float (256 samples), across blocks in double.
     for (int k = 0; k < 16; ++k) out16[k] = 0.0;

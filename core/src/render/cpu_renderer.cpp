@@ -157,16 +157,6 @@ CAUSTIC_SIMD_CLONES [[gnu::noinline, gnu::flatten]] void traceBlockPhysics(
         for (int k = 0; k < m; ++k) fl[k] = absorbed(x, fl[k], path[k]);
 }
 
-// A window's patch form (makePatchForm, trace.h), compiled for the CPU's instruction set as
-// the block functions are: its double arithmetic is a fused multiply-add a term, which a plain
-// x86-64 build otherwise calls the library for, patch after patch.
-template <PatchShape Sh>
-CAUSTIC_SIMD_CLONES [[gnu::noinline, gnu::flatten]] void patchForm(const TraceParams& p,
-                                                                   const double* w, double zFrameMm,
-                                                                   PatchForm<Sh>& out) {
-    makePatchForm<Sh, float>(p, w, zFrameMm, out);
-}
-
 // Places and deposits a traced block's m hits into buf (a chunk's width x height pixels),
 // growing [lo, hi] to cover every pixel written: the footprints over lanes, then the deposit
 // one sample after another in sample order (pixels of one block collide), which is
@@ -215,7 +205,7 @@ void CpuRenderer::renderChunk(Chunk& c, const double* windows) const {
         const int pi = patch % spansX, pj = patch / spansX;
         // The patch form, once per patch (the CUDA kernel builds the same per block).
         PatchForm<Sh> span;
-        patchForm<Sh>(p, windows + windowStart(p, pi, pj), p.zFrameMm, span);
+        patchFormCpu<Sh>(p, windows + windowStart(p, pi, pj), p.zFrameMm, span);
         for (int s0 = 0; s0 < n; s0 += kBlock) {
             const int m = std::min(kBlock, n - s0);
             const float* u = us;
@@ -352,7 +342,8 @@ double CpuRenderer::incidentFluxW(const double* heights) const {
         for (int patch = 0; patch < patches; ++patch) {
             const int pi = patch % spansX, pj = patch / spansX;
             PatchForm<Sh> span;
-            patchForm<Sh>(params_, windows + windowStart(params_, pi, pj), params_.zFrameMm, span);
+            patchFormCpu<Sh>(params_, windows + windowStart(params_, pi, pj), params_.zFrameMm,
+                             span);
             double acc = 0;
             for (int k = 0; k < n; ++k) {
                 const SamplePoint sp = samplePoint(sampler_, patch, k);

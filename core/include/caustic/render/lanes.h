@@ -320,6 +320,18 @@ inline void bilinearFootprintLanes(const float* __restrict fx, const float* __re
     }
 }
 
+// A window's patch form (makePatchForm, trace.h), compiled for the CPU's instruction set as
+// the block functions are: its double arithmetic is a fused multiply-add a term, which a plain
+// x86-64 build otherwise calls the library for, patch after patch. `static`: each renderer's
+// file has its own, with its own run-time dispatch.
+template <PatchShape Sh>
+CAUSTIC_SIMD_CLONES [[gnu::noinline, gnu::flatten]] static void patchFormCpu(const TraceParams& p,
+                                                                             const double* w,
+                                                                             double zFrameMm,
+                                                                             PatchForm<Sh>& out) {
+    makePatchForm<Sh, float>(p, w, zFrameMm, out);
+}
+
 // The footprints of m hits (m a multiple of kLanes), kLanes at a time: footprint<S>'s arithmetic
 // (trace.h) on lanes, and for the bilinear splat splatFootprint's four weighted fluxes, the same
 // float operations and so the same bits. ix, iy: the footprint's first pixel; flux: its flux (0:
