@@ -42,7 +42,7 @@ import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from generate import (FONT, box_around, check_against_caustic, degrade,  # noqa: E402
+from generate import (FONT, add_simulator_options, box_around, check_against_caustic, degrade,  # noqa: E402
                       draw_degradation, draw_photo, landing, quasi_interpolant,
                       simulate_caustic, wave_surface, write_png16)
 
@@ -74,14 +74,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("out")
     ap.add_argument("--seed", type=int, default=1)
-    ap.add_argument("--caustic", default=os.path.join(os.path.dirname(__file__), "..", "..",
-                                                      "build", "bin", "caustic"),
-                    help="the caustic binary of --check")
-    ap.add_argument("--check", action="store_true",
-                    help="compare each water scene's simulated caustic (before the "
-                         "degradations) with caustic's render of truth.json")
-    ap.add_argument("--trace-side", type=int, default=2048,
-                    help="the simulator traces SIDE x SIDE points of the aperture (2048: 4.2 M)")
+    add_simulator_options(ap, "each water scene's")
     a = ap.parse_args()
     rng = np.random.RandomState(a.seed)
     os.makedirs(a.out, exist_ok=True)

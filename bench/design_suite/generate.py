@@ -444,20 +444,25 @@ def check_against_caustic(caustic, scene, folder, clean, samples=32768):
             "relative_l2": round(float(np.linalg.norm(clean - ref) / np.linalg.norm(ref)), 5)}
 
 
+def add_simulator_options(ap, which):
+    """The simulator's options (generate.py, acceptance.py): --caustic, --check, --trace-side."""
+    ap.add_argument("--caustic", default=os.path.join(os.path.dirname(__file__), "..", "..",
+                                                      "build", "bin", "caustic"),
+                    help="the caustic binary of --check")
+    ap.add_argument("--check", action="store_true",
+                    help="compare %s simulated caustic (before the degradations) with "
+                         "caustic's render of truth.json" % which)
+    ap.add_argument("--trace-side", type=int, default=2048,
+                    help="the simulator traces SIDE x SIDE points of the aperture (2048: 4.2 M)")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("out")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--count", type=int, default=24)
     ap.add_argument("--smoke", action="store_true")
-    ap.add_argument("--caustic", default=os.path.join(os.path.dirname(__file__), "..", "..",
-                                                      "build", "bin", "caustic"),
-                    help="the caustic binary of --check")
-    ap.add_argument("--check", action="store_true",
-                    help="compare each reconstruction's simulated caustic (before the "
-                         "degradations) with caustic's render of truth.json")
-    ap.add_argument("--trace-side", type=int, default=2048,
-                    help="the simulator traces SIDE x SIDE points of the aperture (2048: 4.2 M)")
+    add_simulator_options(ap, "each reconstruction's")
     a = ap.parse_args()
     rng = np.random.RandomState(a.seed)
     os.makedirs(a.out, exist_ok=True)
