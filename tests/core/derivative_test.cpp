@@ -12,6 +12,9 @@
 
 #include "caustic/derivatives/sample_derivative.h"
 #include "caustic/optimize/image_fit.h"
+#include "caustic/optimize/least_squares.h"
+#include "caustic/optimize/multires.h"
+#include "caustic/optimize/subspace.h"
 #include "caustic/render/cpu_renderer.h"
 #include "test_scenes.h"
 #include "test_vectors.h"
@@ -494,6 +497,51 @@ TEST(Derivative, DecimatedBlurKeepsTheFullBlursValuesAndItsTransposeIsExact) {
     // Below sigma 4 nothing is left out.
     EXPECT_EQ(GaussianFilter::comparisonStep(3.9), 1);
     EXPECT_EQ(GaussianFilter::comparisonStep(0), 1);
+}
+
+// Gauss-Newton's matrix times v in one call (the renderer's fused normal product, which a GPU
+// runs on the device): the bits of the tangent, the filter, its transpose and the adjoint
+// called in turn, for no blur, a blur that keeps every pixel and one that keeps every fourth;
+// through ImageFit and through FitProblem's coarse subspace and mean-height projection.
+TEST(Derivative, NormalProductIsTheTangentThenTheAdjoint) {
+    const Scene scene = refractor(LightType::Point);
+    const Surface s = test::wavy(scene, 0.5, 6);
+    CpuRenderer r(scene, s.grid(), RenderSettings::fromScene(scene.render));
+    const Image caustic = r.render(s);
+    const std::vector<double> h = s.heightsMm();
+    const int p = static_cast<int>(h.size());
+    for (double sigma : {0.0, 1.5, 8.5}) {
+        SCOPED_TRACE(sigma);
+        ImageFit fit(r, caustic, sigma);
+        const std::vector<double> v = randomVector(p, 31);
+        std::vector<double> jv(fit.residualCount()), split(p), fused(p);
+        fit.residualJacobianVector(h.data(), v.data(), jv.data());
+        fit.residualJacobianTransposeVector(h.data(), jv.data(), split.data());
+        const std::int64_t passes = fit.derivativePasses();
+        fit.residualNormalProduct(h.data(), v.data(), fused.data());
+        EXPECT_EQ(fused, split);
+        EXPECT_EQ(fit.derivativePasses(), passes + 2);
+        // <v, J^T F^T F J v> = |F J v|^2: what makes CG's curvature positive (to the float
+        // per-sample arithmetic of the two passes, as TransposeIsTheAdjointOfTheTangent).
+        EXPECT_NEAR(dotProduct(v, fused), dotProduct(jv, jv), 1e-6 * dotProduct(jv, jv));
+        EXPECT_GT(dotProduct(jv, jv), 0);
+        // The renderer's own fused product (the sequence a device renderer reproduces).
+        GaussianFilter filter(scene.receiver.width, scene.receiver.height, sigma,
+                              GaussianFilter::comparisonStep(sigma));
+        std::vector<double> own(p);
+        r.jacobianNormalProduct(h.data(), v.data(), filter, own.data());
+        EXPECT_EQ(own, split);
+
+        const int nx = s.nx(), ny = s.ny();
+        FitProblem problem(fit, h, std::make_shared<CoarseSubspace>(nx, ny, 4, 4),
+                           meanHeightWeights(s.grid()));
+        const std::vector<double> u(problem.dimension(), 0.01), vu = randomVector(u.size(), 32);
+        std::vector<double> jvu(problem.residualCount()), a(u.size()), b(u.size());
+        problem.jacobianVector(u.data(), vu.data(), jvu.data());
+        problem.jacobianTransposeVector(u.data(), jvu.data(), a.data());
+        problem.normalProduct(u.data(), vu.data(), b.data());
+        EXPECT_EQ(a, b);
+    }
 }
 
 TEST(Derivative, GaussianFilterIsSymmetric) {

@@ -109,6 +109,51 @@ TEST_P(CudaDerivative, SameBitsOnEveryRun) {
     EXPECT_EQ(c, d);
 }
 
+// The fit's products with the comparison filter on the device (the normal product
+// J^T F^T F J v, the residual F I - t, J^T F^T w) against the device's own render, J v and J^T w
+// with the host's filter: the same bits, for no blur, a blur that keeps every pixel and a wide
+// one that keeps every fourth (the coarse stages').
+TEST_P(CudaDerivative, FilteredProductsAreTheHostSequencesBitForBit) {
+    SKIP_WITHOUT_GPU();
+    const Scene& scene = GetParam().scene;
+    const Surface s = test::wavy(scene, 0.5, 6);
+    CudaRenderer gpu(scene, s.grid(), RenderSettings::fromScene(scene.render));
+    ASSERT_TRUE(gpu.filtersOnDevice());
+    const std::size_t p = s.controlCount(), px = scene.receiver.pixelCount();
+    const std::vector<double> v = randomVector(p, 8);
+    for (double sigma : {0.0, 1.5, 8.5}) {
+        const GaussianFilter f(scene.receiver.width, scene.receiver.height, sigma,
+                               GaussianFilter::comparisonStep(sigma));
+        std::vector<double> jv(px), fjv(f.outputCount()), back(px), split(p), fused(p), again(p);
+        gpu.jacobianVector(s.heightsMm().data(), v.data(), jv.data());
+        f.apply(jv.data(), fjv.data());
+        f.applyTranspose(fjv.data(), back.data());
+        gpu.jacobianTransposeVector(s.heightsMm().data(), back.data(), split.data());
+        gpu.jacobianNormalProduct(s.heightsMm().data(), v.data(), f, fused.data());
+        gpu.jacobianNormalProduct(s.heightsMm().data(), v.data(), f, again.data());
+        EXPECT_EQ(fused, split) << GetParam().name << " sigma " << sigma;
+        EXPECT_EQ(fused, again) << GetParam().name << " sigma " << sigma;
+        EXPECT_GT(test::dotProduct(v, fused), 0) << GetParam().name << " sigma " << sigma;
+
+        // The residual F I - t and J^T F^T w likewise: the device's render and J^T w with the
+        // host's filter.
+        std::vector<double> image(px), t(f.outputCount()), rHost(f.outputCount()),
+            rDevice(f.outputCount());
+        const std::vector<double> target = randomVector(px, 9);
+        f.apply(target.data(), t.data());
+        gpu.render(s.heightsMm().data(), 1, image.data());
+        f.apply(image.data(), rHost.data());
+        for (std::size_t k = 0; k < rHost.size(); ++k) rHost[k] -= t[k];
+        gpu.filteredResidual(s.heightsMm().data(), f, t.data(), rDevice.data());
+        EXPECT_EQ(rDevice, rHost) << GetParam().name << " sigma " << sigma;
+        std::vector<double> jtHost(p), jtDevice(p);
+        f.applyTranspose(rHost.data(), back.data());
+        gpu.jacobianTransposeVector(s.heightsMm().data(), back.data(), jtHost.data());
+        gpu.filteredJacobianTransposeVector(s.heightsMm().data(), rHost.data(), f, jtDevice.data());
+        EXPECT_EQ(jtDevice, jtHost) << GetParam().name << " sigma " << sigma;
+    }
+}
+
 INSTANTIATE_TEST_SUITE_P(Features, CudaDerivative, ::testing::ValuesIn(cases()),
                          [](const auto& param) { return param.param.name; });
 

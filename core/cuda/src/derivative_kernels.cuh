@@ -29,7 +29,7 @@ struct DerivativeLaunch {
     double* partial;             // J^T w: patches * tilesPerPatch * 16
     unsigned int* maxBits;       // J v pass 1: the largest |contribution| (float bits)
     unsigned long long* counts;  // J v pass 2: pixels, counts of `unit` (two's complement)
-    double invUnit;              // J v pass 2: 1 / unit
+    double samples;              // J v pass 2: samples of the evaluation (patches x per patch)
     int spansX;
     int samplesPerPatch;
     int tilesPerPatch;
@@ -69,12 +69,29 @@ __device__ inline void loadPowerForms(const DerivativeLaunch& a, int pi, int pj,
     __syncthreads();
 }
 
-// J v. Pass 1 (Accumulate false): the largest |contribution| into *maxBits. Pass 2: the counts.
+// J v's fixed-point unit from pass 1's largest contribution: every pixel sums at most one
+// contribution per sample, each at most `largest`, so the counts stay below 2^62. 0 when
+// nothing moves, and NaN for a non-finite derivative (which the sum would carry anyway).
+__device__ inline double tangentUnit(unsigned int maxBits, double samples) {
+    const float largest = __uint_as_float(maxBits);
+    if (!isfinite(largest)) return NAN;
+    if (!(largest > 0.0f)) return 0.0;
+    return static_cast<double>(largest) * samples * 0x1p-62;
+}
+
+// J v. Pass 1 (Accumulate false): the largest |contribution| into *maxBits. Pass 2: the counts
+// of the unit that pass 1's result fixes (read on the device: no round trip to the host).
 template <PatchShape Sh, LightType L, MaterialType M, bool Accumulate>
 __global__ void __launch_bounds__(kDerivBlock) tangentSamples(const DerivativeLaunch a) {
     __shared__ float sPoly[kSpanPolyCoefficients];
     __shared__ float sTangent[kSpanPolyCoefficients];
     __shared__ float sMax[kDerivBlock / 32];
+    double invUnit = 0;
+    if constexpr (Accumulate) {
+        const double unit = tangentUnit(*a.maxBits, a.samples);
+        if (!(unit > 0)) return;  // the same for every thread: tangentImage fills the image
+        invUnit = 1.0 / unit;
+    }
     const int pj = blockIdx.y;
     const int pi = static_cast<int>(blockIdx.x) / a.tilesPerPatch;
     const int tile = static_cast<int>(blockIdx.x) - pi * a.tilesPerPatch;
@@ -92,7 +109,7 @@ __global__ void __launch_bounds__(kDerivBlock) tangentSamples(const DerivativeLa
         const Footprint f = footprint<SplatKind::Bilinear>(hitValue(h), width, height);
         splatFootprintTangent(f, hitTangent(h, dloc), width, height, [&](int idx, float c) {
             if constexpr (Accumulate) {
-                const long long q = __double2ll_rn(static_cast<double>(c) * a.invUnit);
+                const long long q = __double2ll_rn(static_cast<double>(c) * invUnit);
                 atomicAdd(a.counts + idx, static_cast<unsigned long long>(q));
             } else {
                 largest = fmaxf(largest, fabsf(c));
@@ -115,12 +132,18 @@ __global__ void __launch_bounds__(kDerivBlock) tangentSamples(const DerivativeLa
     }
 }
 
-// jv[k] = counts[k] * unit * invArea, and the counts cleared for the next call.
-__global__ void tangentImage(unsigned long long* counts, long long pixels, double unitPerArea,
+// jv[k] = counts[k] * unit / pixelArea (0 everywhere when nothing moves, NaN for a non-finite
+// derivative), and the counts cleared for the next call.
+__global__ void tangentImage(unsigned long long* counts, long long pixels,
+                             const unsigned int* maxBits, double samples, double pixelAreaMm2,
                              double* jv) {
+    const double unit = tangentUnit(*maxBits, samples);
+    const bool counted = unit > 0;
+    const double unitPerArea = unit / pixelAreaMm2;
     for (long long k = blockIdx.x * static_cast<long long>(blockDim.x) + threadIdx.x; k < pixels;
          k += static_cast<long long>(gridDim.x) * blockDim.x) {
-        jv[k] = static_cast<double>(static_cast<long long>(counts[k])) * unitPerArea;
+        jv[k] =
+            counted ? static_cast<double>(static_cast<long long>(counts[k])) * unitPerArea : unit;
         counts[k] = 0ull;
     }
 }

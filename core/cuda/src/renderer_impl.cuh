@@ -108,6 +108,24 @@ struct CudaRenderer::Impl {
     double* dDerivPartial = nullptr;             // patches * tiles * 16
     unsigned long long* dDerivCounts = nullptr;  // pixels, kept zero between calls
     unsigned int* dDerivMax = nullptr;
+    // Pinned staging of the passes' small transfers (2 x controls: heights or v, and results),
+    // and the heights last sent to dDerivHeights (a Gauss-Newton step's products share them).
+    double* hDeriv = nullptr;
+    std::vector<double> derivHeightsShadow;
+    // The normal product's comparison filter (filter_kernels.cuh), uploaded when it changes.
+    struct Filter {
+        bool valid = false;
+        std::vector<double> weights;
+        std::vector<int> columns, rows;
+        double* dWeights = nullptr;
+        int* dColumns = nullptr;
+        int* dRows = nullptr;
+        double* dTmp = nullptr;  // height x output width
+        std::size_t tmpCount = 0;
+        double* dOut = nullptr;     // the filtered image: output width x output height
+        double* dTarget = nullptr;  // the fit's filtered target (filteredResidual)
+        std::vector<double> targetShadow;
+    } filter;
 
     ~Impl() {
         if (stream) cudaStreamSynchronize(stream);
@@ -127,6 +145,13 @@ struct CudaRenderer::Impl {
         cuda::deviceFree(dDerivPartial);
         cuda::deviceFree(dDerivCounts);
         cuda::deviceFree(dDerivMax);
+        if (hDeriv) cudaFreeHost(hDeriv);
+        cuda::deviceFree(filter.dWeights);
+        cuda::deviceFree(filter.dColumns);
+        cuda::deviceFree(filter.dRows);
+        cuda::deviceFree(filter.dTmp);
+        cuda::deviceFree(filter.dOut);
+        cuda::deviceFree(filter.dTarget);
         if (hHeights) cudaFreeHost(hHeights);
         if (hMse) cudaFreeHost(hMse);
         if (hStatus) cudaFreeHost(hStatus);

@@ -1,6 +1,7 @@
 #include "caustic/optimize/evaluation_tape.h"
 
 #include <algorithm>
+#include <cstring>
 
 #include "caustic/base/error.h"
 #include "caustic/optimize/checkpoint.h"
@@ -14,6 +15,21 @@ double keyAsDouble(std::uint64_t key) {
     return static_cast<double>(key >> 11);
 }
 
+// FNV-1a over the inputs' 64-bit words, each mixed first (a multiply and a shift, so that a
+// change in any bit of a word reaches the key's 53 high bits): 8 times fewer steps than over
+// their bytes, for inputs that are megabytes at large grids.
+std::uint64_t hashWords(const double* x, std::size_t n, std::uint64_t h) {
+    for (std::size_t i = 0; i < n; ++i) {
+        std::uint64_t w;
+        std::memcpy(&w, x + i, sizeof w);
+        w *= 0xff51afd7ed558ccdull;
+        w ^= w >> 33;
+        h ^= w;
+        h *= 0x100000001b3ull;
+    }
+    return h;
+}
+
 }  // namespace
 
 std::uint64_t tapeKey(TapeCall call, const double* x, std::size_t n, const double* y,
@@ -22,8 +38,8 @@ std::uint64_t tapeKey(TapeCall call, const double* x, std::size_t n, const doubl
     std::uint64_t h = fnv1a64(&tag, sizeof tag);
     const std::uint64_t sizes[2] = {n, ny};
     h = fnv1a64(sizes, sizeof sizes, h);
-    if (n) h = fnv1a64(x, n * sizeof(double), h);
-    if (ny) h = fnv1a64(y, ny * sizeof(double), h);
+    if (n) h = hashWords(x, n, h);
+    if (ny) h = hashWords(y, ny, h);
     return h;
 }
 

@@ -69,7 +69,7 @@ OptimizerResult GaussNewtonOptimizer::run(LeastSquaresProblem& problem,
     GaussNewtonStats stats;
     std::int64_t evaluations = 0;  // renders and derivative passes, each counted as one
 
-    std::vector<double> u = u0, r(m), rNew(m), g(p), jv(m), hv(p), trial(p);
+    std::vector<double> u = u0, r(m), rNew(m), g(p), hv(p), trial(p);
     double f = problem.residual(u.data(), r.data());
     ++evaluations;
     auto gradientAt = [&](const std::vector<double>& at, const std::vector<double>& res) {
@@ -77,8 +77,7 @@ OptimizerResult GaussNewtonOptimizer::run(LeastSquaresProblem& problem,
         ++evaluations;
     };
     auto hessianTimes = [&](const std::vector<double>& v, std::vector<double>& out) {
-        problem.jacobianVector(u.data(), v.data(), jv.data());
-        problem.jacobianTransposeVector(u.data(), jv.data(), out.data());
+        problem.normalProduct(u.data(), v.data(), out.data());  // J^T (J v)
         evaluations += 2;
     };
     gradientAt(u, r);

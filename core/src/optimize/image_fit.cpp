@@ -20,11 +20,12 @@ ImageFit::ImageFit(Renderer& renderer, const Image& target, double blurSigmaPx)
     blur_.apply(target_.data(), blurredTarget_.data());
     image_.resize(pixels_);
     scratch_.resize(pixels_);
+    filtered_.resize(residuals_);
 }
 
 double ImageFit::value(const double* heights, double* residual) {
     ++renders_;
-    const std::uint64_t key = tapeKey(TapeCall::FitValue, heights, std::size_t(dimension()));
+    const std::uint64_t key = keyFor(tape_, TapeCall::FitValue, heights, std::size_t(dimension()));
     double f = 0;
     if (tape_ && tape_->replay(key, &f, 1)) {
         if (residual) std::fill_n(residual, residuals_, NAN);
@@ -36,26 +37,28 @@ double ImageFit::value(const double* heights, double* residual) {
 }
 
 double ImageFit::render(const double* heights, double* residual) {
-    {
-        ScopeSeconds t(seconds_.render);
-        renderer_.render(heights, 1, image_.data());
-    }
     double* r = residual ? residual : scratch_.data();
-    {
+    if (renderer_.filtersOnDevice()) {
+        // Rendered, blurred and differenced on the device (the blur inside the render's time).
+        ScopeSeconds t(seconds_.render);
+        renderer_.filteredResidual(heights, blur_, blurredTarget_.data(), r);
+    } else {
+        {
+            ScopeSeconds t(seconds_.render);
+            renderer_.render(heights, 1, image_.data());
+        }
         ScopeSeconds t(seconds_.blur);
         blur_.apply(image_.data(), r);
+        for (std::int64_t k = 0; k < residuals_; ++k) r[k] -= blurredTarget_[k];
     }
     double acc = 0;
-    for (std::int64_t k = 0; k < residuals_; ++k) {
-        r[k] -= blurredTarget_[k];
-        acc += r[k] * r[k];
-    }
+    for (std::int64_t k = 0; k < residuals_; ++k) acc += r[k] * r[k];
     return acc / static_cast<double>(residuals_);
 }
 
 void ImageFit::values(const double* heights, int batch, double* f) {
     renders_ += batch;
-    taped(tape_, tapeKey(TapeCall::FitValues, heights, std::size_t(batch) * dimension()), f,
+    taped(tape_, keyFor(tape_, TapeCall::FitValues, heights, std::size_t(batch) * dimension()), f,
           std::size_t(batch), [&] { renderValues(heights, batch, f); });
 }
 
@@ -87,7 +90,7 @@ double ImageFit::valueAndGradient(const double* heights, double* gradient, doubl
     ++renders_;
     ++derivativePasses_;
     const std::size_t n = std::size_t(dimension());
-    const std::uint64_t key = tapeKey(TapeCall::FitGradient, heights, n);
+    const std::uint64_t key = keyFor(tape_, TapeCall::FitGradient, heights, n);
     std::vector<double> out(n + 1);
     if (tape_ && tape_->replay(key, out.data(), n + 1)) {
         std::copy(out.begin() + 1, out.end(), gradient);
@@ -119,7 +122,7 @@ double ImageFit::valueAndGradient(const double* heights, double* gradient, doubl
 void ImageFit::residualJacobianVector(const double* heights, const double* v, double* out) {
     ++derivativePasses_;
     const std::size_t n = std::size_t(dimension());
-    const std::uint64_t key = tapeKey(TapeCall::FitJacobian, heights, n, v, n);
+    const std::uint64_t key = keyFor(tape_, TapeCall::FitJacobian, heights, n, v, n);
     if (tape_ && tape_->replay(key, nullptr, 0)) {
         std::fill_n(out, residuals_, NAN);
         return;
@@ -139,10 +142,42 @@ void ImageFit::residualJacobianTransposeVector(const double* heights, const doub
     ++derivativePasses_;
     // w is not in the key: replayed, it is a NaN residual (the header's contract).
     const std::size_t n = std::size_t(dimension());
-    taped(tape_, tapeKey(TapeCall::FitJacobianT, heights, n), out, n, [&] {
+    taped(tape_, keyFor(tape_, TapeCall::FitJacobianT, heights, n), out, n, [&] {
+        if (renderer_.filtersOnDevice()) {
+            ScopeSeconds t(seconds_.derivatives);
+            renderer_.filteredJacobianTransposeVector(heights, w, blur_, out);
+            return;
+        }
         {
             ScopeSeconds t(seconds_.blur);
             blur_.applyTranspose(w, scratch_.data());
+        }
+        ScopeSeconds t(seconds_.derivatives);
+        renderer_.jacobianTransposeVector(heights, scratch_.data(), out);
+    });
+}
+
+void ImageFit::residualNormalProduct(const double* heights, const double* v, double* out) {
+    derivativePasses_ += 2;
+    const std::size_t n = std::size_t(dimension());
+    taped(tape_, keyFor(tape_, TapeCall::FitNormal, heights, n, v, n), out, n, [&] {
+        if (renderer_.filtersOnDevice()) {
+            // The blur runs on the device too, inside the passes' time.
+            ScopeSeconds t(seconds_.derivatives);
+            renderer_.jacobianNormalProduct(heights, v, blur_, out);
+            return;
+        }
+        // Renderer::jacobianNormalProduct's sequence, each part timed.
+        double* jv = image_.data();
+        std::vector<double>& r = filtered_;
+        {
+            ScopeSeconds t(seconds_.derivatives);
+            renderer_.jacobianVector(heights, v, jv);
+        }
+        {
+            ScopeSeconds t(seconds_.blur);
+            blur_.apply(jv, r.data());
+            blur_.applyTranspose(r.data(), scratch_.data());
         }
         ScopeSeconds t(seconds_.derivatives);
         renderer_.jacobianTransposeVector(heights, scratch_.data(), out);

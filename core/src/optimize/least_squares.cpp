@@ -1,6 +1,7 @@
 #include "caustic/optimize/least_squares.h"
 
 #include <algorithm>
+#include <cstring>
 
 #include "caustic/base/error.h"
 #include "caustic/base/scope_seconds.h"
@@ -14,6 +15,12 @@ double LeastSquaresProblem::valueAndGradient(const double* u, double* gradient) 
     const double s = 2.0 / static_cast<double>(residualCount());
     for (int i = 0; i < dimension(); ++i) gradient[i] *= s;
     return f;
+}
+
+void LeastSquaresProblem::normalProduct(const double* u, const double* v, double* out) {
+    std::vector<double> jv(residualCount());
+    jacobianVector(u, v, jv.data());
+    jacobianTransposeVector(u, jv.data(), out);
 }
 
 FitProblem::FitProblem(ImageFit& fit, std::vector<double> h0,
@@ -58,6 +65,15 @@ std::vector<double> FitProblem::heights(const double* u) const {
     return h;
 }
 
+const std::vector<double>& FitProblem::heightsAt(const double* u) {
+    const std::size_t d = static_cast<std::size_t>(dimension());
+    if (lastU_.size() != d || std::memcmp(lastU_.data(), u, d * sizeof(double)) != 0) {
+        lastHeights_ = heights(u);
+        lastU_.assign(u, u + d);
+    }
+    return lastHeights_;
+}
+
 double FitProblem::residual(const double* u, double* r) {
     const std::vector<double> h = heights(u);
     return fit_.value(h.data(), r);
@@ -74,7 +90,7 @@ void FitProblem::values(const double* u, int batch, double* f) {
 }
 
 void FitProblem::jacobianVector(const double* u, const double* v, double* out) {
-    const std::vector<double> h = heights(u);
+    const std::vector<double>& h = heightsAt(u);
     scratch_.resize(h0_.size());
     {
         ScopeSeconds t(subspaceSeconds_);
@@ -88,7 +104,7 @@ void FitProblem::jacobianVector(const double* u, const double* v, double* out) {
 }
 
 void FitProblem::jacobianTransposeVector(const double* u, const double* w, double* out) {
-    const std::vector<double> h = heights(u);
+    const std::vector<double>& h = heightsAt(u);
     scratch_.resize(h0_.size());
     fit_.residualJacobianTransposeVector(h.data(), w, scratch_.data());
     ScopeSeconds t(subspaceSeconds_);
@@ -97,6 +113,29 @@ void FitProblem::jacobianTransposeVector(const double* u, const double* w, doubl
         subspace_->applyTranspose(scratch_.data(), out);
     else
         std::copy(scratch_.begin(), scratch_.end(), out);
+}
+
+void FitProblem::normalProduct(const double* u, const double* v, double* out) {
+    // jacobianVector's map of v onto heights, then jacobianTransposeVector's map back: the same
+    // bits as the two calls.
+    const std::vector<double>& h = heightsAt(u);
+    scratch_.resize(h0_.size());
+    std::vector<double> product(h0_.size());
+    {
+        ScopeSeconds t(subspaceSeconds_);
+        if (subspace_)
+            subspace_->apply(v, scratch_.data());
+        else
+            std::copy(v, v + h0_.size(), scratch_.begin());
+        keepMean(scratch_.data());
+    }
+    fit_.residualNormalProduct(h.data(), scratch_.data(), product.data());
+    ScopeSeconds t(subspaceSeconds_);
+    keepMeanTranspose(product.data());
+    if (subspace_)
+        subspace_->applyTranspose(product.data(), out);
+    else
+        std::copy(product.begin(), product.end(), out);
 }
 
 }  // namespace caustic

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <vector>
 
+#include "caustic/base/error.h"
+
 namespace caustic {
 
 void centralDifferenceProbes(const double* theta, int p, int i0, int n, double hMm,
@@ -15,6 +17,36 @@ void centralDifferenceProbes(const double* theta, int p, int i0, int n, double h
         heights[std::size_t(2 * k) * p + i0 + k] += hMm;
         heights[std::size_t(2 * k + 1) * p + i0 + k] -= hMm;
     }
+}
+
+void Renderer::filteredResidual(const double* heights, const GaussianFilter& filter,
+                                const double* filteredTarget, double* r) {
+    const std::int64_t pixels = scene().receiver.pixelCount();
+    CAUSTIC_CHECK_EQ(std::int64_t(filter.width()) * filter.height(), pixels);
+    std::vector<double> image(pixels);
+    render(heights, 1, image.data());
+    filter.apply(image.data(), r);
+    for (std::int64_t k = 0; k < filter.outputCount(); ++k) r[k] -= filteredTarget[k];
+}
+
+void Renderer::filteredJacobianTransposeVector(const double* heights, const double* w,
+                                               const GaussianFilter& filter, double* out) {
+    const std::int64_t pixels = scene().receiver.pixelCount();
+    CAUSTIC_CHECK_EQ(std::int64_t(filter.width()) * filter.height(), pixels);
+    std::vector<double> back(pixels);
+    filter.applyTranspose(w, back.data());
+    jacobianTransposeVector(heights, back.data(), out);
+}
+
+void Renderer::jacobianNormalProduct(const double* heights, const double* v,
+                                     const GaussianFilter& filter, double* out) {
+    const std::int64_t pixels = scene().receiver.pixelCount();
+    CAUSTIC_CHECK_EQ(std::int64_t(filter.width()) * filter.height(), pixels);
+    std::vector<double> jv(pixels), fjv(filter.outputCount());
+    jacobianVector(heights, v, jv.data());
+    filter.apply(jv.data(), fjv.data());
+    filter.applyTranspose(fjv.data(), jv.data());
+    jacobianTransposeVector(heights, jv.data(), out);
 }
 
 void Renderer::jacobianGram(const double* theta, double hMm, double* jtj) {

@@ -79,6 +79,15 @@ class CudaRenderer final : public Renderer {
     // J v and J^T w (renderer.h) by derivative_kernels.cuh: the same bits on every run.
     void jacobianVector(const double* heights, const double* v, double* jv) override;
     void jacobianTransposeVector(const double* heights, const double* w, double* jtw) override;
+    // The fit's products with the comparison filter on the device (filter_kernels.cuh): the bits
+    // of the sequences that Renderer's versions call; only heights, v or w and the results move.
+    void jacobianNormalProduct(const double* heights, const double* v, const GaussianFilter& filter,
+                               double* out) override;
+    void filteredResidual(const double* heights, const GaussianFilter& filter,
+                          const double* filteredTarget, double* r) override;
+    void filteredJacobianTransposeVector(const double* heights, const double* w,
+                                         const GaussianFilter& filter, double* out) override;
+    bool filtersOnDevice() const override { return true; }
     std::string name() const override { return "cuda"; }
     const Scene& scene() const override;
     const SurfaceGrid& grid() const override;

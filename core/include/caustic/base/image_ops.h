@@ -45,6 +45,13 @@ class GaussianFilter {
     int outputWidth() const { return static_cast<int>(xs_.size()); }
     int outputHeight() const { return static_cast<int>(ys_.size()); }
     std::int64_t outputCount() const { return std::int64_t(xs_.size()) * std::int64_t(ys_.size()); }
+    int width() const { return width_; }
+    int height() const { return height_; }
+    // The 2r+1 weights (summing to 1; {1} for sigma 0) and the columns and rows D keeps: what
+    // another implementation of apply and applyTranspose needs to give the same bits.
+    const std::vector<double>& weights() const { return kernel_; }
+    const std::vector<int>& columns() const { return xs_; }
+    const std::vector<int>& rows() const { return ys_; }
 
     // out = D B in: width*height values in, outputCount() out (row-major, x fastest). In and
     // out may be the same buffer when step is 1.

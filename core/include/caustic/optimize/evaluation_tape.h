@@ -8,7 +8,8 @@
 // of the tape is the recorded run's bit for bit, whatever that state is (Gauss-Newton's trust
 // region and CG path, NLopt's L-BFGS memory, SPSA's gain schedule and blocking).
 //
-// Each entry is a key (53 bits of an FNV-1a hash of the call's inputs, as an exact double)
+// Each entry is a key (53 bits of an FNV-1a hash of the call's inputs, over their 64-bit
+// words, as an exact double)
 // followed by the call's outputs. A replayed call whose inputs hash differently raises
 // InputError(source, "/payload", ...): the run that wrote the tape took another path (another
 // build, another machine's arithmetic), and its outputs would not be this run's.
@@ -30,11 +31,21 @@ enum class TapeCall : std::uint32_t {
     FitJacobian,   // ImageFit::residualJacobianVector: nothing recorded but the key
     FitJacobianT,  // ImageFit::residualJacobianTransposeVector
     Seconds,       // EvaluationTape::seconds
+    FitNormal,     // ImageFit::residualNormalProduct
 };
 
 // The key of a call of kind `call` on x[0..n) (and y[0..ny), if given).
 std::uint64_t tapeKey(TapeCall call, const double* x, std::size_t n, const double* y = nullptr,
                       std::size_t ny = 0);
+
+class EvaluationTape;
+
+// tapeKey where there is a tape, else 0 without hashing (the inputs of a Gauss-Newton step's
+// products are megabytes at large grids).
+inline std::uint64_t keyFor(const EvaluationTape* tape, TapeCall call, const double* x,
+                            std::size_t n, const double* y = nullptr, std::size_t ny = 0) {
+    return tape ? tapeKey(call, x, n, y, ny) : 0;
+}
 
 class EvaluationTape {
   public:

@@ -11,13 +11,14 @@
 // Objective (objective.h). The derivatives need a differentiable renderer (bilinear splat,
 // Renderer::differentiable):
 //   gradient            2/N J^T B D^T r        one render and one adjoint pass
-//   residual Jacobian   D B J v, J^T B D^T w   one tangent or adjoint pass each (Gauss-Newton)
+//   residual Jacobian   D B J v, J^T B D^T w   one tangent or adjoint pass each
+//   normal product      J^T B D^T D B J v      both, fused (Gauss-Newton's CG)
 // Renders and derivative passes are counted, each candidate of a batch as one render.
 //
 // With a tape (evaluation_tape.h) every call is recorded, or replayed without rendering: its
-// f, gradient and J^T B w as recorded. The pixel-sized outputs (the residual, B J v) are not
-// recorded: the gradient methods use them only as the w of a following J^T B w, whose output
-// is; replayed, they are NaN.
+// f, gradient, J^T B w and normal product as recorded. The pixel-sized outputs (the residual, B J
+// v) are not recorded: the gradient methods use them only as the w of a following J^T B w, whose
+// output is; replayed, they are NaN.
 #pragma once
 
 #include <cstdint>
@@ -50,6 +51,10 @@ class ImageFit {
     // out = D B J v (residualCount() values) and out = J^T B D^T w (dimension() values).
     void residualJacobianVector(const double* heights, const double* v, double* out);
     void residualJacobianTransposeVector(const double* heights, const double* w, double* out);
+    // out = J^T B D^T D B J v (dimension() values): the two products above in one call, on the
+    // renderer's device where it has one (Renderer::jacobianNormalProduct); the same bits as
+    // calling them in turn. Two derivative passes.
+    void residualNormalProduct(const double* heights, const double* v, double* out);
 
     void setTape(EvaluationTape* tape) { tape_ = tape; }
 
@@ -75,6 +80,7 @@ class ImageFit {
     std::vector<double> target_;         // T
     std::vector<double> blurredTarget_;  // D B T
     std::vector<double> image_, scratch_;
+    std::vector<double> filtered_;  // residualCount(): the normal product's D B J v
     std::int64_t renders_ = 0, derivativePasses_ = 0;
     Seconds seconds_;
     EvaluationTape* tape_ = nullptr;

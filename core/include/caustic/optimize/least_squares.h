@@ -25,6 +25,9 @@ class LeastSquaresProblem {
     // out = J v (residualCount values) and out = J^T w (dimension values), J = dr/du at u.
     virtual void jacobianVector(const double* u, const double* v, double* out) = 0;
     virtual void jacobianTransposeVector(const double* u, const double* w, double* out) = 0;
+    // out = J^T J v (dimension values): Gauss-Newton's matrix times v. This version calls the
+    // two products in turn; FitProblem has the renderer fuse them (ImageFit's normal product).
+    virtual void normalProduct(const double* u, const double* v, double* out);
 
     // f and its gradient 2/N J^T r.
     double valueAndGradient(const double* u, double* gradient);
@@ -45,6 +48,7 @@ class FitProblem final : public LeastSquaresProblem {
     void values(const double* u, int batch, double* f) override;
     void jacobianVector(const double* u, const double* v, double* out) override;
     void jacobianTransposeVector(const double* u, const double* w, double* out) override;
+    void normalProduct(const double* u, const double* v, double* out) override;
 
     // h0 + Q u.
     std::vector<double> heights(const double* u) const;
@@ -59,6 +63,10 @@ class FitProblem final : public LeastSquaresProblem {
     std::vector<double> meanWeights_;
     std::vector<double> scratch_;
     mutable double subspaceSeconds_ = 0;
+    // heights(u) of the last point the products were taken at (a Gauss-Newton step takes its CG
+    // products at one point).
+    std::vector<double> lastU_, lastHeights_;
+    const std::vector<double>& heightsAt(const double* u);
 
     void keepMean(double* d) const;           // d = P d
     void keepMeanTranspose(double* g) const;  // g = P^T g

@@ -29,7 +29,7 @@ class BatchFunction {
     // With a tape (evaluation_tape.h), a replayed batch is taken from it (and counted).
     void evaluate(const double* x, int batch, double* out) {
         if (tape_)
-            taped(tape_, tapeKey(TapeCall::Values, x, std::size_t(batch) * dimension()), out,
+            taped(tape_, keyFor(tape_, TapeCall::Values, x, std::size_t(batch) * dimension()), out,
                   std::size_t(batch), [&] { evaluateBatch(x, batch, out); });
         else
             evaluateBatch(x, batch, out);

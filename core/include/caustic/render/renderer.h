@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "caustic/base/image_ops.h"
 #include "caustic/scene/sampling.h"
 #include "caustic/scene/scene.h"
 #include "caustic/scene/surface.h"
@@ -72,6 +73,23 @@ class Renderer {
     virtual void jacobianVector(const double* heights, const double* v, double* jv) = 0;
     virtual void jacobianTransposeVector(const double* heights, const double* w, double* jtw) = 0;
     bool differentiable() const { return settings().splat == SplatKind::Bilinear; }
+
+    // The fit |F (I - T)|^2 (optimize/image_fit.h), F = D B a comparison filter (image_ops.h,
+    // GaussianFilter; its image the receiver's), in three products:
+    //   filteredResidual:                r = F I(h) - t, t = F T given (filter.outputCount())
+    //   filteredJacobianTransposeVector: out = J^T F^T w (nx*ny values; w: outputCount())
+    //   jacobianNormalProduct:           out = J^T F^T F J v, Gauss-Newton's matrix times v
+    // These versions call render, jacobianVector, filter.apply, filter.applyTranspose and
+    // jacobianTransposeVector in turn; a renderer whose passes run on a device does the same
+    // there (filtersOnDevice), with the same bits, and moves only heights, v or w and the
+    // results, not images.
+    virtual void filteredResidual(const double* heights, const GaussianFilter& filter,
+                                  const double* filteredTarget, double* r);
+    virtual void filteredJacobianTransposeVector(const double* heights, const double* w,
+                                                 const GaussianFilter& filter, double* out);
+    virtual void jacobianNormalProduct(const double* heights, const double* v,
+                                       const GaussianFilter& filter, double* out);
+    virtual bool filtersOnDevice() const { return false; }
 
     virtual std::string name() const = 0;
     virtual const Scene& scene() const = 0;
