@@ -126,9 +126,16 @@ TEST(Design, AutoChoosesByWhatTheSceneIs) {
     EXPECT_EQ(m.method, OptimizerMethod::GaussNewton);
     EXPECT_TRUE(m.optimiseBilinear);
     EXPECT_NE(m.reason.find("nearest"), std::string::npos);
-    // An extended source: robust SPSA.
+    // An extended source: robust SPSA, resampled (its default), and said so; not where the
+    // scene turns resampling off.
     c.scene.light.radiusMm = 3;
-    EXPECT_EQ(chooseMethod(c.scene, config).method, OptimizerMethod::Spsa);
+    m = chooseMethod(c.scene, config);
+    EXPECT_EQ(m.method, OptimizerMethod::Spsa);
+    EXPECT_NE(m.reason.find("resampled every iteration"), std::string::npos) << m.reason;
+    m = chooseMethod(c.scene,
+                     parseDesignConfig({{"optimizer", {{"resample", false}}}}, "scene.json"));
+    EXPECT_EQ(m.method, OptimizerMethod::Spsa);
+    EXPECT_EQ(m.reason.find("resampled"), std::string::npos) << m.reason;
     c.scene.light.radiusMm = 0;
     // The scene sets SPSA's own settings: SPSA.
     const nlohmann::json spsaScene = {{"optimizer", {{"step_mm", 0.01}}}};

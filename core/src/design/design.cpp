@@ -415,7 +415,8 @@ MethodChoice chooseMethod(const Scene& scene, const DesignConfig& config) {
             "; the scene's nearest splat has no derivative in the hit positions, so the "
             "surface is optimised with the bilinear one and rendered and scored with the "
             "nearest";
-    } else if (c.method == OptimizerMethod::Spsa && config.spsa.resample) {
+    } else if (c.method == OptimizerMethod::Spsa && spsaResamples(config)) {
+        // What runSamplingDesign does: resampling unless the scene turned it off.
         c.reason += "; resampled every iteration";
     }
     return c;
