@@ -193,33 +193,41 @@ TEST(Design, DefaultReconstructsTheSurface) {
 }
 
 TEST(Design, SpsaDefaultsReconstructTheSurface) {
-    // SPSA as `--method spsa` runs it with no settings: Gauss-Newton coordinates, resampling,
-    // calibrated gains. Within 600 iterations it must cut the geometry error to a tenth of the
-    // relief. The same run on the plain heights without resampling (the defaults before they
-    // were the paper recipe's) stays above it (measured: 0.196 of the relief): the outer
-    // control points barely move the caustic, and one gain cannot serve them and the stiff
-    // modes at once.
+    // `caustic design scene.json --method spsa` on a reconstruction scene whose optimizer sets
+    // only fix_mean_height, as samples/reconstruction/*.json do: SPSA's defaults (Gauss-Newton
+    // coordinates, resampling, calibrated and capped gains) must cut the geometry error to a
+    // tenth of the relief within 600 iterations (measured: 0.029). The defaults before they
+    // were the paper recipe's (the plain heights, no resampling, no curvature cap), which took
+    // `--method spsa` on samples/reconstruction/smooth.json from 0.041 mm (the recipe the
+    // sample carried until 3a3aad0) to 0.47 mm in 3000 iterations, stay above it (measured:
+    // 0.226): the outer control points barely move the caustic, and one gain cannot serve them
+    // and the stiff modes at once.
     const Case c = smallReconstruction();
     Scene scene = c.scene;
     scene.target.irradiance = true;
     CpuRenderer r(scene, c.flat.grid(), RenderSettings::fromScene(scene.render));
     const double relief = geometryError(c.flat, c.truth).rmsOffsetRemovedMm;
-    auto error = [&](const DesignConfig& config) {
+    auto error = [&](const nlohmann::json& optimizer) {
+        DesignConfig config = parseDesignConfig({{"optimizer", optimizer}}, "scene.json");
+        config.method = OptimizerMethod::Spsa;  // as --method spsa and --iterations set them
+        config.spsa.iterations = 600;
+        config.givenKeys.push_back("iterations");
+        EXPECT_TRUE(config.fixMeanHeight);
         const DesignOutcome out = runDesign(scene, c.flat, c.target, r, config, {});
         EXPECT_EQ(out.method["chosen"], "spsa");
         return geometryError(out.best, c.truth).rmsOffsetRemovedMm;
     };
-    DesignConfig spsa;
-    spsa.method = OptimizerMethod::Spsa;
-    spsa.spsa.iterations = 600;
-    EXPECT_TRUE(spsaUsesPreconditioner(spsa, c.flat.nx() * c.flat.ny()));
-    EXPECT_TRUE(spsaResamples(spsa));
-    DesignConfig plain = spsa;
-    plain.preconditioner.disabled = true;
-    plain.givenKeys.push_back("resample");  // resample: false, as given
-    const double byDefault = error(spsa), onPlainHeights = error(plain);
+    const nlohmann::json sample = {{"fix_mean_height", true}};
+    const DesignConfig parsed = parseDesignConfig({{"optimizer", sample}}, "scene.json");
+    EXPECT_TRUE(spsaUsesPreconditioner(parsed, c.flat.nx() * c.flat.ny()));
+    EXPECT_TRUE(spsaResamples(parsed));
+    nlohmann::json before = sample;
+    before["preconditioner"] = {{"type", "none"}};
+    before["resample"] = false;
+    before["curvature_cap"] = false;
+    const double byDefault = error(sample), withTheOldDefaults = error(before);
     EXPECT_LT(byDefault, 0.1 * relief) << "relief " << relief << " mm";
-    EXPECT_GT(onPlainHeights, 0.15 * relief) << "the case is meaningful";
+    EXPECT_GT(withTheOldDefaults, 0.15 * relief) << "the case is meaningful";
 }
 
 TEST(Design, HybridEndsNoWorseThanItsGaussNewtonAndKeepsItsBest) {
