@@ -76,6 +76,33 @@ TEST(Design, GaussNewtonCoordinatesEqualiseTheCurvature) {
     EXPECT_LT(gnSpread, 2.0) << "plain heights " << plainSpread;
 }
 
+TEST(Design, GaussNewtonCurvatureTraceIsTheMeanCurvatureAlongBernoulliDirections) {
+    // SPSA's gain is measured against tr H in the optimizer's coordinates (a refresh of the
+    // Gauss-Newton coordinates rescales a by the ratio of the traces, design_sampling.cpp).
+    // Where the residual vanishes (the target is the truth's own render) the Gauss-Newton
+    // Hessian is the objective's, so GaussNewtonInfo::curvatureTrace must match the mean second
+    // difference [f(th + h M D) + f(th - h M D) - 2 f(th)] / h^2 over Bernoulli directions D.
+    const Case c = smallReconstruction();
+    CpuRenderer r(c.scene, c.flat.grid(), RenderSettings::fromScene(c.scene.render));
+    const std::vector<double>& theta = c.truth.heightsMm();
+    Objective f(r, r.render(c.truth));
+    GaussNewtonInfo info;
+    const DenseParametrization gn(gaussNewtonPreconditioner(r, theta, 1e-3, 1e-5, &info));
+    ASSERT_GT(info.curvatureTrace, 0);
+    const int d = gn.dimension(), n = 32;
+    const double h = 1e-3;  // mm per unit of u: the step moves a typical height by 1 um
+    double mean = 0;
+    std::vector<double> u(d);
+    for (int j = 0; j < n; ++j) {
+        for (int i = 0; i < d; ++i) u[i] = h * spsaSign(7, j, 0, i);
+        const double plus = f.evaluate(gn.apply(theta, u));
+        for (double& v : u) v = -v;
+        const double minus = f.evaluate(gn.apply(theta, u));
+        mean += (plus + minus - 2 * f.evaluate(theta)) / (h * h) / n;
+    }
+    EXPECT_NEAR(mean / info.curvatureTrace, 1.0, 0.15) << "trace " << info.curvatureTrace;
+}
+
 TEST(Design, FixMeanHeightKeepsTheStartsMean) {
     const Case c = smallReconstruction();
     DesignConfig config;

@@ -29,6 +29,7 @@ void runSamplingDesign(const Scene& scene, const Surface& initial, Renderer& ren
     std::vector<double> base = theta0;
     std::unique_ptr<Parametrization> param;
     nlohmann::json preconditionerLog = nlohmann::json::array();
+    double curvatureTrace = 0;  // of the latest Gauss-Newton coordinates (preconditioner.h)
     // Gauss-Newton coordinates: asked for (any method), or SPSA's default (design.h) where the
     // splat is bilinear: the finite-difference Jacobian of a nearest-splat image is its
     // samples' jumps between pixels (on generated scene 00 of seed 41 such coordinates ended
@@ -46,9 +47,11 @@ void runSamplingDesign(const Scene& scene, const Surface& initial, Renderer& ren
             param = std::make_unique<DenseParametrization>(gaussNewtonPreconditioner(
                 renderer, at, h, config.preconditioner.regularization, &info));
             preconditionerRenders += info.renders;
+            curvatureTrace = info.curvatureTrace;
             preconditionerLog.push_back({{"lambda_min", info.lambdaMin},
                                          {"lambda_max", info.lambdaMax},
                                          {"condition_number", info.conditionNumber},
+                                         {"curvature_trace", info.curvatureTrace},
                                          {"renders", info.renders},
                                          {"gram_seconds", info.gramSeconds},
                                          {"solve_seconds", info.solveSeconds}});
@@ -99,6 +102,7 @@ void runSamplingDesign(const Scene& scene, const Surface& initial, Renderer& ren
             config.preconditioner, static_cast<int>(initial.heightsMm().size()));
         const int phase = gaussNewton && refresh > 0 ? refresh : total;
         SpsaCalibration cal;
+        double firstTrace = 0;  // the curvature trace of the coordinates a was calibrated in
         OptimizerResult all;
         all.bestHeights = theta0;
         all.bestMse = out.initialMse;
@@ -110,6 +114,7 @@ void runSamplingDesign(const Scene& scene, const Surface& initial, Renderer& ren
             const std::vector<double> start =
                 param ? std::vector<double>(param->dimension(), 0.0) : base;
             if (done == 0) {
+                firstTrace = curvatureTrace;
                 cal = SpsaOptimizer(s).calibrate(fn, start, pitch / gain);
                 out.calibration = {{"a", cal.a},
                                    {"c", cal.c},
@@ -126,11 +131,21 @@ void runSamplingDesign(const Scene& scene, const Surface& initial, Renderer& ren
                                    {"parameter_gain", gain},
                                    {"evaluations", cal.evaluations}};
             }
+            // A refresh's coordinates equalise the curvature at the new point, but each set is
+            // scaled to 1 mm per unit, so their curvature is not the first set's: where the
+            // caustic sharpens, J^T J grows (tenfold and more on generated scenes) and so does
+            // the curvature in u. SPSA diverges past a = 2 / tr H (spsa.h, curvature cap), so
+            // a keeps its ratio to 1 / tr H across refreshes: it is scaled by the first
+            // coordinates' Gauss-Newton trace over the current ones'.
+            double aScale = 1;
+            if (done > 0 && firstTrace > 0 && curvatureTrace > 0)
+                aScale = firstTrace / curvatureTrace;
+            if (gaussNewton) preconditionerLog.back()["gain_scale"] = aScale;
             SpsaSettings ps = s;
             ps.blockingAllowance = 2 * cal.noiseStd;
             ps.iterations = std::min(phase, total - done);
             const OptimizerResult r = SpsaOptimizer(ps).run(
-                fn, start, SpsaGains{cal.a, cal.c, cal.A, s.alpha, s.gamma}, cb, done);
+                fn, start, SpsaGains{cal.a * aScale, cal.c, cal.A, s.alpha, s.gamma}, cb, done);
             const std::vector<double> bestH = toHeights(r.bestHeights);
             if (r.bestMse < all.bestMse) {
                 all.bestMse = r.bestMse;

@@ -48,6 +48,11 @@ DenseParametrization gaussNewtonPreconditioner(Renderer& renderer, const std::ve
     if (gain > 0)
         for (double& v : rowMajor) v /= gain;
     if (info) {
+        // M^T H M = V diag(2 lambda / (lambda + mu)) V^T / gain^2 (jacobianGram's matrix is
+        // J^T J / N, the Hessian twice that).
+        double trace = 0;
+        for (int k = 0; k < p; ++k) trace += 2 * lambda(k) / (lambda(k) + mu);
+        info->curvatureTrace = gain > 0 ? trace / (gain * gain) : trace;
         info->lambdaMin = lambda.minCoeff();
         info->lambdaMax = lmax;
         info->conditionNumber = (lmax + mu) / (lambda.minCoeff() + mu);

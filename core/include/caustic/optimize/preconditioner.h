@@ -42,6 +42,10 @@ class DenseParametrization final : public Parametrization {
 struct GaussNewtonInfo {
     double lambdaMin = 0, lambdaMax = 0;  // of J^T J / N (before regularization)
     double conditionNumber = 0;           // of the regularized curvature
+    // The Gauss-Newton curvature's trace in the returned coordinates, tr(M^T H M) with
+    // H = 2 J^T J / N (objective units per unit of u squared): the mean curvature D^T H D
+    // along Bernoulli directions D that SPSA's gain is measured against.
+    double curvatureTrace = 0;
     int renders = 0;
     double gramSeconds = 0;   // wall time of J^T J: the renders and the product
     double solveSeconds = 0;  // its eigen-decomposition and M
