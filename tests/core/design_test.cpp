@@ -76,6 +76,33 @@ TEST(Design, GaussNewtonCoordinatesEqualiseTheCurvature) {
     EXPECT_LT(gnSpread, 2.0) << "plain heights " << plainSpread;
 }
 
+TEST(Design, GaussNewtonCurvatureTraceIsTheMeanCurvatureAlongBernoulliDirections) {
+    // SPSA's gain is measured against tr H in the optimizer's coordinates (a refresh of the
+    // Gauss-Newton coordinates rescales a by the ratio of the traces, design_sampling.cpp).
+    // Where the residual vanishes (the target is the truth's own render) the Gauss-Newton
+    // Hessian is the objective's, so GaussNewtonInfo::curvatureTrace must match the mean second
+    // difference [f(th + h M D) + f(th - h M D) - 2 f(th)] / h^2 over Bernoulli directions D.
+    const Case c = smallReconstruction();
+    CpuRenderer r(c.scene, c.flat.grid(), RenderSettings::fromScene(c.scene.render));
+    const std::vector<double>& theta = c.truth.heightsMm();
+    Objective f(r, r.render(c.truth));
+    GaussNewtonInfo info;
+    const DenseParametrization gn(gaussNewtonPreconditioner(r, theta, 1e-3, 1e-5, &info));
+    ASSERT_GT(info.curvatureTrace, 0);
+    const int d = gn.dimension(), n = 32;
+    const double h = 1e-3;  // mm per unit of u: the step moves a typical height by 1 um
+    double mean = 0;
+    std::vector<double> u(d);
+    for (int j = 0; j < n; ++j) {
+        for (int i = 0; i < d; ++i) u[i] = h * spsaSign(7, j, 0, i);
+        const double plus = f.evaluate(gn.apply(theta, u));
+        for (double& v : u) v = -v;
+        const double minus = f.evaluate(gn.apply(theta, u));
+        mean += (plus + minus - 2 * f.evaluate(theta)) / (h * h) / n;
+    }
+    EXPECT_NEAR(mean / info.curvatureTrace, 1.0, 0.15) << "trace " << info.curvatureTrace;
+}
+
 TEST(Design, FixMeanHeightKeepsTheStartsMean) {
     const Case c = smallReconstruction();
     DesignConfig config;
@@ -126,9 +153,16 @@ TEST(Design, AutoChoosesByWhatTheSceneIs) {
     EXPECT_EQ(m.method, OptimizerMethod::GaussNewton);
     EXPECT_TRUE(m.optimiseBilinear);
     EXPECT_NE(m.reason.find("nearest"), std::string::npos);
-    // An extended source: robust SPSA.
+    // An extended source: robust SPSA, resampled (its default), and said so; not where the
+    // scene turns resampling off.
     c.scene.light.radiusMm = 3;
-    EXPECT_EQ(chooseMethod(c.scene, config).method, OptimizerMethod::Spsa);
+    m = chooseMethod(c.scene, config);
+    EXPECT_EQ(m.method, OptimizerMethod::Spsa);
+    EXPECT_NE(m.reason.find("resampled every iteration"), std::string::npos) << m.reason;
+    m = chooseMethod(c.scene,
+                     parseDesignConfig({{"optimizer", {{"resample", false}}}}, "scene.json"));
+    EXPECT_EQ(m.method, OptimizerMethod::Spsa);
+    EXPECT_EQ(m.reason.find("resampled"), std::string::npos) << m.reason;
     c.scene.light.radiusMm = 0;
     // The scene sets SPSA's own settings: SPSA.
     const nlohmann::json spsaScene = {{"optimizer", {{"step_mm", 0.01}}}};
@@ -186,33 +220,41 @@ TEST(Design, DefaultReconstructsTheSurface) {
 }
 
 TEST(Design, SpsaDefaultsReconstructTheSurface) {
-    // SPSA as `--method spsa` runs it with no settings: Gauss-Newton coordinates, resampling,
-    // calibrated gains. Within 600 iterations it must cut the geometry error to a tenth of the
-    // relief. The same run on the plain heights without resampling (the defaults before they
-    // were the paper recipe's) stays above it (measured: 0.196 of the relief): the outer
-    // control points barely move the caustic, and one gain cannot serve them and the stiff
-    // modes at once.
+    // `caustic design scene.json --method spsa` on a reconstruction scene whose optimizer sets
+    // only fix_mean_height, as samples/reconstruction/*.json do: SPSA's defaults (Gauss-Newton
+    // coordinates, resampling, calibrated and capped gains) must cut the geometry error to a
+    // tenth of the relief within 600 iterations (measured: 0.029). The defaults before they
+    // were the paper recipe's (the plain heights, no resampling, no curvature cap), which took
+    // `--method spsa` on samples/reconstruction/smooth.json from 0.041 mm (the recipe the
+    // sample carried until 3a3aad0) to 0.47 mm in 3000 iterations, stay above it (measured:
+    // 0.226): the outer control points barely move the caustic, and one gain cannot serve them
+    // and the stiff modes at once.
     const Case c = smallReconstruction();
     Scene scene = c.scene;
     scene.target.irradiance = true;
     CpuRenderer r(scene, c.flat.grid(), RenderSettings::fromScene(scene.render));
     const double relief = geometryError(c.flat, c.truth).rmsOffsetRemovedMm;
-    auto error = [&](const DesignConfig& config) {
+    auto error = [&](const nlohmann::json& optimizer) {
+        DesignConfig config = parseDesignConfig({{"optimizer", optimizer}}, "scene.json");
+        config.method = OptimizerMethod::Spsa;  // as --method spsa and --iterations set them
+        config.spsa.iterations = 600;
+        config.givenKeys.push_back("iterations");
+        EXPECT_TRUE(config.fixMeanHeight);
         const DesignOutcome out = runDesign(scene, c.flat, c.target, r, config, {});
         EXPECT_EQ(out.method["chosen"], "spsa");
         return geometryError(out.best, c.truth).rmsOffsetRemovedMm;
     };
-    DesignConfig spsa;
-    spsa.method = OptimizerMethod::Spsa;
-    spsa.spsa.iterations = 600;
-    EXPECT_TRUE(spsaUsesPreconditioner(spsa, c.flat.nx() * c.flat.ny()));
-    EXPECT_TRUE(spsaResamples(spsa));
-    DesignConfig plain = spsa;
-    plain.preconditioner.disabled = true;
-    plain.givenKeys.push_back("resample");  // resample: false, as given
-    const double byDefault = error(spsa), onPlainHeights = error(plain);
+    const nlohmann::json sample = {{"fix_mean_height", true}};
+    const DesignConfig parsed = parseDesignConfig({{"optimizer", sample}}, "scene.json");
+    EXPECT_TRUE(spsaUsesPreconditioner(parsed, c.flat.nx() * c.flat.ny()));
+    EXPECT_TRUE(spsaResamples(parsed));
+    nlohmann::json before = sample;
+    before["preconditioner"] = {{"type", "none"}};
+    before["resample"] = false;
+    before["curvature_cap"] = false;
+    const double byDefault = error(sample), withTheOldDefaults = error(before);
     EXPECT_LT(byDefault, 0.1 * relief) << "relief " << relief << " mm";
-    EXPECT_GT(onPlainHeights, 0.15 * relief) << "the case is meaningful";
+    EXPECT_GT(withTheOldDefaults, 0.15 * relief) << "the case is meaningful";
 }
 
 TEST(Design, HybridEndsNoWorseThanItsGaussNewtonAndKeepsItsBest) {
