@@ -10,6 +10,7 @@ add_library(caustic_core
   src/base/npy.cpp
   src/base/python_runner.cpp
   # scene: the scene, its surface, the physics of one light sample
+  src/scene/error_model.cpp
   src/scene/flux.cpp
   src/scene/geometry_error.cpp
   src/scene/scene.cpp

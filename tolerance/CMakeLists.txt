@@ -1,7 +1,6 @@
 # caustic_tolerance: the milling-tolerance Monte Carlo and its report. Depends on the engine
 # and on image files; the page's plots come from tolerance/report/make_report.py (matplotlib).
 add_library(caustic_tolerance
-  src/error_model.cpp
   src/ssim.cpp
   src/image_metrics.cpp
   src/tolerance_stats.cpp

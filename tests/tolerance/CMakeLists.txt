@@ -4,7 +4,6 @@ target_include_directories(caustic_tolerance_fixture PUBLIC ${CMAKE_CURRENT_SOUR
 target_link_libraries(caustic_tolerance_fixture PUBLIC caustic_tolerance caustic_imageio)
 
 add_executable(caustic_tolerance_tests
-  error_model_test.cpp
   metrics_test.cpp
   study_test.cpp
   resume_test.cpp

@@ -252,21 +252,6 @@ SensitivityMap sensitivityLayout(const SurfaceGrid& g, int regions) {
     return m;
 }
 
-std::vector<double> precisionList(const detail::JsonView& v) {
-    std::vector<double> out;
-    if (v.json().is_array()) {
-        if (v.json().empty()) v.fail("expected a non-empty array of precisions in mm");
-        if (v.json().size() > std::size_t(kMaxStudyPrecisions))
-            v.fail("expected at most " + std::to_string(kMaxStudyPrecisions) + " precisions, got " +
-                   std::to_string(v.json().size()));
-        for (std::size_t i = 0; i < v.json().size(); ++i)
-            out.push_back(v.at(i).number(0, 1e3, "a precision in mm >= 0"));
-    } else {
-        out.push_back(v.number(0, 1e3, "a precision in mm >= 0 (or an array of them)"));
-    }
-    return out;
-}
-
 }  // namespace
 
 void readToleranceSection(const nlohmann::json& scene, const std::string& file,
@@ -277,16 +262,11 @@ void readToleranceSection(const nlohmann::json& scene, const std::string& file,
                 "sweep_mm", "sweep_trials", "sensitivity_regions", "sensitivity_trials",
                 "noise_floor_renders", "support_fraction", "metric_blur_px", "yield_goal",
                 "samples_per_patch"});
-    if (t.has("precision_mm")) o->precisionsMm = precisionList(t.at("precision_mm"));
-    if (t.has("model")) {
-        const std::string m = t.at("model").oneOf({"uniform", "gaussian", "correlated"});
-        o->model.kind = m == "uniform"    ? ErrorModelKind::Uniform
-                        : m == "gaussian" ? ErrorModelKind::Gaussian
-                                          : ErrorModelKind::Correlated;
-    }
-    if (t.has("correlation_length_mm"))
-        o->model.correlationLengthMm =
-            t.at("correlation_length_mm").positive("a correlation length in mm > 0");
+    // The machine's model and precisions, as a robust design reads them too.
+    const ToleranceModel m = readToleranceModel(scene, file);
+    if (t.has("precision_mm")) o->precisionsMm = m.precisionsMm;
+    if (t.has("model")) o->model.kind = m.model.kind;
+    if (t.has("correlation_length_mm")) o->model.correlationLengthMm = m.model.correlationLengthMm;
     if (t.has("trials")) o->trials = static_cast<int>(t.at("trials").integer(1, 1000000));
     if (t.has("seed"))
         o->seed = static_cast<std::uint64_t>(t.at("seed").integer(0, 0x7FFFFFFFFFFFFFFFll));

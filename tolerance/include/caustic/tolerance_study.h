@@ -27,9 +27,9 @@
 
 #include "caustic/base/image.h"
 #include "caustic/design_folder.h"
-#include "caustic/error_model.h"
 #include "caustic/image_metrics.h"
 #include "caustic/render/renderer.h"
+#include "caustic/scene/error_model.h"
 #include "caustic/tolerance_spec.h"
 #include "caustic/tolerance_stats.h"
 
@@ -56,7 +56,7 @@ struct ToleranceOptions {
 
 // Bounds of a study, checked with the user's numbers before the first render: every trial's
 // record stays in memory (and in the checkpoint), so the renders in all are bounded too.
-inline constexpr int kMaxStudyPrecisions = 16;
+inline constexpr int kMaxStudyPrecisions = kMaxTolerancePrecisions;
 inline constexpr int kMaxSweepPrecisions = 32;
 inline constexpr int kMaxSpecs = 16;
 inline constexpr long long kMaxStudyRenders = 10'000'000;

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,19 @@ struct ErrorModel {
 };
 
 const char* errorModelName(ErrorModelKind kind);  // "uniform", "gaussian", "correlated"
+
+// A scene's tolerance model: what its optional "tolerance" section says of the machine (the
+// keys model, correlation_length_mm and precision_mm, docs/tolerance.md), read alike by the
+// tolerance study and by a robust design (docs/design.md). precisionsMm: one value or a list,
+// each >= 0 mm, in the order given.
+inline constexpr int kMaxTolerancePrecisions = 16;
+struct ToleranceModel {
+    ErrorModel model;
+    std::vector<double> precisionsMm{0.02};
+};
+// Absent keys keep the defaults above; the section's other keys are not looked at (the study
+// checks them). Raises InputError naming `file` and /tolerance/<key> for a malformed value.
+ToleranceModel readToleranceModel(const nlohmann::json& scene, const std::string& file);
 
 // SplitMix64 (Steele, Lea and Flood 2014): a small, fast, well-mixed 64-bit stream.
 struct SplitMix64 {

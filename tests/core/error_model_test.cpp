@@ -1,5 +1,5 @@
 // The error models: distributions, spatial correlation, reproducibility, surface errors.
-#include "caustic/error_model.h"
+#include "caustic/scene/error_model.h"
 
 #include <gtest/gtest.h>
 

@@ -3,7 +3,7 @@
 #define EIGEN_DONT_PARALLELIZE
 // GCC 12 reports false -Wmaybe-uninitialized inside Eigen's AVX-512 kernels (-march=native).
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#include "caustic/error_model.h"
+#include "caustic/scene/error_model.h"
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -11,6 +11,7 @@
 
 #include "caustic/base/config.h"
 #include "caustic/base/error.h"
+#include "caustic/base/json_view.h"
 #include "caustic/scene/surface.h"
 
 namespace caustic {
@@ -76,6 +77,38 @@ const char* errorModelName(ErrorModelKind kind) {
         default:
             return "uniform";
     }
+}
+
+ToleranceModel readToleranceModel(const nlohmann::json& scene, const std::string& file) {
+    ToleranceModel out;
+    if (!scene.is_object() || !scene.contains("tolerance")) return out;
+    const detail::JsonView t(scene.at("tolerance"), file, "/tolerance");
+    t.requireObject();
+    if (t.has("precision_mm")) {
+        const detail::JsonView v = t.at("precision_mm");
+        out.precisionsMm.clear();
+        if (v.json().is_array()) {
+            if (v.json().empty()) v.fail("expected a non-empty array of precisions in mm");
+            if (v.json().size() > std::size_t(kMaxTolerancePrecisions))
+                v.fail("expected at most " + std::to_string(kMaxTolerancePrecisions) +
+                       " precisions, got " + std::to_string(v.json().size()));
+            for (std::size_t i = 0; i < v.json().size(); ++i)
+                out.precisionsMm.push_back(v.at(i).number(0, 1e3, "a precision in mm >= 0"));
+        } else {
+            out.precisionsMm.push_back(
+                v.number(0, 1e3, "a precision in mm >= 0 (or an array of them)"));
+        }
+    }
+    if (t.has("model")) {
+        const std::string m = t.at("model").oneOf({"uniform", "gaussian", "correlated"});
+        out.model.kind = m == "uniform"    ? ErrorModelKind::Uniform
+                         : m == "gaussian" ? ErrorModelKind::Gaussian
+                                           : ErrorModelKind::Correlated;
+    }
+    if (t.has("correlation_length_mm"))
+        out.model.correlationLengthMm =
+            t.at("correlation_length_mm").positive("a correlation length in mm > 0");
+    return out;
 }
 
 SplitMix64 trialStream(std::uint64_t seed, std::uint64_t trial) {
