@@ -33,6 +33,7 @@ add_library(caustic_core
   src/optimize/multires.cpp
   src/optimize/objective.cpp
   src/optimize/preconditioner.cpp
+  src/optimize/robust_fit.cpp
   src/optimize/spsa.cpp
   src/optimize/subspace.cpp
   # design: the design run: stages and methods

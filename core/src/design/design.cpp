@@ -58,8 +58,8 @@ const std::vector<std::string> kAnnealingKeys = {"t0",
                                                  "height_bounds_mm",
                                                  "multiresolution",
                                                  "diagonal_scaling"};
-const std::vector<std::string> kGradientKeys = {"stages", "cg_iterations", "cg_tolerance",
-                                                "relative_tolerance", "lbfgs_memory"};
+const std::vector<std::string> kGradientKeys = {
+    "stages", "cg_iterations", "cg_tolerance", "relative_tolerance", "lbfgs_memory", "robust"};
 
 std::vector<std::string> keysOf(OptimizerMethod m) {
     std::vector<std::string> k = kCommonKeys;
@@ -245,6 +245,24 @@ DesignConfig parseDesignConfig(const nlohmann::json& sceneJson, const std::strin
         parseSpsa(o, c.spsa);
     if (c.method != OptimizerMethod::Spsa && c.method != OptimizerMethod::Annealing)
         parseGradient(o, c.gradient);
+    if (o.has("robust")) {
+        const JsonView r = o.at("robust");
+        r.onlyKeys({"perturbations", "seed", "precision_mm"});
+        if (c.method == OptimizerMethod::Hybrid)
+            r.fail(
+                "expected no robust design with the hybrid method (its SPSA probes score the "
+                "nominal objective); use gauss-newton or lbfgs");
+        useRobustDesign(&c, sceneJson, path);
+        if (r.has("perturbations"))
+            c.robust.perturbations =
+                static_cast<int>(r.at("perturbations").integer(1, kMaxPerturbations));
+        if (r.has("seed"))
+            c.robust.seed =
+                static_cast<std::uint64_t>(r.at("seed").integer(0, 0x7FFFFFFFFFFFFFFFll));
+        if (r.has("precision_mm"))
+            c.robust.precisionMm =
+                r.at("precision_mm").number(0, 1e3, "a precision in mm >= 0 (one number)");
+    }
     if (o.has("fix_mean_height")) c.fixMeanHeight = o.at("fix_mean_height").boolean();
     if (o.has("max_seconds"))
         c.maxSeconds = o.at("max_seconds").positive("a wall-time budget in seconds > 0");
@@ -297,6 +315,13 @@ DesignConfig parseDesignConfig(const nlohmann::json& sceneJson, const std::strin
                 .fail("expected no height bounds together with multiresolution levels");
     }
     return c;
+}
+
+void useRobustDesign(DesignConfig* c, const nlohmann::json& sceneJson, const std::string& path) {
+    const ToleranceModel m = readToleranceModel(sceneJson, path);
+    c->robust.enabled = true;
+    c->robust.model = m.model;
+    c->robust.precisionMm = m.precisionsMm.front();
 }
 
 nlohmann::json designConfigToJson(const DesignConfig& c) {
@@ -354,6 +379,10 @@ nlohmann::json designConfigToJson(const DesignConfig& c) {
             }
         }
     }
+    if (c.robust.enabled)
+        j["robust"] = {{"perturbations", c.robust.perturbations},
+                       {"seed", c.robust.seed},
+                       {"precision_mm", c.robust.precisionMm}};
     if (c.diagonalMaxScale > 0) j["diagonal_scaling"] = {{"max_scale", c.diagonalMaxScale}};
     if (c.fixMeanHeight) j["fix_mean_height"] = true;
     if (c.maxSeconds > 0) j["max_seconds"] = c.maxSeconds;
@@ -464,7 +493,7 @@ int plannedIterations(const Scene& scene, const Surface& initial, const DesignCo
 DesignOutcome runDesign(const Scene& scene, const Surface& initial, const Image& relativeTarget,
                         Renderer& renderer, const DesignConfig& config,
                         const OptimizerCallbacks& callbacks, const RendererFactory& factory,
-                        EvaluationTape* tape) {
+                        EvaluationTape* tape, const PerturbationRanks& ranks) {
     DesignOutcome out;
     // The wall-time budget, for every method: the optimizers poll `cancelled` once per
     // iteration or step, so the budget stops them there as a signal would, with the best point
@@ -522,6 +551,14 @@ DesignOutcome runDesign(const Scene& scene, const Surface& initial, const Image&
     }
 
     const MethodChoice choice = chooseMethod(scene, config);
+    if (config.robust.enabled &&
+        (choice.method == OptimizerMethod::Spsa || choice.method == OptimizerMethod::Annealing ||
+         choice.method == OptimizerMethod::Hybrid))
+        throw InputError(scene.path, "/optimizer/robust",
+                         std::string("expected a design by gauss-newton or lbfgs (a robust "
+                                     "design averages their residuals and derivatives), got ") +
+                             methodName(choice.method) + " (" + choice.reason + ")");
+    CAUSTIC_CHECK(config.robust.enabled || ranks.size == 1);
     out.methodUsed = choice.method;
     out.method = {{"chosen", methodName(choice.method)},
                   {"asked", methodName(config.method)},
@@ -529,7 +566,7 @@ DesignOutcome runDesign(const Scene& scene, const Surface& initial, const Image&
     if (choice.method == OptimizerMethod::Spsa || choice.method == OptimizerMethod::Annealing)
         runSamplingDesign(scene, initial, renderer, config, choice.method, cb, tape, out);
     else
-        runGradientDesign(scene, initial, renderer, config, choice, cb, factory, tape, out);
+        runGradientDesign(scene, initial, renderer, config, choice, cb, factory, tape, ranks, out);
     out.best = initial.withParameters(out.result.bestHeights);
     if (stoppedByBudget && !stoppedByCaller) {
         // The budget ended it, not the caller: a finished run, whose stop reason says so.

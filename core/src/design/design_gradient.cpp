@@ -12,6 +12,7 @@
 #include "caustic/optimize/least_squares.h"
 #include "caustic/optimize/multires.h"
 #include "caustic/optimize/objective.h"
+#include "caustic/optimize/robust_fit.h"
 #include "caustic/optimize/subspace.h"
 #include "caustic/render/cpu_renderer.h"
 #include "design_methods.h"
@@ -54,17 +55,34 @@ int stageIterations(const DesignStage& d, int surfaceGrid, OptimizerMethod m,
 void runGradientDesign(const Scene& scene, const Surface& initial, Renderer& renderer,
                        const DesignConfig& config, const MethodChoice& choice,
                        const OptimizerCallbacks& callbacks, const RendererFactory& factory,
-                       EvaluationTape* tape, DesignOutcome& out) {
+                       EvaluationTape* tape, const PerturbationRanks& ranks, DesignOutcome& out) {
     const auto clock0 = Clock::now();
     auto elapsed = [&] { return std::chrono::duration<double>(Clock::now() - clock0).count(); };
     // A record's seconds: continued across a resume (evaluation_tape.h).
     auto recordSeconds = [&] { return tape ? tape->seconds(elapsed()) : elapsed(); };
     const int nx = initial.nx(), ny = initial.ny();
-    // The objective that counts: the scene's own render against the target.
+    // The objective that counts: the scene's own render against the target; for a robust
+    // design its mean over the scoring perturbations (set 0, robust_fit.h), on every step.
     Objective sceneMse(renderer, out.target);
     sceneMse.setTape(tape);
+    const RobustConfig& robust = config.robust;
+    std::unique_ptr<RobustObjective> robustMse;
+    if (robust.enabled) {
+        robustMse = std::make_unique<RobustObjective>(
+            renderer, out.target,
+            drawPerturbations(initial.grid(), robust.model, robust.precisionMm, robust.seed, 0,
+                              robust.perturbations),
+            robust.perturbations, ranks);
+        robustMse->setTape(tape);
+    }
+    BatchFunction& score = robustMse ? static_cast<BatchFunction&>(*robustMse) : sceneMse;
+    // Renders of the scoring so far (all processes').
+    auto scoreRenders = [&] {
+        return robustMse ? robustMse->renders() + sceneMse.evaluations() : sceneMse.evaluations();
+    };
     std::vector<double> h = initial.heightsMm();
-    out.initialMse = sceneMse.evaluate(h);
+    out.initialMse = score.evaluate(h);
+    const double initialNominalMse = robustMse ? sceneMse.evaluate(h) : out.initialMse;
     std::vector<double> best = h;
     double bestMse = out.initialMse;
 
@@ -110,7 +128,8 @@ void runGradientDesign(const Scene& scene, const Surface& initial, Renderer& ren
     auto runStage = [&](int index, const DesignStage& d, OptimizerMethod method) {
         Renderer& r = optimising(d.samplesPerPatch);
         ImageFit fit(r, out.target, d.blurPx);
-        fit.setTape(tape);
+        // A robust design records its K-averaged calls instead (robust_fit.h).
+        if (!robust.enabled) fit.setTape(tape);
         std::shared_ptr<CoarseSubspace> subspace;
         const int grid = d.grid > 0 ? d.grid : std::min(nx, ny);
         // Coarse stages move a B-spline's control heights or a mesh's vertices by a coarser
@@ -121,21 +140,38 @@ void runGradientDesign(const Scene& scene, const Surface& initial, Renderer& ren
             const auto [mx, my] = coarseGrid(grid, nx, ny);
             subspace = std::make_shared<CoarseSubspace>(nx, ny, mx, my);
         }
-        FitProblem problem(fit, h, subspace, meanWeights);
-        const std::int64_t sceneEvals0 = sceneMse.evaluations();
-        auto used = [&] {
-            return evaluations + fit.renders() + fit.derivativePasses() +
-                   (sceneMse.evaluations() - sceneEvals0);
+        FitProblem nominal(fit, h, subspace, meanWeights);
+        std::unique_ptr<RobustFitProblem> averaged;
+        if (robust.enabled)
+            averaged = std::make_unique<RobustFitProblem>(
+                fit, h,
+                drawPerturbations(initial.grid(), robust.model, robust.precisionMm, robust.seed,
+                                  index + 1, robust.perturbations),
+                robust.perturbations, subspace, meanWeights, ranks, tape);
+        LeastSquaresProblem& problem =
+            averaged ? static_cast<LeastSquaresProblem&>(*averaged) : nominal;
+        auto heightsOf = [&](const double* u) {
+            return averaged ? averaged->heights(u) : nominal.heights(u);
         };
-        double scoringSeconds = 0;  // the scene's own render of every step (sceneMse)
+        auto subspaceSeconds = [&] {
+            return averaged ? averaged->subspaceSeconds() : nominal.subspaceSeconds();
+        };
+        const std::int64_t scoreRenders0 = scoreRenders();
+        auto used = [&] {
+            const std::int64_t fitCalls = averaged
+                                              ? averaged->renders() + averaged->derivativePasses()
+                                              : fit.renders() + fit.derivativePasses();
+            return evaluations + fitCalls + (scoreRenders() - scoreRenders0);
+        };
+        double scoringSeconds = 0;  // the scene's own render of every step (score)
         OptimizerCallbacks cb;
         cb.cancelled = callbacks.cancelled;
         cb.progress = [&](const ProgressRecord& r0, const std::vector<double>& u) {
-            const std::vector<double> hu = problem.heights(u.data());
+            const std::vector<double> hu = heightsOf(u.data());
             double mse = 0;
             {
                 ScopeSeconds t(scoringSeconds);
-                mse = sceneMse.evaluate(hu);
+                mse = score.evaluate(hu);
             }
             if (mse < bestMse) {
                 bestMse = mse;
@@ -165,6 +201,10 @@ void runGradientDesign(const Scene& scene, const Surface& initial, Renderer& ren
             {"blur_px", d.blurPx},
             {"samples_per_patch", r.settings().samplesPerPatch},
             {"method", methodName(method)}};
+        if (averaged) {
+            log["perturbations"] = averaged->perturbations();
+            log["perturbation_set"] = index + 1;
+        }
         if (method == OptimizerMethod::Lbfgs) {
             LbfgsSettings ls = config.gradient.lbfgs;
             ls.evaluations = iterations;
@@ -183,11 +223,11 @@ void runGradientDesign(const Scene& scene, const Surface& initial, Renderer& ren
             log["cg_iterations"] = st.cgIterations;
             log["first_radius_mm"] = st.initialRadius;
         }
-        h = problem.heights(res.bestHeights.data());
+        h = heightsOf(res.bestHeights.data());
         log["steps"] = res.iterations;
         log["objective_end"] = res.bestMse;
-        log["renders"] = fit.renders();
-        log["derivative_passes"] = fit.derivativePasses();
+        log["renders"] = averaged ? averaged->renders() : fit.renders();
+        log["derivative_passes"] = averaged ? averaged->derivativePasses() : fit.derivativePasses();
         const double seconds = elapsed() - t0;
         log["seconds"] = seconds;
         // Where the stage's seconds went; "optimizer": the rest (CG, trust region, line
@@ -197,10 +237,10 @@ void runGradientDesign(const Scene& scene, const Surface& initial, Renderer& ren
             {"render", fs.render},
             {"derivative_passes", fs.derivatives},
             {"blur", fs.blur},
-            {"subspace", problem.subspaceSeconds()},
+            {"subspace", subspaceSeconds()},
             {"scoring", scoringSeconds},
             {"optimizer", std::max(0.0, seconds - fs.render - fs.derivatives - fs.blur -
-                                            problem.subspaceSeconds() - scoringSeconds)}};
+                                            subspaceSeconds() - scoringSeconds)}};
         log["residuals"] = fit.residualCount();
         log["stop_reason"] = res.stopReason;
         stageLog.push_back(log);
@@ -269,7 +309,7 @@ void runGradientDesign(const Scene& scene, const Surface& initial, Renderer& ren
     }
 
     // The result: the best point by the scene's own objective (every step was scored on it).
-    const double finalMse = sceneMse.evaluate(h);
+    const double finalMse = score.evaluate(h);
     if (finalMse < bestMse) {
         bestMse = finalMse;
         best = h;
@@ -279,7 +319,7 @@ void runGradientDesign(const Scene& scene, const Surface& initial, Renderer& ren
     all.finalHeights = h;
     all.finalMse = finalMse;
     all.iterations = steps;
-    all.evaluations = evaluations + 1;
+    all.evaluations = evaluations + (robustMse ? robust.perturbations : 1);
     all.seconds = elapsed();
     out.result = all;
 
@@ -292,6 +332,19 @@ void runGradientDesign(const Scene& scene, const Surface& initial, Renderer& ren
         {"samples_per_patch", renderer.settings().samplesPerPatch}};
     out.method["stages"] = stageLog;
     out.method["stages_chosen"] = automatic ? "automatic" : "scene";
+    if (robustMse) {
+        nlohmann::json model = {{"type", errorModelName(robust.model.kind)}};
+        if (robust.model.kind == ErrorModelKind::Correlated)
+            model["correlation_length_mm"] = robust.model.correlationLengthMm;
+        out.robust = {
+            {"model", model},
+            {"precision_mm", robust.precisionMm},
+            {"perturbations", robust.perturbations},
+            {"seed", robust.seed},
+            {"perturbation_sets", "set 0 scores every step; stage s fits on set s + 1"},
+            {"initial", {{"nominal_mse", initialNominalMse}, {"expected_mse", out.initialMse}}},
+            {"best", {{"nominal_mse", sceneMse.evaluate(best)}, {"expected_mse", bestMse}}}};
+    }
 }
 
 }  // namespace caustic

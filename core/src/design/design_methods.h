@@ -18,7 +18,7 @@ void runSamplingDesign(const Scene& scene, const Surface& initial, Renderer& ren
 void runGradientDesign(const Scene& scene, const Surface& initial, Renderer& renderer,
                        const DesignConfig& config, const MethodChoice& choice,
                        const OptimizerCallbacks& callbacks, const RendererFactory& factory,
-                       EvaluationTape* tape, DesignOutcome& out);
+                       EvaluationTape* tape, const PerturbationRanks& ranks, DesignOutcome& out);
 
 // The steps (Gauss-Newton, hybrid) or evaluations (L-BFGS) a stage may take: its own number,
 // else the optimizer's `iterations` where the scene gave it, else 20 on a coarse grid and 25

@@ -19,6 +19,7 @@
 #include "caustic/optimize/lbfgs.h"
 #include "caustic/optimize/multires.h"
 #include "caustic/optimize/optimizer.h"
+#include "caustic/optimize/robust_fit.h"
 #include "caustic/optimize/spsa.h"
 #include "caustic/render/renderer.h"
 #include "caustic/scene/scene.h"
@@ -60,6 +61,20 @@ struct GradientConfig {
     std::vector<DesignStage> stages;  // empty: automaticStages
 };
 
+// Robust design (robust_fit.h; docs/design.md, "Robust design"): the gradient methods minimise
+// the scene's objective averaged over `perturbations` error fields of the scene's tolerance
+// model at precisionMm, instead of the nominal objective. Stage s fits on perturbation set
+// s + 1 (drawn again for every stage, fixed through it), and every step is scored on set 0
+// at the scene's own render settings (fixed through the run): the run's best surface is the
+// one of the lowest expected MSE on set 0.
+struct RobustConfig {
+    bool enabled = false;
+    int perturbations = 8;  // K, 1 to kMaxPerturbations
+    std::uint64_t seed = 0;
+    double precisionMm = 0.02;  // the tolerance section's first precision_mm unless given
+    ErrorModel model;           // the tolerance section's model and correlation length
+};
+
 struct DesignConfig {
     OptimizerMethod method = OptimizerMethod::Auto;
     SpsaSettings spsa;
@@ -77,6 +92,7 @@ struct DesignConfig {
     // iteration or step, it ends the run with the best surface so far and stop reason
     // "time budget" (calibration and the renders of the result come on top).
     double maxSeconds = 0;
+    RobustConfig robust;
     // Which keys the scene's optimizer object set (parseDesignConfig), so that the report can
     // tell what was chosen from what was asked for.
     std::vector<std::string> givenKeys;
@@ -107,6 +123,10 @@ bool spsaResamples(const DesignConfig& c);
 // Reads the scene's "optimizer" object (docs/design.md); absent keys keep their defaults.
 // Raises InputError naming `path` and /optimizer/<key>.
 DesignConfig parseDesignConfig(const nlohmann::json& sceneJson, const std::string& path);
+// Turns robust design on (a front end's --robust; parseDesignConfig for optimizer.robust):
+// the model, and the precision unless optimizer.robust gives one, from the scene's tolerance
+// section (readToleranceModel; the defaults without one). Raises InputError naming `path`.
+void useRobustDesign(DesignConfig* c, const nlohmann::json& sceneJson, const std::string& path);
 // The settings as written to summary.json and to the design folder's scene.json; NaN gains
 // (to be calibrated) are written as null.
 nlohmann::json designConfigToJson(const DesignConfig& c);
@@ -150,6 +170,9 @@ struct DesignOutcome {
     // the control grid). result.stopReason says what ended the loop.
     std::string verdict;
     std::string advice;
+    // A robust design's record ("robust" in summary.json): the model, precision, K, seed, and
+    // the nominal and expected MSE of the start and of the best surface; null otherwise.
+    nlohmann::json robust;
 };
 
 // relativeTarget: the scene's target at the receiver resolution (target_io's loadTarget).
@@ -163,9 +186,14 @@ struct DesignOutcome {
 // a complete record to resume from. Not bit for bit with a time budget (config.maxSeconds),
 // whose checks read the clock; the budget counts from this call (a resumed run's replay
 // included, the interrupted run's time not).
+//
+// ranks: the processes sharing a robust design's perturbations (robust_fit.h), each calling
+// runDesign with the same arguments; all of them compute the same outcome, bit for bit that
+// of one process. A robust design is only for the gradient methods: one that resolves to SPSA
+// or annealing raises InputError(scene.path, "/optimizer/robust").
 DesignOutcome runDesign(const Scene& scene, const Surface& initial, const Image& relativeTarget,
                         Renderer& renderer, const DesignConfig& config,
                         const OptimizerCallbacks& callbacks, const RendererFactory& factory = {},
-                        EvaluationTape* tape = nullptr);
+                        EvaluationTape* tape = nullptr, const PerturbationRanks& ranks = {});
 
 }  // namespace caustic

@@ -23,13 +23,17 @@ namespace caustic {
 
 // The keys' kinds, so that a tape out of step is caught at its first misplaced entry.
 enum class TapeCall : std::uint32_t {
-    Values = 1,    // BatchFunction::evaluate: one value per point
-    FitValue,      // ImageFit::value
-    FitValues,     // ImageFit::values
-    FitGradient,   // ImageFit::valueAndGradient
-    FitJacobian,   // ImageFit::residualJacobianVector: nothing recorded but the key
-    FitJacobianT,  // ImageFit::residualJacobianTransposeVector
-    Seconds,       // EvaluationTape::seconds
+    Values = 1,       // BatchFunction::evaluate: one value per point
+    FitValue,         // ImageFit::value
+    FitValues,        // ImageFit::values
+    FitGradient,      // ImageFit::valueAndGradient
+    FitJacobian,      // ImageFit::residualJacobianVector: nothing recorded but the key
+    FitJacobianT,     // ImageFit::residualJacobianTransposeVector
+    Seconds,          // EvaluationTape::seconds
+    RobustValue,      // RobustFitProblem::residual: the mean over the perturbations
+    RobustValues,     // RobustFitProblem::values
+    RobustJacobian,   // RobustFitProblem::jacobianVector: nothing recorded but the key
+    RobustJacobianT,  // RobustFitProblem::jacobianTransposeVector: the sum over them
 };
 
 // The key of a call of kind `call` on x[0..n) (and y[0..ny), if given).
