@@ -11,6 +11,7 @@
 
 #include "caustic/base/error.h"
 #include "caustic/base/file_util.h"
+#include "caustic/design/backend.h"
 #include "caustic/design/design.h"
 #include "caustic/design_checkpoint.h"
 #include "caustic/design_output.h"
@@ -53,9 +54,17 @@ struct DesignArgs {
     int iterations = 0, q = 0, reportEvery = 0, maxRestarts = -1;
     long long seed = -1;
     double a = 0, c = 0, stepMm = 0, blocking = -1, restartMse = -1, t0 = 0, maxSeconds = 0;
+    bool robust = false;    // robust design under the scene's tolerance model
+    int perturbations = 0;  // its K (0: the scene's, else 8)
 };
 
-void applyOverrides(const DesignArgs& a, DesignConfig* c) {
+void applyOverrides(const DesignArgs& a, const nlohmann::json& rawScene, DesignConfig* c) {
+    if (a.robust) {
+        if (!c->robust.enabled) useRobustDesign(c, rawScene, a.scene);
+        c->givenKeys.push_back("robust");
+        c->keysGivenBy["robust"] = "--robust on the command line";
+    }
+    if (a.perturbations > 0) c->robust.perturbations = a.perturbations;
     if (!a.method.empty()) {
         for (OptimizerMethod m :
              {OptimizerMethod::Auto, OptimizerMethod::GaussNewton, OptimizerMethod::Lbfgs,
@@ -93,17 +102,32 @@ void applyOverrides(const DesignArgs& a, DesignConfig* c) {
 }
 
 // Returns the command's exit code: 0, or 3 when the folder is written without improvement.
-int runDesignCommand(const DesignArgs& a) {
+// mpi: the processes of mpirun sharing a robust design's perturbations (null: this process
+// alone); every process runs the design, process 0 alone prints and writes.
+int runDesignCommand(const DesignArgs& a, const MpiSession* mpi = nullptr) {
+    const int processes = mpi ? mpi->size() : 1;
+    const bool main = !mpi || mpi->main();
     // From here, Ctrl-C or SIGTERM stops the run at its next iteration, with a checkpoint.
     StopSignals stop;
     // Fail on unusable outputs before computing anything.
     const DesignStart start = prepareDesignRun(a.out, a.resume, a.force, "--resume", "--force");
+    if (mpi) mpi->barrier();  // every process has looked at the folder before any writes
 
     const SceneAndSurface in = loadSceneAndSurface(a.scene, a.surface);
     Scene scene;
     const RenderSettings rs = applyRenderFlags(in.loaded.scene, a.flags, &scene);
     DesignConfig config = parseDesignConfig(in.loaded.raw, a.scene);
-    applyOverrides(a, &config);
+    applyOverrides(a, in.loaded.raw, &config);
+    if (processes > 1 && !config.robust.enabled)
+        throw InputError(a.scene, "/optimizer/robust",
+                         "expected a robust design under mpirun (optimizer.robust or --robust: "
+                         "the processes share its perturbations); run other designs without "
+                         "mpirun, or several scenes with `caustic batch`");
+    if (processes > 1 && config.maxSeconds > 0)
+        throw InputError(a.scene, "/optimizer/max_seconds",
+                         "expected no wall-time budget under mpirun with several processes "
+                         "(each would read its own clock and stop at another step); stop the "
+                         "run with a signal and --resume it instead");
     const LoadedTarget target = loadTarget(scene);
     const Image& relative = target.image;
     std::unique_ptr<Surface> reference;
@@ -114,7 +138,11 @@ int runDesignCommand(const DesignArgs& a) {
         if (ra.x0Mm != sa.x0Mm || ra.x1Mm != sa.x1Mm || ra.y0Mm != sa.y0Mm || ra.y1Mm != sa.y1Mm)
             throw InputError(a.reference, "/aperture", "expected the scene's aperture");
     }
-    auto renderer = makeRenderer(scene, in.surface.grid(), rs, a.flags);
+    RenderFlags flags = a.flags;
+    // One process per GPU where a host has several: each takes the one of its local rank.
+    if (processes > 1 && cudaDeviceCount() > 0)
+        flags.cudaDevice = mpi->localRank() % cudaDeviceCount();
+    auto renderer = makeRenderer(scene, in.surface.grid(), rs, flags);
 #if CAUSTIC_HAVE_CAD
     // The export's options and files are checked now, not after a long run.
     const std::string surfaceOut = (fs::path(a.out) / "surface.json").string();
@@ -133,13 +161,23 @@ int runDesignCommand(const DesignArgs& a) {
     const int planned = plannedIterations(scene, in.surface, config);
     const bool sampling =
         choice.method == OptimizerMethod::Spsa || choice.method == OptimizerMethod::Annealing;
-    std::printf(
-        "design: %s (%s), %s %d, seed %u, %s, %lld samples per "
-        "evaluation, %s renderer\n",
-        methodName(choice.method), choice.reason.c_str(), sampling ? "iterations" : "steps at most",
-        planned, config.seed(), gridDescription(in.surface.grid()).c_str(),
-        static_cast<long long>(renderer->samplesPerEvaluation()), renderer->name().c_str());
-    std::fflush(stdout);
+    if (main) {
+        std::printf(
+            "design: %s (%s), %s %d, seed %u, %s, %lld samples per "
+            "evaluation, %s renderer\n",
+            methodName(choice.method), choice.reason.c_str(),
+            sampling ? "iterations" : "steps at most", planned, config.seed(),
+            gridDescription(in.surface.grid()).c_str(),
+            static_cast<long long>(renderer->samplesPerEvaluation()), renderer->name().c_str());
+        if (config.robust.enabled)
+            std::printf(
+                "robust: the mean over %d perturbations of the %s model at %g mm (seed %llu), "
+                "%d process%s\n",
+                config.robust.perturbations, errorModelName(config.robust.model.kind),
+                config.robust.precisionMm, static_cast<unsigned long long>(config.robust.seed),
+                processes, processes == 1 ? "" : "es");
+        std::fflush(stdout);
+    }
 
     // The checkpoint: its inputs are checked before the first render; it is written every
     // interval and when a signal stops the run, and removed once the design is written.
@@ -154,17 +192,21 @@ int runDesignCommand(const DesignArgs& a) {
         ResumedDesign resumed = resumedDesign(c, checkpointPath);
         tape = std::move(resumed.tape);
         saved = resumed.progress;
-        std::printf("resuming: replaying %zu recorded numbers from %s\n", tape.data().size(),
-                    checkpointPath.c_str());
-        std::fflush(stdout);
+        if (main) {
+            std::printf("resuming: replaying %zu recorded numbers from %s\n", tape.data().size(),
+                        checkpointPath.c_str());
+            std::fflush(stdout);
+        }
     }
+    // Every process has read the checkpoint before process 0 replaces it.
+    if (mpi) mpi->barrier();
     CheckpointClock clock(a.checkpointIntervalS);
 
     // A resumed run's replayed records (as recorded, seconds included) rebuild
     // convergence.csv; the bar shows only what is new.
     std::string csv = convergenceCsvHeader(reference != nullptr);
     DesignProgress now{0, saved.progressDone};
-    ProgressBar bar("design", planned, !a.quiet, 10, saved.progressDone);
+    ProgressBar bar("design", planned, !a.quiet && main, 10, saved.progressDone);
     OptimizerCallbacks cb;
     cb.progress = [&](const ProgressRecord& r, const std::vector<double>& h) {
         GeometryError g;
@@ -185,9 +227,14 @@ int runDesignCommand(const DesignArgs& a) {
         bar.update(now.progressDone, status);
     };
     bool stopped = false;  // by a signal, with the checkpoint written
+    // Processes stop together, at the same step: where a signal reached any of them (each
+    // polls at the same points of the same computation).
+    const StudyRanks studyRanks = mpi ? mpi->studyRanks() : StudyRanks{};
     cb.cancelled = [&] {
         if (tape.replaying()) return false;  // the recorded run went on from here
         stopped = StopSignals::requested();
+        if (processes > 1) stopped = !studyRanks.all(!stopped);
+        if (!main) return stopped;
         if (stopped || clock.due()) {
             ensureDirectory(a.out);
             writeCheckpoint(checkpointPath, designCheckpoint(inputs, tape, now));
@@ -196,10 +243,21 @@ int runDesignCommand(const DesignArgs& a) {
         return stopped;
     };
     const RendererFactory factory = [&](const RenderSettings& settings) {
-        return makeRenderer(scene, in.surface.grid(), settings, a.flags);
+        return makeRenderer(scene, in.surface.grid(), settings, flags);
     };
+    PerturbationRanks ranks;
+    if (processes > 1) {
+        ranks.rank = mpi->rank();
+        ranks.size = processes;
+        ranks.gather = studyRanks.gather;
+    }
     DesignOutcome outcome =
-        runDesign(scene, in.surface, relative, *renderer, config, cb, factory, &tape);
+        runDesign(scene, in.surface, relative, *renderer, config, cb, factory, &tape, ranks);
+    if (!main) {
+        // Process 0 writes the folder and says what happened.
+        if (stopped) std::exit(StopSignals::exitCode());
+        return 0;
+    }
     {
         // A run stopped early shows how far it got, not 100%.
         char status[160];
@@ -477,13 +535,28 @@ void addDesignCommand(CLI::App& app) {
         ->check(wholeNumber(1, 1000000000));
     cmd->add_option("--t0", a->t0, "annealing: initial temperature (default: calibrated)")
         ->check(realNumber(0, HUGE_VAL, true, "a temperature > 0"));
+    CLI::Option* robust = cmd->add_flag(
+        "--robust", a->robust,
+        "robust design: minimise the objective averaged over perturbations drawn from the "
+        "scene's tolerance model (gauss-newton, lbfgs; under mpirun shared by the processes)");
+    cmd->add_option("--perturbations", a->perturbations,
+                    "robust design: perturbations per step (default: the scene's "
+                    "optimizer.robust, else 8)")
+        ->check(wholeNumber(1, kMaxPerturbations))
+        ->needs(robust);
     cmd->add_flag("--quiet", a->quiet, "no progress bar");
     addRenderFlags(cmd, &a->flags);
 #if CAUSTIC_HAVE_CAD
     addExportFlags(cmd, &a->exportFlags);
 #endif
     cmd->callback([a] {
-        if (const int code = runDesignCommand(*a)) std::exit(code);
+        int code = 0;
+        {
+            // Under mpirun, the processes share a robust design's perturbations.
+            const MpiSession mpi;
+            code = runDesignCommand(*a, &mpi);
+        }
+        if (code) std::exit(code);
     });
 }
 

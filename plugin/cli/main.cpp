@@ -21,14 +21,17 @@ int main(int argc, char** argv) {
     caustic::cli::addExportCommand(app);
     caustic::cli::addBenchCommand(app);
     caustic::cli::addToleranceCommand(app);
-    // Only the tolerance study and the batch share their work among the processes of an MPI
-    // launcher; any other command would run whole in each of them, writing the same files.
-    if (caustic::cli::launchedByMpi() &&
-        (argc < 2 || (std::string(argv[1]) != "tolerance" && std::string(argv[1]) != "batch"))) {
+    // Only the tolerance study, the batch and a robust design share their work among the
+    // processes of an MPI launcher; any other command would run whole in each of them,
+    // writing the same files.
+    const std::string command = argc < 2 ? "" : argv[1];
+    if (caustic::cli::launchedByMpi() && command != "tolerance" && command != "batch" &&
+        command != "design") {
         std::fprintf(stderr,
-                     "caustic: error: under mpirun only `caustic tolerance` and `caustic batch` "
-                     "share their work among processes; run `caustic %s` without mpirun\n",
-                     argc < 2 ? "" : argv[1]);
+                     "caustic: error: under mpirun only `caustic tolerance`, `caustic batch` and "
+                     "`caustic design --robust` share their work among processes; run "
+                     "`caustic %s` without mpirun\n",
+                     command.c_str());
         return 2;
     }
     try {

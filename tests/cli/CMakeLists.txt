@@ -111,3 +111,14 @@ if(CAUSTIC_HAVE_MPI AND CAUSTIC_HAVE_OPENIMAGEIO)
             ${CMAKE_CURRENT_BINARY_DIR}/batch_same_folders)
   set_tests_properties(Batch.FoldersAreThoseOfSingleDesigns PROPERTIES TIMEOUT 600)
 endif()
+
+# A robust design shared by MPI processes (mpiexec): the same surface for 1 and 2 processes as
+# for none, and after a stop and --resume under mpiexec.
+if(CAUSTIC_HAVE_MPI AND CAUSTIC_HAVE_OPENIMAGEIO)
+  add_test(NAME DesignMpi.ProcessCountAndResumeDoNotChangeTheRobustSurface
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_robust_design.sh $<TARGET_FILE:caustic>
+            ${MPIEXEC_EXECUTABLE} ${PROJECT_SOURCE_DIR}/samples/robust_lens/scene.json
+            ${CMAKE_CURRENT_BINARY_DIR}/mpi_robust_design)
+  set_tests_properties(DesignMpi.ProcessCountAndResumeDoNotChangeTheRobustSurface PROPERTIES
+    TIMEOUT 900)
+endif()
