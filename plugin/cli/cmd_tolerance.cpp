@@ -52,8 +52,21 @@ struct ToleranceArgs {
     bool noProgress = false;
     bool resume = false, force = false;
     double checkpointIntervalS = 30;
+    std::string compare;  // another design of the same scene, studied alike
     RenderFlags flags;
 };
+
+// The first top-level key (the optimizer aside) in which two scenes differ, "" if none.
+std::string firstDifference(const nlohmann::json& a, const nlohmann::json& b) {
+    nlohmann::json x = a, y = b;
+    x.erase("optimizer");
+    y.erase("optimizer");
+    for (auto it = x.begin(); it != x.end(); ++it)
+        if (!y.contains(it.key()) || y[it.key()] != it.value()) return it.key();
+    for (auto it = y.begin(); it != y.end(); ++it)
+        if (!x.contains(it.key())) return it.key();
+    return "";
+}
 
 // "0.005,0.01,0.2" -> values in mm; "none" or "" -> no sweep.
 std::vector<double> parseSweep(const std::string& s) {
@@ -107,6 +120,18 @@ void runTolerance(const ToleranceArgs& a) {
     StopSignals stop;
     // Everything the user gave is checked before the first render.
     const DesignFolder design = loadDesignFolder(a.design);
+    std::unique_ptr<DesignFolder> other;
+    if (!a.compare.empty()) {
+        other = std::make_unique<DesignFolder>(loadDesignFolder(a.compare));
+        const std::string key = firstDifference(design.loaded.raw, other->loaded.raw);
+        if (!key.empty())
+            throw InputError(other->scenePath, "/" + key,
+                             "expected a design of the same scene as " + design.scenePath +
+                                 " (the same scene but for its optimizer), got another " + key);
+        if (other->target.pixels != design.target.pixels)
+            throw InputError(other->scenePath, "/target",
+                             "expected the target of " + design.scenePath + ", got another");
+    }
     ToleranceOptions o;
     readToleranceSection(design.loaded.raw, design.scenePath, &o);
     if (a.precisionsMm.size() > std::size_t(kMaxStudyPrecisions))
@@ -227,10 +252,40 @@ void runTolerance(const ToleranceArgs& a) {
         std::exit(StopSignals::exitCode());
     }
     if (bar) bar->finish("renders");
+    // The other design, with the same options, seed and renderer (not checkpointed: a stop
+    // during it ends the command, and --resume studies it again).
+    std::optional<ToleranceResult> otherStudy;
+    if (other) {
+        StudyControl c2;
+        c2.ranks = mpi.studyRanks();
+        c2.batchSeconds = control.batchSeconds;
+        c2.afterBatch = [](const StudyJournal&) { return !StopSignals::requested(); };
+        std::unique_ptr<ProgressBar> bar2;
+        otherStudy = runToleranceStudy(
+            *renderer, *other, o,
+            [&](int done, int total, const char*) {
+                if (!mpi.main()) return;
+                if (!bar2)
+                    bar2 = std::make_unique<ProgressBar>("compare", total, !a.noProgress, 10, 1);
+                bar2->update(done, "renders of " + a.compare);
+            },
+            c2);
+        if (!otherStudy) {
+            if (mpi.main())
+                std::fprintf(stderr,
+                             "caustic: stopped by signal %d while studying %s for the "
+                             "comparison; --resume studies it again\n",
+                             StopSignals::signal(), a.compare.c_str());
+            std::exit(StopSignals::exitCode());
+        }
+        if (bar2) bar2->finish("renders");
+    }
     if (!mpi.main()) return;
     const ToleranceResult& r = *study;
     const auto t0 = std::chrono::steady_clock::now();
-    writeToleranceReport(r, design, a.output);
+    ToleranceComparison comparison;
+    if (otherStudy) comparison = {other.get(), &*otherStudy};
+    writeToleranceReport(r, design, a.output, comparison);
     fs::remove(checkpointPath, ec);
     const double reportS =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -240,6 +295,15 @@ void runTolerance(const ToleranceArgs& a) {
     std::printf("tolerance study of %s: %s, %s errors, seed %llu\n", design.scenePath.c_str(),
                 gridDescription(g).c_str(), errorModelName(o.model.kind),
                 static_cast<unsigned long long>(o.seed));
+    auto kindOf = [](const DesignFolder& d) {
+        const nlohmann::json rec = robustDesignRecord(d);
+        if (rec.is_null()) return std::string("a nominal design");
+        char buf[200];
+        std::snprintf(buf, sizeof buf, "a robust design (%d perturbations at %g mm)",
+                      rec.value("perturbations", 0), rec.value("precision_mm", 0.0));
+        return std::string(buf);
+    };
+    std::printf("design: %s\n", kindOf(design).c_str());
     std::printf("nominal: relrms_target %.4g, ssim_target %.4g, efficiency %.4g\n",
                 n[int(Metric::RelRmsTarget)], n[int(Metric::SsimTarget)],
                 n[int(Metric::Efficiency)]);
@@ -255,6 +319,21 @@ void runTolerance(const ToleranceArgs& a) {
             std::printf("  yield %s: %s (95%% Wilson %s to %s)\n", r.specs[k].text.c_str(),
                         percent(double(st.passes[k]) / double(st.trials.size())).c_str(),
                         percent(st.yields[k].lo).c_str(), percent(st.yields[k].hi).c_str());
+    }
+    if (otherStudy) {
+        std::printf("against %s, %s, the same trials:\n", a.compare.c_str(),
+                    kindOf(*other).c_str());
+        for (std::size_t k = 0; k < r.studies.size(); ++k) {
+            const auto& s = r.studies[k].summaries;
+            const auto& t = otherStudy->studies[k].summaries;
+            std::printf(
+                "  precision %g mm: relrms_nominal mean %.4g (other %.4g); relrms_target "
+                "nominal %.4g (other %.4g), mean %.4g (other %.4g)\n",
+                r.studies[k].precisionMm, s[int(Metric::RelRmsNominal)].mean,
+                t[int(Metric::RelRmsNominal)].mean, n[int(Metric::RelRmsTarget)],
+                otherStudy->nominalValues[int(Metric::RelRmsTarget)],
+                s[int(Metric::RelRmsTarget)].mean, t[int(Metric::RelRmsTarget)].mean);
+        }
     }
     if (!r.sweep.empty()) {
         if (r.requiredPrecisionMm >= 0)
@@ -335,6 +414,10 @@ void addToleranceCommand(CLI::App& app) {
                     "seconds between checkpoints of the study (default 30; 0: after every "
                     "batch); Ctrl-C and SIGTERM write one too")
         ->check(realNumber(0, 1e6, false, "seconds from 0 to 1000000"));
+    cmd->add_option("--compare", args->compare,
+                    "another design folder of the same scene (e.g. the nominal design of a "
+                    "robust one): studied with the same options and trials, and compared in "
+                    "the report");
     addRenderFlags(cmd, &args->flags);
     cmd->get_option("--samples")
         ->description("samples per patch of every render (default: twice the scene's)");

@@ -314,6 +314,7 @@ def header_table(rep):
                  f"{rep['flux']['nominal_on_receiver_w']:.5g} W on the receiver (nominal), "
                  f"target {rep['flux']['target_w']:.5g} W"),
     ]
+    items.insert(0, ("design", robust_words(rep.get("robust_design"))))
     rows = [(k, html.escape(str(v))) for k, v in items]
     summary = rep["design"].get("summary")
     if isinstance(summary, dict):
@@ -330,6 +331,50 @@ def header_table(rep):
     for k, v in rows:
         out.append(f'<tr><th class="l">{html.escape(k)}</th><td class="l">{v}</td></tr>')
     out.append("</table>")
+    return "\n".join(out)
+
+
+def robust_words(rec):
+    """A robust design's record (summary.json's "robust") in words; a nominal design's None."""
+    if not isinstance(rec, dict):
+        return "nominal (the scene's objective alone)"
+    model = rec.get("model", {})
+    kind = model.get("type", "?")
+    if "correlation_length_mm" in model:
+        kind += f" (correlation length {model['correlation_length_mm']:g} mm)"
+    best = rec.get("best", {})
+    return (f"robust: the mean over {rec.get('perturbations')} perturbations of the {kind} model "
+            f"at {rec.get('precision_mm'):g} mm (seed {rec.get('seed')}); best surface: "
+            f"expected MSE {fmt(best.get('expected_mse'))}, nominal MSE {fmt(best.get('nominal_mse'))}")
+
+
+def comparison_section(rep):
+    """This design against the other design of the same scene (`--compare`)."""
+    c = rep.get("comparison")
+    if not c:
+        return ""
+    names = {"relrms_nominal": "relrms_nominal (degradation)", "relrms_target": "relrms_target",
+             "ssim_target": "ssim_target", "efficiency": "efficiency"}
+    this_kind = "robust" if rep.get("robust_design") else "nominal"
+    out = ["<h2>Against the other design</h2>",
+           f"<p>This design ({this_kind}) and {html.escape(c['other_design'])} "
+           f"({'robust' if c['studies'] and c['studies'][0]['other']['robust_design'] else 'nominal'}), "
+           "a design of the same scene, studied with the same options, seed and error fields.</p>"]
+    for st in c["studies"]:
+        out.append(f"<h3>Precision {st['precision_mm']:g} mm</h3>")
+        out.append('<table><tr><th class="l">metric</th><th>this: nominal</th><th>this: mean</th>'
+                   "<th>other: nominal</th><th>other: mean</th><th>mean, this / other</th></tr>")
+        for key, label in names.items():
+            a, b = st["this"], st["other"]
+            ratio = (a["mean"][key] / b["mean"][key]) if b["mean"][key] else None
+            out.append(f'<tr><td class="l">{html.escape(label)}</td><td>{fmt(a["nominal"][key])}</td>'
+                       f'<td>{fmt(a["mean"][key])}</td><td>{fmt(b["nominal"][key])}</td>'
+                       f'<td>{fmt(b["mean"][key])}</td><td>{fmt(ratio)}</td></tr>')
+        for ya, yb in zip(st["this"]["yield"], st["other"]["yield"]):
+            out.append(f'<tr><td class="l">yield {html.escape(ya["spec"])}</td><td></td>'
+                       f'<td>{ya["passes"]} / {ya["trials"]}</td><td></td>'
+                       f'<td>{yb["passes"]} / {yb["trials"]}</td><td></td></tr>')
+        out.append("</table>")
     return "\n".join(out)
 
 
@@ -399,6 +444,9 @@ def main():
                 "noise floor column is what sampling noise alone gives: the nominal surface "
                 f"rendered with other samples ({rep['noise_floor_renders']} jittered sample "
                 "sets), measured like a trial.</p>")
+    comparison = comparison_section(rep)
+    if comparison:
+        body.append(comparison)
     for k, st in enumerate(rep["studies"]):
         p = st["precision_mm"]
         body.append(f"<h2>Precision {p:g} mm ({html.escape(rep['model']['type'])})</h2>")

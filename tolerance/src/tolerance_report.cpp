@@ -121,7 +121,52 @@ std::string toleranceReportScript() {
     return (fs::path(projectDataDir()) / "tolerance" / "report" / "make_report.py").string();
 }
 
-std::string toleranceReportJson(const ToleranceResult& r, const DesignFolder& d) {
+nlohmann::json robustDesignRecord(const DesignFolder& d) {
+    if (d.summary.is_object() && d.summary.contains("robust") && d.summary["robust"].is_object())
+        return d.summary["robust"];
+    return nullptr;
+}
+
+namespace {
+
+// The comparison's numbers: per precision, both designs' nominal values and trial means of
+// the main metrics, and the yields of every spec.
+json comparisonJson(const ToleranceResult& r, const DesignFolder& d, const ToleranceComparison& c) {
+    const ToleranceResult& o = *c.result;
+    const int keys[] = {int(Metric::RelRmsNominal), int(Metric::RelRmsTarget),
+                        int(Metric::SsimTarget), int(Metric::Efficiency)};
+    auto side = [&](const ToleranceResult& res, const Study& st, const DesignFolder& df) {
+        json nominal, mean;
+        for (int m : keys) {
+            nominal[metricInfo(m).key] = res.nominalValues[m];
+            mean[metricInfo(m).key] = st.summaries[m].mean;
+        }
+        json yields = json::array();
+        for (std::size_t k = 0; k < st.passes.size(); ++k)
+            yields.push_back(
+                {{"spec", k < res.specs.size() ? res.specs[k].text : std::string("all")},
+                 {"passes", st.passes[k]},
+                 {"trials", st.trials.size()}});
+        return json{{"folder", df.folder},
+                    {"robust_design", robustDesignRecord(df)},
+                    {"nominal", nominal},
+                    {"mean", mean},
+                    {"yield", yields}};
+    };
+    json studies = json::array();
+    for (std::size_t i = 0; i < r.studies.size(); ++i)
+        studies.push_back({{"precision_mm", r.studies[i].precisionMm},
+                           {"this", side(r, r.studies[i], d)},
+                           {"other", side(o, o.studies[i], *c.design)}});
+    return {{"other_design", c.design->folder},
+            {"same_options", "the other design was studied with this report's options and seed"},
+            {"studies", studies}};
+}
+
+}  // namespace
+
+std::string toleranceReportJson(const ToleranceResult& r, const DesignFolder& d,
+                                const ToleranceComparison& comparison) {
     const Scene& sc = d.loaded.scene;
     const SurfaceGrid& g = d.surface.grid();
     const ToleranceOptions& o = r.options;
@@ -129,6 +174,7 @@ std::string toleranceReportJson(const ToleranceResult& r, const DesignFolder& d)
     j["format"] = "caustic tolerance report";
     j["version"] = 1;
     j["design"] = {{"folder", d.folder}, {"scene", d.scenePath}, {"summary", d.summary}};
+    j["robust_design"] = robustDesignRecord(d);
     json light;
     if (sc.light.type == LightType::Point)
         light = {
@@ -247,6 +293,7 @@ std::string toleranceReportJson(const ToleranceResult& r, const DesignFolder& d)
     j["yield_goal"] = o.yieldGoal;
     j["required_precision_mm"] =
         r.requiredPrecisionMm >= 0 ? json(r.requiredPrecisionMm) : json(nullptr);
+    j["comparison"] = comparison.result ? comparisonJson(r, d, comparison) : json(nullptr);
     j["files"] = {{"nominal_image", "images/nominal.exr"},
                   {"target_image", "images/target.exr"},
                   {"trials", "trials.csv"},
@@ -272,14 +319,14 @@ std::string toleranceTrialsCsv(const ToleranceResult& r) {
 }
 
 void writeToleranceReport(const ToleranceResult& r, const DesignFolder& d,
-                          const std::string& folder) {
+                          const std::string& folder, const ToleranceComparison& comparison) {
     const fs::path dir(folder);
     ensureDirectory(folder);
     ensureDirectory((dir / "images").string());
     ensureDirectory((dir / "surfaces").string());
     const std::string jsonPath = (dir / "report.json").string();
     const std::string csvPath = (dir / "trials.csv").string();
-    writeFileAtomic(jsonPath, toleranceReportJson(r, d));
+    writeFileAtomic(jsonPath, toleranceReportJson(r, d, comparison));
     writeFileAtomic(csvPath, toleranceTrialsCsv(r));
 
     const Aperture& ap = d.surface.aperture();
