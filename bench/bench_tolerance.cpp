@@ -10,8 +10,8 @@
 
 #include "caustic/base/image_ops.h"
 #include "caustic/design/backend.h"
-#include "caustic/scene/error_model.h"
 #include "caustic/render/cpu_renderer.h"
+#include "caustic/scene/error_model.h"
 #include "caustic/tolerance_study.h"
 
 namespace caustic::bench {

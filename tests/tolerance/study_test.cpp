@@ -7,6 +7,7 @@
 #include "caustic/base/error.h"
 #include "caustic/render/cpu_renderer.h"
 #include "caustic/scene/scene_io.h"
+#include "caustic/tolerance_report.h"
 #include "caustic/tolerance_study.h"
 #include "design_fixture.h"
 
@@ -35,6 +36,41 @@ ToleranceResult run(const DesignFolder& d, ToleranceOptions o, int threads = 0) 
 
 bool sameBits(double a, double b) {
     return std::memcmp(&a, &b, sizeof a) == 0;
+}
+
+TEST(ToleranceReport, SaysARobustDesignIsOneAndComparesItWithTheOtherDesign) {
+    DesignFolder robust = test::makeDesign(test::smallMirrorScene(), 0.1);
+    const json record = {{"model", {{"type", "uniform"}}},
+                         {"precision_mm", 0.02},
+                         {"perturbations", 8},
+                         {"seed", 0}};
+    robust.summary = {{"robust", record}};
+    const DesignFolder nominal = test::makeDesign(test::smallMirrorScene(), 0.3);
+    ToleranceOptions o = quickOptions();
+    o.precisionsMm = {0.01, 0.05};
+    const ToleranceResult r = run(robust, o), n = run(nominal, o);
+    const json alone = json::parse(toleranceReportJson(r, robust));
+    EXPECT_EQ(alone["robust_design"], record);
+    EXPECT_TRUE(alone["comparison"].is_null());
+    EXPECT_TRUE(json::parse(toleranceReportJson(n, nominal))["robust_design"].is_null());
+    const json both = json::parse(toleranceReportJson(r, robust, {&nominal, &n}));
+    const json& c = both["comparison"];
+    ASSERT_EQ(c["studies"].size(), 2u);
+    for (std::size_t k = 0; k < 2; ++k) {
+        const json& st = c["studies"][k];
+        EXPECT_EQ(st["precision_mm"], o.precisionsMm[k]);
+        EXPECT_EQ(st["this"]["robust_design"], record);
+        EXPECT_TRUE(st["other"]["robust_design"].is_null());
+        for (Metric m : {Metric::RelRmsNominal, Metric::RelRmsTarget, Metric::SsimTarget}) {
+            const char* key = metricInfo(int(m)).key;
+            EXPECT_EQ(st["this"]["mean"][key].get<double>(), r.studies[k].summaries[int(m)].mean);
+            EXPECT_EQ(st["other"]["mean"][key].get<double>(), n.studies[k].summaries[int(m)].mean);
+            EXPECT_EQ(st["other"]["nominal"][key].get<double>(), n.nominalValues[int(m)]);
+        }
+        EXPECT_EQ(st["other"]["yield"][0]["passes"], n.studies[k].passes[0]);
+        // Two different designs: the comparison is not of a design with itself.
+        EXPECT_NE(st["this"]["mean"]["relrms_target"], st["other"]["mean"]["relrms_target"]);
+    }
 }
 
 TEST(Tolerance, ZeroPrecisionReproducesTheNominalMetricsExactly) {
