@@ -269,6 +269,12 @@ std::vector<double> sharedCalls(const Case& c, const PerturbationRanks& ranks) {
     all.insert(all.end(), g.begin(), g.end());
     robust.jacobianVector(u.data(), v.data(), out.data());
     all.insert(all.end(), out.begin(), out.end());
+    // Gauss-Newton's product, fused per perturbation: the two products' bits.
+    std::vector<double> split(p), fused(p);
+    robust.jacobianTransposeVector(u.data(), out.data(), split.data());
+    robust.normalProduct(u.data(), v.data(), fused.data());
+    EXPECT_TRUE(sameBits(fused, split));
+    all.insert(all.end(), fused.begin(), fused.end());
     double f2[2];
     std::vector<double> two = u;
     two.insert(two.end(), v.begin(), v.end());

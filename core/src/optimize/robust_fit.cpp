@@ -163,6 +163,24 @@ void RobustFitProblem::jacobianTransposeVector(const double* u, const double* w,
     });
 }
 
+void RobustFitProblem::normalProduct(const double* u, const double* v, double* out) {
+    derivativePasses_ += 2 * count_;
+    const std::size_t d = std::size_t(dimension());
+    taped(tape_, keyFor(tape_, TapeCall::RobustNormal, u, d, v, d), out, d, [&] {
+        std::vector<double> mine(mine_.size() * d);
+        for (std::size_t i = 0; i < mine_.size(); ++i)
+            mine_[i]->normalProduct(u, v, mine.data() + i * d);
+        const std::vector<double> all = ranks_.gathered(std::move(mine));
+        CAUSTIC_CHECK_EQ(all.size(), std::size_t(count_) * d);
+        // As jacobianTransposeVector's sum: in k order, from the first term.
+        std::copy_n(all.begin(), d, out);
+        for (int k = 1; k < count_; ++k) {
+            const double* g = all.data() + std::size_t(k) * d;
+            for (std::size_t i = 0; i < d; ++i) out[i] += g[i];
+        }
+    });
+}
+
 RobustObjective::RobustObjective(Renderer& renderer, const Image& target,
                                  std::vector<double> perturbationsMm, int count,
                                  PerturbationRanks ranks)

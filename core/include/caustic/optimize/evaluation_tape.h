@@ -36,6 +36,7 @@ enum class TapeCall : std::uint32_t {
     RobustJacobian,   // RobustFitProblem::jacobianVector: nothing recorded but the key
     RobustJacobianT,  // RobustFitProblem::jacobianTransposeVector: the sum over them
     FitNormal,        // ImageFit::residualNormalProduct
+    RobustNormal,     // RobustFitProblem::normalProduct: the sum over the perturbations
 };
 
 // The key of a call of kind `call` on x[0..n) (and y[0..ny), if given).

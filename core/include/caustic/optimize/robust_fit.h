@@ -85,6 +85,11 @@ class RobustFitProblem final : public LeastSquaresProblem {
     void values(const double* u, int batch, double* f) override;
     void jacobianVector(const double* u, const double* v, double* out) override;
     void jacobianTransposeVector(const double* u, const double* w, double* out) override;
+    // sum_k J_k^T J_k v in k order, each perturbation's product fused (FitProblem's, on the
+    // renderer's device where it has one): the bits of jacobianVector then
+    // jacobianTransposeVector, with dimension(), not residualCount(), values per perturbation
+    // gathered.
+    void normalProduct(const double* u, const double* v, double* out) override;
 
     // The nominal heights h0 + P Q u (no perturbation).
     std::vector<double> heights(const double* u) const { return nominal_.heights(u); }
