@@ -89,17 +89,28 @@ void FitProblem::values(const double* u, int batch, double* f) {
     fit_.values(h.data(), batch, f);
 }
 
+void FitProblem::directionOnHeights(const double* v) {
+    ScopeSeconds t(subspaceSeconds_);
+    scratch_.resize(h0_.size());
+    if (subspace_)
+        subspace_->apply(v, scratch_.data());
+    else
+        std::copy(v, v + h0_.size(), scratch_.begin());
+    keepMean(scratch_.data());
+}
+
+void FitProblem::backToCoordinates(double* onHeights, double* out) const {
+    ScopeSeconds t(subspaceSeconds_);
+    keepMeanTranspose(onHeights);
+    if (subspace_)
+        subspace_->applyTranspose(onHeights, out);
+    else
+        std::copy(onHeights, onHeights + h0_.size(), out);
+}
+
 void FitProblem::jacobianVector(const double* u, const double* v, double* out) {
     const std::vector<double>& h = heightsAt(u);
-    scratch_.resize(h0_.size());
-    {
-        ScopeSeconds t(subspaceSeconds_);
-        if (subspace_)
-            subspace_->apply(v, scratch_.data());
-        else
-            std::copy(v, v + h0_.size(), scratch_.begin());
-        keepMean(scratch_.data());
-    }
+    directionOnHeights(v);
     fit_.residualJacobianVector(h.data(), scratch_.data(), out);
 }
 
@@ -107,35 +118,17 @@ void FitProblem::jacobianTransposeVector(const double* u, const double* w, doubl
     const std::vector<double>& h = heightsAt(u);
     scratch_.resize(h0_.size());
     fit_.residualJacobianTransposeVector(h.data(), w, scratch_.data());
-    ScopeSeconds t(subspaceSeconds_);
-    keepMeanTranspose(scratch_.data());
-    if (subspace_)
-        subspace_->applyTranspose(scratch_.data(), out);
-    else
-        std::copy(scratch_.begin(), scratch_.end(), out);
+    backToCoordinates(scratch_.data(), out);
 }
 
 void FitProblem::normalProduct(const double* u, const double* v, double* out) {
     // jacobianVector's map of v onto heights, then jacobianTransposeVector's map back: the same
     // bits as the two calls.
     const std::vector<double>& h = heightsAt(u);
-    scratch_.resize(h0_.size());
+    directionOnHeights(v);
     std::vector<double> product(h0_.size());
-    {
-        ScopeSeconds t(subspaceSeconds_);
-        if (subspace_)
-            subspace_->apply(v, scratch_.data());
-        else
-            std::copy(v, v + h0_.size(), scratch_.begin());
-        keepMean(scratch_.data());
-    }
     fit_.residualNormalProduct(h.data(), scratch_.data(), product.data());
-    ScopeSeconds t(subspaceSeconds_);
-    keepMeanTranspose(product.data());
-    if (subspace_)
-        subspace_->applyTranspose(product.data(), out);
-    else
-        std::copy(product.begin(), product.end(), out);
+    backToCoordinates(product.data(), out);
 }
 
 }  // namespace caustic

@@ -142,6 +142,20 @@ void RobustFitProblem::jacobianVector(const double* u, const double* v, double* 
     if (tape_) tape_->record(key, nullptr, 0);
 }
 
+namespace {
+
+// out = the sum of the `count` vectors of d values in `all`, in order, from the first term (not
+// 0 + it: the same bits as one fit's for K = 1, signed zeros included).
+void sumInOrder(const std::vector<double>& all, int count, std::size_t d, double* out) {
+    std::copy_n(all.begin(), d, out);
+    for (int k = 1; k < count; ++k) {
+        const double* g = all.data() + std::size_t(k) * d;
+        for (std::size_t i = 0; i < d; ++i) out[i] += g[i];
+    }
+}
+
+}  // namespace
+
 void RobustFitProblem::jacobianTransposeVector(const double* u, const double* w, double* out) {
     derivativePasses_ += count_;
     const std::size_t d = std::size_t(dimension());
@@ -153,13 +167,7 @@ void RobustFitProblem::jacobianTransposeVector(const double* u, const double* w,
                                               mine.data() + i * d);
         const std::vector<double> all = ranks_.gathered(std::move(mine));
         CAUSTIC_CHECK_EQ(all.size(), std::size_t(count_) * d);
-        // The sum in k order, from the first term (not 0 + it: the same bits as one fit's for
-        // K = 1, signed zeros included).
-        std::copy_n(all.begin(), d, out);
-        for (int k = 1; k < count_; ++k) {
-            const double* g = all.data() + std::size_t(k) * d;
-            for (std::size_t i = 0; i < d; ++i) out[i] += g[i];
-        }
+        sumInOrder(all, count_, d, out);
     });
 }
 
@@ -172,12 +180,7 @@ void RobustFitProblem::normalProduct(const double* u, const double* v, double* o
             mine_[i]->normalProduct(u, v, mine.data() + i * d);
         const std::vector<double> all = ranks_.gathered(std::move(mine));
         CAUSTIC_CHECK_EQ(all.size(), std::size_t(count_) * d);
-        // As jacobianTransposeVector's sum: in k order, from the first term.
-        std::copy_n(all.begin(), d, out);
-        for (int k = 1; k < count_; ++k) {
-            const double* g = all.data() + std::size_t(k) * d;
-            for (std::size_t i = 0; i < d; ++i) out[i] += g[i];
-        }
+        sumInOrder(all, count_, d, out);
     });
 }
 

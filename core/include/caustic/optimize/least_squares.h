@@ -70,6 +70,9 @@ class FitProblem final : public LeastSquaresProblem {
 
     void keepMean(double* d) const;           // d = P d
     void keepMeanTranspose(double* g) const;  // g = P^T g
+    // scratch_ = P Q v (a direction in u onto the heights), and out = Q^T P^T g (g overwritten).
+    void directionOnHeights(const double* v);
+    void backToCoordinates(double* g, double* out) const;
 };
 
 }  // namespace caustic
